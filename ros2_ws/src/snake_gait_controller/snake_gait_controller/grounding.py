@@ -1,0 +1,103 @@
+"""Which links touch the ground: the criteria of paper sec V.A (sidewinding) and V.B
+(sinus-lifting); lateral undulation keeps every link grounded."""
+
+import numpy as np
+
+from snake_gait_controller.serpenoid import joint_phase_lag
+
+GAITS = ("lateral_undulation", "sidewinding", "sinus_lifting")
+K_PHI = {"lateral_undulation": 1.0, "sidewinding": 1.0, "sinus_lifting": 0.92}  # sec V.C
+END_LINKS = ("serpenoid", "zero", "single")
+MERGE = 1e-9  # switch phases closer than this [rad] are one switch
+
+
+def check_gait(gait: str) -> str:
+    if gait not in GAITS:
+        raise ValueError(f"gait must be one of {', '.join(GAITS)}; got {gait!r}")
+    return gait
+
+
+def check_end_links(end_links: str) -> str:
+    if end_links not in END_LINKS:
+        raise ValueError(f"end_links must be one of {', '.join(END_LINKS)}; got {end_links!r}")
+    return end_links
+
+
+def grounded_links(
+    phi: np.ndarray, gait: str, phi_th: float, phi_ends: tuple[float, float] | None
+) -> np.ndarray:
+    """Grounding mask (n,) of links 1..n for the yaw angles phi (n-1,).
+
+    Link i is grounded when |phi_{i-1}|, |phi_i| < phi_th (sec V.B), and for sidewinding also
+    phi_{i-1} < phi_i (sec V.A). ``phi_ends`` = (phi_0, phi_n) are the missing joints of the
+    end links; None tests only the one joint an end link has (and no direction for sidewinding).
+    """
+    check_gait(gait)
+    n = phi.size + 1
+    if gait == "lateral_undulation":
+        return np.ones(n, dtype=bool)
+    ends = (0.0, 0.0) if phi_ends is None else phi_ends
+    ext = np.concatenate(([ends[0]], phi, [ends[1]]))
+    front, rear = ext[:-1], ext[1:]  # phi_{i-1}, phi_i for link i
+    front_ok = np.abs(front) < phi_th
+    rear_ok = np.abs(rear) < phi_th
+    grounded = front_ok & rear_ok
+    if gait == "sidewinding":
+        grounded &= front < rear
+    if phi_ends is None:
+        grounded[0] = rear_ok[0]
+        grounded[-1] = front_ok[-1]
+    return grounded
+
+
+def end_joint_coefficients(n: int, end_links: str) -> np.ndarray:
+    """Amplitude factor of the extended joints 0..n: 1 where eq 54 applies, 0 for 'zero' ends."""
+    amp = np.ones(n + 1)
+    if check_end_links(end_links) == "zero":
+        amp[[0, -1]] = 0.0
+    return amp
+
+
+def _sinusoid_roots(a: float, b: float, c: float, lo: float, hi: float) -> list[float]:
+    """Sign changes of a sin(psi) + b cos(psi) + c on [lo, hi]."""
+    R = np.hypot(a, b)
+    if R <= abs(c) * (1.0 + 1e-12) or R == 0.0:
+        return []  # never changes sign (at most touches zero)
+    delta = np.arctan2(b, a)  # a sin + b cos = R sin(psi + delta)
+    x0 = np.arcsin(-c / R)
+    roots = []
+    for base in (x0 - delta, np.pi - x0 - delta):
+        k = np.ceil((lo - base) / (2 * np.pi))
+        psi = base + 2 * np.pi * k
+        while psi <= hi:
+            roots.append(float(psi))
+            psi += 2 * np.pi
+    return roots
+
+
+def switch_phases(
+    gait: str, k_phi: float, T: float, n: int, end_links: str, lo: float, hi: float
+) -> np.ndarray:
+    """Bending phases psi in (lo, hi) where the grounding mask of a serpenoid can change.
+
+    The criteria compare sinusoids of psi, so every switch is a root of a sin + b cos + c,
+    found in closed form; the mask is constant between consecutive phases.
+    """
+    check_gait(gait)
+    if gait == "lateral_undulation":
+        return np.empty(0)
+    beta = joint_phase_lag(T, n)
+    j = np.arange(n + 1)
+    amp = end_joint_coefficients(n, end_links)
+    a, b = amp * np.cos(beta * j), -amp * np.sin(beta * j)  # phi_j / A = a sin(psi) + b cos(psi)
+    roots: list[float] = []
+    if k_phi < 1.0:
+        for aj, bj in zip(a, b, strict=True):
+            roots += _sinusoid_roots(aj, bj, -k_phi, lo, hi)
+            roots += _sinusoid_roots(aj, bj, k_phi, lo, hi)
+    if gait == "sidewinding":
+        for jj in range(1, n + 1):
+            roots += _sinusoid_roots(a[jj - 1] - a[jj], b[jj - 1] - b[jj], 0.0, lo, hi)
+    r = np.sort(np.array(roots))
+    r = r[(r > lo + MERGE) & (r < hi - MERGE)]
+    return r[np.concatenate(([True], np.diff(r) > MERGE))] if r.size else r  # merge coincident

@@ -1,0 +1,283 @@
+"""Offline simulation of one gait: the serpenoid driven through the computed-torque law, with
+normal forces from the vertical equilibrium and the DC-motor energy model.
+
+The yaw joints follow eq 54 exactly (eq 52), so the state integrated is the base w = [x_h, y_h,
+theta_1] and its rate. The grounding mask switches at closed-form phases; the integration is
+split there and each piece is integrated with classical RK4 on equal sub-steps.
+"""
+
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+from snake_sim.dynamics import base_velocity_at_rest, computed_torque, equations_of_motion
+from snake_sim.environments import viscous_coefficients
+from snake_sim.kinematics import center_of_mass, link_angles
+from snake_sim.robot import Robot
+from snake_sim.statics import EquilibriumSolver
+
+from snake_gait_controller.energy import energy_efficiency, pitch_power, yaw_power
+from snake_gait_controller.grounding import (
+    K_PHI,
+    check_end_links,
+    check_gait,
+    grounded_links,
+    switch_phases,
+)
+from snake_gait_controller.serpenoid import phi_max, serpenoid
+
+STEPS_PER_PERIOD = 256  # RK4 steps per gait period (more where a piece or friction needs it)
+INTERIOR = np.sqrt(2.0) - 1.0  # where a piece's mask is read: off the symmetric touch points
+STABILITY = 1.0  # RK4 step times the fastest friction rate c_yo max(p) / m
+
+
+@dataclass(frozen=True)
+class Case:
+    """One simulation: gait, serpenoid parameters, friction environment and robot."""
+
+    gait: str
+    alpha: float
+    omega: float
+    c_xo: float
+    c_yo: float
+    T: float = 2.0
+    links: int = 16
+    periods: float = 2.1
+    end_links: str = "serpenoid"
+    k_phi: float | None = None
+    steps_per_period: int = STEPS_PER_PERIOD
+
+    def __post_init__(self) -> None:
+        check_gait(self.gait)
+        check_end_links(self.end_links)
+        Robot(n=self.links)  # checks links
+        if not (np.isfinite(self.T) and self.T > 0.0):
+            raise ValueError(f"T must be > 0; got {self.T!r}")
+        a_hi = self.links / (4.0 * self.T)
+        if not 0.0 < self.alpha < a_hi:
+            raise ValueError(
+                f"alpha must be in (0, {a_hi:g}) rad (n/(4T), so that |phi| < pi/2); "
+                f"got {self.alpha!r}"
+            )
+        for name in ("omega", "periods"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0.0):
+                raise ValueError(f"{name} must be > 0; got {value!r}")
+        for name in ("c_xo", "c_yo"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value >= 0.0):
+                raise ValueError(f"{name} must be >= 0 s/m; got {value!r}")
+        if self.k_phi is not None and not 0.0 < self.k_phi <= 1.0:
+            raise ValueError(f"k_phi must be in (0, 1]; got {self.k_phi!r}")
+        if self.steps_per_period < 8:
+            raise ValueError(f"steps_per_period must be >= 8; got {self.steps_per_period!r}")
+
+    @property
+    def robot(self) -> Robot:
+        return Robot(n=self.links)
+
+    @property
+    def k(self) -> float:
+        return K_PHI[self.gait] if self.k_phi is None else self.k_phi
+
+    @property
+    def t_end(self) -> float:
+        return self.periods * 2.0 * np.pi / self.omega
+
+    def end_angles(self, psi: float) -> tuple[float, float] | None:
+        """phi_0, phi_n for the grounding criteria under the end-link convention."""
+        if self.end_links == "single":
+            return None
+        if self.end_links == "zero":
+            return (0.0, 0.0)
+        ends, _, _ = serpenoid(psi, self.omega, self.alpha, self.T, self.links, [0, self.links])
+        return float(ends[0]), float(ends[1])
+
+    def mask(self, t: float) -> np.ndarray:
+        """Grounding mask at time t."""
+        psi = self.omega * t
+        phi, _, _ = serpenoid(psi, self.omega, self.alpha, self.T, self.links)
+        th = self.k * phi_max(self.alpha, self.T, self.links)
+        return grounded_links(phi, self.gait, th, self.end_angles(psi))
+
+    def breakpoints(self) -> np.ndarray:
+        """0, every mask switch time, t_end."""
+        psi = switch_phases(self.gait, self.k, self.T, self.links, self.end_links, 0.0,
+                            self.omega * self.t_end)
+        return np.concatenate(([0.0], psi / self.omega, [self.t_end]))
+
+
+@dataclass
+class Result:
+    """Figures of one simulation, and its time series when recorded."""
+
+    case: Case
+    speed: float
+    efficiency: float
+    E_total: float
+    E_yaw: float
+    E_pitch: float
+    cm_start: np.ndarray
+    cm_end: np.ndarray
+    steps: int
+    infeasible_steps: int
+    e_yaw: np.ndarray  # per joint [J]
+    e_pitch: np.ndarray  # per joint [J]
+    series: dict[str, np.ndarray] = field(default_factory=dict)
+
+    @property
+    def status(self) -> str:
+        return "ok" if self.infeasible_steps == 0 else "infeasible"
+
+    def summary(self) -> dict:
+        """JSON-ready figures (the `simulate --json` object)."""
+        return {
+            **{k: v for k, v in asdict(self.case).items()},
+            "status": self.status,
+            "speed": self.speed,
+            "efficiency": self.efficiency,
+            "E_total": self.E_total,
+            "E_yaw": self.E_yaw,
+            "E_pitch": self.E_pitch,
+            "E_pitch_ratio": self.E_pitch / self.E_total if self.E_total > 0 else float("nan"),
+            "distance": float(np.linalg.norm(self.cm_end - self.cm_start)),
+            "cm_start": self.cm_start.tolist(),
+            "cm_end": self.cm_end.tolist(),
+            "t_end": self.case.t_end,
+            "steps": self.steps,
+            "infeasible_steps": self.infeasible_steps,
+        }
+
+
+class _StageCache:
+    """Everything at one time that does not depend on the base state: the serpenoid, the
+    equilibrium and the friction coefficients. RK4 asks for each stage time twice."""
+
+    def __init__(self, case: Case, solver: EquilibriumSolver) -> None:
+        self.case, self.solver, self.robot = case, solver, case.robot
+        self.t: float | None = None
+        self.infeasible = 0
+
+    def at(self, t: float, mask: np.ndarray) -> "_StageCache":
+        if t != self.t:
+            c = self.case
+            self.t = t
+            self.phi, self.phi_dot, self.phi_ddot = serpenoid(c.omega * t, c.omega, c.alpha, c.T,
+                                                              c.links)
+            eq = self.solver.solve(self.phi, mask)
+            if not eq.solved:  # the shape cannot stand: the lifted links drop (all grounded)
+                self.infeasible += 1
+                eq = self.solver.solve(self.phi, np.ones(c.links, dtype=bool))
+            self.mask, self.p, self.tau_hat = mask, eq.p, eq.tau_hat
+            self.c_x, self.c_y, self.c_theta = viscous_coefficients(eq.p, c.c_xo, c.c_yo,
+                                                                    self.robot.l)
+            self.p_pitch = pitch_power(eq.tau_hat)
+        return self
+
+
+def _derivative(stage: _StageCache, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """d/dt of [w, w_dot, e_yaw, e_pitch], and the yaw torques."""
+    q = np.concatenate((y[:3], stage.phi))
+    q_dot = np.concatenate((y[3:6], stage.phi_dot))
+    H, W_vec, C = equations_of_motion(q, q_dot, stage.c_x, stage.c_y, stage.c_theta, stage.robot)
+    tau, w_ddot = computed_torque(H, W_vec, C @ q_dot, stage.phi_ddot)  # eq 50
+    dy = np.concatenate((y[3:6], w_ddot, yaw_power(tau, stage.phi_dot), stage.p_pitch))
+    return dy, tau
+
+
+def initial_state(case: Case) -> np.ndarray:
+    """[w, w_dot, e_yaw, e_pitch] at t = 0: q(0) = [0, 0, alpha, phi(0)] (sec V.A)."""
+    n = case.links
+    phi, phi_dot, _ = serpenoid(0.0, case.omega, case.alpha, case.T, n)
+    q = np.concatenate(([0.0, 0.0, case.alpha], phi))
+    w_dot = base_velocity_at_rest(q, phi_dot, case.robot)
+    return np.concatenate((q[:3], w_dot, np.zeros(2 * (n - 1))))
+
+
+def _cm(y: np.ndarray, phi: np.ndarray, l: float) -> np.ndarray:  # noqa: E741
+    return center_of_mass(y[0], y[1], link_angles(y[2], phi), l)
+
+
+def simulate(case: Case, record: bool = False, solver: EquilibriumSolver | None = None) -> Result:
+    """Integrate one case over case.periods gait periods."""
+    robot = case.robot
+    solver = solver or EquilibriumSolver(robot.n, robot.m, robot.l, robot.g)
+    stage = _StageCache(case, solver)
+    y = initial_state(case)
+    h_max = 2.0 * np.pi / case.omega / case.steps_per_period
+    bp = case.breakpoints()
+    series: dict[str, list] = {k: [] for k in ("t", "q", "q_dot", "tau", "tau_hat", "p", "mask")}
+    steps = 0
+    phi0, _, _ = serpenoid(0.0, case.omega, case.alpha, case.T, robot.n)
+    cm_start = _cm(y, phi0, robot.l)
+    for t0, t1 in zip(bp[:-1], bp[1:], strict=True):
+        if t1 <= t0:
+            continue
+        mask = case.mask(t0 + INTERIOR * (t1 - t0))
+        s0 = stage.at(t0, mask)
+        rate = case.c_yo * float(np.max(s0.p)) / robot.m  # fastest friction mode, 1/s
+        h_cap = STABILITY / rate if rate > 0 else np.inf
+        n_sub = int(np.ceil((t1 - t0) / min(h_max, h_cap) - 1e-9))
+        h = (t1 - t0) / n_sub
+        for k in range(n_sub):
+            t = t0 + k * h
+            k1, tau = _derivative(stage.at(t, mask), y)
+            if record:
+                _record(series, t, y, stage, tau)
+            k2, _ = _derivative(stage.at(t + 0.5 * h, mask), y + 0.5 * h * k1)
+            k3, _ = _derivative(stage, y + 0.5 * h * k2)
+            k4, _ = _derivative(stage.at(t0 + (k + 1) * h, mask), y + h * k3)
+            y = y + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+            steps += 1
+    if record:
+        _, tau = _derivative(stage, y)
+        _record(series, case.t_end, y, stage, tau)
+    n1 = robot.n - 1
+    e_yaw, e_pitch = y[6:6 + n1], y[6 + n1:]
+    phi_end, _, _ = serpenoid(case.omega * case.t_end, case.omega, case.alpha, case.T, robot.n)
+    cm_end = _cm(y, phi_end, robot.l)
+    distance = float(np.linalg.norm(cm_end - cm_start))
+    E_yaw, E_pitch = float(e_yaw.sum()), float(e_pitch.sum())
+    E_total = E_yaw + E_pitch  # eq 42
+    return Result(
+        case=case,
+        speed=distance / case.t_end,
+        efficiency=energy_efficiency(distance, E_total),
+        E_total=E_total,
+        E_yaw=E_yaw,
+        E_pitch=E_pitch,
+        cm_start=cm_start,
+        cm_end=cm_end,
+        steps=steps,
+        infeasible_steps=stage.infeasible,
+        e_yaw=e_yaw,
+        e_pitch=e_pitch,
+        series={k: np.array(v) for k, v in series.items()} if record else {},
+    )
+
+
+def _record(series: dict[str, list], t: float, y: np.ndarray, stage: _StageCache,
+            tau: np.ndarray) -> None:
+    series["t"].append(t)
+    series["q"].append(np.concatenate((y[:3], stage.phi)))
+    series["q_dot"].append(np.concatenate((y[3:6], stage.phi_dot)))
+    series["tau"].append(tau)
+    series["tau_hat"].append(stage.tau_hat)
+    series["p"].append(stage.p)
+    series["mask"].append(stage.mask)
+
+
+def simulate_summary(
+    gait: str,
+    alpha: float,
+    omega: float,
+    c_xo: float,
+    c_yo: float,
+    T: float = 2.0,
+    links: int = 16,
+    periods: float = 2.1,
+    end_links: str = "serpenoid",
+) -> dict:
+    """The `simulate --json` figures of one case (used by sweeps)."""
+    case = Case(gait, alpha, omega, c_xo, c_yo, T=T, links=links, periods=periods,
+                end_links=end_links)
+    return simulate(case).summary()

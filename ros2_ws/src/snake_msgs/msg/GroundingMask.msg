@@ -1,0 +1,5 @@
+# Which links touch the ground at one control step (paper sec V.A-B).
+std_msgs/Header header   # stamp = simulation time of the step
+uint64 step              # control step index k
+string gait              # lateral_undulation | sidewinding | sinus_lifting
+bool[] grounded          # n values, link 1 (head) first

@@ -1,0 +1,6 @@
+# Normal forces the simulator applies during one control step.
+std_msgs/Header header   # stamp = simulation time of the step
+uint64 step              # control step index k
+float64[] p              # n normal forces [N], 0 for lifted links
+bool[] grounded          # n values: links that carry friction
+bool fallback            # true while valid pitch torques are missing: all links grounded

@@ -1,0 +1,12 @@
+# Serpenoid yaw-joint targets for one control step (paper eqs 54-55).
+std_msgs/Header header   # stamp = simulation time of the step
+uint64 step              # control step index k
+string gait              # lateral_undulation | sidewinding | sinus_lifting
+float64 alpha            # winding angle [rad]
+float64 omega            # bending angular frequency v [rad/s]
+float64 t_shape          # spatial frequency T (waves per body length)
+float64 k_phi            # grounding threshold factor
+float64 phase            # v t + phase offset of this step [rad]
+float64[] phi            # n-1 joint angles [rad], joint 1 first
+float64[] phi_dot        # n-1 joint rates [rad/s]
+float64[] phi_ddot       # n-1 joint accelerations [rad/s^2]

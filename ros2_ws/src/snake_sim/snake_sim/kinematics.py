@@ -1,0 +1,63 @@
+"""Planar kinematics of the snake: link angles, positions and Jacobians (paper eqs 3-9, 22, 31)."""
+
+from functools import lru_cache
+
+import numpy as np
+
+
+@lru_cache(maxsize=64)
+def K_matrix(n: int) -> np.ndarray:
+    """K of eq 6: 1 on the diagonal, 2 below it."""
+    K = 2.0 * np.tril(np.ones((n, n)), -1) + np.eye(n)  # eq 6
+    K.setflags(write=False)
+    return K
+
+
+@lru_cache(maxsize=64)
+def J_phi_theta(n: int) -> np.ndarray:
+    """J_phi_theta of eq 31: theta = J_phi_theta [theta_1, phi]."""
+    J = np.tril(np.ones((n, n)))  # eq 31
+    J.setflags(write=False)
+    return J
+
+
+def link_angles(theta_1: float, phi: np.ndarray) -> np.ndarray:
+    """Absolute link orientations theta (n,) from theta_1 and the yaw angles phi (n-1,) (eq 31)."""
+    return theta_1 + np.concatenate(([0.0], np.cumsum(phi)))  # theta_{i+1} = theta_i + phi_i
+
+
+def link_rates(theta_1_dot: float, phi_dot: np.ndarray) -> np.ndarray:
+    """theta_dot (n,) from theta_1_dot and phi_dot (eq 31, differentiated)."""
+    return link_angles(theta_1_dot, phi_dot)
+
+
+def link_positions(x_h: float, y_h: float, theta: np.ndarray, l: float) -> tuple[np.ndarray, np.ndarray]:  # noqa: E741
+    """Centres of the links (eq 5)."""
+    K = K_matrix(theta.size)
+    return x_h + l * (K @ np.cos(theta)), y_h + l * (K @ np.sin(theta))  # eq 5
+
+
+def joint_positions(x_h: float, y_h: float, theta: np.ndarray, l: float) -> tuple[np.ndarray, np.ndarray]:  # noqa: E741
+    """Head, the n-1 joints and the tail: the n+1 link end points."""
+    x = x_h + 2.0 * l * np.concatenate(([0.0], np.cumsum(np.cos(theta))))
+    y = y_h + 2.0 * l * np.concatenate(([0.0], np.cumsum(np.sin(theta))))
+    return x, y
+
+
+def link_jacobians(theta: np.ndarray, l: float) -> tuple[np.ndarray, np.ndarray]:  # noqa: E741
+    """J_qbar_x and J_qbar_y of eq 9: x_dot = J_x qbar_dot, y_dot = J_y qbar_dot."""
+    n = theta.size
+    lK = l * K_matrix(n)
+    J_x = np.zeros((n, n + 2))
+    J_y = np.zeros((n, n + 2))
+    J_x[:, 0] = 1.0
+    J_y[:, 1] = 1.0
+    J_x[:, 2:] = -lK * np.sin(theta)  # eq 9: -l K S_theta
+    J_y[:, 2:] = lK * np.cos(theta)  # eq 9: l K C_theta
+    return J_x, J_y
+
+
+def center_of_mass(x_h: float, y_h: float, theta: np.ndarray, l: float) -> np.ndarray:
+    """CM of the robot: the mean of the link centres (equal link masses)."""
+    x, y = link_positions(x_h, y_h, theta, l)
+    return np.array([x.mean(), y.mean()])
