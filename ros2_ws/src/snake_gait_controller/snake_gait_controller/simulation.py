@@ -155,10 +155,11 @@ class _StageCache:
     def __init__(self, case: Case, solver: EquilibriumSolver) -> None:
         self.case, self.solver, self.robot = case, solver, case.robot
         self.t: float | None = None
+        self.mask: np.ndarray | None = None
         self.infeasible = 0
 
     def at(self, t: float, mask: np.ndarray) -> "_StageCache":
-        if t != self.t:
+        if t != self.t or mask is not self.mask:
             c = self.case
             self.t = t
             self.phi, self.phi_dot, self.phi_ddot = serpenoid(c.omega * t, c.omega, c.alpha, c.T,

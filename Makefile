@@ -1,0 +1,25 @@
+# Entry points of the project; every target but lint first runs scripts/setup.sh
+# (idempotent, seconds when nothing changed).
+SHELL := /bin/bash
+QUICK ?= 0
+RUFF_PATHS := $(wildcard ros2_ws/src tests bench scripts)
+
+.PHONY: setup demo test bench sweep lint
+
+setup:
+	bash scripts/setup.sh
+
+demo: setup
+	bash scripts/demo.sh
+
+test: setup
+	bash scripts/test.sh
+
+bench: setup
+	bash scripts/bench.sh
+
+sweep: setup
+	QUICK=$(QUICK) bash scripts/sweep.sh
+
+lint: setup
+	.venv/bin/ruff check $(RUFF_PATHS)

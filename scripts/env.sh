@@ -1,0 +1,75 @@
+# shellcheck shell=bash
+# Source me (from any cwd):   source scripts/env.sh
+#
+# Default: activates .venv (ROS 2 Jazzy from PyPI wheels, made by scripts/setup.sh), puts the
+# venv's ament prefix on AMENT_PREFIX_PATH/CMAKE_PREFIX_PATH and sources the built workspace
+# (ros2_ws/install/local_setup.sh), so rclpy, snake_msgs, snake_sim and snake_gait_controller
+# import and the executables in ros2_ws/install/<pkg>/lib/<pkg>/ run.
+#
+# SNAKE_USE_SYSTEM_ROS=1: use a system ROS 2 install instead of the venv (docker image, a
+# machine with apt ROS): sources /opt/ros/$ROS_DISTRO/setup.bash (ROS_DISTRO default jazzy),
+# then the workspace.
+#
+# Never exits or changes the options of the calling shell; returns non-zero on error.
+
+_snake_env_main() {
+    local root venv ws distro
+    root="$(cd "$(dirname "${BASH_SOURCE[0]:-$0}")/.." && pwd)" || return 1
+    venv="$root/.venv"
+    ws="$root/ros2_ws/install"
+
+    if [ "${SNAKE_USE_SYSTEM_ROS:-0}" = 1 ]; then
+        distro="${ROS_DISTRO:-jazzy}"
+        if [ ! -f "/opt/ros/$distro/setup.bash" ]; then
+            echo "env.sh: SNAKE_USE_SYSTEM_ROS=1 but /opt/ros/$distro/setup.bash is missing" >&2
+            return 1
+        fi
+        # shellcheck disable=SC1090
+        . "/opt/ros/$distro/setup.bash" || return 1
+    else
+        if [ ! -f "$venv/bin/activate" ]; then
+            echo "env.sh: $venv is missing: run 'bash scripts/setup.sh' (or 'make setup') first" >&2
+            return 1
+        fi
+        # shellcheck disable=SC1091
+        . "$venv/bin/activate" || return 1
+        case ":${AMENT_PREFIX_PATH:-}:" in
+            *":$venv:"*) ;;
+            *) export AMENT_PREFIX_PATH="$venv${AMENT_PREFIX_PATH:+:$AMENT_PREFIX_PATH}" ;;
+        esac
+        case ":${CMAKE_PREFIX_PATH:-}:" in
+            *":$venv:"*) ;;
+            *) export CMAKE_PREFIX_PATH="$venv${CMAKE_PREFIX_PATH:+:$CMAKE_PREFIX_PATH}" ;;
+        esac
+        export ROS_VERSION=2 ROS_PYTHON_VERSION=3
+        export ROS_DISTRO="${ROS_DISTRO:-jazzy}"
+    fi
+
+    if [ -f "$ws/local_setup.sh" ]; then
+        # local_setup.sh finds its prefix from a path baked in at build time.
+        # shellcheck disable=SC1091
+        . "$ws/local_setup.sh" || return 1
+    else
+        echo "env.sh: $ws/local_setup.sh is missing: run 'bash scripts/setup.sh' first" >&2
+        return 1
+    fi
+
+    # The PyPI wheels ship Fast DDS only; a system install may default to it as well.
+    export RMW_IMPLEMENTATION="${RMW_IMPLEMENTATION:-rmw_fastrtps_cpp}"
+    export SNAKE_ROOT="$root"
+    return 0
+}
+
+# Run with the caller's errexit/nounset switched off (ROS setup scripts are not nounset-safe),
+# then switch back on what the caller had on.
+_snake_env_flags="$-"
+set +eu
+_snake_env_main
+_snake_env_rc=$?
+case "$_snake_env_flags" in *e*) set -e ;; esac
+case "$_snake_env_flags" in *u*) set -u ;; esac
+unset _snake_env_flags
+unset -f _snake_env_main
+# `return` works when sourced; the fallback keeps `bash scripts/env.sh` harmless.
+# shellcheck disable=SC2317
+return "$_snake_env_rc" 2>/dev/null || true
