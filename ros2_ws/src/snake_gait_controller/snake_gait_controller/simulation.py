@@ -1,19 +1,20 @@
 """Offline simulation of one gait: the serpenoid driven through the computed-torque law, with
 normal forces from the vertical equilibrium and the DC-motor energy model.
 
-The yaw joints follow eq 54 exactly (eq 52), so the state integrated is the base w = [x_h, y_h,
-theta_1] and its rate. The grounding mask switches at closed-form phases; the integration is
-split there and each piece is integrated with classical RK4 on equal sub-steps.
+The yaw joints follow eq 54 exactly (phi_ddot = u, eq 52, from a state on the reference). The
+grounding mask switches at closed-form phases; the integration is split there and each piece is
+integrated with classical RK4 on equal sub-steps.
 """
 
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
-from snake_sim.dynamics import base_velocity_at_rest, computed_torque, equations_of_motion
-from snake_sim.environments import viscous_coefficients
+from snake_sim.dynamics import base_velocity_at_rest
+from snake_sim.integrator import rk4_step
 from snake_sim.kinematics import center_of_mass, link_angles
 from snake_sim.robot import Robot
 from snake_sim.statics import EquilibriumSolver
+from snake_sim.tracking import Contact, closed_loop
 
 from snake_gait_controller.energy import energy_efficiency, pitch_power, yaw_power
 from snake_gait_controller.grounding import (
@@ -149,8 +150,8 @@ class Result:
 
 
 class _StageCache:
-    """Everything at one time that does not depend on the base state: the serpenoid, the
-    equilibrium and the friction coefficients. RK4 asks for each stage time twice."""
+    """Everything at one time that does not depend on the state: the serpenoid reference, the
+    equilibrium and the friction. RK4 asks for each stage time twice."""
 
     def __init__(self, case: Case, solver: EquilibriumSolver) -> None:
         self.case, self.solver, self.robot = case, solver, case.robot
@@ -161,81 +162,71 @@ class _StageCache:
     def at(self, t: float, mask: np.ndarray) -> "_StageCache":
         if t != self.t or mask is not self.mask:
             c = self.case
-            self.t = t
-            self.phi, self.phi_dot, self.phi_ddot = serpenoid(c.omega * t, c.omega, c.alpha, c.T,
-                                                              c.links)
-            eq = self.solver.solve(self.phi, mask)
+            self.t, self.mask = t, mask
+            self.reference = serpenoid(c.omega * t, c.omega, c.alpha, c.T, c.links)
+            eq = self.solver.solve(self.reference[0], mask)
             if not eq.solved:  # the shape cannot stand: the lifted links drop (all grounded)
                 self.infeasible += 1
-                eq = self.solver.solve(self.phi, np.ones(c.links, dtype=bool))
-            self.mask, self.p, self.tau_hat = mask, eq.p, eq.tau_hat
-            self.c_x, self.c_y, self.c_theta = viscous_coefficients(eq.p, c.c_xo, c.c_yo,
-                                                                    self.robot.l)
-            self.p_pitch = pitch_power(eq.tau_hat)
+                eq = self.solver.solve(self.reference[0], np.ones(c.links, dtype=bool))
+            self.tau_hat = eq.tau_hat
+            self.contact = Contact.from_normal_forces(eq.p, c.c_xo, c.c_yo, self.robot.l)
+            self.pitch_power = pitch_power(eq.tau_hat)
         return self
 
-
-def _derivative(stage: _StageCache, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """d/dt of [w, w_dot, e_yaw, e_pitch], and the yaw torques."""
-    q = np.concatenate((y[:3], stage.phi))
-    q_dot = np.concatenate((y[3:6], stage.phi_dot))
-    H, W_vec, C = equations_of_motion(q, q_dot, stage.c_x, stage.c_y, stage.c_theta, stage.robot)
-    tau, w_ddot = computed_torque(H, W_vec, C @ q_dot, stage.phi_ddot)  # eq 50
-    dy = np.concatenate((y[3:6], w_ddot, yaw_power(tau, stage.phi_dot), stage.p_pitch))
-    return dy, tau
+    def derivative(self, y: np.ndarray) -> np.ndarray:
+        """d/dt of [q, q_dot, e_yaw, e_pitch]."""
+        n2 = 2 * (self.robot.n + 2)
+        dy, tau = closed_loop(y[:n2], self.reference, self.contact, self.robot)  # eqs 50-52
+        return np.concatenate((dy, yaw_power(tau, y[n2 - self.robot.n + 1:n2]),
+                               self.pitch_power))
 
 
 def initial_state(case: Case) -> np.ndarray:
-    """[w, w_dot, e_yaw, e_pitch] at t = 0: q(0) = [0, 0, alpha, phi(0)] (sec V.A)."""
+    """[q, q_dot, e_yaw, e_pitch] at t = 0: q(0) = [0, 0, alpha, phi(0)], phi_dot(0) from eq 54,
+    and the base velocity that leaves the CM at rest with zero angular momentum (sec V.A)."""
     n = case.links
     phi, phi_dot, _ = serpenoid(0.0, case.omega, case.alpha, case.T, n)
     q = np.concatenate(([0.0, 0.0, case.alpha], phi))
     w_dot = base_velocity_at_rest(q, phi_dot, case.robot)
-    return np.concatenate((q[:3], w_dot, np.zeros(2 * (n - 1))))
+    return np.concatenate((q, w_dot, phi_dot, np.zeros(2 * (n - 1))))
 
 
-def _cm(y: np.ndarray, phi: np.ndarray, l: float) -> np.ndarray:  # noqa: E741
-    return center_of_mass(y[0], y[1], link_angles(y[2], phi), l)
+def _cm(y: np.ndarray, robot: Robot) -> np.ndarray:
+    return center_of_mass(y[0], y[1], link_angles(y[2], y[3:robot.n + 2]), robot.l)
 
 
-def simulate(case: Case, record: bool = False, solver: EquilibriumSolver | None = None) -> Result:
-    """Integrate one case over case.periods gait periods."""
+def simulate(case: Case, record: bool = False, solver: EquilibriumSolver | None = None,
+             y0: np.ndarray | None = None) -> Result:
+    """Integrate one case over case.periods gait periods (from ``y0``, default sec V.A)."""
     robot = case.robot
     solver = solver or EquilibriumSolver(robot.n, robot.m, robot.l, robot.g)
     stage = _StageCache(case, solver)
-    y = initial_state(case)
+    y = initial_state(case) if y0 is None else y0.copy()
     h_max = 2.0 * np.pi / case.omega / case.steps_per_period
-    bp = case.breakpoints()
     series: dict[str, list] = {k: [] for k in ("t", "q", "q_dot", "tau", "tau_hat", "p", "mask")}
     steps = 0
-    phi0, _, _ = serpenoid(0.0, case.omega, case.alpha, case.T, robot.n)
-    cm_start = _cm(y, phi0, robot.l)
+    cm_start = _cm(y, robot)
+    bp = case.breakpoints()
     for t0, t1 in zip(bp[:-1], bp[1:], strict=True):
-        if t1 <= t0:
-            continue
         mask = case.mask(t0 + INTERIOR * (t1 - t0))
-        s0 = stage.at(t0, mask)
-        rate = case.c_yo * float(np.max(s0.p)) / robot.m  # fastest friction mode, 1/s
-        h_cap = STABILITY / rate if rate > 0 else np.inf
-        n_sub = int(np.ceil((t1 - t0) / min(h_max, h_cap) - 1e-9))
+
+        def f(t: float, y: np.ndarray, mask: np.ndarray = mask) -> np.ndarray:
+            return stage.at(t, mask).derivative(y)
+
+        rate = case.c_yo * float(np.max(stage.at(t0, mask).contact.p)) / robot.m
+        h_cap = STABILITY / rate if rate > 0 else np.inf  # fastest friction mode, 1/s
+        n_sub = max(1, int(np.ceil((t1 - t0) / min(h_max, h_cap) - 1e-9)))
         h = (t1 - t0) / n_sub
         for k in range(n_sub):
-            t = t0 + k * h
-            k1, tau = _derivative(stage.at(t, mask), y)
             if record:
-                _record(series, t, y, stage, tau)
-            k2, _ = _derivative(stage.at(t + 0.5 * h, mask), y + 0.5 * h * k1)
-            k3, _ = _derivative(stage, y + 0.5 * h * k2)
-            k4, _ = _derivative(stage.at(t0 + (k + 1) * h, mask), y + h * k3)
-            y = y + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+                _record(series, t0 + k * h, y, stage.at(t0 + k * h, mask))
+            y = rk4_step(f, t0 + k * h, y, h)
             steps += 1
     if record:
-        _, tau = _derivative(stage, y)
-        _record(series, case.t_end, y, stage, tau)
+        _record(series, case.t_end, y, stage)
     n1 = robot.n - 1
-    e_yaw, e_pitch = y[6:6 + n1], y[6 + n1:]
-    phi_end, _, _ = serpenoid(case.omega * case.t_end, case.omega, case.alpha, case.T, robot.n)
-    cm_end = _cm(y, phi_end, robot.l)
+    e_yaw, e_pitch = y[-2 * n1:-n1], y[-n1:]
+    cm_end = _cm(y, robot)
     distance = float(np.linalg.norm(cm_end - cm_start))
     E_yaw, E_pitch = float(e_yaw.sum()), float(e_pitch.sum())
     E_total = E_yaw + E_pitch  # eq 42
@@ -256,14 +247,15 @@ def simulate(case: Case, record: bool = False, solver: EquilibriumSolver | None 
     )
 
 
-def _record(series: dict[str, list], t: float, y: np.ndarray, stage: _StageCache,
-            tau: np.ndarray) -> None:
+def _record(series: dict[str, list], t: float, y: np.ndarray, stage: _StageCache) -> None:
+    n2 = stage.robot.n + 2
+    _, tau = closed_loop(y[:2 * n2], stage.reference, stage.contact, stage.robot)
     series["t"].append(t)
-    series["q"].append(np.concatenate((y[:3], stage.phi)))
-    series["q_dot"].append(np.concatenate((y[3:6], stage.phi_dot)))
+    series["q"].append(y[:n2].copy())
+    series["q_dot"].append(y[n2:2 * n2].copy())
     series["tau"].append(tau)
     series["tau_hat"].append(stage.tau_hat)
-    series["p"].append(stage.p)
+    series["p"].append(stage.contact.p)
     series["mask"].append(stage.mask)
 
 

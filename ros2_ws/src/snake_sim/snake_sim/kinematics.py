@@ -31,20 +31,24 @@ def link_rates(theta_1_dot: float, phi_dot: np.ndarray) -> np.ndarray:
     return link_angles(theta_1_dot, phi_dot)
 
 
-def link_positions(x_h: float, y_h: float, theta: np.ndarray, l: float) -> tuple[np.ndarray, np.ndarray]:  # noqa: E741
+def link_positions(
+    x_h: float, y_h: float, theta: np.ndarray, l: float
+) -> tuple[np.ndarray, np.ndarray]:
     """Centres of the links (eq 5)."""
     K = K_matrix(theta.size)
     return x_h + l * (K @ np.cos(theta)), y_h + l * (K @ np.sin(theta))  # eq 5
 
 
-def joint_positions(x_h: float, y_h: float, theta: np.ndarray, l: float) -> tuple[np.ndarray, np.ndarray]:  # noqa: E741
+def joint_positions(
+    x_h: float, y_h: float, theta: np.ndarray, l: float
+) -> tuple[np.ndarray, np.ndarray]:
     """Head, the n-1 joints and the tail: the n+1 link end points."""
     x = x_h + 2.0 * l * np.concatenate(([0.0], np.cumsum(np.cos(theta))))
     y = y_h + 2.0 * l * np.concatenate(([0.0], np.cumsum(np.sin(theta))))
     return x, y
 
 
-def link_jacobians(theta: np.ndarray, l: float) -> tuple[np.ndarray, np.ndarray]:  # noqa: E741
+def link_jacobians(theta: np.ndarray, l: float) -> tuple[np.ndarray, np.ndarray]:
     """J_qbar_x and J_qbar_y of eq 9: x_dot = J_x qbar_dot, y_dot = J_y qbar_dot."""
     n = theta.size
     lK = l * K_matrix(n)

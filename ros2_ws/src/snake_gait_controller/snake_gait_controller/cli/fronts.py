@@ -1,0 +1,59 @@
+"""``fronts``: Pareto-front analysis of a sweep table (summary, JSON, Figs 12-14, 17)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from snake_gait_controller.fronts import analyse, load_table, plot_all, summary_lines
+
+
+def _strict(obj: Any) -> Any:
+    """NaN/inf to null so the output is strict JSON."""
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: _strict(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_strict(v) for v in obj]
+    return obj
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="fronts", description=__doc__)
+    p.add_argument("table", metavar="TABLE.csv", help="table written by `sweep`")
+    p.add_argument("--plots", metavar="DIR", help="write the figures into DIR")
+    p.add_argument("--format", default="png", help="figure format: png|svg|pdf (png)")
+    p.add_argument("--json", action="store_true", help="print the analysis as JSON instead")
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Print the per-environment summary (or JSON) and write the plots."""
+    p = build_parser()
+    a = p.parse_args(argv)
+    if a.format not in ("png", "svg", "pdf"):
+        p.error(f"--format must be one of png, svg, pdf; got {a.format!r}")
+    if not Path(a.table).is_file():
+        p.error(f"TABLE.csv must be an existing sweep table; got {a.table!r}")
+    rows = load_table(a.table)
+    an = analyse(rows)
+    if a.json:
+        json.dump(_strict(an), sys.stdout, indent=1)
+        print()
+    else:
+        for line in summary_lines(an):
+            print(line)
+    if a.plots:
+        for path in plot_all(rows, a.plots, a.format, analysis=an).values():
+            print(f"wrote {path}", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

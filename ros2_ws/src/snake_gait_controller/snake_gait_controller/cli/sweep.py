@@ -1,0 +1,116 @@
+"""``sweep``: run the sec V.D parameter sweep into a resumable CSV table."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+from snake_gait_controller.sweep import (
+    DEFAULTS,
+    GAITS,
+    plan,
+    run_sweep,
+    sample_cases,
+    simulate_summary,
+)
+
+ENV_NAMES = tuple("abcdefgh")
+END_LINKS = ("serpenoid", "zero", "single")
+
+
+def _names(values: list[str] | None, default: Sequence[str]) -> list[str]:
+    """Space- and/or comma-separated names, de-duplicated in order; default if none given."""
+    out = [v.strip() for item in values or [] for v in item.split(",") if v.strip()]
+    return list(dict.fromkeys(out)) or list(default)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="sweep", description=__doc__)
+    p.add_argument("--out", required=True, metavar="TABLE.csv", help="CSV table (resumed)")
+    p.add_argument("--samples", type=int, default=1500, help="(omega, alpha) samples (1500)")
+    p.add_argument("--seed", type=int, default=0, help="PCG64 seed (0)")
+    p.add_argument("--gaits", nargs="+", metavar="GAIT", help=f"subset of {', '.join(GAITS)}")
+    p.add_argument("--envs", nargs="+", metavar="ENV", help="environments, e.g. a,b,c (all)")
+    p.add_argument("--omega-range", nargs=2, type=float, default=(0.01, 50.0),
+                   metavar=("LO", "HI"), help="omega range in rad/s (0.01 50)")
+    p.add_argument("--alpha-range", nargs=2, type=float, default=(0.01, 1.4),
+                   metavar=("LO", "HI"), help="alpha range in rad (0.01 1.4)")
+    p.add_argument("--omega-log", action="store_true", help="sample omega log-uniformly")
+    p.add_argument("--grid", action="store_true", help="regular grid of ~SAMPLES points")
+    p.add_argument("--workers", type=int, help="local worker processes (CPU count)")
+    p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="Dask scheduler address")
+    p.add_argument("--chunk-size", type=int, help="cases per task (auto)")
+    p.add_argument("--links", type=int, default=DEFAULTS["links"], help="links (16)")
+    p.add_argument("--periods", type=float, default=DEFAULTS["periods"],
+                   help="simulated gait periods (2.1)")
+    p.add_argument("--end-links", default=DEFAULTS["end_links"],
+                   help=f"end-link rule: {'|'.join(END_LINKS)} (serpenoid)")
+    p.add_argument("--no-progress", action="store_true", help="no progress output")
+    p.add_argument("--run", metavar="MODULE:FUNC",
+                   help="simulate function to call instead of the physics (testing)")
+    return p
+
+
+def _validate(p: argparse.ArgumentParser, a: argparse.Namespace) -> None:
+    T = DEFAULTS["T"]
+    if a.samples < 1:
+        p.error(f"--samples must be an integer >= 1; got {a.samples}")
+    if a.links < 2:
+        p.error(f"--links must be an integer >= 2; got {a.links}")
+    if not a.periods > 0:
+        p.error(f"--periods must be > 0; got {a.periods}")
+    if a.end_links not in END_LINKS:
+        p.error(f"--end-links must be one of {', '.join(END_LINKS)}; got {a.end_links!r}")
+    wlo, whi = a.omega_range
+    if not 0 < wlo < whi < float("inf"):
+        p.error(f"--omega-range must satisfy 0 < LO < HI (rad/s); got {wlo:g} {whi:g}")
+    alo, ahi = a.alpha_range
+    amax = a.links / (4 * T)
+    if not 0 < alo < ahi < amax:
+        p.error(f"--alpha-range must satisfy 0 < LO < HI < links/(4T) = {amax:g} (rad); "
+                f"got {alo:g} {ahi:g}")
+    if a.workers is not None and a.workers < 1:
+        p.error(f"--workers must be an integer >= 1; got {a.workers}")
+    if a.chunk_size is not None and a.chunk_size < 1:
+        p.error(f"--chunk-size must be an integer >= 1; got {a.chunk_size}")
+    if a.scheduler is not None and not a.scheduler.startswith(("tcp://", "tls://", "inproc://")):
+        p.error(f"--scheduler must be an address like tcp://HOST:PORT; got {a.scheduler!r}")
+    for opt, vals, allowed in (("--gaits", a.gaits, GAITS), ("--envs", a.envs, ENV_NAMES)):
+        bad = [v for v in _names(vals, ()) if v not in allowed]
+        if bad:
+            p.error(f"{opt} must be chosen from {', '.join(allowed)}; got {', '.join(bad)}")
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Parse, plan, run; returns the exit status (argparse exits 2 on bad values)."""
+    p = build_parser()
+    a = p.parse_args(argv)
+    _validate(p, a)
+    gaits = _names(a.gaits, GAITS)
+    envs = _names(a.envs, ENV_NAMES)
+    samples = sample_cases(a.samples, a.seed, tuple(a.omega_range), tuple(a.alpha_range),
+                           omega_log=a.omega_log, grid=a.grid)
+    cases = plan(gaits, envs, samples, links=a.links, periods=a.periods,
+                 end_links=a.end_links)
+    run = simulate_summary
+    if a.run:
+        mod, _, fn = a.run.partition(":")
+        try:
+            run = getattr(importlib.import_module(mod), fn)
+        except (ImportError, AttributeError, ValueError) as exc:
+            p.error(f"--run must name an importable MODULE:FUNC; got {a.run!r} ({exc})")
+    try:
+        stats = run_sweep(cases, a.out, workers=a.workers, scheduler=a.scheduler, run=run,
+                          chunk_size=a.chunk_size, progress=not a.no_progress)
+    except RuntimeError as exc:
+        print(f"sweep: error: {exc}", file=sys.stderr)
+        return 1
+    print(f"sweep: {a.out}: {stats['total']} cases, {stats['skipped']} already done, "
+          f"{stats['done']} run now ({stats['errors']} errors)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,164 @@
+"""Markdown results report for a sweep table: figures plus the sec V.D claims with verdicts.
+
+Every verdict is computed from the table through ``fronts.analyse``; only the paper's claims
+(numbers, environment lists) and the tolerances below are fixed here.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from snake_gait_controller.fronts import Rows, analyse, load_table, plot_all, summary_lines
+
+# A crossing "about" the paper's speed: within this factor of it.
+SPEED_FACTOR = 2.0
+# "1/4 to 1/2": the SW/SL ratio of c_yo-doubling improvements, widened by 25% either side.
+GAIN_RATIO_BAND = (0.25 / 1.25, 0.5 * 1.25)
+LU_SW_CRITICAL = {"a": 6.5e-3, "c": 1.1e-2, "e": 1.5e-2, "g": 5.0e-2}
+
+Claim = dict[str, str]
+
+
+def _claim(cid: str, text: str, fig: str, ours: str, ok: bool | None) -> Claim:
+    verdict = "no data" if ok is None else ("holds" if ok else "differs")
+    return {"id": cid, "claim": text, "figure": fig, "ours": ours, "verdict": verdict}
+
+
+def _pair(an: Mapping[str, Any], env: str, pair: str) -> dict[str, Any] | None:
+    c = an["envs"].get(env, {}).get("crossings", {}).get(pair)
+    return c if c and c["bands"] else None
+
+
+def _winners(c: Mapping[str, Any]) -> list[str]:
+    return [w for _, _, w in c["bands"]]
+
+
+def _fmt_pair(env: str, c: Mapping[str, Any] | None) -> str:
+    if c is None:
+        return f"({env}) no overlap/data"
+    sp = ", ".join(f"{v:.2g}" for v in c["speeds"]) or "none"
+    return f"({env}) crossings {sp}; bands {'/'.join(_winners(c))}"
+
+
+def _all(results: Sequence[bool | None]) -> bool | None:
+    return None if not results or any(r is None for r in results) else all(results)
+
+
+def _band_claim(an: Mapping[str, Any], cid: str, text: str, envs: str, pair: str,
+                want: Sequence[str]) -> Claim:
+    got = {e: _pair(an, e, pair) for e in envs}
+    oks = [None if c is None else _winners(c) == list(want) for c in got.values()]
+    ours = "; ".join(_fmt_pair(e, c) for e, c in got.items())
+    return _claim(cid, text, "fig13_fronts", ours, _all(oks))
+
+
+def evaluate_claims(an: Mapping[str, Any]) -> list[Claim]:
+    """The sec V.D claims, each with our numbers and a holds/differs/no data verdict."""
+    out: list[Claim] = []
+    for env, v in LU_SW_CRITICAL.items():
+        c = _pair(an, env, "LU-SW")
+        ok = None
+        if c is not None:
+            sp = c["speeds"]
+            ok = (len(sp) == 1 and _winners(c) == ["LU", "SW"]
+                  and abs(math.log(sp[0] / v)) <= math.log(SPEED_FACTOR))
+        out.append(_claim(f"LU-SW-{env}", f"({env}) one LU/SW crossing near {v:.2g} m/s, "
+                          "LU better below", "fig13_fronts", _fmt_pair(env, c), ok))
+    out.append(_band_claim(an, "LU-SW-bdf", "SW beats LU at all speeds in b, d, f", "bdf",
+                           "LU-SW", ["SW"]))
+    out.append(_band_claim(an, "LU-SW-h", "(h) two LU/SW crossings, LU wins the middle band",
+                           "h", "LU-SW", ["SW", "LU", "SW"]))
+    out.append(_band_claim(an, "SL-SW-aceg", "one SL/SW crossing in a, c, e, g, SL better "
+                           "below it", "aceg", "SL-SW", ["SL", "SW"]))
+    out.append(_band_claim(an, "SL-SW-d", "(d) two SL/SW crossings, SL better in the middle",
+                           "d", "SL-SW", ["SW", "SL", "SW"]))
+    out.append(_band_claim(an, "SL-SW-fh", "one SL/SW crossing in f and h (low speed, SL "
+                           "better below)", "fh", "SL-SW", ["SL", "SW"]))
+    best, oks = [], []
+    for env in "abcdefgh":
+        d = an["envs"].get(env)
+        want = "SL" if env in "gh" else "SW"
+        got = d["best_coverage"] if d else None
+        best.append(f"({env}) {got or '-'}")
+        oks.append(None if got is None else got == want)
+    out.append(_claim("best-overall", "SL most efficient overall in g, h (large friction "
+                      "ratio), SW elsewhere (gait winning the widest speed range)",
+                      "fig13_fronts", ", ".join(best), _all(oks)))
+    out += _pitch_claims(an)
+    out.append(_gain_claim(an))
+    return out
+
+
+def _pitch_claims(an: Mapping[str, Any]) -> list[Claim]:
+    sw, sl = an["pitch_trend"].get("SW", {}), an["pitch_trend"].get("SL", {})
+    common = sorted(set(sw) & set(sl))
+    larger = [sw[e]["median_ratio"] > sl[e]["median_ratio"] for e in common]
+    ours = ", ".join(f"({e}) {sw[e]['median_ratio']:.2f} vs {sl[e]['median_ratio']:.2f}"
+                     for e in common)
+    first = _claim("pitch-larger", "E_pitch/E_total on the fronts larger for SW than SL "
+                   "(median per environment)", "fig14_pitch_ratio", ours or "-",
+                   all(larger) if common else None)
+    rhos = {g: [v["spearman_speed"] for v in d.values() if math.isfinite(v["spearman_speed"])]
+            for g, d in (("SW", sw), ("SL", sl))}
+    med = {g: float(np.median(r)) if r else math.nan for g, r in rhos.items()}
+    ok = None if any(math.isnan(m) for m in med.values()) else all(m < 0 for m in med.values())
+    second = _claim("pitch-falls", "E_pitch/E_total falls with speed in both gaits (median "
+                    "Spearman rho over environments < 0)", "fig14_pitch_ratio",
+                    ", ".join(f"{g} rho {m:.2f}" for g, m in med.items()), ok)
+    return [first, second]
+
+
+def _gain_claim(an: Mapping[str, Any]) -> Claim:
+    parts, oks = [], []
+    lo, hi = GAIN_RATIO_BAND
+    for pair, gains in an["cyo_doubling"].items():
+        sw, sl = gains.get("SW", {}).get("median"), gains.get("SL", {}).get("median")
+        if sw is None or sl is None or not (math.isfinite(sw) and math.isfinite(sl)):
+            parts.append(f"{pair}: n/a")
+            oks.append(None)
+            continue
+        if sl <= 1:
+            parts.append(f"{pair}: SW x{sw:.3g}, SL x{sl:.3g} (SL does not improve)")
+            oks.append(False)
+            continue
+        r = (sw - 1) / (sl - 1)
+        parts.append(f"{pair}: SW x{sw:.3g}, SL x{sl:.3g}, ratio of gains {r:.2f}")
+        oks.append(lo <= r <= hi)
+    return _claim("cyo-doubling", "doubling c_yo (e->g, f->h) improves SW 1/4 to 1/2 as much "
+                  "as SL (median front efficiency gain - 1)", "fig17_fronts_by_gait",
+                  "; ".join(parts) or "-", _all(oks))
+
+
+def write_results_report(table: str | os.PathLike[str] | Rows, out_md: str | os.PathLike[str],
+                         fig_dir: str | os.PathLike[str], fmt: str = "png") -> list[Claim]:
+    """Write the markdown report (figures embedded, claims table); returns the claims."""
+    rows = load_table(table) if isinstance(table, (str, os.PathLike)) else table
+    an = analyse(rows)
+    figs = plot_all(rows, fig_dir, fmt, analysis=an)
+    claims = evaluate_claims(an)
+    md = Path(out_md)
+    md.parent.mkdir(parents=True, exist_ok=True)
+    src = table if isinstance(table, (str, os.PathLike)) else "(rows)"
+    lines = ["# Sec V.D reproduction: gaits in eight friction environments", "",
+             "Generated by `snake_gait_controller.report.write_results_report` (draft).", "",
+             f"Table: `{src}`, {len(rows)} rows, "
+             f"{sum(r.get('status') == 'ok' for r in rows)} with status ok.", "",
+             "## Claims", "", "| claim | figure | ours | verdict |", "|---|---|---|---|"]
+    for c in claims:
+        lines.append(f"| {c['claim']} | {c['figure']} | {c['ours']} | **{c['verdict']}** |")
+    lines += ["", f"Tolerances: crossing speeds within a factor {SPEED_FACTOR:g}; gain ratio "
+              f"in [{GAIN_RATIO_BAND[0]:.2f}, {GAIN_RATIO_BAND[1]:.3g}]. Fronts are compared "
+              "piecewise-linearly on log-log axes over their common speed range.", "",
+              "## Figures", ""]
+    for name, path in figs.items():
+        rel = os.path.relpath(path, md.parent)
+        lines += [f"![{name}]({rel})", ""]
+    lines += ["## Per-environment summary", "", "```", *summary_lines(an), "```", ""]
+    md.write_text("\n".join(lines), encoding="utf-8")
+    return claims

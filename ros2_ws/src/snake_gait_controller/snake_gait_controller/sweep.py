@@ -1,0 +1,406 @@
+"""Parameter sweeps of the gait simulation: sampling, case plans, and a resumable CSV runner.
+
+``run_sweep`` streams one CSV row per finished simulation, fsync'd row by row, and on restart
+skips the case_ids already in the table (a half-written last line from a kill is dropped).
+Work goes through any ``concurrent.futures``-style executor (local processes by default, a Dask
+cluster with ``scheduler="tcp://HOST:PORT"``), in chunks of cases per task.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import csv
+import hashlib
+import io
+import json
+import math
+import os
+import sys
+import time
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+GAITS: tuple[str, ...] = ("lateral_undulation", "sidewinding", "sinus_lifting")
+DEFAULTS: dict[str, Any] = {"T": 2.0, "links": 16, "periods": 2.1, "end_links": "serpenoid"}
+INPUT_COLUMNS: tuple[str, ...] = (
+    "case_id", "gait", "env", "c_xo", "c_yo", "omega", "alpha", "T", "links", "periods",
+    "end_links",
+)
+OUTPUT_COLUMNS: tuple[str, ...] = (
+    "status", "speed", "efficiency", "E_total", "E_yaw", "E_pitch", "cm_start_x", "cm_start_y",
+    "cm_end_x", "cm_end_y", "t_end", "steps", "infeasible_steps", "error",
+)
+RUN_KEYS: tuple[str, ...] = ("gait", "alpha", "omega", "c_xo", "c_yo")
+PROGRESS_INTERVAL_S = 10.0
+
+RunFn = Callable[..., Mapping[str, Any]]
+
+
+def simulate_summary(**kwargs: Any) -> Mapping[str, Any]:
+    """The real physics (``snake_gait_controller.simulation.simulate_summary``), imported lazily."""
+    from snake_gait_controller.simulation import simulate_summary as real
+
+    return real(**kwargs)
+
+
+# --------------------------------------------------------------------------- sampling / plan
+
+
+def sample_cases(
+    n: int,
+    seed: int,
+    omega_range: tuple[float, float] = (0.01, 50.0),
+    alpha_range: tuple[float, float] = (0.01, 1.4),
+    omega_log: bool = False,
+    grid: bool = False,
+) -> list[tuple[float, float]]:
+    """``n`` (omega, alpha) pairs: uniform random (PCG64(seed)), or a regular ~n-point grid.
+
+    ``omega_log`` samples / spaces omega uniformly in log. The same seed gives the same list.
+    """
+    if n < 1:
+        raise ValueError(f"n must be >= 1; got {n}")
+    (wlo, whi), (alo, ahi) = map(float, omega_range), map(float, alpha_range)
+    for name, lo, hi in (("omega_range", wlo, whi), ("alpha_range", alo, ahi)):
+        if not (0 < lo < hi and math.isfinite(hi)):
+            raise ValueError(f"{name} must satisfy 0 < lo < hi; got ({lo}, {hi})")
+    if grid:
+        k = max(1, round(math.sqrt(n)))
+        w = np.geomspace(wlo, whi, k) if omega_log else np.linspace(wlo, whi, k)
+        a = np.linspace(alo, ahi, k)
+        return [(float(wi), float(ai)) for wi in w for ai in a]
+    rng = np.random.Generator(np.random.PCG64(seed))
+    u = rng.random((n, 2))
+    if omega_log:
+        w = np.exp(np.log(wlo) + u[:, 0] * (np.log(whi) - np.log(wlo)))
+    else:
+        w = wlo + u[:, 0] * (whi - wlo)
+    a = alo + u[:, 1] * (ahi - alo)
+    return [(float(wi), float(ai)) for wi, ai in zip(w, a, strict=True)]
+
+
+def case_id(case: Mapping[str, Any]) -> str:
+    """First 16 hex chars of the sha1 of the case inputs as canonical JSON."""
+    inputs = {k: v for k, v in case.items() if k != "case_id"}
+    text = json.dumps(inputs, sort_keys=True, separators=(",", ":"), allow_nan=False)
+    return hashlib.sha1(text.encode()).hexdigest()[:16]
+
+
+def plan(
+    gaits: Iterable[str],
+    envs: Iterable[str] | Mapping[str, tuple[float, float]],
+    samples: Iterable[tuple[float, float]],
+    **fixed: Any,
+) -> list[dict[str, Any]]:
+    """One case dict per (gait, env, sample), with the simulation kwargs and a ``case_id``.
+
+    ``envs`` are preset names (snake_sim.environments) or a mapping name -> (c_xo, c_yo);
+    ``fixed`` overrides ``DEFAULTS`` (T, links, periods, end_links) or adds kwargs.
+    """
+    if isinstance(envs, Mapping):
+        env_map = {str(k): (float(v[0]), float(v[1])) for k, v in envs.items()}
+    else:
+        from snake_sim.environments import environment
+
+        env_map = {e: environment(e) for e in envs}
+    params = {**DEFAULTS, **fixed}
+    samples = list(samples)
+    cases = []
+    for gait in gaits:
+        if gait not in GAITS:
+            raise ValueError(f"gait must be one of {', '.join(GAITS)}; got {gait!r}")
+        for env, (c_xo, c_yo) in env_map.items():
+            for omega, alpha in samples:
+                case = {"gait": gait, "env": env, "c_xo": c_xo, "c_yo": c_yo,
+                        "omega": float(omega), "alpha": float(alpha), **params}
+                case["case_id"] = case_id(case)
+                cases.append(case)
+    return cases
+
+
+# --------------------------------------------------------------------------- rows / table
+
+
+def _fmt(v: Any) -> str:
+    if v is None:
+        return ""
+    if isinstance(v, (bool, np.bool_)):
+        return str(bool(v))
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    if isinstance(v, (float, np.floating)):
+        return repr(float(v))
+    # one physical line per row, so a torn last line is always detectable
+    return str(v).replace("\r", "\\r").replace("\n", "\\n")
+
+
+def flatten(out: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    """Nested outputs to flat columns: 2/3-lists -> key_x, key_y(, key_z); others key_0...."""
+    flat: dict[str, Any] = {}
+    for k, v in out.items():
+        key = f"{prefix}{k}"
+        if isinstance(v, np.ndarray):
+            v = v.tolist()
+        if isinstance(v, Mapping):
+            flat.update(flatten(v, key + "_"))
+        elif isinstance(v, (list, tuple)):
+            tags = "xyz" if len(v) in (2, 3) else [str(i) for i in range(len(v))]
+            for t, x in zip(tags, v, strict=False):
+                flat[f"{key}_{t}"] = x
+        else:
+            flat[key] = v
+    return flat
+
+
+def _run_chunk(run: RunFn, cases: list[dict[str, Any]]) -> list[dict[str, str]]:
+    """Worker task: run each case; a raising case becomes a status='error' row."""
+    rows = []
+    for case in cases:
+        kwargs = {k: v for k, v in case.items() if k not in ("case_id", "env")}
+        try:
+            out = run(**kwargs)
+            if not isinstance(out, Mapping):
+                raise TypeError(f"run returned {type(out).__name__}, not a dict")
+            res = flatten(out)
+        except Exception as exc:  # noqa: BLE001 - any simulation failure is data
+            res = {"status": "error", "error": f"{type(exc).__name__}: {exc}"}
+        row = {k: _fmt(v) for k, v in case.items()}
+        row.update({k: _fmt(v) for k, v in res.items() if k not in case})
+        rows.append(row)
+    return rows
+
+
+class CsvTable:
+    """Append-only CSV with a growing header; every row is flushed and fsync'd."""
+
+    def __init__(self, path: str | os.PathLike[str]) -> None:
+        self.path = Path(path)
+        self.columns: list[str] = []
+        self.done: set[str] = set()
+        self._f: io.TextIOWrapper | None = None
+        self._recover()
+
+    def _recover(self) -> None:
+        """Read existing rows; cut a torn last line; drop a torn header."""
+        if not self.path.exists():
+            return
+        data = self.path.read_bytes()
+        cut = data.rfind(b"\n") + 1
+        lines = data[:cut].decode("utf-8").split("\n")[:-1]
+        if lines:
+            self.columns = next(csv.reader([lines[0]]))
+        good = cut
+        for i, row in enumerate(csv.reader(lines[1:]), start=1):
+            if len(row) != len(self.columns):
+                if i != len(lines) - 1:
+                    raise ValueError(f"{self.path}: malformed row at line {i + 1}")
+                good = cut - len(lines[-1].encode()) - 1  # only the last row may be torn
+                break
+            self.done.add(row[self.columns.index("case_id")])
+        if good != len(data):
+            with open(self.path, "r+b") as f:
+                f.truncate(good)
+                f.flush()
+                os.fsync(f.fileno())
+
+    def _open(self) -> io.TextIOWrapper:
+        if self._f is None:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            self._f = open(self.path, "a", newline="", encoding="utf-8")
+        return self._f
+
+    def _line(self, values: Sequence[str]) -> str:
+        buf = io.StringIO()
+        csv.writer(buf, lineterminator="\n").writerow(values)
+        return buf.getvalue()
+
+    def _sync(self, text: str) -> None:
+        f = self._open()
+        f.write(text)
+        f.flush()
+        os.fsync(f.fileno())
+
+    def _grow(self, new: list[str]) -> None:
+        """Rewrite the table atomically with extra columns (rare: first rows, new keys)."""
+        self.close()
+        old = self.columns
+        self.columns = old + new
+        tmp = self.path.with_name(self.path.name + ".tmp")
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        with open(tmp, "w", newline="", encoding="utf-8") as out:
+            out.write(self._line(self.columns))
+            if old and self.path.exists():
+                with open(self.path, newline="", encoding="utf-8") as src:
+                    rd = csv.reader(src)
+                    next(rd, None)
+                    for row in rd:
+                        out.write(self._line(row + [""] * len(new)))
+            out.flush()
+            os.fsync(out.fileno())
+        os.replace(tmp, self.path)
+
+    def append(self, row: Mapping[str, str]) -> None:
+        """Append one row, extending the header first if it has new keys."""
+        if not self.columns:
+            base = [*INPUT_COLUMNS, *OUTPUT_COLUMNS]
+            self._grow(base + sorted(k for k in row if k not in base))
+        else:
+            new = sorted(k for k in row if k not in self.columns)
+            if new:
+                self._grow(new)
+        self._sync(self._line([row.get(c, "") for c in self.columns]))
+        self.done.add(row["case_id"])
+
+    def close(self) -> None:
+        if self._f is not None:
+            self._f.close()
+            self._f = None
+
+
+def read_table(path: str | os.PathLike[str]) -> list[dict[str, str]]:
+    """All complete rows of a sweep table as string dicts."""
+    with open(path, newline="", encoding="utf-8") as f:
+        return list(csv.DictReader(f))
+
+
+# --------------------------------------------------------------------------- progress
+
+
+def _eta(seconds: float) -> str:
+    if not math.isfinite(seconds):
+        return "?"
+    if seconds < 90:
+        return f"{seconds:.0f} s"
+    if seconds < 5400:
+        return f"{seconds / 60:.0f} min"
+    return f"{seconds / 3600:.1f} h"
+
+
+class Progress:
+    """tqdm bar on a TTY, else a plain line every ``interval`` seconds on stderr."""
+
+    def __init__(self, total: int, initial: int, enabled: bool, interval: float) -> None:
+        self.total, self.done, self.new = total, initial, 0
+        self.enabled, self.interval = enabled, interval
+        self.t0 = self.last = time.monotonic()
+        self.bar = None
+        if enabled and sys.stderr.isatty():
+            try:
+                from tqdm import tqdm
+
+                self.bar = tqdm(total=total, initial=initial, unit="sim", desc="sweep")
+            except ImportError:
+                pass
+
+    def line(self) -> str:
+        dt = time.monotonic() - self.t0
+        rate = self.new / dt if dt > 0 else float("nan")
+        left = (self.total - self.done) / rate if rate > 0 else float("inf")
+        return (f"sweep: {self.done}/{self.total} done, {rate:.1f} sim/s, "
+                f"~{_eta(left)} left")
+
+    def update(self, k: int) -> None:
+        self.done += k
+        self.new += k
+        if self.bar is not None:
+            self.bar.update(k)
+        elif self.enabled and time.monotonic() - self.last >= self.interval:
+            self.last = time.monotonic()
+            print(self.line(), file=sys.stderr, flush=True)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+        elif self.enabled:
+            print(self.line(), file=sys.stderr, flush=True)
+
+
+# --------------------------------------------------------------------------- runner
+
+
+def dask_executor(scheduler: str) -> tuple[cf.Executor, Callable[[], None]]:
+    """A concurrent.futures executor on a Dask scheduler, and a closer for its client."""
+    try:
+        from distributed import Client
+    except ImportError as exc:
+        raise RuntimeError(
+            "scheduler= needs Dask: install the 'dask' extra (pip install 'dask[distributed]')"
+        ) from exc
+    client = Client(scheduler)
+    return client.get_executor(), client.close
+
+
+def _chunks(cases: list[dict[str, Any]], size: int) -> list[list[dict[str, Any]]]:
+    return [cases[i : i + size] for i in range(0, len(cases), size)]
+
+
+def run_sweep(
+    cases: Sequence[Mapping[str, Any]],
+    table_path: str | os.PathLike[str],
+    executor: cf.Executor | None = None,
+    workers: int | None = None,
+    run: RunFn = simulate_summary,
+    progress: bool = True,
+    scheduler: str | None = None,
+    chunk_size: int | None = None,
+    progress_interval: float = PROGRESS_INTERVAL_S,
+) -> dict[str, int]:
+    """Run every case not yet in ``table_path``, appending one row per finished simulation.
+
+    ``executor`` (not shut down here) wins over ``scheduler`` (a Dask address), which wins
+    over a fresh ``ProcessPoolExecutor(workers or os.cpu_count())``. Returns counts: total,
+    skipped (already in the table), done (this call), errors (this call).
+    """
+    table = CsvTable(table_path)
+    seen: set[str] = set()
+    todo: list[dict[str, Any]] = []
+    for c in cases:
+        cid = c.get("case_id") or case_id(c)
+        if cid in seen:
+            continue
+        seen.add(cid)
+        if cid not in table.done:
+            todo.append({**c, "case_id": cid})
+    stats = {"total": len(seen), "skipped": len(seen) - len(todo), "done": 0, "errors": 0}
+    if not todo:
+        table.close()
+        return stats
+    nw = workers or os.cpu_count() or 1
+    size = chunk_size or max(1, min(32, len(todo) // (nw * 16)))
+    closer: Callable[[], None] | None = None
+    if executor is None:
+        if scheduler is not None:
+            executor, closer = dask_executor(scheduler)
+        else:
+            executor = cf.ProcessPoolExecutor(max_workers=nw)
+            closer = executor.shutdown
+    bar = Progress(stats["total"], stats["skipped"], progress, progress_interval)
+    pending = iter(_chunks(todo, size))
+    window = max(2, 4 * nw)
+    inflight: set[cf.Future] = set()
+    try:
+        while True:
+            for chunk in pending:
+                inflight.add(executor.submit(_run_chunk, run, chunk))
+                if len(inflight) >= window:
+                    break
+            if not inflight:
+                break
+            finished, inflight = cf.wait(inflight, return_when=cf.FIRST_COMPLETED)
+            for fut in finished:
+                for row in fut.result():
+                    table.append(row)
+                    stats["done"] += 1
+                    stats["errors"] += row.get("status") == "error"
+                bar.update(len(fut.result()))
+    finally:
+        for fut in inflight:
+            fut.cancel()
+        bar.close()
+        table.close()
+        if closer is not None:
+            closer()
+    return stats

@@ -1,0 +1,46 @@
+"""Closed-loop planar motion: the yaw joints track a reference through the computed-torque law
+(eqs 50-52), u = phi_ddot_ref + k_d (phi_dot_ref - phi_dot) + k_p (phi_ref - phi).
+
+The state is y = [q, q_dot] with q = [x_h, y_h, theta_1, phi] (eq 32). With k_p = k_d = 0 and a
+state on the reference, this is the paper's exact tracking phi_ddot = u = phi_ddot_ref (eq 52).
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from snake_sim.dynamics import computed_torque, equations_of_motion
+from snake_sim.environments import viscous_coefficients
+from snake_sim.robot import Robot
+
+
+@dataclass(frozen=True)
+class Contact:
+    """Friction of one instant: per-link viscous coefficients from the normal forces p (sec V)."""
+
+    p: np.ndarray
+    c_x: np.ndarray
+    c_y: np.ndarray
+    c_theta: np.ndarray
+
+    @classmethod
+    def from_normal_forces(cls, p: np.ndarray, c_xo: float, c_yo: float, l: float) -> "Contact":
+        return cls(p, *viscous_coefficients(p, c_xo, c_yo, l))
+
+
+def closed_loop(
+    y: np.ndarray,
+    reference: tuple[np.ndarray, np.ndarray, np.ndarray],
+    contact: Contact,
+    robot: Robot,
+    k_p: float = 0.0,
+    k_d: float = 0.0,
+) -> tuple[np.ndarray, np.ndarray]:
+    """dy/dt and the yaw torques tau, for the reference (phi, phi_dot, phi_ddot) of this instant."""
+    n2 = robot.n + 2
+    q, q_dot = y[:n2], y[n2:2 * n2]
+    phi_ref, phi_dot_ref, phi_ddot_ref = reference
+    u = phi_ddot_ref + k_d * (phi_dot_ref - q_dot[3:]) + k_p * (phi_ref - q[3:])
+    H, W_vec, C = equations_of_motion(q, q_dot, contact.c_x, contact.c_y, contact.c_theta, robot)
+    tau, w_ddot = computed_torque(H, W_vec, C @ q_dot, u)  # eq 50
+    return np.concatenate((q_dot, w_ddot, u)), tau  # eqs 51-52
