@@ -3,7 +3,7 @@
 
 import numpy as np
 
-from snake_gait_controller.serpenoid import joint_phase_lag
+from snake_gait_controller.serpenoid import joint_phase_lag, phi_max, serpenoid
 
 GAITS = ("lateral_undulation", "sidewinding", "sinus_lifting")
 K_PHI = {"lateral_undulation": 1.0, "sidewinding": 1.0, "sinus_lifting": 0.92}  # sec V.C
@@ -48,6 +48,28 @@ def grounded_links(
         grounded[0] = rear_ok[0]
         grounded[-1] = front_ok[-1]
     return grounded
+
+
+def end_joint_angles(
+    psi: float, alpha: float, T: float, n: int, end_links: str
+) -> tuple[float, float] | None:
+    """phi_0 and phi_n for the end links under a convention: eq 54 at i = 0 and i = n
+    ('serpenoid'), zero ('zero'), or None to test only the joint an end link has ('single')."""
+    if check_end_links(end_links) == "single":
+        return None
+    if end_links == "zero":
+        return (0.0, 0.0)
+    ends, _, _ = serpenoid(psi, 0.0, alpha, T, n, [0, n])
+    return float(ends[0]), float(ends[1])
+
+
+def serpenoid_mask(
+    psi: float, alpha: float, T: float, n: int, gait: str, k_phi: float, end_links: str
+) -> np.ndarray:
+    """Grounding mask of the serpenoid (eq 54) at bending phase psi."""
+    phi, _, _ = serpenoid(psi, 0.0, alpha, T, n)
+    th = k_phi * phi_max(alpha, T, n)  # phi_th = k_phi phi_max (sec V.A)
+    return grounded_links(phi, gait, th, end_joint_angles(psi, alpha, T, n, end_links))
 
 
 def end_joint_coefficients(n: int, end_links: str) -> np.ndarray:

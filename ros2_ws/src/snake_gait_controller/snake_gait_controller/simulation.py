@@ -21,12 +21,12 @@ from snake_gait_controller.grounding import (
     K_PHI,
     check_end_links,
     check_gait,
-    grounded_links,
+    serpenoid_mask,
     switch_phases,
 )
-from snake_gait_controller.serpenoid import phi_max, serpenoid
+from snake_gait_controller.serpenoid import serpenoid
 
-STEPS_PER_PERIOD = 256  # RK4 steps per gait period (more where a piece or friction needs it)
+STEPS_PER_PERIOD = 128  # RK4 steps per gait period (more where friction needs it); converged
 INTERIOR = np.sqrt(2.0) - 1.0  # where a piece's mask is read: off the symmetric touch points
 STABILITY = 1.0  # RK4 step times the fastest friction rate c_yo max(p) / m
 
@@ -84,21 +84,10 @@ class Case:
     def t_end(self) -> float:
         return self.periods * 2.0 * np.pi / self.omega
 
-    def end_angles(self, psi: float) -> tuple[float, float] | None:
-        """phi_0, phi_n for the grounding criteria under the end-link convention."""
-        if self.end_links == "single":
-            return None
-        if self.end_links == "zero":
-            return (0.0, 0.0)
-        ends, _, _ = serpenoid(psi, self.omega, self.alpha, self.T, self.links, [0, self.links])
-        return float(ends[0]), float(ends[1])
-
     def mask(self, t: float) -> np.ndarray:
         """Grounding mask at time t."""
-        psi = self.omega * t
-        phi, _, _ = serpenoid(psi, self.omega, self.alpha, self.T, self.links)
-        th = self.k * phi_max(self.alpha, self.T, self.links)
-        return grounded_links(phi, self.gait, th, self.end_angles(psi))
+        return serpenoid_mask(self.omega * t, self.alpha, self.T, self.links, self.gait, self.k,
+                              self.end_links)
 
     def breakpoints(self) -> np.ndarray:
         """0, every mask switch time, t_end."""
@@ -164,7 +153,7 @@ class _StageCache:
             c = self.case
             self.t, self.mask = t, mask
             self.reference = serpenoid(c.omega * t, c.omega, c.alpha, c.T, c.links)
-            eq = self.solver.solve(self.reference[0], mask)
+            eq = self.solver.solve(self.reference[0], mask, self.reference[1])
             if not eq.solved:  # the shape cannot stand: the lifted links drop (all grounded)
                 self.infeasible += 1
                 eq = self.solver.solve(self.reference[0], np.ones(c.links, dtype=bool))

@@ -11,7 +11,7 @@ class Robot:
 
     n: int = 16  # number of links
     m: float = 5.0 / 16.0  # link mass [kg]
-    l: float = 1.0 / 32.0  # half link length [m]  # noqa: E741
+    l: float = 1.0 / 32.0  # half link length [m]
     g: float = 9.81  # gravitational acceleration [m/s^2]
 
     def __post_init__(self) -> None:
