@@ -1,4 +1,4 @@
-# Serpenoid yaw-joint targets for one control step (paper eqs 54-55).
+# Serpenoid yaw-joint targets for one control step (paper eqs 54-55), at the step's start.
 std_msgs/Header header   # stamp = simulation time of the step
 uint64 step              # control step index k
 string gait              # lateral_undulation | sidewinding | sinus_lifting
@@ -10,3 +10,5 @@ float64 phase            # v t + phase offset of this step [rad]
 float64[] phi            # n-1 joint angles [rad], joint 1 first
 float64[] phi_dot        # n-1 joint rates [rad/s]
 float64[] phi_ddot       # n-1 joint accelerations [rad/s^2]
+float64[] phi_hold       # n-1 yaw angles of the posture held over the step, at its midpoint
+                         # t + dt/2 [rad]: the shape of the step's equilibrium and mask
