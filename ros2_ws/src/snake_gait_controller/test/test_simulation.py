@@ -1,0 +1,85 @@
+"""Offline simulation against laws that must hold: conservation without friction, zero pitch
+energy for lateral undulation, E_pitch * omega depending on the shape only, and convergence."""
+
+import numpy as np
+import pytest
+from snake_gait_controller.simulation import Case, initial_state, simulate
+from snake_sim.dynamics import J_q_qbar
+from snake_sim.kinematics import link_angles, link_jacobians, link_positions
+
+CHECK = dict(gait="sidewinding", alpha=1.0, omega=5.0, c_xo=0.1, c_yo=0.5)
+
+
+def momenta(q: np.ndarray, q_dot: np.ndarray, robot) -> tuple[np.ndarray, float]:
+    """Total linear momentum and angular momentum about the CM, from the link velocities."""
+    theta = link_angles(q[2], q[3:])
+    J_x, J_y = link_jacobians(theta, robot.l)
+    qbar_dot = J_q_qbar(robot.n) @ q_dot
+    xd, yd = J_x @ qbar_dot, J_y @ qbar_dot
+    x, y = link_positions(q[0], q[1], theta, robot.l)
+    P = robot.m * np.array([xd.sum(), yd.sum()])
+    L = robot.m * np.sum((x - x.mean()) * yd - (y - y.mean()) * xd) + robot.J * qbar_dot[2:].sum()
+    return P, L
+
+
+@pytest.mark.parametrize("gait", ["lateral_undulation", "sidewinding", "sinus_lifting"])
+def test_momentum_conserved_without_friction(gait):
+    case = Case(gait, 0.9, 3.0, 0.0, 0.0, periods=1.0, steps_per_period=1024)
+    y0 = initial_state(case)
+    n2 = case.links + 2
+    y0[n2:n2 + 3] += [0.02, -0.01, 0.3]  # give the base a push: non-zero momenta to conserve
+    res = simulate(case, record=True, y0=y0)
+    P0, L0 = momenta(res.series["q"][0], res.series["q_dot"][0], case.robot)
+    assert np.linalg.norm(P0) > 1e-3 and abs(L0) > 1e-4
+    for q, q_dot in zip(res.series["q"], res.series["q_dot"], strict=True):
+        P, L = momenta(q, q_dot, case.robot)
+        assert np.linalg.norm(P - P0) < 1e-8 * np.linalg.norm(P0)
+        assert abs(L - L0) < 1e-8 * abs(L0)
+
+
+def test_lateral_undulation_has_no_pitch_energy():
+    res = simulate(Case("lateral_undulation", 0.5, 0.5, 0.1, 0.3))
+    assert res.E_pitch == 0.0 and res.E_yaw > 0.0
+    assert res.speed > 0.0
+
+
+@pytest.mark.parametrize("gait", ["sidewinding", "sinus_lifting"])
+def test_pitch_energy_times_omega_depends_on_shape_only(gait):
+    a = simulate(Case(gait, 0.8, 2.0, 0.1, 0.5))
+    b = simulate(Case(gait, 0.8, 7.0, 0.01, 0.1))  # other speed, other friction: same shapes
+    assert a.E_pitch > 0.0
+    assert a.E_pitch * 2.0 == pytest.approx(b.E_pitch * 7.0, rel=1e-6)
+
+
+@pytest.mark.parametrize("kwargs", [CHECK,
+                                    dict(gait="lateral_undulation", alpha=0.5, omega=0.5,
+                                         c_xo=0.1, c_yo=0.3),
+                                    dict(gait="sinus_lifting", alpha=1.0, omega=5.0,
+                                         c_xo=0.1, c_yo=0.5)])
+def test_converged_to_1e4(kwargs):
+    """Tightening the step tenfold changes speed and efficiency by less than 1e-4 relative."""
+    base = simulate(Case(**kwargs))
+    fine = simulate(Case(**kwargs, steps_per_period=10 * Case.steps_per_period))
+    assert fine.speed == pytest.approx(base.speed, rel=1e-4)
+    assert fine.efficiency == pytest.approx(base.efficiency, rel=1e-4)
+
+
+def test_check_case_moves_and_costs_energy():
+    s = simulate(Case(**CHECK)).summary()
+    assert s["status"] == "ok" and s["infeasible_steps"] == 0
+    assert s["E_total"] == pytest.approx(s["E_yaw"] + s["E_pitch"], rel=1e-12)
+    assert s["t_end"] == pytest.approx(2.1 * 2 * np.pi / 5.0)
+    assert s["speed"] == pytest.approx(s["distance"] / s["t_end"])
+    assert s["efficiency"] == pytest.approx(s["distance"] / s["E_total"])
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [(dict(alpha=2.0), r"alpha must be in \(0, 2\)"), (dict(alpha=0.0), "alpha"),
+     (dict(omega=-1.0), "omega must be > 0"), (dict(c_xo=-0.1), "c_xo"),
+     (dict(gait="crawl"), "gait must be one of"), (dict(links=3), "links"),
+     (dict(end_links="x"), "end_links")],
+)
+def test_bad_case_is_refused(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        Case(**{**CHECK, **kwargs})
