@@ -6,6 +6,7 @@ grounding mask switches at closed-form phases; the integration is split there an
 integrated with classical RK4 on equal sub-steps.
 """
 
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -121,7 +122,8 @@ class Result:
     def summary(self) -> dict:
         """JSON-ready figures (the `simulate --json` object)."""
         return {
-            **{k: v for k, v in asdict(self.case).items()},
+            **asdict(self.case),
+            "k_phi": self.case.k,
             "status": self.status,
             "speed": self.speed,
             "efficiency": self.efficiency,
@@ -140,10 +142,13 @@ class Result:
 
 class _StageCache:
     """Everything at one time that does not depend on the state: the serpenoid reference, the
-    equilibrium and the friction. RK4 asks for each stage time twice."""
+    equilibrium and the friction of every environment of the batch. RK4 asks for each stage
+    time twice."""
 
-    def __init__(self, case: Case, solver: EquilibriumSolver) -> None:
-        self.case, self.solver, self.robot = case, solver, case.robot
+    def __init__(self, cases: Sequence[Case], solver: EquilibriumSolver) -> None:
+        self.case, self.solver, self.robot = cases[0], solver, cases[0].robot
+        self.c_xo = np.array([[c.c_xo] for c in cases])  # (B, 1)
+        self.c_yo = np.array([[c.c_yo] for c in cases])
         self.t: float | None = None
         self.mask: np.ndarray | None = None
         self.infeasible = 0
@@ -158,16 +163,17 @@ class _StageCache:
                 self.infeasible += 1
                 eq = self.solver.solve(self.reference[0], np.ones(c.links, dtype=bool))
             self.tau_hat = eq.tau_hat
-            self.contact = Contact.from_normal_forces(eq.p, c.c_xo, c.c_yo, self.robot.l)
-            self.pitch_power = pitch_power(eq.tau_hat)
+            self.contact = Contact.from_normal_forces(eq.p, self.c_xo, self.c_yo, self.robot.l)
+            self.pitch_power = np.broadcast_to(pitch_power(eq.tau_hat),
+                                               (self.c_xo.shape[0], c.links - 1))
         return self
 
     def derivative(self, y: np.ndarray) -> np.ndarray:
-        """d/dt of [q, q_dot, e_yaw, e_pitch]."""
+        """d/dt of [q, q_dot, e_yaw, e_pitch], one row per environment."""
         n2 = 2 * (self.robot.n + 2)
-        dy, tau = closed_loop(y[:n2], self.reference, self.contact, self.robot)  # eqs 50-52
-        return np.concatenate((dy, yaw_power(tau, y[n2 - self.robot.n + 1:n2]),
-                               self.pitch_power))
+        dy, tau = closed_loop(y[:, :n2], self.reference, self.contact, self.robot)  # eqs 50-52
+        return np.concatenate((dy, yaw_power(tau, y[:, n2 - self.robot.n + 1:n2]),
+                               self.pitch_power), axis=1)
 
 
 def initial_state(case: Case) -> np.ndarray:
@@ -187,14 +193,32 @@ def _cm(y: np.ndarray, robot: Robot) -> np.ndarray:
 def simulate(case: Case, record: bool = False, solver: EquilibriumSolver | None = None,
              y0: np.ndarray | None = None) -> Result:
     """Integrate one case over case.periods gait periods (from ``y0``, default sec V.A)."""
+    return simulate_batch([case], record, solver, y0)[0]
+
+
+def simulate_batch(cases: Sequence[Case], record: bool = False,
+                   solver: EquilibriumSolver | None = None,
+                   y0: np.ndarray | None = None) -> list[Result]:
+    """Integrate cases that differ only in friction (c_xo, c_yo) together.
+
+    They share the serpenoid, the grounding pattern and so every equilibrium: one solve per stage
+    time serves the whole batch, and the dynamics run on a stack of states. The step is the
+    smallest any member needs, so each result is the one `simulate` converges to.
+    """
+    case = cases[0]
+    shared = {**asdict(case), "c_xo": 0.0, "c_yo": 0.0}
+    for other in cases[1:]:
+        if {**asdict(other), "c_xo": 0.0, "c_yo": 0.0} != shared:
+            raise ValueError("simulate_batch: cases must differ in c_xo, c_yo only")
     robot = case.robot
     solver = solver or EquilibriumSolver(robot.n, robot.m, robot.l, robot.g)
-    stage = _StageCache(case, solver)
-    y = initial_state(case) if y0 is None else y0.copy()
+    stage = _StageCache(cases, solver)
+    y = np.tile(initial_state(case) if y0 is None else y0, (len(cases), 1))
     h_max = 2.0 * np.pi / case.omega / case.steps_per_period
+    c_yo_max = max(c.c_yo for c in cases)
     series: dict[str, list] = {k: [] for k in ("t", "q", "q_dot", "tau", "tau_hat", "p", "mask")}
     steps = 0
-    cm_start = _cm(y, robot)
+    cm_start = [_cm(row, robot) for row in y]
     bp = case.breakpoints()
     for t0, t1 in zip(bp[:-1], bp[1:], strict=True):
         mask = case.mask(t0 + INTERIOR * (t1 - t0))
@@ -202,7 +226,7 @@ def simulate(case: Case, record: bool = False, solver: EquilibriumSolver | None 
         def f(t: float, y: np.ndarray, mask: np.ndarray = mask) -> np.ndarray:
             return stage.at(t, mask).derivative(y)
 
-        rate = case.c_yo * float(np.max(stage.at(t0, mask).contact.p)) / robot.m
+        rate = c_yo_max * float(np.max(stage.at(t0, mask).contact.p)) / robot.m
         h_cap = STABILITY / rate if rate > 0 else np.inf  # fastest friction mode, 1/s
         n_sub = max(1, int(np.ceil((t1 - t0) / min(h_max, h_cap) - 1e-9)))
         h = (t1 - t0) / n_sub
@@ -213,6 +237,18 @@ def simulate(case: Case, record: bool = False, solver: EquilibriumSolver | None 
             steps += 1
     if record:
         _record(series, case.t_end, y, stage)
+    return [_result(c, y[b], cm_start[b], steps, stage.infeasible,
+                    {k: np.array([v[b] if k in _PER_ENV else v for v in vs])
+                     for k, vs in series.items()} if record else {})
+            for b, c in enumerate(cases)]
+
+
+_PER_ENV = ("q", "q_dot", "tau")
+
+
+def _result(case: Case, y: np.ndarray, cm_start: np.ndarray, steps: int, infeasible: int,
+            series: dict[str, np.ndarray]) -> Result:
+    robot = case.robot
     n1 = robot.n - 1
     e_yaw, e_pitch = y[-2 * n1:-n1], y[-n1:]
     cm_end = _cm(y, robot)
@@ -229,19 +265,19 @@ def simulate(case: Case, record: bool = False, solver: EquilibriumSolver | None 
         cm_start=cm_start,
         cm_end=cm_end,
         steps=steps,
-        infeasible_steps=stage.infeasible,
+        infeasible_steps=infeasible,
         e_yaw=e_yaw,
         e_pitch=e_pitch,
-        series={k: np.array(v) for k, v in series.items()} if record else {},
+        series=series,
     )
 
 
 def _record(series: dict[str, list], t: float, y: np.ndarray, stage: _StageCache) -> None:
     n2 = stage.robot.n + 2
-    _, tau = closed_loop(y[:2 * n2], stage.reference, stage.contact, stage.robot)
+    _, tau = closed_loop(y[:, :2 * n2], stage.reference, stage.contact, stage.robot)
     series["t"].append(t)
-    series["q"].append(y[:n2].copy())
-    series["q_dot"].append(y[n2:2 * n2].copy())
+    series["q"].append(y[:, :n2].copy())
+    series["q_dot"].append(y[:, n2:2 * n2].copy())
     series["tau"].append(tau)
     series["tau_hat"].append(stage.tau_hat)
     series["p"].append(stage.contact.p)
@@ -263,3 +299,8 @@ def simulate_summary(
     case = Case(gait, alpha, omega, c_xo, c_yo, T=T, links=links, periods=periods,
                 end_links=end_links)
     return simulate(case).summary()
+
+
+def simulate_summaries(batch: Sequence[dict]) -> list[dict]:
+    """The `simulate --json` figures of cases that differ in friction only (one batch)."""
+    return [r.summary() for r in simulate_batch([Case(**kw) for kw in batch])]

@@ -46,6 +46,21 @@ def simulate_summary(**kwargs: Any) -> Mapping[str, Any]:
     return real(**kwargs)
 
 
+def simulate_summaries(batch: list[dict[str, Any]]) -> list[Mapping[str, Any]]:
+    """The real physics for cases that differ in friction only, integrated together."""
+    from snake_gait_controller.simulation import simulate_summaries as real
+
+    return real(batch)
+
+
+FRICTION_KEYS = ("case_id", "env", "c_xo", "c_yo")
+
+
+def kinematics_key(case: Mapping[str, Any]) -> str:
+    """What cases share when they differ in friction only: they can run as one batch."""
+    return json.dumps({k: v for k, v in case.items() if k not in FRICTION_KEYS}, sort_keys=True)
+
+
 # --------------------------------------------------------------------------- sampling / plan
 
 
@@ -155,21 +170,43 @@ def flatten(out: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
     return flat
 
 
-def _run_chunk(run: RunFn, cases: list[dict[str, Any]]) -> list[dict[str, str]]:
-    """Worker task: run each case; a raising case becomes a status='error' row."""
+def _kwargs(case: Mapping[str, Any]) -> dict[str, Any]:
+    return {k: v for k, v in case.items() if k not in ("case_id", "env")}
+
+
+def _row(case: Mapping[str, Any], out: Any) -> dict[str, str]:
+    if not isinstance(out, Mapping):
+        raise TypeError(f"run returned {type(out).__name__}, not a dict")
+    res = flatten(out)
+    row = {k: _fmt(v) for k, v in case.items()}
+    row.update({k: _fmt(v) for k, v in res.items() if k not in case})
+    return row
+
+
+def _error_row(case: Mapping[str, Any], exc: Exception) -> dict[str, str]:
+    return _row(case, {"status": "error", "error": f"{type(exc).__name__}: {exc}"})
+
+
+def _run_chunk(run: RunFn | None, cases: list[dict[str, Any]]) -> list[dict[str, str]]:
+    """Worker task: run each case (``run``), or each group of cases that differ in friction
+    only as one batch (``run`` None: the real engine); a raising case becomes an error row."""
     rows = []
+    if run is None:
+        groups: dict[str, list[dict[str, Any]]] = {}
+        for case in cases:
+            groups.setdefault(kinematics_key(case), []).append(case)
+        for group in groups.values():
+            try:
+                outs = simulate_summaries([_kwargs(c) for c in group])
+                rows += [_row(c, o) for c, o in zip(group, outs, strict=True)]
+            except Exception:  # noqa: BLE001 - isolate the failing case, one by one
+                rows += _run_chunk(simulate_summary, group)
+        return rows
     for case in cases:
-        kwargs = {k: v for k, v in case.items() if k not in ("case_id", "env")}
         try:
-            out = run(**kwargs)
-            if not isinstance(out, Mapping):
-                raise TypeError(f"run returned {type(out).__name__}, not a dict")
-            res = flatten(out)
+            rows.append(_row(case, run(**_kwargs(case))))
         except Exception as exc:  # noqa: BLE001 - any simulation failure is data
-            res = {"status": "error", "error": f"{type(exc).__name__}: {exc}"}
-        row = {k: _fmt(v) for k, v in case.items()}
-        row.update({k: _fmt(v) for k, v in res.items() if k not in case})
-        rows.append(row)
+            rows.append(_error_row(case, exc))
     return rows
 
 
@@ -334,7 +371,16 @@ def dask_executor(scheduler: str) -> tuple[cf.Executor, Callable[[], None]]:
 
 
 def _chunks(cases: list[dict[str, Any]], size: int) -> list[list[dict[str, Any]]]:
-    return [cases[i : i + size] for i in range(0, len(cases), size)]
+    """Chunks of about ``size`` cases that never split a group of same-kinematics cases."""
+    groups: dict[str, list[dict[str, Any]]] = {}
+    for case in cases:
+        groups.setdefault(kinematics_key(case), []).append(case)
+    chunks: list[list[dict[str, Any]]] = [[]]
+    for group in groups.values():
+        if chunks[-1] and len(chunks[-1]) + len(group) > size:
+            chunks.append([])
+        chunks[-1].extend(group)
+    return [c for c in chunks if c]
 
 
 def run_sweep(
@@ -342,13 +388,16 @@ def run_sweep(
     table_path: str | os.PathLike[str],
     executor: cf.Executor | None = None,
     workers: int | None = None,
-    run: RunFn = simulate_summary,
+    run: RunFn | None = None,
     progress: bool = True,
     scheduler: str | None = None,
     chunk_size: int | None = None,
     progress_interval: float = PROGRESS_INTERVAL_S,
 ) -> dict[str, int]:
     """Run every case not yet in ``table_path``, appending one row per finished simulation.
+
+    ``run`` simulates one case from its keyword arguments; None (the default) is the real
+    engine, which integrates the cases that differ in friction only as one batch.
 
     ``executor`` (not shut down here) wins over ``scheduler`` (a Dask address), which wins
     over a fresh ``ProcessPoolExecutor(workers or os.cpu_count())``. Returns counts: total,

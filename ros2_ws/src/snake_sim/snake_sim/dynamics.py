@@ -2,7 +2,8 @@
 computed-torque yaw control (eqs 43-52).
 
 Coordinates: qbar = [x_h, y_h, theta_1..theta_n] (eq 30), q = [x_h, y_h, theta_1, phi_1..phi_{n-1}]
-(eq 32), w = q[:3] the base, phi = q[3:] the yaw joints.
+(eq 32), w = q[:3] the base, phi = q[3:] the yaw joints. Every function also takes a stack of
+states with leading batch dimensions (..., n+2), for several environments integrated together.
 """
 
 from functools import lru_cache
@@ -23,20 +24,25 @@ def J_q_qbar(n: int) -> np.ndarray:
     return J
 
 
+def _t(A: np.ndarray) -> np.ndarray:
+    """Transpose of the last two axes."""
+    return np.swapaxes(A, -1, -2)
+
+
 def inertia_bar(J_x: np.ndarray, J_y: np.ndarray, robot: Robot) -> np.ndarray:
     """Hbar of eq 11 (M = m I, J = robot.J I)."""
-    H = robot.m * (J_x.T @ J_x + J_y.T @ J_y)  # eq 11
-    H[2:, 2:] += robot.J * np.eye(robot.n)  # Jbar
+    H = robot.m * (_t(J_x) @ J_x + _t(J_y) @ J_y)  # eq 11
+    H[..., 2:, 2:] += robot.J * np.eye(robot.n)  # Jbar
     return H
 
 
 def coriolis_bar(theta: np.ndarray, J_x: np.ndarray, J_y: np.ndarray, robot: Robot) -> np.ndarray:
     """Wbar of eq 30, with script-J_x, script-J_y of eq 22."""
     lK = robot.l * K_matrix(robot.n)
-    Jc_x = -lK * np.cos(theta)  # eq 22 (theta columns; the x_h, y_h columns are zero)
-    Jc_y = -lK * np.sin(theta)
-    W = np.zeros((robot.n + 2, robot.n + 2))
-    W[:, 2:] = robot.m * (J_x.T @ Jc_x + J_y.T @ Jc_y)  # eq 30
+    Jc_x = -lK * np.cos(theta)[..., None, :]  # eq 22 (theta columns; x_h, y_h columns are zero)
+    Jc_y = -lK * np.sin(theta)[..., None, :]
+    W = np.zeros(theta.shape[:-1] + (robot.n + 2, robot.n + 2))
+    W[..., 2:] = robot.m * (_t(J_x) @ Jc_x + _t(J_y) @ Jc_y)  # eq 30
     return W
 
 
@@ -53,13 +59,14 @@ def dissipation_bar(
     cxx = c_x * c**2 + c_y * s**2  # eq 14, the 2x2 block of link frame friction in the world frame
     cxy = (c_x - c_y) * s * c
     cyy = c_x * s**2 + c_y * c**2
+    JxT, JyT = _t(J_x), _t(J_y)
     C = (
-        J_x.T @ (cxx[:, None] * J_x)
-        + J_x.T @ (cxy[:, None] * J_y)
-        + J_y.T @ (cxy[:, None] * J_x)
-        + J_y.T @ (cyy[:, None] * J_y)
+        JxT @ (cxx[..., None] * J_x)
+        + JxT @ (cxy[..., None] * J_y)
+        + JyT @ (cxy[..., None] * J_x)
+        + JyT @ (cyy[..., None] * J_y)
     )  # eq 14
-    C[2:, 2:] += np.diag(c_theta)  # eq 15
+    C[..., 2:, 2:] += c_theta[..., None] * np.eye(c_theta.shape[-1])  # eq 15
     return C
 
 
@@ -73,12 +80,13 @@ def equations_of_motion(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """H, the Coriolis-centrifugal vector and C of eq 32: H q_ddot + W_vec + C q_dot = E tau."""
     n = robot.n
-    theta = link_angles(q[2], q[3:])
+    theta = link_angles(q[..., 2], q[..., 3:])
     J_x, J_y = link_jacobians(theta, robot.l)
     Jq = J_q_qbar(n)
-    qbar_dot = Jq @ q_dot  # eq 31
+    qbar_dot = q_dot @ Jq.T  # eq 31
     H = Jq.T @ inertia_bar(J_x, J_y, robot) @ Jq  # eq 32
-    W_vec = Jq.T @ (coriolis_bar(theta, J_x, J_y, robot) @ qbar_dot**2)  # eq 32: W diag(.) .
+    W_bar = coriolis_bar(theta, J_x, J_y, robot)
+    W_vec = (W_bar @ (qbar_dot**2)[..., None])[..., 0] @ Jq  # eq 32: W diag(.) .
     C = Jq.T @ dissipation_bar(theta, J_x, J_y, c_x, c_y, c_theta) @ Jq  # eq 32
     return H, W_vec, C
 
@@ -92,8 +100,10 @@ def computed_torque(
     it is evaluated as eq 44 with w_ddot from eq 48, which is the same expression.
     """
     h = W_vec + C_vec
-    w_ddot = -np.linalg.solve(H[:3, :3], H[:3, 3:] @ u + h[:3])  # eq 48 (= eq 51 with eq 52)
-    tau = H[3:, :3] @ w_ddot + H[3:, 3:] @ u + h[3:]  # eq 44 -> eq 50
+    rhs = (H[..., :3, 3:] @ u[..., None])[..., 0] + h[..., :3]
+    w_ddot = -np.linalg.solve(H[..., :3, :3], rhs[..., None])[..., 0]  # eq 48 (= eq 51, 52)
+    tau = (H[..., 3:, :3] @ w_ddot[..., None] + H[..., 3:, 3:] @ u[..., None])[..., 0] \
+        + h[..., 3:]  # eq 44 -> eq 50
     return tau, w_ddot
 
 

@@ -21,12 +21,15 @@ def J_phi_theta(n: int) -> np.ndarray:
     return J
 
 
-def link_angles(theta_1: float, phi: np.ndarray) -> np.ndarray:
-    """Absolute link orientations theta (n,) from theta_1 and the yaw angles phi (n-1,) (eq 31)."""
-    return theta_1 + np.concatenate(([0.0], np.cumsum(phi)))  # theta_{i+1} = theta_i + phi_i
+def link_angles(theta_1: float | np.ndarray, phi: np.ndarray) -> np.ndarray:
+    """Absolute link orientations theta (..., n) from theta_1 (...) and phi (..., n-1) (eq 31)."""
+    phi = np.asarray(phi)
+    zero = np.zeros(phi.shape[:-1] + (1,))
+    theta_1 = np.asarray(theta_1)[..., None]
+    return theta_1 + np.concatenate((zero, np.cumsum(phi, axis=-1)), axis=-1)  # eq 31
 
 
-def link_rates(theta_1_dot: float, phi_dot: np.ndarray) -> np.ndarray:
+def link_rates(theta_1_dot: float | np.ndarray, phi_dot: np.ndarray) -> np.ndarray:
     """theta_dot (n,) from theta_1_dot and phi_dot (eq 31, differentiated)."""
     return link_angles(theta_1_dot, phi_dot)
 
@@ -49,15 +52,18 @@ def joint_positions(
 
 
 def link_jacobians(theta: np.ndarray, l: float) -> tuple[np.ndarray, np.ndarray]:
-    """J_qbar_x and J_qbar_y of eq 9: x_dot = J_x qbar_dot, y_dot = J_y qbar_dot."""
-    n = theta.size
+    """J_qbar_x and J_qbar_y of eq 9: x_dot = J_x qbar_dot, y_dot = J_y qbar_dot.
+
+    theta may carry leading batch dimensions (..., n); the Jacobians are then (..., n, n+2).
+    """
+    n = theta.shape[-1]
     lK = l * K_matrix(n)
-    J_x = np.zeros((n, n + 2))
-    J_y = np.zeros((n, n + 2))
-    J_x[:, 0] = 1.0
-    J_y[:, 1] = 1.0
-    J_x[:, 2:] = -lK * np.sin(theta)  # eq 9: -l K S_theta
-    J_y[:, 2:] = lK * np.cos(theta)  # eq 9: l K C_theta
+    J_x = np.zeros(theta.shape + (n + 2,))
+    J_y = np.zeros(theta.shape + (n + 2,))
+    J_x[..., 0] = 1.0
+    J_y[..., 1] = 1.0
+    J_x[..., 2:] = -lK * np.sin(theta)[..., None, :]  # eq 9: -l K S_theta
+    J_y[..., 2:] = lK * np.cos(theta)[..., None, :]  # eq 9: l K C_theta
     return J_x, J_y
 
 

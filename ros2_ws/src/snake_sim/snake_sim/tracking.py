@@ -16,7 +16,8 @@ from snake_sim.robot import Robot
 
 @dataclass(frozen=True)
 class Contact:
-    """Friction of one instant: per-link viscous coefficients from the normal forces p (sec V)."""
+    """Friction of one instant: per-link viscous coefficients from the normal forces p (sec V).
+    c_xo, c_yo may be arrays (B, 1) for a stack of B environments on the same normal forces."""
 
     p: np.ndarray
     c_x: np.ndarray
@@ -38,9 +39,9 @@ def closed_loop(
 ) -> tuple[np.ndarray, np.ndarray]:
     """dy/dt and the yaw torques tau, for the reference (phi, phi_dot, phi_ddot) of this instant."""
     n2 = robot.n + 2
-    q, q_dot = y[:n2], y[n2:2 * n2]
+    q, q_dot = y[..., :n2], y[..., n2:2 * n2]
     phi_ref, phi_dot_ref, phi_ddot_ref = reference
-    u = phi_ddot_ref + k_d * (phi_dot_ref - q_dot[3:]) + k_p * (phi_ref - q[3:])
+    u = phi_ddot_ref + k_d * (phi_dot_ref - q_dot[..., 3:]) + k_p * (phi_ref - q[..., 3:])
     H, W_vec, C = equations_of_motion(q, q_dot, contact.c_x, contact.c_y, contact.c_theta, robot)
-    tau, w_ddot = computed_torque(H, W_vec, C @ q_dot, u)  # eq 50
-    return np.concatenate((q_dot, w_ddot, u)), tau  # eqs 51-52
+    tau, w_ddot = computed_torque(H, W_vec, (C @ q_dot[..., None])[..., 0], u)  # eq 50
+    return np.concatenate((q_dot, w_ddot, u), axis=-1), tau  # eqs 51-52

@@ -13,7 +13,6 @@ from snake_gait_controller.sweep import (
     plan,
     run_sweep,
     sample_cases,
-    simulate_summary,
 )
 
 ENV_NAMES = tuple("abcdefgh")
@@ -94,7 +93,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                            omega_log=a.omega_log, grid=a.grid)
     cases = plan(gaits, envs, samples, links=a.links, periods=a.periods,
                  end_links=a.end_links)
-    run = simulate_summary
+    run = None  # the real engine, batched over environments
     if a.run:
         mod, _, fn = a.run.partition(":")
         try:
