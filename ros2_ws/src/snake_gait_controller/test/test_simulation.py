@@ -83,3 +83,17 @@ def test_check_case_moves_and_costs_energy():
 def test_bad_case_is_refused(kwargs, message):
     with pytest.raises(ValueError, match=message):
         Case(**{**CHECK, **kwargs})
+
+
+def test_batch_equals_single_runs():
+    """Environments integrated as one batch give what each gives alone (within 1e-4 where the
+    batch takes a smaller step for its stiffest member, to rounding elsewhere)."""
+    from snake_gait_controller.simulation import simulate_batch
+    from snake_sim.environments import ENVIRONMENTS
+
+    for gait, omega in (("sinus_lifting", 0.3), ("sidewinding", 9.0)):
+        cases = [Case(gait, 0.7, omega, *env, periods=1.0) for env in ENVIRONMENTS.values()]
+        for batch, single in zip(simulate_batch(cases), map(simulate, cases), strict=True):
+            assert batch.speed == pytest.approx(single.speed, rel=1e-4)
+            assert batch.efficiency == pytest.approx(single.efficiency, rel=1e-4)
+            assert batch.E_pitch == pytest.approx(single.E_pitch, rel=1e-6)

@@ -36,38 +36,46 @@ def inertia_bar(J_x: np.ndarray, J_y: np.ndarray, robot: Robot) -> np.ndarray:
     return H
 
 
-def coriolis_bar(theta: np.ndarray, J_x: np.ndarray, J_y: np.ndarray, robot: Robot) -> np.ndarray:
-    """Wbar of eq 30, with script-J_x, script-J_y of eq 22."""
+def coriolis_bar(
+    theta: np.ndarray, theta_dot: np.ndarray, J_x: np.ndarray, J_y: np.ndarray, robot: Robot
+) -> np.ndarray:
+    """Wbar diag(qbar_dot) qbar_dot of eq 30, with script-J_x, script-J_y of eq 22.
+
+    script-J diag(qbar_dot) qbar_dot = -l K (cos(theta) theta_dot^2) (and sin for y): the
+    centripetal accelerations of the link centres; Wbar maps them back through J^T M.
+    """
     lK = robot.l * K_matrix(robot.n)
-    Jc_x = -lK * np.cos(theta)[..., None, :]  # eq 22 (theta columns; x_h, y_h columns are zero)
-    Jc_y = -lK * np.sin(theta)[..., None, :]
-    W = np.zeros(theta.shape[:-1] + (robot.n + 2, robot.n + 2))
-    W[..., 2:] = robot.m * (_t(J_x) @ Jc_x + _t(J_y) @ Jc_y)  # eq 30
-    return W
+    w2 = theta_dot**2
+    a_x = -(np.cos(theta) * w2) @ lK.T  # eq 22: script-J_x diag(qbar_dot) qbar_dot
+    a_y = -(np.sin(theta) * w2) @ lK.T  # eq 22: script-J_y diag(qbar_dot) qbar_dot
+    return robot.m * ((a_x[..., None, :] @ J_x)[..., 0, :]
+                      + (a_y[..., None, :] @ J_y)[..., 0, :])  # eq 30: J^T M script-J ...
 
 
-def dissipation_bar(
+def friction_bar(
     theta: np.ndarray,
     J_x: np.ndarray,
     J_y: np.ndarray,
     c_x: np.ndarray,
     c_y: np.ndarray,
     c_theta: np.ndarray,
+    qbar_dot: np.ndarray,
 ) -> np.ndarray:
-    """Cbar = C_tr + C_rot of eqs 13-18 (per-link viscous friction in the link frame, eq 12)."""
+    """Cbar qbar_dot = dR/dqbar_dot (eq 29) of the dissipation function of eqs 12-18.
+
+    Each link's centre velocity is turned into its own frame (x^i along the link), damped by
+    c_x,i and c_y,i there (eq 12), and mapped back with J^T (eq 14); plus c_theta,i (eq 15).
+    Cbar itself is the Jacobian of this map with respect to qbar_dot.
+    """
     c, s = np.cos(theta), np.sin(theta)
-    cxx = c_x * c**2 + c_y * s**2  # eq 14, the 2x2 block of link frame friction in the world frame
-    cxy = (c_x - c_y) * s * c
-    cyy = c_x * s**2 + c_y * c**2
-    JxT, JyT = _t(J_x), _t(J_y)
-    C = (
-        JxT @ (cxx[..., None] * J_x)
-        + JxT @ (cxy[..., None] * J_y)
-        + JyT @ (cxy[..., None] * J_x)
-        + JyT @ (cyy[..., None] * J_y)
-    )  # eq 14
-    C[..., 2:, 2:] += c_theta[..., None] * np.eye(c_theta.shape[-1])  # eq 15
-    return C
+    x_dot = (J_x @ qbar_dot[..., None])[..., 0]  # eq 8
+    y_dot = (J_y @ qbar_dot[..., None])[..., 0]
+    f_par = c_x * (c * x_dot + s * y_dot)  # eq 12: diag(c_x, c_y) (G_R_i)^T x_dot_i
+    f_perp = c_y * (-s * x_dot + c * y_dot)
+    F_x, F_y = c * f_par - s * f_perp, s * f_par + c * f_perp  # back to the world: G_R_i
+    out = (F_x[..., None, :] @ J_x)[..., 0, :] + (F_y[..., None, :] @ J_y)[..., 0, :]  # eq 14
+    out[..., 2:] += c_theta * qbar_dot[..., 2:]  # eq 15
+    return out
 
 
 def equations_of_motion(
@@ -78,17 +86,16 @@ def equations_of_motion(
     c_theta: np.ndarray,
     robot: Robot,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """H, the Coriolis-centrifugal vector and C of eq 32: H q_ddot + W_vec + C q_dot = E tau."""
+    """H, W diag(J q_dot) J q_dot and C q_dot of eq 32: H q_ddot + W_vec + C_vec = E tau."""
     n = robot.n
     theta = link_angles(q[..., 2], q[..., 3:])
     J_x, J_y = link_jacobians(theta, robot.l)
     Jq = J_q_qbar(n)
     qbar_dot = q_dot @ Jq.T  # eq 31
-    H = Jq.T @ inertia_bar(J_x, J_y, robot) @ Jq  # eq 32
-    W_bar = coriolis_bar(theta, J_x, J_y, robot)
-    W_vec = (W_bar @ (qbar_dot**2)[..., None])[..., 0] @ Jq  # eq 32: W diag(.) .
-    C = Jq.T @ dissipation_bar(theta, J_x, J_y, c_x, c_y, c_theta) @ Jq  # eq 32
-    return H, W_vec, C
+    H = Jq.T @ inertia_bar(J_x, J_y, robot) @ Jq  # eq 32: H = J^T Hbar J
+    W_vec = coriolis_bar(theta, qbar_dot[..., 2:], J_x, J_y, robot) @ Jq  # eq 32: W = J^T Wbar
+    C_vec = friction_bar(theta, J_x, J_y, c_x, c_y, c_theta, qbar_dot) @ Jq  # eq 32: J^T Cbar J
+    return H, W_vec, C_vec
 
 
 def computed_torque(
@@ -113,8 +120,9 @@ def base_velocity_at_rest(q: np.ndarray, phi_dot: np.ndarray, robot: Robot) -> n
     The first three rows of H q_dot are the linear momentum and the angular momentum about the
     head; with zero linear momentum the latter is the angular momentum about any point.
     """
-    zeros = np.zeros(robot.n)
-    H, _, _ = equations_of_motion(q, np.zeros(robot.n + 2), zeros, zeros, zeros, robot)
+    theta = link_angles(q[2], q[3:])
+    Jq = J_q_qbar(robot.n)
+    H = Jq.T @ inertia_bar(*link_jacobians(theta, robot.l), robot) @ Jq
     return -np.linalg.solve(H[:3, :3], H[:3, 3:] @ phi_dot)
 
 

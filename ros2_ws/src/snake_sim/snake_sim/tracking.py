@@ -42,6 +42,7 @@ def closed_loop(
     q, q_dot = y[..., :n2], y[..., n2:2 * n2]
     phi_ref, phi_dot_ref, phi_ddot_ref = reference
     u = phi_ddot_ref + k_d * (phi_dot_ref - q_dot[..., 3:]) + k_p * (phi_ref - q[..., 3:])
-    H, W_vec, C = equations_of_motion(q, q_dot, contact.c_x, contact.c_y, contact.c_theta, robot)
-    tau, w_ddot = computed_torque(H, W_vec, (C @ q_dot[..., None])[..., 0], u)  # eq 50
+    H, W_vec, C_vec = equations_of_motion(q, q_dot, contact.c_x, contact.c_y, contact.c_theta,
+                                          robot)
+    tau, w_ddot = computed_torque(H, W_vec, C_vec, u)  # eq 50
     return np.concatenate((q_dot, w_ddot, u), axis=-1), tau  # eqs 51-52

@@ -68,8 +68,8 @@ def test_power_balance(n):
         c_th = RNG.uniform(0, 1e-3, n)
         c_x[RNG.random(n) < 0.3] = 0.0  # some lifted links
         u = RNG.normal(size=n - 1)
-        H, W_vec, C = equations_of_motion(q, q_dot, c_x, c_y, c_th, robot)
-        tau, w_ddot = computed_torque(H, W_vec, C @ q_dot, u)
+        H, W_vec, C_vec = equations_of_motion(q, q_dot, c_x, c_y, c_th, robot)
+        tau, w_ddot = computed_torque(H, W_vec, C_vec, u)
         q_ddot = np.concatenate((w_ddot, u))
         theta, th_d, th_dd, xd, yd, xdd, ydd = link_kinematics(q, q_dot, q_ddot, robot)
         dT = robot.m * (xd @ xdd + yd @ ydd) + robot.J * th_d @ th_dd
@@ -86,13 +86,13 @@ def test_computed_torque_satisfies_equations_of_motion():
     q, q_dot = random_state(robot)
     c = RNG.uniform(0.1, 1.0, (3, robot.n))
     u = RNG.normal(size=robot.n - 1)
-    H, W_vec, C = equations_of_motion(q, q_dot, *c, robot)
-    tau, w_ddot = computed_torque(H, W_vec, C @ q_dot, u)
+    H, W_vec, C_vec = equations_of_motion(q, q_dot, *c, robot)
+    tau, w_ddot = computed_torque(H, W_vec, C_vec, u)
     q_ddot = np.concatenate((w_ddot, u))
     E_tau = np.concatenate((np.zeros(3), tau))
-    assert np.allclose(H @ q_ddot + W_vec + C @ q_dot, E_tau, atol=1e-12)  # eq 32
+    assert np.allclose(H @ q_ddot + W_vec + C_vec, E_tau, atol=1e-12)  # eq 32
     calH = H[3:, 3:] - H[3:, :3] @ np.linalg.solve(H[:3, :3], H[:3, 3:])  # eq 49
-    h = W_vec + C @ q_dot
+    h = W_vec + C_vec
     tau50 = calH @ u + h[3:] - H[3:, :3] @ np.linalg.solve(H[:3, :3], h[:3])  # eq 50
     assert np.allclose(tau, tau50, atol=1e-12)
 
@@ -104,9 +104,10 @@ def test_friction_force_on_a_sliding_straight_body():
     q_dot = np.zeros(robot.n + 2)
     q_dot[1] = 0.3  # y_h velocity: perpendicular to every link
     c_y = np.full(robot.n, 0.7)
-    H, W_vec, C = equations_of_motion(q, q_dot, np.full(robot.n, 0.1), c_y, np.zeros(robot.n),
+    H, W_vec, C_vec = equations_of_motion(q, q_dot, np.full(robot.n, 0.1), c_y,
+                                          np.zeros(robot.n),
                                       robot)
-    force = C @ q_dot
+    force = C_vec
     assert force[0] == pytest.approx(0.0, abs=1e-15)
     assert force[1] == pytest.approx(robot.n * 0.7 * 0.3, rel=1e-14)
     assert H[0, 0] == pytest.approx(robot.total_mass, rel=1e-14)
@@ -131,3 +132,27 @@ def test_initial_base_velocity_gives_zero_momentum():
 def test_robot_rejects_bad_parameters(kwargs, message):
     with pytest.raises(ValueError, match=message):
         Robot(**kwargs)
+
+
+def test_friction_matches_the_matrix_of_eq_14():
+    """Cbar qbar_dot equals the paper's matrix form J_xy^T [[...]] J_xy + C_rot applied to
+    qbar_dot, and Cbar (the map's Jacobian) is symmetric positive semi-definite."""
+    from snake_sim.dynamics import friction_bar
+    from snake_sim.kinematics import link_jacobians
+
+    n = 7
+    theta = RNG.uniform(-2, 2, n)
+    J_x, J_y = link_jacobians(theta, 0.05)
+    c_x, c_y, c_th = RNG.uniform(0, 1, n), RNG.uniform(0, 3, n), RNG.uniform(0, 0.1, n)
+    C, S = np.diag(np.cos(theta)), np.diag(np.sin(theta))
+    Cx, Cy = np.diag(c_x), np.diag(c_y)
+    block = np.block([[Cx @ C @ C + Cy @ S @ S, (Cx - Cy) @ S @ C],
+                      [(Cx - Cy) @ S @ C, Cx @ S @ S + Cy @ C @ C]])
+    J_xy = np.vstack((J_x, J_y))  # eq 16
+    C_bar = J_xy.T @ block @ J_xy  # eq 14
+    C_bar[2:, 2:] += np.diag(c_th)  # eq 15
+    columns = np.array([friction_bar(theta, J_x, J_y, c_x, c_y, c_th, e)
+                        for e in np.eye(n + 2)]).T
+    assert np.allclose(columns, C_bar, atol=1e-14)
+    assert np.allclose(C_bar, C_bar.T, atol=1e-14)
+    assert np.linalg.eigvalsh(C_bar).min() > -1e-12

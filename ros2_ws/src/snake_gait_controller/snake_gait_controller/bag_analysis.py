@@ -1,0 +1,385 @@
+"""Read a recorded run (rosbag2, MCAP or sqlite3) into numpy arrays and compute its figures.
+
+Pure functions on top of ``rosbags`` (no rclpy). ``read_run`` aligns every series on the
+header stamps (simulation time) of ``/sim/joint_states``; ``run_figures`` takes the distance
+from the recorded CM (``/sim/cm_odom``), the energies from the last ``/energy/state`` and
+re-integrates eq 41 from the joint states so the monitor can be cross-checked.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from snake_gait_controller.energy import energy_efficiency, pitch_power, yaw_power
+
+TOPICS = {
+    "clock": "/clock",
+    "yaw_targets": "/gait/yaw_targets",
+    "grounding_mask": "/gait/grounding_mask",
+    "pitch_torques": "/torque/pitch_torques",
+    "joint_states": "/sim/joint_states",
+    "normal_forces": "/sim/normal_forces",
+    "base_odom": "/sim/base_odom",
+    "cm_odom": "/sim/cm_odom",
+    "markers": "/sim/markers",
+    "status": "/sim/status",
+    "config": "/sim/config",
+    "energy": "/energy/state",
+}
+_READ = ("yaw_targets", "grounding_mask", "pitch_torques", "joint_states", "normal_forces",
+         "base_odom", "cm_odom", "status", "config", "energy")
+DEFAULT_HALF_LINK = 1.0 / 32.0  # snake_sim.robot.Robot().l, used when the bag does not say
+
+
+class BagError(ValueError):
+    """The path is not a readable bag of a snake run; the message names the path."""
+
+
+@dataclass
+class EnergySeries:
+    """The ``/energy/state`` messages as arrays (M samples)."""
+
+    t: np.ndarray
+    step: np.ndarray
+    e_yaw: np.ndarray  # (M, n-1) cumulative per joint [J]
+    e_pitch: np.ndarray  # (M, n-1) [J]
+    e_yaw_total: np.ndarray
+    e_pitch_total: np.ndarray
+    e_total: np.ndarray
+    cm_displacement: np.ndarray  # (M, 3) [m]
+    distance: np.ndarray
+    speed: np.ndarray
+    efficiency: np.ndarray
+
+
+@dataclass
+class Run:
+    """One recorded run, every (K,) series on the joint-state stamps ``t`` [s]."""
+
+    path: str
+    n: int  # links
+    t: np.ndarray
+    phi: np.ndarray  # (K, n-1) yaw angles [rad]
+    phi_dot: np.ndarray  # (K, n-1) [rad/s]
+    tau: np.ndarray  # (K, n-1) yaw torques [N m]
+    tau_hat: np.ndarray  # (K, n-1) pitch torques [N m]
+    x_h: np.ndarray  # head position [m]
+    y_h: np.ndarray
+    theta_1: np.ndarray  # head link orientation [rad], unwrapped
+    cm: np.ndarray  # (K, 2) CM interpolated onto t [m]
+    masks: np.ndarray  # (K, n) bool, the grounding mask in effect at t
+    cm_t: np.ndarray  # stamps of /sim/cm_odom as recorded [s]
+    cm_xy: np.ndarray  # (C, 2) the recorded CM [m]
+    energy: EnergySeries
+    gait: str = "unknown"
+    params: dict[str, float] = field(default_factory=dict)  # alpha, omega, t_shape, k_phi
+    c_xo: float | None = None
+    c_yo: float | None = None
+    l: float = DEFAULT_HALF_LINK  # half link length [m]
+    counts: dict[str, int] = field(default_factory=dict)  # messages per topic
+    storage: str = ""
+
+
+# --------------------------------------------------------------------------- reading
+
+
+def _stamp(msg: Any) -> float:
+    s = msg.header.stamp
+    return float(s.sec) + 1e-9 * float(s.nanosec)
+
+
+def _yaw_of(q: Any) -> float:
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
+def resolve_bag(bag_path: str | os.PathLike[str]) -> Path:
+    """The rosbag2 folder for ``bag_path``: a bag folder, a file in one, or a run folder
+    holding exactly one bag. Raises BagError naming the path otherwise."""
+    p = Path(bag_path)
+    if not p.exists():
+        raise BagError(f"{bag_path}: no such file or directory")
+    if p.is_file():
+        if (p.parent / "metadata.yaml").is_file():
+            return p.parent
+        raise BagError(f"{bag_path}: not a rosbag2 bag (no metadata.yaml beside it)")
+    if (p / "metadata.yaml").is_file():
+        return p
+    subs = [d for d in sorted(p.iterdir()) if (d / "metadata.yaml").is_file()]
+    if len(subs) == 1:
+        return subs[0]
+    why = "several bags in it" if subs else "no metadata.yaml"
+    raise BagError(f"{bag_path}: not a rosbag2 bag ({why})")
+
+
+def _default_typestore() -> Any:
+    """Jazzy types plus snake_msgs from an ament prefix or the source tree, for bags that do
+    not carry their definitions (AnyReader prefers those a bag carries)."""
+    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+    store = get_typestore(Stores.ROS2_JAZZY)
+    dirs = [Path(p) / "share" / "snake_msgs" / "msg"
+            for p in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep) if p]
+    dirs.append(Path(__file__).resolve().parents[2] / "snake_msgs" / "msg")
+    for d in dirs:
+        files = sorted(d.glob("*.msg")) if d.is_dir() else []
+        if files:
+            types: dict[str, Any] = {}
+            for f in files:
+                types.update(get_types_from_msg(f.read_text(), f"snake_msgs/msg/{f.stem}"))
+            store.register(types)
+            break
+    return store
+
+
+def _read_messages(bag: Path) -> tuple[dict[str, list[Any]], dict[str, int], str]:
+    from rosbags.highlevel import AnyReader
+
+    want = {TOPICS[k]: k for k in _READ}
+    out: dict[str, list[Any]] = {k: [] for k in _READ}
+    counts: dict[str, int] = {}
+    try:
+        with AnyReader([bag], default_typestore=_default_typestore()) as reader:
+            for c in reader.connections:
+                counts[c.topic] = counts.get(c.topic, 0) + int(c.msgcount)
+            conns = [c for c in reader.connections if c.topic in want]
+            for c, _t, raw in reader.messages(connections=conns):
+                out[want[c.topic]].append(reader.deserialize(raw, c.msgtype))
+            storage = "mcap" if any(bag.glob("*.mcap")) else "sqlite3"
+    except BagError:
+        raise
+    except Exception as exc:  # rosbags raises several unrelated types for a bad bag
+        raise BagError(f"{bag}: cannot read bag: {exc}") from exc
+    return out, counts, storage
+
+
+def _joint_index(names: list[str], prefix: str) -> list[int]:
+    idx = [(int(m.group(1)), i) for i, nm in enumerate(names)
+           if (m := re.fullmatch(rf"{prefix}_(\d+)", nm))]
+    return [i for _, i in sorted(idx)]
+
+
+def _held(t_src: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Index of the latest source sample at or before each t (the first one before it)."""
+    k = np.searchsorted(t_src, t + 1e-9, side="right") - 1
+    return np.clip(k, 0, max(t_src.size - 1, 0))
+
+
+def _sorted(msgs: list[Any]) -> list[Any]:
+    return sorted(msgs, key=_stamp)
+
+
+def _joint_states(msgs: list[Any]) -> dict[str, np.ndarray]:
+    if not msgs:
+        raise ValueError("no /sim/joint_states messages")
+    names = list(msgs[0].name)
+    yaw, pitch = _joint_index(names, "yaw"), _joint_index(names, "pitch")
+    if not yaw:  # unnamed joints: the first half are yaw, the rest pitch
+        half = len(names) // 2 if len(names) > 1 else len(msgs[0].position)
+        yaw, pitch = list(range(half)), list(range(half, 2 * half))
+
+    def take(attr: str, idx: list[int]) -> np.ndarray:
+        rows = []
+        for m in msgs:
+            v = np.asarray(getattr(m, attr), dtype=float)
+            rows.append(v[idx] if v.size > max(idx, default=-1) else np.full(len(idx), np.nan))
+        return np.array(rows).reshape(len(msgs), len(idx))
+
+    return {"t": np.array([_stamp(m) for m in msgs]), "phi": take("position", yaw),
+            "phi_dot": take("velocity", yaw), "tau": take("effort", yaw),
+            "tau_hat": take("effort", pitch) if pitch else np.full((len(msgs), len(yaw)), np.nan)}
+
+
+def _odom(msgs: list[Any]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    t = np.array([_stamp(m) for m in msgs])
+    xy = np.array([[m.pose.pose.position.x, m.pose.pose.position.y] for m in msgs]).reshape(-1, 2)
+    yaw = np.unwrap(np.array([_yaw_of(m.pose.pose.orientation) for m in msgs]))
+    return t, xy, yaw
+
+
+def _interp(t: np.ndarray, t_src: np.ndarray, v: np.ndarray) -> np.ndarray:
+    if t_src.size == 0:
+        return np.full(t.shape, np.nan)
+    return np.interp(t, t_src, v)
+
+
+def _energy(msgs: list[Any], nj: int) -> EnergySeries:
+    def vec(m: Any, attr: str) -> np.ndarray:
+        v = np.asarray(getattr(m, attr), dtype=float)
+        return v if v.size == nj else np.full(nj, np.nan)
+
+    def col(attr: str) -> np.ndarray:
+        return np.array([float(getattr(m, attr)) for m in msgs])
+
+    d = [m.cm_displacement for m in msgs]
+    return EnergySeries(
+        t=np.array([_stamp(m) for m in msgs]), step=np.array([int(m.step) for m in msgs]),
+        e_yaw=np.array([vec(m, "e_yaw") for m in msgs]).reshape(-1, nj),
+        e_pitch=np.array([vec(m, "e_pitch") for m in msgs]).reshape(-1, nj),
+        e_yaw_total=col("e_yaw_total"), e_pitch_total=col("e_pitch_total"),
+        e_total=col("e_total"),
+        cm_displacement=np.array([[v.x, v.y, v.z] for v in d]).reshape(-1, 3),
+        distance=col("distance"), speed=col("speed"), efficiency=col("efficiency"))
+
+
+def _masks(out: dict[str, list[Any]], t: np.ndarray, n: int) -> np.ndarray:
+    for key in ("grounding_mask", "normal_forces", "pitch_torques"):
+        msgs = [m for m in _sorted(out[key]) if len(m.grounded) == n]
+        if msgs:
+            src = np.array([np.asarray(m.grounded, dtype=bool) for m in msgs])
+            return src[_held(np.array([_stamp(m) for m in msgs]), t)]
+    return np.ones((t.size, n), dtype=bool)
+
+
+def _as_float(v: Any) -> float | None:
+    try:
+        f = float(v)
+    except (TypeError, ValueError):
+        return None
+    return f if math.isfinite(f) else None
+
+
+def _pairs_of(msg: Any) -> dict[str, Any]:
+    """Key/value pairs a config-like message carries: fields, KeyValue lists, JSON text."""
+    found: dict[str, Any] = {}
+    for key in ("c_xo", "c_yo", "l", "half_link_length"):
+        if hasattr(msg, key):
+            found[key] = getattr(msg, key)
+    for kv in getattr(msg, "values", None) or []:
+        if hasattr(kv, "key"):
+            found.setdefault(str(kv.key), kv.value)
+    text = getattr(msg, "data", None)
+    if isinstance(text, str):
+        try:
+            obj = json.loads(text)
+        except ValueError:
+            obj = dict(re.findall(r"(\w+)\s*[=:]\s*([-+.\deE]+)", text))
+        if isinstance(obj, dict):
+            for k, v in obj.items():
+                found.setdefault(str(k), v)
+    return found
+
+
+def _config(out: dict[str, list[Any]], bag: Path) -> tuple[float | None, float | None, float]:
+    """c_xo, c_yo and the half link length from /sim/config, NormalForces fields, /sim/status
+    key/values or other message fields; then summary.json beside the bag; None (unknown) where
+    nothing says. Non-positive values (fields left unset) count as unknown."""
+    found: dict[str, Any] = {}
+    for key in ("config", "normal_forces", "status", "yaw_targets", "energy"):
+        for m in out[key] if key in ("config", "status") else out[key][:1]:
+            for k, v in _pairs_of(m).items():
+                if _as_float(v) is not None and _as_float(v) > 0:  # 0: a field left unset
+                    found.setdefault(k, v)
+    if "c_xo" not in found or "c_yo" not in found:
+        for s in (bag / "summary.json", bag.parent / "summary.json"):
+            if s.is_file():
+                try:
+                    obj = json.loads(s.read_text().strip().splitlines()[0])
+                except (ValueError, IndexError, OSError):
+                    continue
+                if isinstance(obj, dict):
+                    for sub in (obj, obj.get("config"), obj.get("params")):
+                        if isinstance(sub, dict):
+                            for k in ("c_xo", "c_yo"):
+                                if (_as_float(sub.get(k)) or 0.0) > 0:
+                                    found.setdefault(k, sub[k])
+                break
+    l = _as_float(found.get("l", found.get("half_link_length")))
+    return (_as_float(found.get("c_xo")), _as_float(found.get("c_yo")),
+            l if l is not None and l > 0 else DEFAULT_HALF_LINK)
+
+
+def read_run(bag_path: str | os.PathLike[str]) -> Run:
+    """Read a snake run's bag into a :class:`Run` (raises BagError naming the path)."""
+    bag = resolve_bag(bag_path)
+    out, counts, storage = _read_messages(bag)
+    try:
+        js = _joint_states(_sorted(out["joint_states"]))
+    except ValueError as exc:
+        raise BagError(f"{bag_path}: {exc}") from None
+    t = js["t"]
+    nj = js["phi"].shape[1]
+    n = nj + 1
+    base = _sorted(out["base_odom"])
+    bt, bxy, byaw = _odom(base) if base else (np.empty(0), np.empty((0, 2)), np.empty(0))
+    cms = _sorted(out["cm_odom"])
+    ct, cxy, _ = _odom(cms) if cms else (np.empty(0), np.empty((0, 2)), np.empty(0))
+    cm = np.column_stack([_interp(t, ct, cxy[:, 0]), _interp(t, ct, cxy[:, 1])])
+    tau_hat = js["tau_hat"]
+    pts = [m for m in _sorted(out["pitch_torques"]) if len(m.tau_hat) == nj]
+    if np.isnan(tau_hat).all() and pts:  # no pitch efforts in the joint states
+        src = np.array([np.asarray(m.tau_hat, dtype=float) for m in pts])
+        tau_hat = src[_held(np.array([_stamp(m) for m in pts]), t)]
+    gait, params = "unknown", {}
+    yts = _sorted(out["yaw_targets"])
+    if yts:
+        y0 = yts[0]
+        gait = str(y0.gait) or "unknown"
+        params = {k: float(getattr(y0, k)) for k in ("alpha", "omega", "t_shape", "k_phi")}
+    c_xo, c_yo, l = _config(out, bag)
+    return Run(
+        path=str(bag), n=n, t=t, phi=js["phi"], phi_dot=js["phi_dot"], tau=js["tau"],
+        tau_hat=tau_hat, x_h=_interp(t, bt, bxy[:, 0]), y_h=_interp(t, bt, bxy[:, 1]),
+        theta_1=_interp(t, bt, byaw), cm=cm, masks=_masks(out, t, n), cm_t=ct, cm_xy=cxy,
+        energy=_energy(_sorted(out["energy"]), nj), gait=gait, params=params,
+        c_xo=c_xo, c_yo=c_yo, l=l, counts=counts, storage=storage)
+
+
+# --------------------------------------------------------------------------- figures
+
+
+def joint_state_energy(run: Run) -> tuple[np.ndarray, np.ndarray]:
+    """Cumulative (E_yaw, E_pitch) [J] on ``run.t`` re-integrated from the joint states (eq 41):
+    trapezoid rule for the yaw power, pitch power held from each sample to the next."""
+    if run.t.size == 0:
+        return np.empty(0), np.empty(0)
+    dt = np.diff(run.t)
+    p_yaw = np.nansum(yaw_power(run.tau, run.phi_dot), axis=1)
+    p_pitch = np.nansum(pitch_power(run.tau_hat), axis=1)
+    e_yaw = np.concatenate(([0.0], np.cumsum(0.5 * (p_yaw[1:] + p_yaw[:-1]) * dt)))
+    e_pitch = np.concatenate(([0.0], np.cumsum(p_pitch[:-1] * dt)))
+    return e_yaw, e_pitch
+
+
+def run_figures(run: Run) -> dict[str, Any]:
+    """The locomotion figures of a run (eq 56) and the joint-state cross-check of eqs 41-42."""
+    nan = float("nan")
+    if run.cm_t.size >= 1:
+        disp = run.cm_xy[-1] - run.cm_xy[0]
+        distance = float(np.hypot(*disp))
+        duration = float(run.cm_t[-1] - run.cm_t[0])
+        t_end = float(run.cm_t[-1])
+    else:
+        distance, duration = nan, float(run.t[-1] - run.t[0]) if run.t.size else nan
+        t_end = float(run.t[-1]) if run.t.size else nan
+    es = run.energy
+    if es.t.size:
+        e_yaw, e_pitch = float(es.e_yaw_total[-1]), float(es.e_pitch_total[-1])
+        e_total = float(es.e_total[-1])
+    else:
+        e_yaw = e_pitch = e_total = nan
+    jy, jp = joint_state_energy(run)
+    ey_js = float(jy[-1]) if jy.size else nan
+    ep_js = float(jp[-1]) if jp.size else nan
+    return {
+        "bag": run.path, "gait": run.gait,
+        "alpha": run.params.get("alpha", nan), "omega": run.params.get("omega", nan),
+        "T": run.params.get("t_shape", nan), "k_phi": run.params.get("k_phi", nan),
+        "links": run.n, "c_xo": run.c_xo, "c_yo": run.c_yo,
+        "t_end": t_end, "duration": duration, "distance": distance,
+        "speed": distance / duration if duration > 0 else nan,
+        "efficiency": energy_efficiency(distance, e_total) if math.isfinite(e_total) else nan,
+        "E_yaw": e_yaw, "E_pitch": e_pitch, "E_total": e_total,
+        "E_pitch/E_total": e_pitch / e_total if e_total > 0 else nan,
+        "E_yaw_joint_states": ey_js, "E_pitch_joint_states": ep_js,
+        "distance_monitor": float(es.distance[-1]) if es.t.size else nan,
+        "speed_monitor": float(es.speed[-1]) if es.t.size else nan,
+        "counts": dict(run.counts),
+    }

@@ -1,0 +1,155 @@
+"""Plots of recorded runs (matplotlib Agg): a Fig. 11-style run plot and a speed-efficiency
+scatter of several runs with a Pareto front per gait."""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from snake_sim.kinematics import joint_positions, link_angles
+
+from snake_gait_controller.bag_analysis import Run, joint_state_energy
+from snake_gait_controller.pareto import pareto_front
+
+GAIT_COLOR = {"lateral_undulation": "tab:blue", "sinus_lifting": "tab:green",
+              "sidewinding": "tab:red"}
+
+
+def _pyplot() -> Any:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(fig: Any, out_png: str | os.PathLike[str]) -> str:
+    plt = _pyplot()
+    out = Path(out_png)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.tight_layout()
+    fig.savefig(out, format="png", dpi=120)
+    plt.close(fig)
+    return str(out)
+
+
+def snapshot_indices(t: np.ndarray, count: int = 6) -> np.ndarray:
+    """Indices of ``count`` samples evenly spread in time, first and last included."""
+    if t.size == 0:
+        return np.empty(0, dtype=int)
+    want = np.linspace(t[0], t[-1], max(1, min(count, t.size)))
+    return np.unique(np.clip(np.searchsorted(t, want), 0, t.size - 1))
+
+
+def _title(run: Run) -> str:
+    p = run.params
+    parts = [run.gait]
+    if p:
+        parts.append(f"alpha={p['alpha']:.3g} rad, omega={p['omega']:.3g} rad/s, "
+                     f"T={p['t_shape']:.3g}")
+    fr = ", ".join(f"{k}={v:g}" if v is not None else f"{k}=unknown"
+                   for k, v in (("c_xo", run.c_xo), ("c_yo", run.c_yo)))
+    return f"{' | '.join(parts)} | {fr}"
+
+
+def plot_run(run: Run, out_png: str | os.PathLike[str], snapshots: int = 6) -> str:
+    """Fig. 11 style: body snapshots (grounded links solid, lifted dashed) and the CM path
+    ('x'), beside the cumulative E_yaw, E_pitch, E_total vs time. Returns the path written."""
+    plt = _pyplot()
+    fig, (ax, ae) = plt.subplots(1, 2, figsize=(11, 4.6),
+                                 gridspec_kw={"width_ratios": [1.5, 1.0]})
+    idx = snapshot_indices(run.t, snapshots)
+    cmap = plt.get_cmap("viridis")
+    t0, t1 = (float(run.t[0]), float(run.t[-1])) if run.t.size else (0.0, 1.0)
+    norm = plt.Normalize(t0, t1 if t1 > t0 else t0 + 1.0)
+    for k in idx:
+        if not (np.isfinite(run.x_h[k]) and np.isfinite(run.theta_1[k])):
+            continue
+        c = cmap(0.85 * norm(run.t[k]))
+        theta = link_angles(float(run.theta_1[k]), np.nan_to_num(run.phi[k]))
+        x, y = joint_positions(float(run.x_h[k]), float(run.y_h[k]), theta, run.l)
+        for i in range(run.n):
+            ax.plot(x[i:i + 2], y[i:i + 2], "-" if run.masks[k, i] else "--", color=c, lw=2)
+        ax.plot(x[0], y[0], "o", color=c, ms=4)  # head
+    if idx.size:
+        sm = plt.cm.ScalarMappable(norm=norm, cmap=plt.matplotlib.colors.ListedColormap(
+            cmap(np.linspace(0.0, 0.85, 256))))
+        cb = fig.colorbar(sm, ax=ax, fraction=0.04, pad=0.02)
+        cb.set_label("snapshot time [s] (head: dot)", fontsize=8)
+        cb.set_ticks(run.t[idx])
+        cb.ax.tick_params(labelsize=7)
+    if run.cm_xy.size:
+        step = max(1, run.cm_xy.shape[0] // 60)
+        ax.plot(run.cm_xy[::step, 0], run.cm_xy[::step, 1], "x", color="k", ms=4, lw=0.8,
+                label="CM path")
+    ax.plot([], [], "-", color="0.4", label="grounded link")
+    ax.plot([], [], "--", color="0.4", label="lifted link")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title(_title(run), fontsize=8)
+    ax.legend(fontsize=7, loc="best")
+    ax.grid(True, lw=0.3)
+
+    es = run.energy
+    if es.t.size:
+        ae.plot(es.t, es.e_yaw_total, color="tab:blue", label="E_yaw")
+        ae.plot(es.t, es.e_pitch_total, color="tab:orange", label="E_pitch")
+        ae.plot(es.t, es.e_total, color="k", label="E_total")
+    jy, jp = joint_state_energy(run)
+    if jy.size:
+        ae.plot(run.t, jy, ":", color="tab:blue", lw=1, label="E_yaw (joint states)")
+        ae.plot(run.t, jp, ":", color="tab:orange", lw=1, label="E_pitch (joint states)")
+    ae.set_xlabel("time [s]")
+    ae.set_ylabel("energy [J]")
+    ae.set_title("cumulative energy (eqs 41-42)", fontsize=8)
+    ae.grid(True, lw=0.3)
+    if ae.has_data():
+        ae.legend(fontsize=7)
+    return _save(fig, out_png)
+
+
+def _positive(f: Mapping[str, Any], key: str) -> float:
+    v = f.get(key)
+    try:
+        v = float(v)
+    except (TypeError, ValueError):
+        return math.nan
+    return v if math.isfinite(v) and v > 0 else math.nan
+
+
+def plot_runs_scatter(figures_list: Sequence[Mapping[str, Any]],
+                      out_png: str | os.PathLike[str]) -> str:
+    """Speed vs efficiency of several runs (log axes, a colour per gait) with the Pareto front
+    of each gait. Runs without a positive speed and efficiency are left out."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    gaits: dict[str, list[tuple[float, float]]] = {}
+    for f in figures_list:
+        s, e = _positive(f, "speed"), _positive(f, "efficiency")
+        if math.isfinite(s) and math.isfinite(e):
+            gaits.setdefault(str(f.get("gait", "unknown")), []).append((s, e))
+    for g, pts in sorted(gaits.items()):
+        color = GAIT_COLOR.get(g, "tab:gray")
+        s, e = np.array(pts).T
+        ax.plot(s, e, "o", color=color, ms=5, alpha=0.7, label=g)
+        i = pareto_front(s, e)
+        ax.plot(s[i], e[i], "-", color=color, lw=1.2,
+                label=f"{g} Pareto front" if i.size > 1 else None)
+    if gaits:
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.legend(fontsize=7)
+    else:
+        ax.text(0.5, 0.5, "no run with positive speed and efficiency", ha="center",
+                transform=ax.transAxes)
+    ax.set_xlabel("speed [m/s]")
+    ax.set_ylabel("efficiency [m/J]")
+    ax.set_title("recorded runs: speed vs efficiency", fontsize=9)
+    ax.grid(True, which="both", lw=0.3)
+    return _save(fig, out_png)
