@@ -162,3 +162,22 @@ def write_results_report(table: str | os.PathLike[str] | Rows, out_md: str | os.
     lines += ["## Per-environment summary", "", "```", *summary_lines(an), "```", ""]
     md.write_text("\n".join(lines), encoding="utf-8")
     return claims
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """`python -m snake_gait_controller.report TABLE OUT_MD FIG_DIR [png|svg|pdf]`."""
+    import sys
+
+    args = list(sys.argv[1:] if argv is None else argv)
+    if len(args) not in (3, 4):
+        print("usage: python -m snake_gait_controller.report TABLE OUT_MD FIG_DIR [FORMAT]",
+              file=sys.stderr)
+        return 2
+    claims = write_results_report(*args[:3], fmt=args[3] if len(args) == 4 else "png")
+    held = sum(c["verdict"] == "holds" for c in claims)
+    print(f"report: {args[1]}: {held} of {len(claims)} claims hold")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
