@@ -24,7 +24,7 @@ from functools import lru_cache
 import numpy as np
 import osqp
 import scipy.sparse as sp
-from scipy.linalg import cho_solve, solve_triangular
+from scipy.linalg import solve_triangular
 from scipy.optimize import nnls
 
 _HALF_PI = 0.5 * np.pi
@@ -199,11 +199,11 @@ class EquilibriumSolver:
         self._rank_deficient = False
         if fast:  # normal equations plus one refinement step: cheapest for small n
             try:
-                L = np.linalg.cholesky(C @ C.T)
-                dL = np.abs(np.diag(L))
+                CC = C @ C.T
+                dL = np.abs(np.diag(np.linalg.cholesky(CC)))  # pivots: the rank check
                 if dL.size and dL.min() > CHOLESKY_TOL * dL.max():
-                    nu = cho_solve((L, True), d, check_finite=False)
-                    nu += cho_solve((L, True), d - C @ (C.T @ nu), check_finite=False)
+                    nu = np.linalg.solve(CC, d)
+                    nu += np.linalg.solve(CC, d - C @ (C.T @ nu))
                     return C.T @ nu, nu
             except np.linalg.LinAlgError:
                 pass
