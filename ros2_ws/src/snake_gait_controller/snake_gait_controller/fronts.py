@@ -173,7 +173,12 @@ def _grid(n: int, ncols: int, **kw: Any) -> tuple[Any, np.ndarray]:
 
 def _save(fig: Any, out_dir: Path, name: str, fmt: str) -> str:
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import NullFormatter
 
+    for a in fig.axes:  # log axes spanning less than a decade label their minor ticks: crowded
+        for axis in (a.xaxis, a.yaxis):
+            if axis.get_scale() == "log":
+                axis.set_minor_formatter(NullFormatter())
     out_dir.mkdir(parents=True, exist_ok=True)
     path = out_dir / f"{name}.{fmt}"
     fig.tight_layout()
