@@ -97,3 +97,38 @@ def test_batch_equals_single_runs():
             assert batch.speed == pytest.approx(single.speed, rel=1e-4)
             assert batch.efficiency == pytest.approx(single.efficiency, rel=1e-4)
             assert batch.E_pitch == pytest.approx(single.E_pitch, rel=1e-6)
+
+
+@pytest.mark.parametrize("gait", ["sidewinding", "sinus_lifting", "lateral_undulation"])
+def test_power_balance_and_weight_at_every_step(gait):
+    """Along a run: sum(p) = n m g, and the yaw power sum(tau phi_dot) equals the friction
+    dissipation plus dT/dt, with dT/dt from the link accelerations worked out by hand."""
+    from snake_gait_controller.serpenoid import serpenoid
+    from snake_sim.dynamics import computed_torque, equations_of_motion
+    from snake_sim.environments import viscous_coefficients
+
+    case = Case(gait, 0.9, 4.0, 0.1, 0.5, periods=1.0)
+    res = simulate(case, record=True)
+    r, s = case.robot, res.series
+    n, l = r.n, r.l
+    K = 2.0 * np.tril(np.ones((n, n)), -1) + np.eye(n)
+    for t, q, q_dot, tau, p in zip(s["t"], s["q"], s["q_dot"], s["tau"], s["p"], strict=True):
+        assert p.sum() == pytest.approx(r.weight, rel=1e-12)
+        c_x, c_y, c_th = viscous_coefficients(p, case.c_xo, case.c_yo, l)
+        _, _, u = serpenoid(case.omega * t, case.omega, case.alpha, case.T, n)
+        H, W_vec, C_vec = equations_of_motion(q, q_dot, c_x, c_y, c_th, r)
+        tau_now, w_ddot = computed_torque(H, W_vec, C_vec, u)
+        assert np.allclose(tau_now, tau, atol=1e-12)
+        theta = link_angles(q[2], q[3:])
+        th_d = link_angles(q_dot[2], q_dot[3:])
+        th_dd = link_angles(w_ddot[2], u)
+        c, sn = np.cos(theta), np.sin(theta)
+        xd = q_dot[0] - l * K @ (sn * th_d)
+        yd = q_dot[1] + l * K @ (c * th_d)
+        xdd = w_ddot[0] - l * K @ (c * th_d**2 + sn * th_dd)
+        ydd = w_ddot[1] + l * K @ (-sn * th_d**2 + c * th_dd)
+        dT = r.m * (xd @ xdd + yd @ ydd) + r.J * th_d @ th_dd
+        v_par, v_perp = c * xd + sn * yd, -sn * xd + c * yd
+        dissipation = np.sum(c_x * v_par**2 + c_y * v_perp**2 + c_th * th_d**2)
+        power = tau @ q_dot[3:]
+        assert abs(power - dissipation - dT) < 1e-6 * (abs(power) + abs(dT) + dissipation)
