@@ -4,3 +4,5 @@ uint64 step              # control step index k
 float64[] p              # n normal forces [N], 0 for lifted links
 bool[] grounded          # n values: links that carry friction
 bool fallback            # true while valid pitch torques are missing: all links grounded
+float64 c_xo             # friction environment in use [s/m] (echo of the simulator's parameters)
+float64 c_yo             # [s/m]

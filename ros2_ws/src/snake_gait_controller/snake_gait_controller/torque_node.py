@@ -1,0 +1,125 @@
+"""Torque node: the pitch torques that hold each commanded shape up (paper eqs 33-40).
+
+For every control step k it pairs YawTargets k and GroundingMask k, solves the minimum-norm
+vertical equilibrium of the shape held over the step (YawTargets.phi_hold) with that mask
+(one EquilibriumSolver, kept warm), and publishes PitchTorques k: STATUS_SOLVED with every
+array, or STATUS_INFEASIBLE with empty arrays and the reason.
+"""
+
+from __future__ import annotations
+
+import time
+
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from snake_msgs.msg import GroundingMask, PitchTorques, YawTargets
+from snake_sim.robot import N_LINKS_RANGE, Robot
+from snake_sim.ros_conversions import (
+    InvalidFieldError,
+    Param,
+    Throttle,
+    bool_array,
+    declare_parameters,
+    float_array,
+    run_node,
+    to_bool_list,
+    to_float_seq,
+)
+from snake_sim.statics import EquilibriumSolver
+
+COMMAND_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
+                         reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+KEEP = 500  # unpaired steps kept at most
+
+
+def torque_params() -> list[Param]:
+    lo, hi = N_LINKS_RANGE
+    r = Robot()
+    return [
+        Param('links', r.n, 'number of links n', lo, hi, read_only=True),
+        Param('mass', r.m, 'link mass m [kg]', 0.0, 1e3, lo_open=True, read_only=True),
+        Param('half_length', r.l, 'half link length l [m]', 0.0, 10.0, lo_open=True,
+              read_only=True),
+    ]
+
+
+class TorqueNode(Node):
+    """PitchTorques for each (YawTargets, GroundingMask) pair of a step."""
+
+    def __init__(self) -> None:
+        super().__init__('torque')
+        v = declare_parameters(self, torque_params())
+        self.robot = Robot(n=v['links'], m=v['mass'], l=v['half_length'])
+        r = self.robot
+        self.solver = EquilibriumSolver(r.n, r.m, r.l, r.g)
+        self.pub = self.create_publisher(PitchTorques, '/torque/pitch_torques', COMMAND_QOS)
+        self.create_subscription(YawTargets, '/gait/yaw_targets', self.on_targets, COMMAND_QOS)
+        self.create_subscription(GroundingMask, '/gait/grounding_mask', self.on_mask,
+                                 COMMAND_QOS)
+        self.targets: dict[int, tuple] = {}
+        self.masks: dict[int, object] = {}
+        self.throttle = Throttle(2.0)
+        self.solved = self.infeasible = 0
+        self.get_logger().info(f'torque solver n={r.n} m={r.m} l={r.l}')
+
+    def _drop(self, topic: str, exc: Exception) -> None:
+        ok, held = self.throttle.ready(topic)
+        if ok:
+            more = f' ({held} more dropped)' if held else ''
+            self.get_logger().warning(f'dropped {topic}: {exc}{more}')
+
+    def on_targets(self, msg: YawTargets) -> None:
+        k = self.robot.n - 1
+        try:
+            phi_hold = float_array(msg.phi_hold, k, 'phi_hold')
+            phi_dot = float_array(msg.phi_dot, k, 'phi_dot')
+        except InvalidFieldError as exc:
+            self._drop('/gait/yaw_targets', exc)
+            return
+        self.targets[int(msg.step)] = (msg.header.stamp, phi_hold, phi_dot)
+        self._pair(int(msg.step))
+
+    def on_mask(self, msg: GroundingMask) -> None:
+        try:
+            self.masks[int(msg.step)] = bool_array(msg.grounded, self.robot.n, 'grounded')
+        except InvalidFieldError as exc:
+            self._drop('/gait/grounding_mask', exc)
+            return
+        self._pair(int(msg.step))
+
+    def _pair(self, step: int) -> None:
+        if step not in self.targets or step not in self.masks:
+            if len(self.targets) > KEEP or len(self.masks) > KEEP:
+                for d in (self.targets, self.masks):
+                    for old in sorted(d)[:-KEEP]:
+                        del d[old]
+            return
+        stamp, phi, phi_dot = self.targets.pop(step)
+        grounded = self.masks.pop(step)
+        t0 = time.perf_counter()
+        eq = self.solver.solve(phi, grounded, phi_dot)
+        out = PitchTorques(step=step)
+        out.header.stamp = stamp
+        out.phi, out.grounded = to_float_seq(phi), to_bool_list(grounded)
+        if eq.solved:
+            out.status = PitchTorques.STATUS_SOLVED
+            out.tau_hat, out.n_roll = to_float_seq(eq.tau_hat), to_float_seq(eq.n_roll)
+            out.f, out.p = to_float_seq(eq.f), to_float_seq(eq.p)
+            self.solved += 1
+        else:
+            out.status, out.reason = PitchTorques.STATUS_INFEASIBLE, eq.reason or 'infeasible'
+            self.infeasible += 1
+            ok, held = self.throttle.ready('infeasible')
+            if ok:
+                self.get_logger().warning(f'step {step}: infeasible: {out.reason}')
+        out.solve_time = time.perf_counter() - t0
+        self.pub.publish(out)
+
+
+def main(args=None) -> int:
+    return run_node(TorqueNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
