@@ -13,7 +13,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from snake_gait_controller.cli.common import Parser
+from snake_gait_controller.cli.common import Parser, strict_json
 
 COLUMNS = (  # (heading, key, format)
     ("run", "run", "s"), ("gait", "gait", "s"), ("alpha[rad]", "alpha", ".4g"),
@@ -37,15 +37,6 @@ def build_parser() -> Parser:
     return p
 
 
-def _strict(obj: Any) -> Any:
-    """NaN/inf to null so the output is strict JSON."""
-    if isinstance(obj, float):
-        return obj if math.isfinite(obj) else None
-    if isinstance(obj, dict):
-        return {k: _strict(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_strict(v) for v in obj]
-    return obj
 
 
 def _cell(v: Any, fmt: str) -> str:
@@ -87,7 +78,7 @@ def _analyze(a: Any, p: Parser) -> int:
         row["run"] = name
     if a.json:
         for row in rows:
-            print(json.dumps(_strict(row), sort_keys=False))
+            print(json.dumps(strict_json(row), sort_keys=False))
     else:
         print("\n".join(table_lines(rows)))
     if a.plot:

@@ -1,9 +1,10 @@
 """What the command-line tools share: one-line errors with exit code 2, and number parsing."""
 
 import argparse
+import math
 import sys
 from collections.abc import Callable
-from typing import NoReturn
+from typing import Any, NoReturn
 
 
 class Parser(argparse.ArgumentParser):
@@ -29,3 +30,14 @@ def float_list(text: str) -> list[float]:
     except ValueError:
         msg = f"expected comma-separated numbers, got {text!r}"
         raise argparse.ArgumentTypeError(msg) from None
+
+
+def strict_json(obj: Any) -> Any:
+    """NaN and inf to None (null), recursively, so the output is strict JSON."""
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: strict_json(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [strict_json(v) for v in obj]
+    return obj

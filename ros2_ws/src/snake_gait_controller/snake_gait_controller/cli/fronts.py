@@ -4,28 +4,16 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
 
+from snake_gait_controller.cli.common import Parser, strict_json
 from snake_gait_controller.fronts import analyse, load_table, plot_all, summary_lines
 
 
-def _strict(obj: Any) -> Any:
-    """NaN/inf to null so the output is strict JSON."""
-    if isinstance(obj, float):
-        return obj if math.isfinite(obj) else None
-    if isinstance(obj, dict):
-        return {k: _strict(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_strict(v) for v in obj]
-    return obj
-
-
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="fronts", description=__doc__)
+    p = Parser(prog="fronts", description=__doc__)
     p.add_argument("table", metavar="TABLE.csv", help="table written by `sweep`")
     p.add_argument("--plots", metavar="DIR", help="write the figures into DIR")
     p.add_argument("--format", default="png", help="figure format: png|svg|pdf (png)")
@@ -44,7 +32,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     rows = load_table(a.table)
     an = analyse(rows)
     if a.json:
-        json.dump(_strict(an), sys.stdout, indent=1)
+        json.dump(strict_json(an), sys.stdout, indent=1)
         print()
     else:
         for line in summary_lines(an):

@@ -7,6 +7,7 @@ import importlib
 import sys
 from collections.abc import Sequence
 
+from snake_gait_controller.cli.common import Parser
 from snake_gait_controller.sweep import (
     DEFAULTS,
     GAITS,
@@ -26,7 +27,7 @@ def _names(values: list[str] | None, default: Sequence[str]) -> list[str]:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="sweep", description=__doc__)
+    p = Parser(prog="sweep", description=__doc__)
     p.add_argument("--out", required=True, metavar="TABLE.csv", help="CSV table (resumed)")
     p.add_argument("--samples", type=int, default=1500, help="(omega, alpha) samples (1500)")
     p.add_argument("--seed", type=int, default=0, help="PCG64 seed (0)")
@@ -56,8 +57,8 @@ def _validate(p: argparse.ArgumentParser, a: argparse.Namespace) -> None:
     T = DEFAULTS["T"]
     if a.samples < 1:
         p.error(f"--samples must be an integer >= 1; got {a.samples}")
-    if a.links < 2:
-        p.error(f"--links must be an integer >= 2; got {a.links}")
+    if not 4 <= a.links <= 64:
+        p.error(f"--links must be an integer in [4, 64]; got {a.links}")
     if not a.periods > 0:
         p.error(f"--periods must be > 0; got {a.periods}")
     if a.end_links not in END_LINKS:
