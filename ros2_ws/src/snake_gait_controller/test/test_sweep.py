@@ -213,6 +213,24 @@ def test_dask_matches_local_processes(tmp_path, monkeypatch):
     assert len(by_id(local)) == len(cases)
 
 
+def test_real_engine_same_table_on_dask_and_local_processes(tmp_path, monkeypatch):
+    """The real, batched engine: the same seed gives the same table through Dask."""
+    distributed = pytest.importorskip("distributed")
+    monkeypatch.setenv("PYTHONPATH", os.pathsep.join([str(HERE), str(PKG), *sys.path]))
+    samples = sw.sample_cases(3, seed=5, omega_range=(20.0, 40.0), alpha_range=(0.3, 1.2))
+    cases = sw.plan(["sidewinding", "lateral_undulation"], ["a", "h"], samples, periods=0.5)
+    local = tmp_path / "local.csv"
+    sw.run_sweep(cases, local, workers=2, progress=False)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster:
+        dask = tmp_path / "dask.csv"
+        sw.run_sweep(cases, dask, scheduler=cluster.scheduler_address, progress=False,
+                     chunk_size=2)
+    rows = by_id(local)
+    assert by_id(dask) == rows and len(rows) == len(cases)
+    assert all(r["status"] == "ok" and float(r["speed"]) > 0 for r in rows)
+
+
 # ---------------------------------------------------------------- CLI
 
 
