@@ -14,6 +14,11 @@ from typing import Any
 
 import numpy as np
 
+from snake_gait_controller.differences import (
+    density_section,
+    end_links_section,
+    pitch_reading_section,
+)
 from snake_gait_controller.fronts import Rows, analyse, load_table, plot_all, summary_lines
 
 # A crossing "about" the paper's speed: within this factor of it.
@@ -135,9 +140,34 @@ def _gain_claim(an: Mapping[str, Any]) -> Claim:
                   "; ".join(parts) or "-", _all(oks))
 
 
+def check_case_pitch_energy() -> dict[str, float]:
+    """E_pitch of the paper's check case under each end-link convention."""
+    from snake_gait_controller.simulation import Case, simulate
+
+    return {conv: simulate(Case("sidewinding", 1.0, 5.0, 0.1, 0.5, end_links=conv)).E_pitch
+            for conv in ("serpenoid", "zero", "single")}
+
+
+def differences(rows: Rows, dense: Rows | None,
+                end_links: Mapping[str, Rows] | None) -> list[str]:
+    """The 'where we differ, and why' sections (see differences.py)."""
+    lines = ["## Where we differ, and why", ""]
+    if dense:
+        lines += density_section(rows, dense)
+    if end_links:
+        lines += end_links_section(rows, end_links, check_case_pitch_energy())
+    lines += pitch_reading_section(rows)
+    return lines
+
+
 def write_results_report(table: str | os.PathLike[str] | Rows, out_md: str | os.PathLike[str],
-                         fig_dir: str | os.PathLike[str], fmt: str = "png") -> list[Claim]:
-    """Write the markdown report (figures embedded, claims table); returns the claims."""
+                         fig_dir: str | os.PathLike[str], fmt: str = "png",
+                         dense: str | os.PathLike[str] | None = None,
+                         end_links: Mapping[str, str | os.PathLike[str]] | None = None
+                         ) -> list[Claim]:
+    """Write the markdown report (figures embedded, claims table, and the evidence on where
+    and why we differ: extra ``dense`` samples, SW/SL tables under other ``end_links``
+    conventions); returns the claims."""
     rows = load_table(table) if isinstance(table, (str, os.PathLike)) else table
     an = analyse(rows)
     figs = plot_all(rows, fig_dir, fmt, analysis=an)
@@ -154,8 +184,10 @@ def write_results_report(table: str | os.PathLike[str] | Rows, out_md: str | os.
         lines.append(f"| {c['claim']} | {c['figure']} | {c['ours']} | **{c['verdict']}** |")
     lines += ["", f"Tolerances: crossing speeds within a factor {SPEED_FACTOR:g}; gain ratio "
               f"in [{GAIN_RATIO_BAND[0]:.2f}, {GAIN_RATIO_BAND[1]:.3g}]. Fronts are compared "
-              "piecewise-linearly on log-log axes over their common speed range.", "",
-              "## Figures", ""]
+              "piecewise-linearly on log-log axes over their common speed range.", ""]
+    lines += differences(rows, load_table(dense) if dense else None,
+                         {k: load_table(v) for k, v in (end_links or {}).items()})
+    lines += ["## Figures", ""]
     for name, path in figs.items():
         rel = os.path.relpath(path, md.parent)
         lines += [f"![{name}]({rel})", ""]
@@ -165,17 +197,29 @@ def write_results_report(table: str | os.PathLike[str] | Rows, out_md: str | os.
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """`python -m snake_gait_controller.report TABLE OUT_MD FIG_DIR [png|svg|pdf]`."""
-    import sys
+    """`python -m snake_gait_controller.report TABLE OUT_MD FIG_DIR [--dense T]
+    [--end-links NAME=T ...] [--format png|svg|pdf]`."""
+    from snake_gait_controller.cli.common import Parser
 
-    args = list(sys.argv[1:] if argv is None else argv)
-    if len(args) not in (3, 4):
-        print("usage: python -m snake_gait_controller.report TABLE OUT_MD FIG_DIR [FORMAT]",
-              file=sys.stderr)
-        return 2
-    claims = write_results_report(*args[:3], fmt=args[3] if len(args) == 4 else "png")
+    p = Parser(prog="report", description="Write docs/results.md from sweep tables.")
+    p.add_argument("table")
+    p.add_argument("out_md")
+    p.add_argument("fig_dir")
+    p.add_argument("--dense", help="extra samples (e.g. log-uniform omega) to add to the fronts")
+    p.add_argument("--end-links", nargs="*", default=[], metavar="NAME=TABLE",
+                   help="SW/SL tables under another end-link convention")
+    p.add_argument("--format", default="png", choices=("png", "svg", "pdf"))
+    a = p.parse_args(argv)
+    variants = {}
+    for item in a.end_links:
+        name, _, path = item.partition("=")
+        if not path:
+            p.error(f"--end-links takes NAME=TABLE; got {item!r}")
+        variants[name] = path
+    claims = write_results_report(a.table, a.out_md, a.fig_dir, fmt=a.format, dense=a.dense,
+                                  end_links=variants)
     held = sum(c["verdict"] == "holds" for c in claims)
-    print(f"report: {args[1]}: {held} of {len(claims)} claims hold")
+    print(f"report: {a.out_md}: {held} of {len(claims)} claims hold")
     return 0
 
 

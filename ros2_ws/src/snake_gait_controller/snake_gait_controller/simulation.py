@@ -29,7 +29,7 @@ from snake_gait_controller.serpenoid import serpenoid
 
 STEPS_PER_PERIOD = 128  # RK4 steps per gait period (more where friction needs it); converged
 INTERIOR = np.sqrt(2.0) - 1.0  # where a piece's mask is read: off the symmetric touch points
-STABILITY = 1.0  # RK4 step times the fastest friction rate c_yo max(p) / m
+STABILITY = 2.0  # RK4 step times the fastest friction rate c_yo max(p) / m (RK4 limit 2.78)
 
 
 @dataclass(frozen=True)
