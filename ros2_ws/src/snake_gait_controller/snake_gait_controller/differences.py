@@ -22,11 +22,12 @@ PAIRS_SHOWN = ("LU-SW", "SL-SW", "LU-SL")
 
 
 def _speeds(an: Mapping[str, Any], env: str, pair: str) -> str:
+    """Switch speeds along the pair's joint envelope, with the winners slow to fast."""
     c = an["envs"].get(env, {}).get("crossings", {}).get(pair)
-    if not c or not c["bands"]:
-        return "no overlap"
-    sp = ", ".join(f"{v:.3g}" for v in c["speeds"]) or "none"
-    return f"{sp} ({'/'.join(w for _, _, w in c['bands'])})"
+    if not c or not c["envelope"]:
+        return "no data"
+    sp = ", ".join(f"{v:.3g}" for v in c["switches"]) or "none"
+    return f"{sp} ({'/'.join(w for _, _, w in c['envelope'])})"
 
 
 def _front_span(an: Mapping[str, Any], env: str, gait: str) -> str:
@@ -62,7 +63,7 @@ def density_section(paper: Rows, dense: Rows) -> list[str]:
                  for g in ("LU", "SW", "SL")]
         lines.append(f"| ({env}) | " + " | ".join(cells) + " |")
     for pair in PAIRS_SHOWN:
-        lines += ["", f"{pair} crossing speeds [m/s] (winners from slow to fast):", ""]
+        lines += ["", f"{pair} switch speeds [m/s] (winners from slow to fast):", ""]
         lines += crossing_table({"paper sampling": an_p, "with log-uniform omega": an_u}, pair)
     return lines + [""]
 
@@ -82,7 +83,7 @@ def end_links_section(paper: Rows, variants: Mapping[str, Rows],
     for name, rows in variants.items():
         analyses[name] = analyse(lu + rows)
     for pair in PAIRS_SHOWN:
-        lines += ["", f"{pair} crossing speeds [m/s] by convention (SW and SL rerun under each; "
+        lines += ["", f"{pair} switch speeds [m/s] by convention (SW and SL rerun under each; "
                   "LU has no lifted links):", ""]
         lines += crossing_table(analyses, pair)
     return lines + [""]
@@ -90,7 +91,7 @@ def end_links_section(paper: Rows, variants: Mapping[str, Rows],
 
 def pitch_reading_section(paper: Rows,
                           scales: Sequence[float] = (1.0, 0.3, 0.1, 0.03, 0.01, 0.0)) -> list[str]:
-    """LU/SW critical speeds if the pitch heat were s times eq 41's."""
+    """LU/SW switch speeds if the pitch heat were s times eq 41's."""
     scan = pitch_scale_scan(paper, scales)
     envs = list(PAPER_LU_SW)
     lines = ["### The energy model's reading", "",
@@ -102,7 +103,7 @@ def pitch_reading_section(paper: Rows,
              "gamma_pitch / r_pitch^2 is. Any reading that changes the pitch heat coefficient "
              "(another gamma or gear ratio, or counting no pitch heat) scales every E_pitch by "
              "one factor s; the table recomputes the LU/SW crossings of the same runs for "
-             "several s.", "",
+             "several s (switch speeds along the LU/SW envelope, m/s).", "",
              "| s | " + " | ".join(f"({e}) paper {PAPER_LU_SW[e]:.2g}" for e in envs) + " |",
              "|---" * (len(envs) + 1) + "|"]
     for row in scan:
@@ -122,9 +123,9 @@ def _best_scale(scan: Sequence[Mapping[str, Any]], envs: Sequence[str]) -> str:
             continue
         scored.append((float(np.mean(np.abs(np.log(miss)))), row["scale"], miss))
     if not scored:
-        return ("No scale gives a single LU/SW crossing in all of (a), (c), (e), (g): no "
-                "reading of the pitch heat alone recovers the paper's critical speeds.")
+        return ("No scale gives an LU/SW switch in all of (a), (c), (e), (g): no reading of "
+                "the pitch heat alone recovers the paper's critical speeds.")
     err, s, miss = min(scored)
     factors = ", ".join(f"({e}) x{m:.2g}" for e, m in zip(envs, miss, strict=True))
-    return (f"Closest: s = {s:g}, where the lowest crossing misses the paper's by {factors} "
+    return (f"Closest: s = {s:g}, where the lowest switch misses the paper's by {factors} "
             f"(mean |log| error {err:.2f}).")

@@ -108,6 +108,40 @@ def doubling_pairs(envs: Mapping[str, tuple[float, float]]) -> list[tuple[str, s
             if math.isclose(xa, xb) and math.isclose(yb, 2 * ya)]
 
 
+MIN_BAND_DECADES = 0.02  # bands narrower than this (5 % in speed) are noise between fronts
+
+
+def _clip(bands: Sequence[tuple[float, float, str]], lo: float,
+          hi: float) -> list[tuple[float, float, str]]:
+    """The bands within [lo, hi] (the speeds every gait's front reaches)."""
+    return [(max(a, lo), min(b, hi), w) for a, b, w in bands if min(b, hi) > max(a, lo)]
+
+
+def merge_bands(bands: Sequence[tuple[float, float, str]],
+                min_decades: float = MIN_BAND_DECADES) -> list[tuple[float, float, str]]:
+    """Adjacent bands with the same winner as one (across gaps where no front is defined);
+    an inner band narrower than ``min_decades`` of speed, where two fronts interleave at the
+    resolution of the samples, goes to its neighbours."""
+    def merged(items: Sequence[tuple[float, float, str]]) -> list[tuple[float, float, str]]:
+        out: list[tuple[float, float, str]] = []
+        for lo, hi, w in items:
+            if out and out[-1][2] == w:
+                out[-1] = (out[-1][0], hi, w)
+            else:
+                out.append((lo, hi, w))
+        return out
+
+    out = merged(bands)
+    while len(out) > 2:
+        widths = [math.log10(hi / lo) for lo, hi, _ in out[1:-1]]
+        k = int(np.argmin(widths))
+        if widths[k] >= min_decades:
+            break
+        lo, hi, _ = out[k + 1]
+        out = merged([*out[:k + 1], (lo, hi, out[k][2]), *out[k + 2:]])
+    return out
+
+
 def _lists(f: Mapping[str, np.ndarray]) -> dict[str, list[float]]:
     return {k: [float(x) for x in v] for k, v in f.items()}
 
@@ -125,9 +159,16 @@ def analyse(rows: Rows) -> dict[str, Any]:
         for ga, gb in PAIRS:
             if ga in curves and gb in curves:
                 c, b = front_crossings(curves[ga], curves[gb], names=(ga, gb))
-                cross[f"{ga}-{gb}"] = {"speeds": c.tolist(), "bands": [list(x) for x in b]}
+                env_bands = merge_bands(front_winners({ga: curves[ga], gb: curves[gb]}))
+                cross[f"{ga}-{gb}"] = {
+                    "speeds": c.tolist(), "bands": [list(x) for x in b],
+                    "envelope": [list(x) for x in env_bands],
+                    "switches": [x[0] for x in env_bands[1:]],
+                }
         winners = front_winners(curves)
         cov = _coverage(winners)
+        common = _coverage(_clip(winners, max((c[0][0] for c in curves.values()), default=0.0),
+                                 min((c[0][-1] for c in curves.values()), default=0.0)))
         peak = {g: float(f["efficiency"].max()) for g, f in fr.items()}
         res["envs"][env] = {
             "c_xo": c_xo, "c_yo": c_yo,
@@ -138,6 +179,7 @@ def analyse(rows: Rows) -> dict[str, Any]:
             "winners": [list(w) for w in winners],
             "coverage_decades": cov,
             "best_coverage": max(cov, key=cov.get) if cov else None,
+            "best_common": max(common, key=common.get) if common else None,
             "best_peak": max(peak, key=peak.get) if peak else None,
         }
     for lo, hi in doubling_pairs(envs):

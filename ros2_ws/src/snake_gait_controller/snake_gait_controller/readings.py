@@ -36,18 +36,18 @@ def scale_pitch_energy(rows: Rows, s: float) -> Rows:
 
 
 def lu_sw_crossings(analysis: Mapping[str, Any], envs: Iterable[str]) -> dict[str, list[float]]:
-    """LU/SW front crossing speeds per environment."""
+    """Speeds where the better of LU and SW changes along their joint envelope, per env."""
     out = {}
     for env in envs:
         c = analysis["envs"].get(env, {}).get("crossings", {}).get("LU-SW")
-        out[env] = list(c["speeds"]) if c else []
+        out[env] = list(c["switches"]) if c else []
     return out
 
 
 def pitch_scale_scan(rows: Rows, scales: Sequence[float],
                      envs: Iterable[str] = tuple(PAPER_LU_SW)) -> list[dict[str, Any]]:
-    """For each scale s: the LU/SW crossings per environment and the factor by which the
-    lowest one misses the paper's critical speed (NaN where the fronts do not cross)."""
+    """For each scale s: the LU/SW switch speeds per environment and the factor by which the
+    lowest one misses the paper's critical speed (NaN where the winner never changes)."""
     envs = list(envs)
     table = []
     for s in scales:

@@ -19,7 +19,14 @@ from snake_gait_controller.differences import (
     end_links_section,
     pitch_reading_section,
 )
-from snake_gait_controller.fronts import Rows, analyse, load_table, plot_all, summary_lines
+from snake_gait_controller.fronts import (
+    MIN_BAND_DECADES,
+    Rows,
+    analyse,
+    load_table,
+    plot_all,
+    summary_lines,
+)
 
 # A crossing "about" the paper's speed: within this factor of it.
 SPEED_FACTOR = 2.0
@@ -37,22 +44,29 @@ def _claim(cid: str, text: str, fig: str, ours: str, ok: bool | None) -> Claim:
 
 def _pair(an: Mapping[str, Any], env: str, pair: str) -> dict[str, Any] | None:
     c = an["envs"].get(env, {}).get("crossings", {}).get(pair)
-    return c if c and c["bands"] else None
+    return c if c and c["envelope"] else None
 
 
 def _winners(c: Mapping[str, Any]) -> list[str]:
-    return [w for _, _, w in c["bands"]]
+    """Winners along the pair's joint envelope, slow to fast (a gait counts where its front
+    is defined, so a gait that alone reaches some speeds wins there)."""
+    return [w for _, _, w in c["envelope"]]
 
 
 def _fmt_pair(env: str, c: Mapping[str, Any] | None) -> str:
     if c is None:
-        return f"({env}) no overlap/data"
+        return f"({env}) no data"
+    sw = ", ".join(f"{v:.2g}" for v in c["switches"]) or "none"
     sp = ", ".join(f"{v:.2g}" for v in c["speeds"]) or "none"
-    return f"({env}) crossings {sp}; bands {'/'.join(_winners(c))}"
+    overlap = "no overlap" if not c["bands"] else f"crossings in the overlap {sp}"
+    return f"({env}) switches {sw} ({'/'.join(_winners(c))}); {overlap}"
 
 
 def _all(results: Sequence[bool | None]) -> bool | None:
-    return None if not results or any(r is None for r in results) else all(results)
+    """False if any part differs; else None if any part lacks data; else True."""
+    if any(r is False for r in results):
+        return False
+    return None if not results or any(r is None for r in results) else True
 
 
 def _band_claim(an: Mapping[str, Any], cid: str, text: str, envs: str, pair: str,
@@ -70,7 +84,7 @@ def evaluate_claims(an: Mapping[str, Any]) -> list[Claim]:
         c = _pair(an, env, "LU-SW")
         ok = None
         if c is not None:
-            sp = c["speeds"]
+            sp = c["switches"]
             ok = (len(sp) == 1 and _winners(c) == ["LU", "SW"]
                   and abs(math.log(sp[0] / v)) <= math.log(SPEED_FACTOR))
         out.append(_claim(f"LU-SW-{env}", f"({env}) one LU/SW crossing near {v:.2g} m/s, "
@@ -85,16 +99,23 @@ def evaluate_claims(an: Mapping[str, Any]) -> list[Claim]:
                            "d", "SL-SW", ["SW", "SL", "SW"]))
     out.append(_band_claim(an, "SL-SW-fh", "one SL/SW crossing in f and h (low speed, SL "
                            "better below)", "fh", "SL-SW", ["SL", "SW"]))
+    lows = [c["switches"][0] if c and c["switches"] else None
+            for c in (_pair(an, e, "LU-SW") for e in LU_SW_CRITICAL)]
+    ok = None if None in lows else all(a < b for a, b in zip(lows, lows[1:], strict=False))
+    out.append(_claim("LU-SW-order", "the LU/SW critical speed rises as c_xo/c_yo falls: "
+                      "(a) < (c) < (e) < (g)", "fig13_fronts",
+                      ", ".join(f"({e}) {v:.2g}" if v else f"({e}) -"
+                                for e, v in zip(LU_SW_CRITICAL, lows, strict=True)), ok))
     best, oks = [], []
     for env in "abcdefgh":
         d = an["envs"].get(env)
         want = "SL" if env in "gh" else "SW"
-        got = d["best_coverage"] if d else None
-        best.append(f"({env}) {got or '-'}")
+        got = d["best_common"] if d else None
+        best.append(f"({env}) {got or '-'} ({d['best_coverage'] if d else '-'} over all speeds)")
         oks.append(None if got is None else got == want)
     out.append(_claim("best-overall", "SL most efficient overall in g, h (large friction "
-                      "ratio), SW elsewhere (gait winning the widest speed range)",
-                      "fig13_fronts", ", ".join(best), _all(oks)))
+                      "ratio), SW elsewhere (gait winning the widest span of the speeds all "
+                      "three gaits reach)", "fig13_fronts", ", ".join(best), _all(oks)))
     out += _pitch_claims(an)
     out.append(_gain_claim(an))
     return out
@@ -104,7 +125,7 @@ def _pitch_claims(an: Mapping[str, Any]) -> list[Claim]:
     sw, sl = an["pitch_trend"].get("SW", {}), an["pitch_trend"].get("SL", {})
     common = sorted(set(sw) & set(sl))
     larger = [sw[e]["median_ratio"] > sl[e]["median_ratio"] for e in common]
-    ours = ", ".join(f"({e}) {sw[e]['median_ratio']:.2f} vs {sl[e]['median_ratio']:.2f}"
+    ours = ", ".join(f"({e}) {sw[e]['median_ratio']:.3f} vs {sl[e]['median_ratio']:.3f}"
                      for e in common)
     first = _claim("pitch-larger", "E_pitch/E_total on the fronts larger for SW than SL "
                    "(median per environment)", "fig14_pitch_ratio", ours or "-",
@@ -183,8 +204,13 @@ def write_results_report(table: str | os.PathLike[str] | Rows, out_md: str | os.
     for c in claims:
         lines.append(f"| {c['claim']} | {c['figure']} | {c['ours']} | **{c['verdict']}** |")
     lines += ["", f"Tolerances: crossing speeds within a factor {SPEED_FACTOR:g}; gain ratio "
-              f"in [{GAIN_RATIO_BAND[0]:.2f}, {GAIN_RATIO_BAND[1]:.3g}]. Fronts are compared "
-              "piecewise-linearly on log-log axes over their common speed range.", ""]
+              f"in [{GAIN_RATIO_BAND[0]:.2f}, {GAIN_RATIO_BAND[1]:.3g}]. Two gaits are compared "
+              "along their joint envelope: each front is piecewise linear on log-log axes "
+              "between its points, and where only one gait's front reaches a speed that gait "
+              "wins there. *Switches* are the speeds where the winner changes (bands narrower than "
+              f"{MIN_BAND_DECADES:g} decades, where fronts interleave at the samples' "
+              "resolution, go to their neighbours); *crossings in the overlap* are where the "
+              "two curves intersect inside their common speed range.", ""]
     lines += differences(rows, load_table(dense) if dense else None,
                          {k: load_table(v) for k, v in (end_links or {}).items()})
     lines += ["## Figures", ""]

@@ -91,7 +91,7 @@ def test_report_and_plots(tmp_path):
                                          tmp_path / "docs" / "fig", fmt="svg")
     md = (tmp_path / "docs" / "results.md").read_text()
     assert "![fig13_fronts](fig/fig13_fronts.svg)" in md
-    assert all(f"**{c['verdict']}**" in md for c in claims) and len(claims) == 13
+    assert all(f"**{c['verdict']}**" in md for c in claims) and len(claims) == 14
     for name in ("fig12_scatter", "fig13_fronts", "fig14_pitch_ratio", "fig17_fronts_by_gait"):
         assert (tmp_path / "docs" / "fig" / f"{name}.svg").stat().st_size > 1000
 
@@ -113,3 +113,14 @@ def test_spearman_ties_and_constant():
     assert np.isnan(fronts.spearman(np.arange(5.0), np.zeros(5)))
     assert fronts.spearman(np.arange(4.0), np.array([3.0, 1.0, 1.0, 0.0])) == pytest.approx(
         np.corrcoef([0, 1, 2, 3], [3, 1.5, 1.5, 0])[0, 1])
+
+
+def test_merge_bands_absorbs_interleaving_noise():
+    from snake_gait_controller.fronts import merge_bands
+
+    assert merge_bands([(0.1, 0.5, "A"), (0.5, 0.502, "B"), (0.502, 0.9, "A")]) == [
+        (0.1, 0.9, "A")]
+    assert merge_bands([(0.1, 0.5, "A"), (0.5, 0.9, "B")]) == [(0.1, 0.5, "A"), (0.5, 0.9, "B")]
+    three = [(0.01, 0.05, "A"), (0.05, 0.2, "B"), (0.2, 0.9, "A")]  # a real middle band stays
+    assert merge_bands(three) == three
+    assert merge_bands([(0.1, 0.2, "A"), (0.25, 0.3, "A")]) == [(0.1, 0.3, "A")]  # across a gap
