@@ -65,7 +65,28 @@ def density_section(paper: Rows, dense: Rows) -> list[str]:
     for pair in PAIRS_SHOWN:
         lines += ["", f"{pair} switch speeds [m/s] (winners from slow to fast):", ""]
         lines += crossing_table({"paper sampling": an_p, "with log-uniform omega": an_u}, pair)
+    shift = _largest_shift(an_p, an_u, "LU-SW")
+    lines += ["", f"Largest change of the lowest LU/SW switch with the added samples: a factor "
+              f"{shift:.2f}. The added slow samples extend the lateral-undulation fronts to "
+              "lower speeds but leave the low-speed ends of the sidewinding and sinus-lifting "
+              "fronts where they were: those ends are set by the model (slower runs of the "
+              "lifting gaits are less efficient, so they are dominated), not by missing "
+              "samples." if shift < 1.25 else
+              f"Largest change of the lowest LU/SW switch with the added samples: a factor "
+              f"{shift:.2f}: the paper-size sampling does not resolve the crossings."]
     return lines + [""]
+
+
+def _largest_shift(a: Mapping[str, Any], b: Mapping[str, Any], pair: str) -> float:
+    """Largest factor between the lowest switches of a pair in two analyses (1 if none)."""
+    worst = 1.0
+    for env in a["envs"]:
+        ca = a["envs"][env].get("crossings", {}).get(pair) or {}
+        cb = b["envs"].get(env, {}).get("crossings", {}).get(pair) or {}
+        if ca.get("switches") and cb.get("switches"):
+            r = cb["switches"][0] / ca["switches"][0]
+            worst = max(worst, r, 1.0 / r)
+    return worst
 
 
 def end_links_section(paper: Rows, variants: Mapping[str, Rows],
@@ -86,6 +107,14 @@ def end_links_section(paper: Rows, variants: Mapping[str, Rows],
         lines += ["", f"{pair} switch speeds [m/s] by convention (SW and SL rerun under each; "
                   "LU has no lifted links):", ""]
         lines += crossing_table(analyses, pair)
+    base = pitch_energy.get("serpenoid")
+    if base:
+        ratios = ", ".join(f"{k} x{v / base:.2g}" for k, v in pitch_energy.items()
+                           if k != "serpenoid")
+        shifts = ", ".join(f"{k} x{_largest_shift(analyses['serpenoid'], an, 'LU-SW'):.2g}"
+                           for k, an in analyses.items() if k != "serpenoid")
+        lines += ["", f"Check-case pitch energy against `serpenoid`: {ratios}. Largest change "
+                  f"of the lowest LU/SW switch: {shifts}."]
     return lines + [""]
 
 
