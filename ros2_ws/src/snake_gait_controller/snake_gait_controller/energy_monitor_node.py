@@ -22,6 +22,7 @@ from __future__ import annotations
 import json
 import math
 import signal
+import struct
 import time
 from pathlib import Path
 
@@ -41,8 +42,12 @@ from snake_sim.ros_conversions import (
     Param,
     ParameterError,
     Throttle,
+    counted_publisher,
+    counts_param,
     declare_parameters,
     float_array,
+    normal_forces_info,
+    odometry_stamp_position,
     run_node,
     stamp_seconds,
     to_float_seq,
@@ -90,6 +95,7 @@ def monitor_params() -> list[Param]:
               read_only=True),
         Param('drain_time', 0.3, 'wall seconds to collect in-flight messages at the end',
               0.0, 60.0),
+        counts_param(),
     ]
 
 
@@ -113,7 +119,9 @@ class EnergyMonitorNode(Node):
             self.summary_path = Path(v['bag_path']).resolve().parent / 'summary.json'
         else:
             self.summary_path = None
-        self.pub = self.create_publisher(EnergyState, ENERGY_TOPIC, RELIABLE)
+        self.events_executor_safe = True  # one wall (steady) timer, no sim-time timer
+        self.publish_counts: dict[str, int] = {}
+        self.pub = counted_publisher(self, EnergyState, ENERGY_TOPIC, RELIABLE)
         handlers = {'/sim/joint_states': self.on_joint_states, '/sim/cm_odom': self.on_cm,
                     '/gait/yaw_targets': self.on_targets,
                     '/sim/normal_forces': self.on_normal_forces}
@@ -176,19 +184,26 @@ class EnergyMonitorNode(Node):
         self._check_end()
 
     def on_normal_forces(self, data: bytes) -> None:
-        msg = deserialize_message(data, NormalForces)
-        self.info.setdefault('c_xo', msg.c_xo)
-        self.info.setdefault('c_yo', msg.c_yo)
-        self.fallback_steps += bool(msg.fallback)
+        try:  # the three fields needed, read off the CDR bytes
+            fallback, c_xo, c_yo = normal_forces_info(data, self.n)
+        except (ValueError, struct.error):
+            msg = deserialize_message(data, NormalForces)
+            fallback, c_xo, c_yo = msg.fallback, msg.c_xo, msg.c_yo
+        self.info.setdefault('c_xo', c_xo)
+        self.info.setdefault('c_yo', c_yo)
+        self.fallback_steps += bool(fallback)
 
     def on_cm(self, data: bytes) -> None:
-        msg = deserialize_message(data, Odometry)
-        p = msg.pose.pose.position
-        if not (math.isfinite(p.x) and math.isfinite(p.y)):
+        try:  # stamp and position read off the CDR bytes (no covariance arrays built)
+            ns, x, y = odometry_stamp_position(data)
+        except (ValueError, struct.error):
+            msg = deserialize_message(data, Odometry)
+            p, st = msg.pose.pose.position, msg.header.stamp
+            ns, x, y = st.sec * 1_000_000_000 + st.nanosec, p.x, p.y
+        if not (math.isfinite(x) and math.isfinite(y)):
             self._drop('/sim/cm_odom', InvalidFieldError('pose.position', 'non-finite'))
             return
-        ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
-        self.cm_latest = (p.x, p.y)
+        self.cm_latest = (x, y)
         if self.cm_start is None:
             self.cm_start = self.cm_latest
         self.cm[ns] = self.cm_latest
@@ -249,9 +264,10 @@ class EnergyMonitorNode(Node):
         m.e_yaw_total, m.e_pitch_total, m.e_total = f['E_yaw'], f['E_pitch'], f['E_total']
         m.cm_displacement.x, m.cm_displacement.y = f['displacement']
         m.distance, m.speed, m.efficiency = f['distance'], f['speed'], f['efficiency']
-        self.pub.publish(m)
+        data = serialize_message(m)  # once: published as is and written to the bag
+        self.pub.publish(data)
         if self.bag is not None:
-            self.bag.write(ENERGY_TOPIC, ENERGY_TYPE, serialize_message(m), time.time_ns())
+            self.bag.write(ENERGY_TOPIC, ENERGY_TYPE, data, time.time_ns())
 
     def _check_end(self) -> None:
         if self.finishing or self.t_end_reached is None or self.t_end_reached not in self.cm:

@@ -12,8 +12,12 @@ joint angles jump; a change of alpha or T blends the old shape into the new one 
 over ``ramp_time`` seconds.
 
 Lockstep: once the simulator, torque and energy-monitor nodes subscribe (``wait_for``), steps
-0..lookahead go out at once, then step k+lookahead+1 when /sim/normal_forces reports step k.
-Free-run: a sim-time timer publishes the step of the current time, lookahead steps ahead.
+0..lookahead go out at once, then step k+lookahead+1 when /sim/normal_forces reports step k
+(with ``publish_batch`` B > 1: the steps due go out together once B of them are due, B <=
+lookahead, so the simulator never waits for them).
+Free-run: steps 0..lookahead go out once the subscribers are there (as in lockstep: sim time
+only advances once the simulator has targets), then a sim-time timer publishes the step of the
+current time, lookahead steps ahead.
 """
 
 from __future__ import annotations
@@ -29,6 +33,8 @@ from snake_sim.robot import N_LINKS_RANGE
 from snake_sim.ros_conversions import (
     Param,
     ParameterError,
+    counted_publisher,
+    counts_param,
     declare_parameters,
     missing_subscribers,
     node_names,
@@ -52,6 +58,11 @@ COMMAND_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
 STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=50,
                        reliability=ReliabilityPolicy.RELIABLE)
+# progress: only the latest /sim/normal_forces matters. A deeper queue let the gait fall behind
+# for good: one step out per message taken, so a backlog of L messages ate the whole lookahead
+# and the simulator waited for every target.
+PROGRESS_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                          reliability=ReliabilityPolicy.RELIABLE)
 
 
 def smoothstep(x: float) -> tuple[float, float, float]:
@@ -207,12 +218,16 @@ def gait_params() -> list[Param]:
         Param('duration', 0.0, 'run length [s] (last step shortened to end on it); 0: endless',
               0.0, 1e6, read_only=True),
         Param('lookahead', 4, 'steps published ahead of the simulator (lockstep)', 0, 1000),
+        Param('publish_batch', 1, 'lockstep: publish once at least this many steps (at most '
+              'lookahead) are due, in one burst (fewer wake-ups downstream); 1: every step',
+              1, 1000),
         Param('ramp_time', 0.5, 'blend time of an alpha or T change [s]', 0.0, 60.0),
         Param('mode', 'lockstep', 'lockstep: paced by the simulator; free_run: sim-time timer',
               choices=('lockstep', 'free_run'), read_only=True),
         Param('wait_for', 'simulator,torque',
               'comma-separated nodes that must subscribe to /gait/yaw_targets and '
               '/gait/grounding_mask before step 0 goes out (lockstep)'),
+        counts_param(),
     ]
 
 
@@ -236,18 +251,26 @@ class GaitNode(Node):
         self.gen = GaitGenerator(v['gait'], v['alpha'], v['omega'], v['T'], v['links'],
                                  v['control_period'], v['k_phi'], v['end_links'],
                                  v['duration'], v['ramp_time'])
-        self.yaw_pub = self.create_publisher(YawTargets, '/gait/yaw_targets', COMMAND_QOS)
-        self.mask_pub = self.create_publisher(GroundingMask, '/gait/grounding_mask',
-                                              COMMAND_QOS)
+        # lockstep: a wall timer only, the EventsExecutor is safe; free-run: a sim-time timer,
+        # which the EventsExecutor was seen to fire at the wrong rate
+        self.events_executor_safe = v['mode'] == 'lockstep'
+        self.publish_counts: dict[str, int] = {}
+        self.yaw_pub = counted_publisher(self, YawTargets, '/gait/yaw_targets', COMMAND_QOS)
+        self.mask_pub = counted_publisher(self, GroundingMask, '/gait/grounding_mask',
+                                          COMMAND_QOS)
         self.started = False
+        self.progress = -1  # latest step the simulator reported
         self._yaw_msg, self._mask_msg = YawTargets(), GroundingMask()
         wall = Clock(clock_type=ClockType.STEADY_TIME)
+        self._discovery = self.create_timer(0.02, self.try_start, clock=wall)
+        self._waited = 0
         if v['mode'] == 'lockstep':
             self.create_subscription(NormalForces, '/sim/normal_forces', self.on_progress,
-                                     STATE_QOS)
-            self._discovery = self.create_timer(0.02, self.try_start, clock=wall)
-            self._waited = 0
+                                     PROGRESS_QOS)
         else:
+            # sim time stands still until the simulator steps, and it steps once it has
+            # targets: steps 0..lookahead go out from try_start (wall timer), then this timer
+            # keeps lookahead steps ahead of the sim time
             self.create_timer(v['control_period'], self.on_free_run_tick)
         self.add_post_set_parameters_callback(self.on_params_set)
         self.get_logger().info(
@@ -278,10 +301,21 @@ class GaitNode(Node):
         self.publish_until(self.values['lookahead'])
 
     def on_progress(self, msg: NormalForces) -> None:
-        if self.started:
-            self.publish_until(int(msg.step) + self.values['lookahead'] + 1)
+        if not self.started:
+            return
+        v, gen = self.values, self.gen
+        self.progress = max(self.progress, int(msg.step))
+        k_max = self.progress + v['lookahead'] + 1
+        due = k_max - gen.next_step + 1
+        batch = max(1, min(v['publish_batch'], v['lookahead']))
+        if gen.n_steps is not None:
+            batch = min(batch, gen.n_steps + 1 - gen.next_step)  # the run's last steps
+        if due >= batch:
+            self.publish_until(k_max)
 
     def on_free_run_tick(self) -> None:
+        if not self.started:
+            return
         now = self.get_clock().now().nanoseconds * 1e-9
         k_now = int(math.floor(now / self.values['control_period'] + 1e-9))
         self.publish_until(k_now + self.values['lookahead'])

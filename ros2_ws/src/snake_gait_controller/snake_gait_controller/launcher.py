@@ -6,11 +6,19 @@
 
 The installed executables (``<prefix>/lib/<pkg>/<exe>`` of the AMENT_PREFIX_PATH entries:
 simulator, gait, torque, energy_monitor) start as subprocesses with ``--ros-args -p ...`` on a
-private graph: their own ROS_DOMAIN_ID (domain_coordinator when importable, else a free id) and
-ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST. The energy monitor ends the run after
-``periods`` gait periods (t_end = periods 2 pi/omega exactly: the gait shortens the last
-control step) and writes run_dir/summary.json beside run_dir/bag; the other nodes then get
-SIGINT (SIGTERM, SIGKILL after ``stop_timeout``). Logs: run_dir/logs/<node>.log.
+private graph: their own ROS_DOMAIN_ID and ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST.
+
+Domain id: ``domain_id`` when given; otherwise one in 40-99 (DOMAIN_RANGE) that is free:
+reserved through domain_coordinator when importable (asked for ids in that range only: its
+default hands out 1, 2, ... which tools and other test graphs use; an id it returns outside the
+range is not kept), and whose RTPS discovery port is not bound on this machine.
+
+The energy monitor ends the run after ``periods`` gait periods (t_end = periods 2 pi/omega
+exactly: the gait shortens the last control step) and writes run_dir/summary.json beside
+run_dir/bag; the other nodes then get SIGINT (SIGTERM, SIGKILL after ``stop_timeout``).
+Logs: run_dir/logs/<node>.log; every node writes the number of messages it published per
+topic to run_dir/logs/<node>.counts.json on its way out (parameter counts_path), returned as
+``published`` = {node: {topic: count}}.
 
 Command line (scripts/demo.sh):  python -m snake_gait_controller.launcher --gait sidewinding
 --alpha 1 --omega 5 --env f --run-dir runs/demo [--mode lockstep] [--json]
@@ -72,23 +80,52 @@ def ros_args(params: dict) -> list[str]:
     return out
 
 
+DOMAIN_RANGE = range(40, 100)  # ROS_DOMAIN_IDs the launcher picks from
+
+
+def _dds_port_free(d: int) -> bool:
+    """True when the unicast discovery port of participant 0 of domain d is not bound."""
+    port = 7400 + 250 * d + 10  # RTPS: PB + DG * d + d1
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        try:
+            s.bind(('', port))
+        except OSError:
+            return False
+    return True
+
+
+def _candidate_ids() -> list[int]:
+    ids = list(DOMAIN_RANGE)
+    random.shuffle(ids)
+    return ids
+
+
 def _free_domain_id() -> int:
     """A ROS_DOMAIN_ID in 40-99 whose discovery port is free on this machine."""
-    ids = list(range(40, 100))
-    random.shuffle(ids)
-    for d in ids:
-        port = 7400 + 250 * d  # RTPS well-known multicast port of domain d
-        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-            try:
-                s.bind(('', port + 10))  # unicast discovery port of participant 0
-            except OSError:
-                continue
+    for d in _candidate_ids():
+        if _dds_port_free(d):
+            return d
+    return random.choice(DOMAIN_RANGE)
+
+
+class _RangeSelector:
+    """domain_coordinator selector: ids of DOMAIN_RANGE in random order, DDS-free ones first."""
+
+    def __init__(self) -> None:
+        ids = _candidate_ids()
+        free = [d for d in ids if _dds_port_free(d)]
+        self._ids = free + [d for d in ids if d not in free]
+        self._i = 0
+
+    def __call__(self) -> int:
+        d = self._ids[self._i % len(self._ids)]
+        self._i += 1
         return d
-    return random.randint(40, 99)
 
 
 @contextlib.contextmanager
 def _domain(domain_id: int | None):
+    """The domain id of one run (see the module docstring), reserved while the run lasts."""
     if domain_id is not None:
         yield int(domain_id)
         return
@@ -97,8 +134,17 @@ def _domain(domain_id: int | None):
     except ImportError:
         yield _free_domain_id()
         return
-    with coordinated() as d:
-        yield int(d)
+    # domain_coordinator's context manager swallows an OSError raised inside it and then
+    # fails; keep the run's own errors out of it and raise them after it closed.
+    error = None
+    with coordinated(_RangeSelector()) as d:
+        d = int(d)
+        try:
+            yield d if d in DOMAIN_RANGE else _free_domain_id()
+        except BaseException as exc:  # noqa: BLE001 - re-raised below, unchanged
+            error = exc
+    if error is not None:
+        raise error
 
 
 def graph_params(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T: float,
@@ -110,10 +156,15 @@ def graph_params(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float
     return {
         'simulator': {**common, 'c_xo': float(c_xo), 'c_yo': float(c_yo),
                       'wait_for': 'energy_monitor'},
-        'gait': {**common, 'use_sim_time': True, 'wait_for': 'simulator,torque,energy_monitor',
+        # sim time only where a node reads its clock: the free-run gait (a sim-time timer) and
+        # the energy monitor (which records /clock anyway). In lockstep the gait is paced by
+        # /sim/normal_forces and the torque node never reads a clock: every /clock subscriber
+        # is one more delivery (and wake-up) per integration sub-step on the simulator's path.
+        'gait': {**common, 'use_sim_time': mode == 'free_run',
+                 'wait_for': 'simulator,torque,energy_monitor',
                  'gait': gait, 'alpha': float(alpha),
                  'omega': float(omega), 'T': float(T), 'duration': duration},
-        'torque': {'links': int(links), 'use_sim_time': True},
+        'torque': {'links': int(links), 'use_sim_time': False},
         'energy_monitor': {'links': int(links), 'use_sim_time': True,
                            'bag_path': str(bag_path), 'storage': storage,
                            'duration': duration, 'summary_path': str(summary_path)},
@@ -152,7 +203,9 @@ def run_graph(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T
 
     ``extra_params`` adds or overrides node parameters: {'simulator': {'k_p': 100.0}, ...}.
     The returned dict is summary.json plus: run_dir, bag, summary_path, logs (node -> path),
-    domain_id, wall_time (launch to summary, s), returncodes (node -> exit code).
+    domain_id, wall_time (launch to summary, s), returncodes (node -> exit code), published
+    (node -> {topic: messages published}, from run_dir/logs/<node>.counts.json; {} for a node
+    that wrote none).
     Raises GraphError when a node exits early or the run exceeds ``timeout`` wall seconds,
     FileNotFoundError when the executables are not built.
     """
@@ -166,6 +219,10 @@ def run_graph(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T
     log_dir.mkdir(exist_ok=True)
     params = graph_params(gait, alpha, omega, c_xo, c_yo, T, links, periods, control_period,
                           mode, bag_path, summary_path, storage)
+    counts = {name: log_dir / f'{name}.counts.json' for name, _, _ in NODES}
+    for name, path in counts.items():
+        params[name]['counts_path'] = str(path)
+        path.unlink(missing_ok=True)
     for node, extra in (extra_params or {}).items():
         params[node].update(extra)
     exes = {name: find_executable(pkg, exe) for name, pkg, exe in NODES}
@@ -206,9 +263,16 @@ def run_graph(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T
     summary = json.loads(summary_path.read_text())
     summary.update(run_dir=str(run_dir), bag=str(bag_path), summary_path=str(summary_path),
                    logs={k: str(v) for k, v in logs.items()}, domain_id=dom, wall_time=wall,
-                   returncodes=codes)
+                   returncodes=codes, published={k: _read_counts(v) for k, v in counts.items()})
     summary_path.write_text(json.dumps(summary) + '\n')
     return summary
+
+
+def _read_counts(path: Path) -> dict[str, int]:
+    try:
+        return json.loads(path.read_text())
+    except (OSError, ValueError):
+        return {}
 
 
 def _failure(what: str, names: list[str], procs: dict, logs: dict) -> str:

@@ -19,6 +19,8 @@ from snake_sim.ros_conversions import (
     Param,
     Throttle,
     bool_array,
+    counted_publisher,
+    counts_param,
     declare_parameters,
     float_array,
     run_node,
@@ -41,6 +43,7 @@ def torque_params() -> list[Param]:
         Param('mass', r.m, 'link mass m [kg]', 0.0, 1e3, lo_open=True, read_only=True),
         Param('half_length', r.l, 'half link length l [m]', 0.0, 10.0, lo_open=True,
               read_only=True),
+        counts_param(),
     ]
 
 
@@ -53,7 +56,9 @@ class TorqueNode(Node):
         self.robot = Robot(n=v['links'], m=v['mass'], l=v['half_length'])
         r = self.robot
         self.solver = EquilibriumSolver(r.n, r.m, r.l, r.g)
-        self.pub = self.create_publisher(PitchTorques, '/torque/pitch_torques', COMMAND_QOS)
+        self.events_executor_safe = True  # no timers
+        self.publish_counts: dict[str, int] = {}
+        self.pub = counted_publisher(self, PitchTorques, '/torque/pitch_torques', COMMAND_QOS)
         self.create_subscription(YawTargets, '/gait/yaw_targets', self.on_targets, COMMAND_QOS)
         self.create_subscription(GroundingMask, '/gait/grounding_mask', self.on_mask,
                                  COMMAND_QOS)

@@ -12,6 +12,7 @@ from __future__ import annotations
 import array
 import math
 import os
+import struct
 import time
 
 import numpy as np
@@ -90,6 +91,53 @@ def stamp_seconds(stamp) -> float:
 def yaw_quaternion(theta: float) -> tuple[float, float, float, float]:
     """(x, y, z, w) of a rotation by theta about z."""
     return 0.0, 0.0, math.sin(0.5 * theta), math.cos(0.5 * theta)
+
+
+# --- reading fields straight from CDR (raw subscriptions), without a full deserialization ---
+
+_CDR_HEADER = 4  # encapsulation header: representation id and options
+
+
+def _cdr_string_end(data, pos: int) -> int:
+    """Offset (from the start of the CDR body) just past a string starting at pos."""
+    pos = (pos + 3) & ~3
+    (length,) = struct.unpack_from('<I', data, _CDR_HEADER + pos)
+    return pos + 4 + length
+
+
+def cdr_little_endian(data) -> bool:
+    return len(data) >= _CDR_HEADER and data[1] in (0x01, 0x03)  # CDR_LE / PL_CDR_LE
+
+
+def odometry_stamp_position(data) -> tuple[int, float, float]:
+    """(header stamp in ns, pose.pose.position.x, .y) of a serialized nav_msgs/Odometry."""
+    if not cdr_little_endian(data):
+        raise ValueError('not little-endian CDR')
+    sec, nsec = struct.unpack_from('<iI', data, _CDR_HEADER)
+    pos = _cdr_string_end(data, 8)  # header.frame_id
+    pos = _cdr_string_end(data, pos)  # child_frame_id
+    pos = (pos + 7) & ~7  # pose.pose.position: float64 x, y, z
+    x, y = struct.unpack_from('<dd', data, _CDR_HEADER + pos)
+    return sec * 1_000_000_000 + nsec, x, y
+
+
+def normal_forces_info(data, n: int) -> tuple[bool, float, float]:
+    """(fallback, c_xo, c_yo) of a serialized snake_msgs/NormalForces."""
+    if not cdr_little_endian(data):
+        raise ValueError('not little-endian CDR')
+    pos = _cdr_string_end(data, 8)  # header.frame_id
+    pos = ((pos + 7) & ~7) + 8  # uint64 step
+    (count,) = struct.unpack_from('<I', data, _CDR_HEADER + pos)  # float64[] p
+    pos += 4
+    if count:
+        pos = ((pos + 7) & ~7) + 8 * count
+    pos = (pos + 3) & ~3
+    (count,) = struct.unpack_from('<I', data, _CDR_HEADER + pos)  # bool[] grounded
+    pos += 4 + count
+    (fallback,) = struct.unpack_from('<?', data, _CDR_HEADER + pos)
+    pos = (pos + 1 + 7) & ~7
+    c_xo, c_yo = struct.unpack_from('<dd', data, _CDR_HEADER + pos)
+    return bool(fallback), c_xo, c_yo
 
 
 class Throttle:
@@ -230,13 +278,96 @@ def declare_parameters(node, params: list[Param], cross_check=None) -> dict:
     return values
 
 
-def run_node(node_factory, args=None) -> int:
-    """Jazzy main(): init, build the node, spin a SingleThreadedExecutor, clean up.
+# --- publish counts (every node; written as JSON on shutdown when counts_path is set) ---
 
-    A ParameterError while building the node is printed as one line and gives exit code 2.
-    The node may set ``node.exit_code`` and call ``node.request_stop()`` (raise SystemExit is
-    avoided inside callbacks); returns the node's exit code (default 0).
+COUNTS_PARAM_DOC = ("JSON file written on shutdown (also on SIGINT/SIGTERM) with the number of "
+                    "messages this node published per topic; '': none")
+
+
+def counts_param() -> Param:
+    """The ``counts_path`` parameter every node declares."""
+    return Param('counts_path', '', COUNTS_PARAM_DOC, read_only=True)
+
+
+class CountedPublisher:
+    """An rclpy Publisher that counts what it publishes into ``counts[topic]``.
+
+    Everything but ``publish`` goes to the wrapped publisher (get_subscription_count, ...).
     """
+
+    __slots__ = ('_pub', '_counts', '_topic', '_publish')
+
+    def __init__(self, publisher, counts: dict[str, int], topic: str | None = None) -> None:
+        self._pub, self._counts = publisher, counts
+        self._topic = topic or publisher.topic_name
+        self._publish = publisher.publish
+        counts.setdefault(self._topic, 0)
+
+    def publish(self, msg) -> None:
+        self._publish(msg)
+        self._counts[self._topic] += 1
+
+    def __getattr__(self, name):
+        return getattr(self._pub, name)
+
+
+def counted_publisher(node, msg_type, topic: str, qos) -> CountedPublisher:
+    """node.create_publisher(...) whose publishes are counted in ``node.publish_counts``."""
+    counts = node.__dict__.setdefault('publish_counts', {})
+    return CountedPublisher(node.create_publisher(msg_type, topic, qos), counts, topic)
+
+
+def write_counts(path: str | os.PathLike, counts: dict[str, int]) -> None:
+    """{"/topic": count, ...} as one JSON object, written atomically."""
+    import json
+    from pathlib import Path
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + '.tmp')
+    tmp.write_text(json.dumps(dict(sorted(counts.items()))) + '\n')
+    tmp.replace(path)
+
+
+def _write_node_counts(node) -> None:
+    counts = getattr(node, 'publish_counts', None)
+    if counts is None:
+        return
+    try:
+        path = node.get_parameter('counts_path').value if node.has_parameter(
+            'counts_path') else ''
+    except Exception:  # noqa: BLE001 - a node half torn down: no counts
+        return
+    if path:
+        try:
+            write_counts(path, counts)
+        except OSError as exc:
+            node.get_logger().warning(f'counts_path {path}: {exc}')
+
+
+def use_events_executor(node) -> bool:
+    """The executor choice of run_node: SNAKE_EXECUTOR=events|single forces one; otherwise
+    (auto) the rclpy EventsExecutor for nodes that declare ``events_executor_safe`` (no
+    sim-time timers: the EventsExecutor was seen to fire those at the wrong rate), the
+    SingleThreadedExecutor for the others."""
+    choice = os.environ.get('SNAKE_EXECUTOR', 'auto')
+    if choice == 'events':
+        return True
+    if choice == 'single':
+        return False
+    return bool(getattr(node, 'events_executor_safe', False))
+
+
+def run_node(node_factory, args=None) -> int:
+    """Jazzy main(): init, build the node, spin an executor, clean up.
+
+    The executor is the EventsExecutor where the node allows it (see use_events_executor),
+    else a SingleThreadedExecutor. A ParameterError while building the node is printed as one
+    line and gives exit code 2. The node may set ``node.exit_code`` and ``node.stop_requested``
+    (raise SystemExit is avoided inside callbacks); returns the node's exit code (default 0).
+    On the way out (end of run, SIGINT, SIGTERM) the publish counts go to ``counts_path``.
+    """
+    import signal
     import sys
 
     import rclpy
@@ -244,16 +375,28 @@ def run_node(node_factory, args=None) -> int:
 
     rclpy.init(args=args)
     node = None
+    stop = {'signal': None}
+
+    def on_signal(signum, frame) -> None:
+        # a flag instead of KeyboardInterrupt: the EventsExecutor would print the traceback
+        # of the callback it interrupts; the spin loop below ends within 0.1 s
+        stop['signal'] = signum
+
+    for sig in (signal.SIGINT, signal.SIGTERM):  # a node may install its own after this
+        signal.signal(sig, on_signal)
     cpu0 = time.process_time()
     code = 0
+    executor_name = '-'
     try:
         node = node_factory()
         cpu0 = time.process_time()
-        if os.environ.get('SNAKE_EXECUTOR') == 'events':  # opt-in, for benchmarks only
+        if use_events_executor(node):
             from rclpy.experimental import EventsExecutor
             executor = EventsExecutor()
+            executor_name = 'events'
         else:
             executor = SingleThreadedExecutor()
+            executor_name = 'single-threaded'
         executor.add_node(node)
         profile_dir = os.environ.get('SNAKE_PROFILE_DIR')  # cProfile of the spin loop
         profiler = None
@@ -262,7 +405,8 @@ def run_node(node_factory, args=None) -> int:
             profiler = cProfile.Profile()
             profiler.enable()
         try:
-            while rclpy.ok() and not getattr(node, 'stop_requested', False):
+            while (rclpy.ok() and stop['signal'] is None
+                   and not getattr(node, 'stop_requested', False)):
                 executor.spin_once(timeout_sec=0.1)
         finally:
             if profiler is not None:
@@ -277,10 +421,12 @@ def run_node(node_factory, args=None) -> int:
     finally:
         if node is not None:
             cpu = time.process_time()
-            node.get_logger().info(f'exit {code}: cpu {cpu:.3f} s, {cpu - cpu0:.3f} s spinning')
+            node.get_logger().info(f'exit {code}: cpu {cpu:.3f} s, {cpu - cpu0:.3f} s spinning '
+                                   f'({executor_name} executor)')
             closer = getattr(node, 'close', None)
             if closer is not None:
                 closer()
+            _write_node_counts(node)
             node.destroy_node()
         rclpy.try_shutdown()
     return code

@@ -3,8 +3,9 @@
 Step k (t_k to t_{k+1} = t_k + YawTargets.dt):
   * contact held over the step: normal forces recovered from PitchTorques k
     (normal_forces_from_pitch_torques) for the shape YawTargets k.phi_hold and the mask of
-    GroundingMask k; if those torques are infeasible, late (torque_timeout), malformed or for
-    another shape, all links are grounded with p = m g each and zero pitch torques (fallback);
+    GroundingMask k; if those torques are infeasible, late (torque_timeout; malformed ones are
+    dropped on arrival with a warning) or for another shape, all links are grounded with
+    p = m g each and zero pitch torques (fallback);
   * the joints track the quintic Hermite reference between targets k and k+1 (closed_loop with
     k_p, k_d on top of the feed-forward phi_ddot), RK4 sub-steps of at most integration_step.
 
@@ -27,6 +28,7 @@ import time
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
+from geometry_msgs.msg import Point
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -54,6 +56,8 @@ from snake_sim.ros_conversions import (
     ParameterError,
     Throttle,
     bool_array,
+    counted_publisher,
+    counts_param,
     declare_parameters,
     finite_scalar,
     float_array,
@@ -127,9 +131,11 @@ class Physics:
         n_sub = max(1, math.ceil(dt / h - 1e-9))
         return n_sub, dt / n_sub
 
-    def integrate(self, y: np.ndarray, start, end, dt: float, contact: Contact) -> np.ndarray:
+    def integrate(self, y: np.ndarray, start, end, dt: float, contact: Contact,
+                  on_substep=None) -> np.ndarray:
         """y at the end of a step of length dt on the Hermite reference from start to end
-        (end None: Taylor extrapolation of start)."""
+        (end None: Taylor extrapolation of start). ``on_substep(s)`` is called after every RK4
+        sub-step but the last, with s the time since the step's start."""
         robot, k_p, k_d = self.robot, self.k_p, self.k_d
         if end is None:
             def f(s, y):
@@ -140,6 +146,8 @@ class Physics:
         n_sub, h = self._substeps(dt, contact)
         for i in range(n_sub):
             y = rk4_step(f, i * h, y, h)
+            if on_substep is not None and i + 1 < n_sub:
+                on_substep((i + 1) * h)
         return y
 
     def cm(self, y: np.ndarray) -> np.ndarray:
@@ -170,7 +178,8 @@ def simulator_params() -> list[Param]:
         Param('c_yo', 0.5, 'normal viscous friction coefficient [s/m]', 0.0, 100.0),
         Param('control_period', 0.01, 'control step (free-run) [s]', 0.0005, 1.0,
               read_only=True),
-        Param('integration_step', 0.005, 'largest RK4 sub-step [s]', 1e-5, 1.0),
+        Param('integration_step', 0.01, 'largest RK4 sub-step [s] (default: one sub-step per '
+              'control step); /clock goes out at every sub-step', 1e-5, 1.0),
         Param('mode', 'lockstep', 'lockstep: wait for the commands of each step; free_run: '
               'wall timer at real_time_factor', choices=('lockstep', 'free_run'),
               read_only=True),
@@ -183,10 +192,16 @@ def simulator_params() -> list[Param]:
         Param('torque_timeout', 0.5, 'wall seconds without valid pitch torques before the '
               'fallback (all links grounded)', 0.0, 3600.0),
         Param('marker_period', 0.05, 'sim seconds between /sim/markers', 0.0, 60.0),
+        Param('base_odom_period', 0.0, 'sim seconds between /sim/base_odom (0: every control '
+              'step, like /sim/joint_states, /sim/normal_forces and /sim/cm_odom)', 0.0, 60.0),
+        Param('max_ahead', 1000, 'commands (targets, masks, torques) for steps more than this '
+              'many steps ahead of the simulator are dropped, with a throttled warning', 1,
+              1_000_000),
         Param('wait_for', '', 'comma-separated nodes that must subscribe to every state topic '
               'before the state of step 0 goes out (e.g. energy_monitor)'),
         Param('force_residual_tol', 1e-6, 'largest equilibrium residual of received pitch '
               'torques [N]', 0.0, 1e3, lo_open=True),
+        counts_param(),
     ]
 
 
@@ -203,13 +218,16 @@ class SimulatorNode(Node):
         self._apply_env()
         self.add_post_set_parameters_callback(self._on_params_set)
 
-        self.clock_pub = self.create_publisher(ClockMsg, '/clock', CLOCK_QOS)
-        self.js_pub = self.create_publisher(JointState, '/sim/joint_states', STATE_QOS)
-        self.nf_pub = self.create_publisher(NormalForces, '/sim/normal_forces', STATE_QOS)
-        self.base_pub = self.create_publisher(Odometry, '/sim/base_odom', STATE_QOS)
-        self.cm_pub = self.create_publisher(Odometry, '/sim/cm_odom', STATE_QOS)
-        self.marker_pub = self.create_publisher(MarkerArray, '/sim/markers', STATE_QOS)
-        self.status_pub = self.create_publisher(DiagnosticStatus, '/sim/status', STATUS_QOS)
+        # wall timers only (no sim-time timer): the EventsExecutor is safe here
+        self.events_executor_safe = True
+        self.publish_counts: dict[str, int] = {}
+        self.clock_pub = counted_publisher(self, ClockMsg, '/clock', CLOCK_QOS)
+        self.js_pub = counted_publisher(self, JointState, '/sim/joint_states', STATE_QOS)
+        self.nf_pub = counted_publisher(self, NormalForces, '/sim/normal_forces', STATE_QOS)
+        self.base_pub = counted_publisher(self, Odometry, '/sim/base_odom', STATE_QOS)
+        self.cm_pub = counted_publisher(self, Odometry, '/sim/cm_odom', STATE_QOS)
+        self.marker_pub = counted_publisher(self, MarkerArray, '/sim/markers', STATE_QOS)
+        self.status_pub = counted_publisher(self, DiagnosticStatus, '/sim/status', STATUS_QOS)
         self.create_subscription(YawTargets, '/gait/yaw_targets', self.on_targets, COMMAND_QOS)
         self.create_subscription(GroundingMask, '/gait/grounding_mask', self.on_mask,
                                  COMMAND_QOS)
@@ -219,7 +237,7 @@ class SimulatorNode(Node):
 
         self.targets: dict[int, Target] = {}
         self.masks: dict[int, np.ndarray] = {}
-        self.torques: dict[int, PitchTorques] = {}
+        self.torques: dict[int, tuple | str] = {}  # (phi, grounded, tau_hat) or why not
         self.y: np.ndarray | None = None
         self.k = 0  # next step to integrate
         self.t = 0.0
@@ -230,6 +248,7 @@ class SimulatorNode(Node):
         self.grounded = np.ones(self.n, dtype=bool)
         self.tau_hat = np.zeros(self.n - 1)
         self.next_marker_t = 0.0
+        self.next_base_t = 0.0
         self.throttle = Throttle(2.0)
         self.wait_since = time.monotonic()
         self.last_wait_log = self.wait_since
@@ -280,12 +299,17 @@ class SimulatorNode(Node):
                     KeyValue(key='t', value=f'{getattr(self, "t", 0.0):.6f}')]
         self.status_pub.publish(s)
 
+    def publish_clock(self, t: float) -> None:
+        msg = self.clock_msg
+        msg.clock.sec, msg.clock.nanosec = _sec_ns(t)
+        self.clock_pub.publish(msg)
+
     def publish_state(self, tau: np.ndarray) -> None:
         """State at self.t with the efforts and contact of step self.k."""
         y, n, t = self.y, self.n, self.t
+        v = self.values
         cm = self.physics.cm(y)
-        self.clock_msg.clock.sec, self.clock_msg.clock.nanosec = _sec_ns(t)
-        self.clock_pub.publish(self.clock_msg)
+        self.publish_clock(t)
         nf = self.nf
         set_stamp(nf.header.stamp, t)
         nf.step, nf.fallback, nf.c_xo, nf.c_yo = (self.k, self.fallback, self.physics.c_xo,
@@ -293,9 +317,12 @@ class SimulatorNode(Node):
         nf.p, nf.grounded = to_float_seq(self.contact.p), to_bool_list(self.grounded)
         self.nf_pub.publish(nf)
         n2 = n + 2
-        for o, pos, vel, yaw, rate in (
-                (self.base, y[:2], y[n2:n2 + 2], y[2], y[n2 + 2]),
-                (self.cmo, cm, self.physics.cm_velocity(y), None, 0.0)):
+        base_due = v['base_odom_period'] <= 0 or t >= self.next_base_t - 1e-9
+        odoms = [(self.cmo, self.cm_pub, cm, self.physics.cm_velocity(y), None, 0.0)]
+        if base_due:
+            self.next_base_t = t + v['base_odom_period']
+            odoms.insert(0, (self.base, self.base_pub, y[:2], y[n2:n2 + 2], y[2], y[n2 + 2]))
+        for o, _, pos, vel, yaw, rate in odoms:
             set_stamp(o.header.stamp, t)
             o.pose.pose.position.x, o.pose.pose.position.y = float(pos[0]), float(pos[1])
             if yaw is not None:
@@ -303,16 +330,16 @@ class SimulatorNode(Node):
                 qo.x, qo.y, qo.z, qo.w = yaw_quaternion(float(yaw))
             o.twist.twist.linear.x, o.twist.twist.linear.y = float(vel[0]), float(vel[1])
             o.twist.twist.angular.z = float(rate)
-        self.base_pub.publish(self.base)
-        self.cm_pub.publish(self.cmo)
+        for o, pub, *_ in odoms:
+            pub.publish(o)
         js = self.js
         set_stamp(js.header.stamp, t)
         js.position = to_float_seq(np.concatenate((y[3:n2], self._zeros)))
         js.velocity = to_float_seq(np.concatenate((y[n2 + 3:2 * n2], self._zeros)))
         js.effort = to_float_seq(np.concatenate((tau, self.tau_hat)))
         self.js_pub.publish(js)
-        if self.values['marker_period'] > 0 and t >= self.next_marker_t - 1e-9:
-            self.next_marker_t = t + self.values['marker_period']
+        if v['marker_period'] > 0 and t >= self.next_marker_t - 1e-9:
+            self.next_marker_t = t + v['marker_period']
             self.publish_markers(cm)
 
     def publish_markers(self, cm: np.ndarray) -> None:
@@ -322,7 +349,6 @@ class SimulatorNode(Node):
         if pts.shape[0] != n + 1:
             pts = pts.T
         arr = MarkerArray()
-        from geometry_msgs.msg import Point
         for mid, (sel, width, rgb) in enumerate(((self.grounded, 0.02, (0.1, 0.6, 0.1)),
                                                  (~self.grounded, 0.008, (0.9, 0.4, 0.0)))):
             m = Marker(ns='body', id=mid, type=Marker.LINE_LIST, action=Marker.ADD)
@@ -331,9 +357,9 @@ class SimulatorNode(Node):
             m.scale.x = width
             m.color.r, m.color.g, m.color.b, m.color.a = (*rgb, 1.0)
             m.pose.orientation.w = 1.0
-            for i in np.flatnonzero(sel):
-                m.points.append(Point(x=float(pts[i, 0]), y=float(pts[i, 1])))
-                m.points.append(Point(x=float(pts[i + 1, 0]), y=float(pts[i + 1, 1])))
+            ends = pts[np.column_stack((np.flatnonzero(sel), np.flatnonzero(sel) + 1))
+                       .reshape(-1)].tolist()
+            m.points = [Point(x=px, y=py) for px, py, *_ in ends]
             arr.markers.append(m)
         c = Marker(ns='cm', id=2, type=Marker.SPHERE, action=Marker.ADD)
         c.header.frame_id = 'world'
@@ -352,11 +378,23 @@ class SimulatorNode(Node):
             more = f' ({held} more dropped)' if held else ''
             self.get_logger().warning(f'dropped {topic}: {exc}{more}')
 
+    def _too_far(self, topic: str, step: int) -> bool:
+        """True (with a throttled warning) for a command more than max_ahead steps ahead."""
+        ahead = step - self.k
+        if ahead <= self.values['max_ahead']:
+            return False
+        self._drop(topic, InvalidFieldError(
+            'step', f'{step} is {ahead} steps ahead of the simulator (step {self.k}); '
+            f"max_ahead is {self.values['max_ahead']}"))
+        return True
+
     def on_targets(self, msg: YawTargets) -> None:
         try:
             target = Target(msg, self.n)
         except InvalidFieldError as exc:
             self._drop('/gait/yaw_targets', exc)
+            return
+        if self._too_far('/gait/yaw_targets', target.step):
             return
         self.targets[target.step] = target
         if self.latest_target is None or target.step >= self.latest_target.step:
@@ -368,6 +406,8 @@ class SimulatorNode(Node):
         self.advance()
 
     def on_mask(self, msg: GroundingMask) -> None:
+        if self._too_far('/gait/grounding_mask', int(msg.step)):
+            return
         try:
             self.masks[int(msg.step)] = bool_array(msg.grounded, self.n, 'grounded')
         except InvalidFieldError as exc:
@@ -376,25 +416,34 @@ class SimulatorNode(Node):
         self.advance()
 
     def on_torques(self, msg: PitchTorques) -> None:
-        self.torques[int(msg.step)] = msg
+        k = int(msg.step)
+        if self._too_far('/torque/pitch_torques', k):
+            return
+        if msg.status == PitchTorques.STATUS_SOLVED:  # arrays checked on arrival
+            n = self.n
+            try:
+                parsed = (float_array(msg.phi, n - 1, 'phi'),
+                          bool_array(msg.grounded, n, 'grounded'),
+                          float_array(msg.tau_hat, n - 1, 'tau_hat'))
+            except InvalidFieldError as exc:
+                # dropped: never replaces valid torques of the step; without valid ones the
+                # step falls back after torque_timeout, as for missing torques
+                self._drop('/torque/pitch_torques', exc)
+                return
+            self.torques[k] = parsed
+        else:
+            self.torques[k] = f'infeasible: {msg.reason}'
         self.advance()
 
     # --- contact of a step ---
     def _contact_from(self, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray] | str:
         """(p, grounded, tau_hat) from PitchTorques k, or why they cannot be used."""
-        msg = self.torques.get(k)
-        if msg is None:
+        got = self.torques.get(k)
+        if got is None:
             return 'missing'
-        if msg.status != PitchTorques.STATUS_SOLVED:
-            return f'infeasible: {msg.reason}'
-        n = self.n
-        try:
-            phi = float_array(msg.phi, n - 1, 'phi')
-            grounded = bool_array(msg.grounded, n, 'grounded')
-            tau_hat = float_array(msg.tau_hat, n - 1, 'tau_hat')
-        except InvalidFieldError as exc:
-            self._drop('/torque/pitch_torques', exc)
-            return f'invalid: {exc}'
+        if isinstance(got, str):  # infeasible (malformed ones were dropped on arrival)
+            return got
+        phi, grounded, tau_hat = got
         target, mask = self.targets[k], self.masks.get(k)
         if np.max(np.abs(phi - target.phi_hold)) > SHAPE_TOL:
             return 'for another shape than YawTargets.phi_hold'
@@ -469,8 +518,10 @@ class SimulatorNode(Node):
         self.t = target.t
         tau = self.physics.torques(self.y, target.ref, self.contact)
         self.publish_state(tau)
+        t0 = target.t
         self.y = self.physics.integrate(self.y, target.ref, end.ref if end else None,
-                                        target.dt, self.contact)
+                                        target.dt, self.contact,
+                                        lambda s: self.publish_clock(t0 + s))
         self.k, self.t = k + 1, target.t + target.dt
         self.steps_done += 1
         self.wait_since = self.last_wait_log = time.monotonic()
@@ -510,10 +561,21 @@ class SimulatorNode(Node):
             f'step {k} waiting {now - self.wait_since:.1f} s for: {", ".join(missing)}')
 
     # --- free-run ---
+    def _current_target(self) -> Target | None:
+        """Free-run: the latest target at or before the sim time (the gait publishes lookahead
+        steps ahead); the earliest one when all are ahead."""
+        best = None
+        for step, target in self.targets.items():
+            if target.t <= self.t + 1e-12 and (best is None or step > best.step):
+                best = target
+        if best is None and self.targets:
+            best = self.targets[min(self.targets)]
+        return best or self.latest_target
+
     def on_free_run_tick(self) -> None:
-        target = self.latest_target
-        if self.y is None or target is None:
+        if self.y is None or self.latest_target is None or not self._subscribers_ready():
             return
+        target = self._current_target()
         dt = self.values['control_period']
         age = self.t - target.t
         start = taylor(target.ref, age) if age > 0 else target.ref
@@ -521,7 +583,9 @@ class SimulatorNode(Node):
         self._set_contact(k, True)
         tau = self.physics.torques(self.y, start, self.contact)
         self.publish_state(tau)
-        self.y = self.physics.integrate(self.y, start, None, dt, self.contact)
+        t0 = self.t
+        self.y = self.physics.integrate(self.y, start, None, dt, self.contact,
+                                        lambda s: self.publish_clock(t0 + s))
         self.t += dt
         self.k += 1
         for d in (self.targets, self.masks, self.torques):
