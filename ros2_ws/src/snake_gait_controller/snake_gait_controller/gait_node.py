@@ -27,8 +27,9 @@ import math
 import numpy as np
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from snake_msgs.msg import GroundingMask, NormalForces, YawTargets
+from snake_sim.qos import COMMAND_QOS
 from snake_sim.robot import N_LINKS_RANGE
 from snake_sim.ros_conversions import (
     Param,
@@ -53,11 +54,6 @@ from snake_gait_controller.grounding import (
 )
 from snake_gait_controller.serpenoid import phi_max, serpenoid
 
-COMMAND_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
-                         reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
-STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=50,
-                       reliability=ReliabilityPolicy.RELIABLE)
 # progress: only the latest /sim/normal_forces matters. A deeper queue let the gait fall behind
 # for good: one step out per message taken, so a backlog of L messages ate the whole lookahead
 # and the simulator waited for every target.

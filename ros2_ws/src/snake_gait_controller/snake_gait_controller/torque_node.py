@@ -11,8 +11,8 @@ from __future__ import annotations
 import time
 
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from snake_msgs.msg import GroundingMask, PitchTorques, YawTargets
+from snake_sim.qos import COMMAND_QOS
 from snake_sim.robot import N_LINKS_RANGE, Robot
 from snake_sim.ros_conversions import (
     InvalidFieldError,
@@ -29,9 +29,6 @@ from snake_sim.ros_conversions import (
 )
 from snake_sim.statics import EquilibriumSolver
 
-COMMAND_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
-                         reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
 KEEP = 500  # unpaired steps kept at most
 
 

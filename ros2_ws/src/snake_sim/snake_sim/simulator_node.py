@@ -32,12 +32,6 @@ from geometry_msgs.msg import Point
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.qos import (
-    DurabilityPolicy,
-    HistoryPolicy,
-    QoSProfile,
-    ReliabilityPolicy,
-)
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from snake_msgs.msg import GroundingMask, NormalForces, PitchTorques, YawTargets
@@ -48,6 +42,7 @@ from snake_sim.dynamics import base_velocity_at_rest
 from snake_sim.environments import ENVIRONMENTS
 from snake_sim.integrator import rk4_step
 from snake_sim.kinematics import center_of_mass, joint_positions, link_angles
+from snake_sim.qos import CLOCK_QOS, COMMAND_QOS, STATE_QOS, STATUS_QOS
 from snake_sim.reference import hermite5, taylor
 from snake_sim.robot import N_LINKS_RANGE, Robot
 from snake_sim.ros_conversions import (
@@ -73,16 +68,6 @@ from snake_sim.ros_conversions import (
 from snake_sim.statics import normal_forces_from_pitch_torques
 from snake_sim.tracking import Contact, closed_loop
 
-COMMAND_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
-                         reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
-STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=50,
-                       reliability=ReliabilityPolicy.RELIABLE)
-STATUS_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=20,
-                        reliability=ReliabilityPolicy.RELIABLE,
-                        durability=DurabilityPolicy.TRANSIENT_LOCAL)
-CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                       reliability=ReliabilityPolicy.BEST_EFFORT)  # what rclpy's TimeSource uses
 SHAPE_TOL = 1e-9  # PitchTorques.phi vs YawTargets.phi_hold [rad]
 FALLBACK_WARN = 'pitch torques missing or invalid: lifted links dropped (all grounded)'
 
