@@ -15,7 +15,7 @@ from snake_sim.integrator import rk4_step
 from snake_sim.kinematics import center_of_mass, link_angles
 from snake_sim.robot import Robot
 from snake_sim.statics import EquilibriumSolver
-from snake_sim.tracking import Contact, closed_loop
+from snake_sim.tracking import Contact, closed_loop, max_stable_step
 
 from snake_gait_controller.energy import energy_efficiency, pitch_power, yaw_power
 from snake_gait_controller.grounding import (
@@ -29,7 +29,6 @@ from snake_gait_controller.serpenoid import serpenoid
 
 STEPS_PER_PERIOD = 128  # RK4 steps per gait period (more where friction needs it); converged
 INTERIOR = np.sqrt(2.0) - 1.0  # where a piece's mask is read: off the symmetric touch points
-STABILITY = 2.0  # RK4 step times the fastest friction rate c_yo max(p) / m (RK4 limit 2.78)
 
 
 @dataclass(frozen=True)
@@ -215,7 +214,6 @@ def simulate_batch(cases: Sequence[Case], record: bool = False,
     stage = _StageCache(cases, solver)
     y = np.tile(initial_state(case) if y0 is None else y0, (len(cases), 1))
     h_max = 2.0 * np.pi / case.omega / case.steps_per_period
-    c_yo_max = max(c.c_yo for c in cases)
     series: dict[str, list] = {k: [] for k in ("t", "q", "q_dot", "tau", "tau_hat", "p", "mask")}
     steps = 0
     cm_start = [_cm(row, robot) for row in y]
@@ -226,8 +224,7 @@ def simulate_batch(cases: Sequence[Case], record: bool = False,
         def f(t: float, y: np.ndarray, mask: np.ndarray = mask) -> np.ndarray:
             return stage.at(t, mask).derivative(y)
 
-        rate = c_yo_max * float(np.max(stage.at(t0, mask).contact.p)) / robot.m
-        h_cap = STABILITY / rate if rate > 0 else np.inf  # fastest friction mode, 1/s
+        h_cap = max_stable_step(stage.at(t0, mask).contact, robot.m)  # stiffest environment
         n_sub = max(1, int(np.ceil((t1 - t0) / min(h_max, h_cap) - 1e-9)))
         h = (t1 - t0) / n_sub
         for k in range(n_sub):

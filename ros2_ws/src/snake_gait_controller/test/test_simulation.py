@@ -138,11 +138,11 @@ def test_power_balance_and_weight_at_every_step(gait):
 def test_converged_where_friction_sets_the_step(gait, monkeypatch):
     """At low omega the step is capped by the fastest friction mode: a tenfold tighter cap
     changes speed and efficiency by less than 1e-4 relative."""
-    import snake_gait_controller.simulation as engine
+    import snake_sim.tracking as tracking
 
     case = Case(gait, 1.0, 0.3, 0.1, 1.0, periods=0.5)
     base = simulate(case)
-    monkeypatch.setattr(engine, "STABILITY", engine.STABILITY / 10)
+    monkeypatch.setattr(tracking, "STABILITY", tracking.STABILITY / 10)
     fine = simulate(case)
     assert fine.steps > 5 * base.steps  # the cap did bind
     assert fine.speed == pytest.approx(base.speed, rel=1e-4)

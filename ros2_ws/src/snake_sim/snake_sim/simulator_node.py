@@ -66,7 +66,7 @@ from snake_sim.ros_conversions import (
     yaw_quaternion,
 )
 from snake_sim.statics import normal_forces_from_pitch_torques
-from snake_sim.tracking import Contact, closed_loop
+from snake_sim.tracking import Contact, closed_loop, max_stable_step
 
 SHAPE_TOL = 1e-9  # PitchTorques.phi vs YawTargets.phi_hold [rad]
 FALLBACK_WARN = 'pitch torques missing or invalid: lifted links dropped (all grounded)'
@@ -107,20 +107,21 @@ class Physics:
     def contact(self, p: np.ndarray) -> Contact:
         return Contact.from_normal_forces(p, self.c_xo, self.c_yo, self.robot.l)
 
-    def torques(self, y: np.ndarray, ref, contact: Contact) -> np.ndarray:
-        return closed_loop(y, ref, contact, self.robot, self.k_p, self.k_d)[1]
+    def torques(self, y: np.ndarray, ref, contact: Contact) -> tuple[np.ndarray, np.ndarray]:
+        """dy/dt and the yaw torques at y for the reference ref."""
+        return closed_loop(y, ref, contact, self.robot, self.k_p, self.k_d)
 
     def _substeps(self, dt: float, contact: Contact) -> tuple[int, float]:
-        rate = self.c_yo * float(np.max(contact.p)) / self.robot.m  # fastest friction mode
-        h = min(self.h_max, 1.0 / rate) if rate > 0 else self.h_max
+        h = min(self.h_max, max_stable_step(contact, self.robot.m))
         n_sub = max(1, math.ceil(dt / h - 1e-9))
         return n_sub, dt / n_sub
 
     def integrate(self, y: np.ndarray, start, end, dt: float, contact: Contact,
-                  on_substep=None) -> np.ndarray:
+                  on_substep=None, dy0: np.ndarray | None = None) -> np.ndarray:
         """y at the end of a step of length dt on the Hermite reference from start to end
         (end None: Taylor extrapolation of start). ``on_substep(s)`` is called after every RK4
-        sub-step but the last, with s the time since the step's start."""
+        sub-step but the last, with s the time since the step's start; ``dy0`` is dy/dt at
+        the start, if the caller has it."""
         robot, k_p, k_d = self.robot, self.k_p, self.k_d
         if end is None:
             def f(s, y):
@@ -130,7 +131,7 @@ class Physics:
                 return closed_loop(y, hermite5(start, end, dt, s), contact, robot, k_p, k_d)[0]
         n_sub, h = self._substeps(dt, contact)
         for i in range(n_sub):
-            y = rk4_step(f, i * h, y, h)
+            y = rk4_step(f, i * h, y, h, dy0 if i == 0 else None)
             if on_substep is not None and i + 1 < n_sub:
                 on_substep((i + 1) * h)
         return y
@@ -501,12 +502,12 @@ class SimulatorNode(Node):
     def step(self, target: Target, end: Target | None) -> None:
         k = self.k
         self.t = target.t
-        tau = self.physics.torques(self.y, target.ref, self.contact)
+        dy0, tau = self.physics.torques(self.y, target.ref, self.contact)
         self.publish_state(tau)
         t0 = target.t
         self.y = self.physics.integrate(self.y, target.ref, end.ref if end else None,
                                         target.dt, self.contact,
-                                        lambda s: self.publish_clock(t0 + s))
+                                        lambda s: self.publish_clock(t0 + s), dy0)
         self.k, self.t = k + 1, target.t + target.dt
         self.steps_done += 1
         self.wait_since = self.last_wait_log = time.monotonic()
@@ -516,7 +517,7 @@ class SimulatorNode(Node):
     def _finish(self, target: Target) -> None:
         """Publish the state at the closing target's time (contact of the last step)."""
         self.t = target.t
-        tau = self.physics.torques(self.y, target.ref, self.contact)
+        _, tau = self.physics.torques(self.y, target.ref, self.contact)
         self.publish_state(tau)
         self.finished = True
         self._status(DiagnosticStatus.OK, f'finished at t={self.t:.6f} s after {self.k} steps')
@@ -566,11 +567,11 @@ class SimulatorNode(Node):
         start = taylor(target.ref, age) if age > 0 else target.ref
         k = target.step
         self._set_contact(k, True)
-        tau = self.physics.torques(self.y, start, self.contact)
+        dy0, tau = self.physics.torques(self.y, start, self.contact)
         self.publish_state(tau)
         t0 = self.t
         self.y = self.physics.integrate(self.y, start, None, dt, self.contact,
-                                        lambda s: self.publish_clock(t0 + s))
+                                        lambda s: self.publish_clock(t0 + s), dy0)
         self.t += dt
         self.k += 1
         for d in (self.targets, self.masks, self.torques):

@@ -372,18 +372,25 @@ def solve_equilibrium(phi, grounded, m: float, l: float, g: float = 9.81) -> Equ
 def normal_forces_from_pitch_torques(
     phi, grounded, tau_hat, m: float, l: float, g: float = 9.81
 ) -> tuple[np.ndarray, float]:
-    """Least-squares p (with n_roll, f) from eqs 34-36 for given tau_hat; return (p, residual)."""
+    """p implied by given pitch torques, and the residual that says whether they belong here.
+
+    Eq 33 is walked from the head: the roll row gives n_i, the pitch row f_i, the force row
+    p_i (n_0 = f_0 = 0). The rows of the tail link, and p = 0 on lifted links, are then the
+    test: their residual (max over all of eqs 34-36) is ~1e-12 for the torques of this shape
+    and mask, and large for torques of another.
+    """
     phi, grounded = _check_inputs(phi, grounded)
     tau = np.asarray(tau_hat, dtype=float)
     if tau.shape != phi.shape or not np.all(np.isfinite(tau)):
         raise ValueError(f"tau_hat must be finite with shape {phi.shape}, got {tau.shape}")
-    n, k = phi.size + 1, phi.size
-    D, D_c, D_bar_c, A, S_bar, S_tilde = equilibrium_matrices(phi, l)
-    Z, S = np.zeros((n, k)), np.eye(n)[:, grounded]  # p = S r
-    Zr = np.zeros_like(S)
-    M = np.block([[Z, D, S], [S_tilde, -l * A, Zr], [D_bar_c, Z, Zr]])  # unknowns [n_roll, f, r]
-    b = np.concatenate((np.full(n, m * g), -D_c @ tau, S_bar @ tau))  # eqs 34, 35, 36
-    w = np.linalg.lstsq(M, b, rcond=None)[0]
-    p = S @ w[2 * k:]
-    res = equilibrium_residual(phi, grounded, (p, tau, w[:k], w[k:2 * k]), m, l, g)
-    return p, res
+    c, s = np.cos(phi), np.sin(phi)
+    k = phi.size
+    n_roll, f = np.empty(k), np.empty(k)
+    n_prev = f_prev = tau_prev = s_prev = c_prev = 0.0
+    for i in range(k):  # link i + 1
+        n_roll[i] = c_prev * n_prev + s[i] * tau[i]  # eq 33c
+        f[i] = (s_prev * n_prev + c[i] * tau[i] - tau_prev) / l - f_prev  # eq 33b
+        n_prev, f_prev, tau_prev, s_prev, c_prev = n_roll[i], f[i], tau[i], s[i], c[i]
+    p = m * g - np.diff(np.concatenate(([0.0], f, [0.0])))  # eq 33a: p_i = m g - f_i + f_{i-1}
+    residual = _residual(c, s, grounded, n_roll, tau, f, p, m * g, l)  # lifted p count here
+    return np.where(grounded, p, 0.0), residual

@@ -29,6 +29,19 @@ class Contact:
         return cls(p, *viscous_coefficients(p, c_xo, c_yo, l))
 
 
+STABILITY = 2.0  # RK4 step times the fastest friction rate (RK4 is stable to 2.78)
+
+
+def max_stable_step(contact: Contact, m: float) -> float:
+    """Longest RK4 step the stiffest friction mode allows: STABILITY m / max(c_y).
+
+    The friction rates of the whole body are bounded by those of single links, c_y,i / m
+    (c_theta,i / J = c_x,i / m <= c_y,i / m): this caps the step where friction is stiff.
+    """
+    rate = float(np.max(contact.c_y)) / m
+    return STABILITY / rate if rate > 0.0 else np.inf
+
+
 def closed_loop(
     y: np.ndarray,
     reference: tuple[np.ndarray, np.ndarray, np.ndarray],
