@@ -9,6 +9,7 @@ cd "$ROOT"
 source "$ROOT/scripts/env.sh"
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 
+mkdir -p "$ROOT/runs"
 RUN="$ROOT/runs/$(date +%Y%m%d-%H%M%S)"
 echo "[demo] check case through the lockstep graph -> $RUN"
 python -m snake_gait_controller.launcher --gait sidewinding --alpha 1.0 --omega 5.0 --env f \
