@@ -10,27 +10,30 @@ import numpy as np
 Reference = tuple[np.ndarray, np.ndarray, np.ndarray]
 
 
+# Quintic Hermite basis h_j(x) = sum_k BASIS[j, k] x^k on x in [0, 1], j over
+# (p0, dt v0, dt^2 a0, p1, dt v1, dt^2 a1): h_j and its first two derivatives match the ends.
+BASIS = np.array([
+    [1, 0, 0, -10, 15, -6],
+    [0, 1, 0, -6, 8, -3],
+    [0, 0, 0.5, -1.5, 1.5, -0.5],
+    [0, 0, 0, 10, -15, 6],
+    [0, 0, 0, -4, 7, -3],
+    [0, 0, 0, 0.5, -1, 0.5],
+])
+_K = np.arange(6)
+
+
 def hermite5(start: Reference, end: Reference, dt: float, s: float) -> Reference:
     """(phi, phi_dot, phi_ddot) at time s in [0, dt] on the curve from ``start`` to ``end``."""
     x = s / dt
-    x2, x3, x4, x5 = x * x, x**3, x**4, x**5
+    powers = x ** _K  # 1, x, ..., x^5
+    d1 = np.concatenate(([0.0], _K[1:] * powers[:-1]))  # d/dx
+    d2 = np.concatenate(([0.0, 0.0], _K[2:] * (_K[2:] - 1) * powers[:-2]))  # d2/dx2
     (p0, v0, a0), (p1, v1, a1) = start, end
-    coeff = (p0, dt * v0, dt * dt * a0, p1, dt * v1, dt * dt * a1)
-    basis = (
-        (1 - 10 * x3 + 15 * x4 - 6 * x5, -30 * x2 + 60 * x3 - 30 * x4,
-         -60 * x + 180 * x2 - 120 * x3),
-        (x - 6 * x3 + 8 * x4 - 3 * x5, 1 - 18 * x2 + 32 * x3 - 15 * x4,
-         -36 * x + 96 * x2 - 60 * x3),
-        (0.5 * x2 - 1.5 * x3 + 1.5 * x4 - 0.5 * x5, x - 4.5 * x2 + 6 * x3 - 2.5 * x4,
-         1 - 9 * x + 18 * x2 - 10 * x3),
-        (10 * x3 - 15 * x4 + 6 * x5, 30 * x2 - 60 * x3 + 30 * x4, 60 * x - 180 * x2 + 120 * x3),
-        (-4 * x3 + 7 * x4 - 3 * x5, -12 * x2 + 28 * x3 - 15 * x4, -24 * x + 84 * x2 - 60 * x3),
-        (0.5 * x3 - x4 + 0.5 * x5, 1.5 * x2 - 4 * x3 + 2.5 * x4, 3 * x - 12 * x2 + 10 * x3),
-    )
-    phi = sum(b[0] * c for b, c in zip(basis, coeff, strict=True))
-    phi_dot = sum(b[1] * c for b, c in zip(basis, coeff, strict=True)) / dt
-    phi_ddot = sum(b[2] * c for b, c in zip(basis, coeff, strict=True)) / dt**2
-    return phi, phi_dot, phi_ddot
+    coeff = np.stack((p0, dt * v0, dt * dt * a0, p1, dt * v1, dt * dt * a1))
+    h = BASIS @ np.stack((powers, d1, d2), axis=1)  # (6 basis, 3 derivative orders)
+    phi, phi_dot, phi_ddot = h.T @ coeff
+    return phi, phi_dot / dt, phi_ddot / dt**2
 
 
 def taylor(start: Reference, s: float) -> Reference:
