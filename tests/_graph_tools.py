@@ -9,7 +9,6 @@ from __future__ import annotations
 import contextlib
 import itertools
 import os
-import signal
 import subprocess
 import sys
 import threading
@@ -146,18 +145,9 @@ class ManualGraph:
 
     def stop(self, timeout: float = 10.0) -> dict[str, int]:
         """SIGINT every live process, then SIGTERM, then SIGKILL; return exit codes."""
-        for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
-            live = [p for p in self.procs.values() if p.poll() is None]
-            if not live:
-                break
-            for p in live:
-                with contextlib.suppress(ProcessLookupError):
-                    p.send_signal(sig)
-            deadline = time.monotonic() + timeout
-            for p in live:
-                with contextlib.suppress(subprocess.TimeoutExpired):
-                    p.wait(max(0.0, deadline - time.monotonic()))
-        return {n: p.wait() for n, p in self.procs.items()}
+        from snake_gait_controller.launcher import stop_processes
+
+        return stop_processes(self.procs, timeout)
 
     def tails(self, lines: int = 20) -> str:
         out = []

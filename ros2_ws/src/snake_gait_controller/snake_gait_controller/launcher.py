@@ -178,7 +178,7 @@ def _tail(path: Path, lines: int = 15) -> str:
         return ''
 
 
-def _stop(procs: dict, timeout: float) -> dict[str, int]:
+def stop_processes(procs: dict, timeout: float) -> dict[str, int]:
     """SIGINT every live process, then SIGTERM, then SIGKILL; return exit codes."""
     for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
         live = [p for p in procs.values() if p.poll() is None]
@@ -259,7 +259,7 @@ def run_graph(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T
                 raise GraphError(_failure(f'energy_monitor exit {monitor.returncode}',
                                           ['energy_monitor'], procs, logs))
         finally:
-            codes = _stop(procs, stop_timeout)
+            codes = stop_processes(procs, stop_timeout)
     summary = json.loads(summary_path.read_text())
     summary.update(run_dir=str(run_dir), bag=str(bag_path), summary_path=str(summary_path),
                    logs={k: str(v) for k, v in logs.items()}, domain_id=dom, wall_time=wall,

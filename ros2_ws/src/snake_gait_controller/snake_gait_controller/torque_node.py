@@ -13,7 +13,7 @@ import time
 from rclpy.node import Node
 from snake_msgs.msg import GroundingMask, PitchTorques, YawTargets
 from snake_sim.qos import COMMAND_QOS
-from snake_sim.robot import N_LINKS_RANGE, Robot
+from snake_sim.robot import Robot
 from snake_sim.ros_conversions import (
     InvalidFieldError,
     Param,
@@ -23,6 +23,7 @@ from snake_sim.ros_conversions import (
     counts_param,
     declare_parameters,
     float_array,
+    robot_params,
     run_node,
     to_bool_list,
     to_float_seq,
@@ -33,13 +34,8 @@ KEEP = 500  # unpaired steps kept at most
 
 
 def torque_params() -> list[Param]:
-    lo, hi = N_LINKS_RANGE
-    r = Robot()
     return [
-        Param('links', r.n, 'number of links n', lo, hi, read_only=True),
-        Param('mass', r.m, 'link mass m [kg]', 0.0, 1e3, lo_open=True, read_only=True),
-        Param('half_length', r.l, 'half link length l [m]', 0.0, 10.0, lo_open=True,
-              read_only=True),
+        *robot_params(),
         counts_param(),
     ]
 

@@ -289,6 +289,20 @@ def counts_param() -> Param:
     return Param('counts_path', '', COUNTS_PARAM_DOC, read_only=True)
 
 
+def robot_params() -> list[Param]:
+    """links, mass and half_length: the robot of Table I, declared alike by every node."""
+    from snake_sim.robot import N_LINKS_RANGE, Robot
+
+    lo, hi = N_LINKS_RANGE
+    r = Robot()
+    return [
+        Param('links', r.n, 'number of links n', lo, hi, read_only=True),
+        Param('mass', r.m, 'link mass m [kg]', 0.0, 1e3, lo_open=True, read_only=True),
+        Param('half_length', r.l, 'half link length l [m]', 0.0, 10.0, lo_open=True,
+              read_only=True),
+    ]
+
+
 class CountedPublisher:
     """An rclpy Publisher that counts what it publishes into ``counts[topic]``.
 

@@ -44,7 +44,7 @@ from snake_sim.integrator import rk4_step
 from snake_sim.kinematics import center_of_mass, joint_positions, link_angles
 from snake_sim.qos import CLOCK_QOS, COMMAND_QOS, STATE_QOS, STATUS_QOS
 from snake_sim.reference import hermite5, taylor
-from snake_sim.robot import N_LINKS_RANGE, Robot
+from snake_sim.robot import Robot
 from snake_sim.ros_conversions import (
     InvalidFieldError,
     Param,
@@ -59,6 +59,7 @@ from snake_sim.ros_conversions import (
     joint_names,
     missing_subscribers,
     node_names,
+    robot_params,
     run_node,
     set_stamp,
     to_bool_list,
@@ -151,13 +152,8 @@ class Physics:
 
 
 def simulator_params() -> list[Param]:
-    lo, hi = N_LINKS_RANGE
-    r = Robot()
     return [
-        Param('links', r.n, 'number of links n', lo, hi, read_only=True),
-        Param('mass', r.m, 'link mass m [kg]', 0.0, 1e3, lo_open=True, read_only=True),
-        Param('half_length', r.l, 'half link length l [m]', 0.0, 10.0, lo_open=True,
-              read_only=True),
+        *robot_params(),
         Param('env', '', "friction preset a..h ('' : use c_xo, c_yo)",
               choices=('', *ENVIRONMENTS)),
         Param('c_xo', 0.1, 'tangential viscous friction coefficient [s/m]', 0.0, 100.0),
