@@ -31,11 +31,12 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from snake_msgs.msg import EnergyState, GroundingMask, NormalForces, PitchTorques, YawTargets
+from snake_sim.qos import COMMAND_QOS
 from snake_sim.robot import N_LINKS_RANGE
 from snake_sim.ros_conversions import (
     InvalidFieldError,
@@ -57,26 +58,25 @@ from visualization_msgs.msg import MarkerArray
 from snake_gait_controller.energy import energy_efficiency, pitch_power, yaw_power
 from snake_gait_controller.recorder import STORAGES, BagRecorder
 
+# recording: deeper than the publishers' queues, so a slow write loses nothing;
+# commands and status are transient-local (COMMAND_QOS), as published
 RELIABLE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=500,
                       reliability=ReliabilityPolicy.RELIABLE)
-LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
-                     reliability=ReliabilityPolicy.RELIABLE,
-                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
 BEST_EFFORT = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=500,
                          reliability=ReliabilityPolicy.BEST_EFFORT)
 
 # topic -> (python type, ROS type name, QoS): everything the run publishes
 TOPICS = {
     '/clock': (ClockMsg, 'rosgraph_msgs/msg/Clock', BEST_EFFORT),
-    '/gait/yaw_targets': (YawTargets, 'snake_msgs/msg/YawTargets', LATCHED),
-    '/gait/grounding_mask': (GroundingMask, 'snake_msgs/msg/GroundingMask', LATCHED),
-    '/torque/pitch_torques': (PitchTorques, 'snake_msgs/msg/PitchTorques', LATCHED),
+    '/gait/yaw_targets': (YawTargets, 'snake_msgs/msg/YawTargets', COMMAND_QOS),
+    '/gait/grounding_mask': (GroundingMask, 'snake_msgs/msg/GroundingMask', COMMAND_QOS),
+    '/torque/pitch_torques': (PitchTorques, 'snake_msgs/msg/PitchTorques', COMMAND_QOS),
     '/sim/joint_states': (JointState, 'sensor_msgs/msg/JointState', RELIABLE),
     '/sim/normal_forces': (NormalForces, 'snake_msgs/msg/NormalForces', RELIABLE),
     '/sim/base_odom': (Odometry, 'nav_msgs/msg/Odometry', RELIABLE),
     '/sim/cm_odom': (Odometry, 'nav_msgs/msg/Odometry', RELIABLE),
     '/sim/markers': (MarkerArray, 'visualization_msgs/msg/MarkerArray', RELIABLE),
-    '/sim/status': (DiagnosticStatus, 'diagnostic_msgs/msg/DiagnosticStatus', LATCHED),
+    '/sim/status': (DiagnosticStatus, 'diagnostic_msgs/msg/DiagnosticStatus', COMMAND_QOS),
 }
 ENERGY_TOPIC, ENERGY_TYPE = '/energy/state', 'snake_msgs/msg/EnergyState'
 

@@ -49,6 +49,7 @@ from snake_gait_controller.grounding import (
     END_LINKS,
     GAITS,
     K_PHI,
+    end_angles,
     grounded_links,
     serpenoid_mask,
 )
@@ -172,9 +173,7 @@ class GaitGenerator:
             return serpenoid_mask(psi, shape.alpha, shape.T, self.n, self.gait, self.k_phi,
                                   self.end_links)
         th = self.k_phi * shape.amplitude(t)
-        ends = {'serpenoid': (float(ext[0]), float(ext[-1])), 'zero': (0.0, 0.0),
-                'single': None}[self.end_links]
-        return grounded_links(ext[1:-1], self.gait, th, ends)
+        return grounded_links(ext[1:-1], self.gait, th, end_angles(ext, self.end_links))
 
     def next(self) -> StepTarget:
         k = self.next_step

@@ -55,12 +55,18 @@ def end_joint_angles(
 ) -> tuple[float, float] | None:
     """phi_0 and phi_n for the end links under a convention: eq 54 at i = 0 and i = n
     ('serpenoid'), zero ('zero'), or None to test only the joint an end link has ('single')."""
+    ends, _, _ = serpenoid(psi, 0.0, alpha, T, n, [0, n])
+    return end_angles(ends, end_links)
+
+
+def end_angles(phi_ext: np.ndarray, end_links: str) -> tuple[float, float] | None:
+    """(phi_0, phi_n) for the grounding criteria from the joint angles extended to i = 0 and
+    i = n (phi_ext, first and last entries), under an end-link convention."""
     if check_end_links(end_links) == "single":
         return None
     if end_links == "zero":
         return (0.0, 0.0)
-    ends, _, _ = serpenoid(psi, 0.0, alpha, T, n, [0, n])
-    return float(ends[0]), float(ends[1])
+    return float(phi_ext[0]), float(phi_ext[-1])
 
 
 def serpenoid_mask(
