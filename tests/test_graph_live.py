@@ -245,8 +245,11 @@ def test_gait_change_at_run_time_without_jump(live) -> None:
     # masks by each step's own gait criterion (sinus_lifting: k_phi 0.92)
     masks = {int(m.step): m for m in live['bag_msgs']['/gait/grounding_mask']
              if len(m.grounded) == N}
-    wrong = [k for k in steps if not np.array_equal(np.asarray(masks[k].grounded, bool),
-                                                    expected_mask(yts[k]))]
+    # the graph is stopped mid-run: the last targets may be in the bag before their masks
+    missing = [k for k in steps if k not in masks]
+    assert all(k > max(masks) for k in missing), missing
+    wrong = [k for k in steps if k in masks and not np.array_equal(
+        np.asarray(masks[k].grounded, bool), expected_mask(yts[k]))]
     assert not wrong, f'masks differ from the criteria at steps {wrong[:10]}'
     assert yts[k_gait].k_phi == 0.92
     # joint angles: commanded and simulated, step to step, around each change
