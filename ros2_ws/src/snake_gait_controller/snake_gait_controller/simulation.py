@@ -7,136 +7,23 @@ integrated with classical RK4 on equal sub-steps.
 """
 
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict
 
 import numpy as np
 from snake_sim.dynamics import base_velocity_at_rest
 from snake_sim.integrator import rk4_step
-from snake_sim.kinematics import center_of_mass, link_angles
-from snake_sim.robot import Robot
 from snake_sim.statics import EquilibriumSolver
 from snake_sim.tracking import Contact, closed_loop, max_stable_step
 
-from snake_gait_controller.energy import energy_efficiency, pitch_power, yaw_power
-from snake_gait_controller.grounding import (
-    K_PHI,
-    check_end_links,
-    check_gait,
-    serpenoid_mask,
-    switch_phases,
-)
+from snake_gait_controller.case import STEPS_PER_PERIOD, Case
+from snake_gait_controller.energy import pitch_power, yaw_power
+from snake_gait_controller.result import Result, center_of_mass_of_state, make_result
 from snake_gait_controller.serpenoid import serpenoid
 
-STEPS_PER_PERIOD = 128  # RK4 steps per gait period (more where friction needs it); converged
+__all__ = ["STEPS_PER_PERIOD", "Case", "Result", "initial_state", "simulate", "simulate_batch",
+           "simulate_summary", "simulate_summaries"]
+
 INTERIOR = np.sqrt(2.0) - 1.0  # where a piece's mask is read: off the symmetric touch points
-
-
-@dataclass(frozen=True)
-class Case:
-    """One simulation: gait, serpenoid parameters, friction environment and robot."""
-
-    gait: str
-    alpha: float
-    omega: float
-    c_xo: float
-    c_yo: float
-    T: float = 2.0
-    links: int = 16
-    periods: float = 2.1
-    end_links: str = "serpenoid"
-    k_phi: float | None = None
-    steps_per_period: int = STEPS_PER_PERIOD
-
-    def __post_init__(self) -> None:
-        check_gait(self.gait)
-        check_end_links(self.end_links)
-        Robot(n=self.links)  # checks links
-        if not (np.isfinite(self.T) and self.T > 0.0):
-            raise ValueError(f"T must be > 0; got {self.T!r}")
-        a_hi = self.links / (4.0 * self.T)
-        if not 0.0 < self.alpha < a_hi:
-            raise ValueError(
-                f"alpha must be in (0, {a_hi:g}) rad (n/(4T), so that |phi| < pi/2); "
-                f"got {self.alpha!r}"
-            )
-        for name in ("omega", "periods"):
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value > 0.0):
-                raise ValueError(f"{name} must be > 0; got {value!r}")
-        for name in ("c_xo", "c_yo"):
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value >= 0.0):
-                raise ValueError(f"{name} must be >= 0 s/m; got {value!r}")
-        if self.k_phi is not None and not 0.0 < self.k_phi <= 1.0:
-            raise ValueError(f"k_phi must be in (0, 1]; got {self.k_phi!r}")
-        if self.steps_per_period < 8:
-            raise ValueError(f"steps_per_period must be >= 8; got {self.steps_per_period!r}")
-
-    @property
-    def robot(self) -> Robot:
-        return Robot(n=self.links)
-
-    @property
-    def k(self) -> float:
-        return K_PHI[self.gait] if self.k_phi is None else self.k_phi
-
-    @property
-    def t_end(self) -> float:
-        return self.periods * 2.0 * np.pi / self.omega
-
-    def mask(self, t: float) -> np.ndarray:
-        """Grounding mask at time t."""
-        return serpenoid_mask(self.omega * t, self.alpha, self.T, self.links, self.gait, self.k,
-                              self.end_links)
-
-    def breakpoints(self) -> np.ndarray:
-        """0, every mask switch time, t_end."""
-        psi = switch_phases(self.gait, self.k, self.T, self.links, self.end_links, 0.0,
-                            self.omega * self.t_end)
-        return np.concatenate(([0.0], psi / self.omega, [self.t_end]))
-
-
-@dataclass
-class Result:
-    """Figures of one simulation, and its time series when recorded."""
-
-    case: Case
-    speed: float
-    efficiency: float
-    E_total: float
-    E_yaw: float
-    E_pitch: float
-    cm_start: np.ndarray
-    cm_end: np.ndarray
-    steps: int
-    infeasible_steps: int
-    e_yaw: np.ndarray  # per joint [J]
-    e_pitch: np.ndarray  # per joint [J]
-    series: dict[str, np.ndarray] = field(default_factory=dict)
-
-    @property
-    def status(self) -> str:
-        return "ok" if self.infeasible_steps == 0 else "infeasible"
-
-    def summary(self) -> dict:
-        """JSON-ready figures (the `simulate --json` object)."""
-        return {
-            **asdict(self.case),
-            "k_phi": self.case.k,
-            "status": self.status,
-            "speed": self.speed,
-            "efficiency": self.efficiency,
-            "E_total": self.E_total,
-            "E_yaw": self.E_yaw,
-            "E_pitch": self.E_pitch,
-            "E_pitch_ratio": self.E_pitch / self.E_total if self.E_total > 0 else float("nan"),
-            "distance": float(np.linalg.norm(self.cm_end - self.cm_start)),
-            "cm_start": self.cm_start.tolist(),
-            "cm_end": self.cm_end.tolist(),
-            "t_end": self.case.t_end,
-            "steps": self.steps,
-            "infeasible_steps": self.infeasible_steps,
-        }
 
 
 class _StageCache:
@@ -185,10 +72,6 @@ def initial_state(case: Case) -> np.ndarray:
     return np.concatenate((q, w_dot, phi_dot, np.zeros(2 * (n - 1))))
 
 
-def _cm(y: np.ndarray, robot: Robot) -> np.ndarray:
-    return center_of_mass(y[0], y[1], link_angles(y[2], y[3:robot.n + 2]), robot.l)
-
-
 def simulate(case: Case, record: bool = False, solver: EquilibriumSolver | None = None,
              y0: np.ndarray | None = None) -> Result:
     """Integrate one case over case.periods gait periods (from ``y0``, default sec V.A)."""
@@ -216,7 +99,7 @@ def simulate_batch(cases: Sequence[Case], record: bool = False,
     h_max = 2.0 * np.pi / case.omega / case.steps_per_period
     series: dict[str, list] = {k: [] for k in ("t", "q", "q_dot", "tau", "tau_hat", "p", "mask")}
     steps = 0
-    cm_start = [_cm(row, robot) for row in y]
+    cm_start = [center_of_mass_of_state(row, robot) for row in y]
     bp = case.breakpoints()
     for t0, t1 in zip(bp[:-1], bp[1:], strict=True):
         mask = case.mask(t0 + INTERIOR * (t1 - t0))
@@ -234,39 +117,13 @@ def simulate_batch(cases: Sequence[Case], record: bool = False,
             steps += 1
     if record:
         _record(series, case.t_end, y, stage)
-    return [_result(c, y[b], cm_start[b], steps, stage.infeasible,
+    return [make_result(c, y[b], cm_start[b], steps, stage.infeasible,
                     {k: np.array([v[b] if k in _PER_ENV else v for v in vs])
                      for k, vs in series.items()} if record else {})
             for b, c in enumerate(cases)]
 
 
 _PER_ENV = ("q", "q_dot", "tau")
-
-
-def _result(case: Case, y: np.ndarray, cm_start: np.ndarray, steps: int, infeasible: int,
-            series: dict[str, np.ndarray]) -> Result:
-    robot = case.robot
-    n1 = robot.n - 1
-    e_yaw, e_pitch = y[-2 * n1:-n1], y[-n1:]
-    cm_end = _cm(y, robot)
-    distance = float(np.linalg.norm(cm_end - cm_start))
-    E_yaw, E_pitch = float(e_yaw.sum()), float(e_pitch.sum())
-    E_total = E_yaw + E_pitch  # eq 42
-    return Result(
-        case=case,
-        speed=distance / case.t_end,
-        efficiency=energy_efficiency(distance, E_total),
-        E_total=E_total,
-        E_yaw=E_yaw,
-        E_pitch=E_pitch,
-        cm_start=cm_start,
-        cm_end=cm_end,
-        steps=steps,
-        infeasible_steps=infeasible,
-        e_yaw=e_yaw,
-        e_pitch=e_pitch,
-        series=series,
-    )
 
 
 def _record(series: dict[str, list], t: float, y: np.ndarray, stage: _StageCache) -> None:
