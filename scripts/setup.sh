@@ -102,7 +102,8 @@ src_hash() {
     {
         cd "$ROOT"
         find ros2_ws/src \( -name __pycache__ -o -name .pytest_cache -o -name '*.egg-info' \) -prune \
-            -o -type f ! -name '*.pyc' -print0 | LC_ALL=C sort -z | xargs -0 sha256sum
+            -o -type f ! -name '*.pyc' ! -name '*.c' ! -name '*.so' -print0 \
+            | LC_ALL=C sort -z | xargs -0 sha256sum
         sha256sum requirements.txt
     } | sha256sum | cut -d' ' -f1
 }
@@ -124,4 +125,10 @@ else
     ) || die "colcon build failed (logs: ros2_ws/log/latest_build)"
     echo "$src_sha" >"$SRC_STAMP"
 fi
+# The unit tests import the package sources (pytest.ini): give them the kernels just built.
+for so in "$WS"/install/snake_sim/lib/python3.*/site-packages/snake_sim/*.so; do
+    [[ -e $so ]] || die "colcon build made no compiled kernel (Cython) in $(dirname "$so")"
+    cmp -s "$so" "$WS/src/snake_sim/snake_sim/$(basename "$so")" \
+        || cp "$so" "$WS/src/snake_sim/snake_sim/"
+done
 say "done: source scripts/env.sh to use it"

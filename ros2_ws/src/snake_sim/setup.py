@@ -1,6 +1,7 @@
 from pathlib import Path
 
-from setuptools import find_packages, setup
+from Cython.Build import cythonize
+from setuptools import Extension, find_packages, setup
 
 package_name = 'snake_sim'
 HERE = Path(__file__).resolve().parent
@@ -13,8 +14,19 @@ def _share(subdir, patterns):
     return [(f'share/{package_name}/{subdir}', files)] if files else []
 
 
+# The physics kernels, compiled ahead of time (Cython pure-Python mode: each .py also runs as
+# plain Python, for debugging, when the source folder comes first on sys.path).
+KERNELS = ['dynamics', 'statics', 'integrator']
+ext_modules = cythonize(
+    [Extension(f'{package_name}.{name}', [f'{package_name}/{name}.py'],
+               extra_compile_args=['-O3']) for name in KERNELS],
+    compiler_directives={'language_level': 3},  # bounds checks are off per kernel function
+    quiet=True,
+)
+
 setup(
     name=package_name,
+    ext_modules=ext_modules,
     version='0.1.0',
     packages=find_packages(exclude=['test', 'test.*']),
     data_files=[
@@ -24,7 +36,7 @@ setup(
         *_share('config', ['*.yaml', '*.yml', '*.json', '*.toml']),
     ],
     install_requires=['setuptools'],
-    zip_safe=True,
+    zip_safe=False,
     maintainer='Snake Robot Team',
     maintainer_email='snake-robot-team@example.com',
     description='Snake robot physics and its ROS 2 simulator node.',

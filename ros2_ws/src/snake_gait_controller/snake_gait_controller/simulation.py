@@ -10,8 +10,9 @@ from collections.abc import Sequence
 from dataclasses import asdict
 
 import numpy as np
-from snake_sim.dynamics import base_velocity_at_rest
-from snake_sim.integrator import rk4_step
+from snake_sim.dynamics import base_velocity_at_rest, dynamics_of
+from snake_sim.environments import viscous_coefficients
+from snake_sim.integrator import rk4_steps, rk4_weights
 from snake_sim.statics import EquilibriumSolver
 from snake_sim.tracking import Contact, closed_loop, max_stable_step
 
@@ -26,40 +27,57 @@ __all__ = ["STEPS_PER_PERIOD", "Case", "Result", "initial_state", "simulate", "s
 INTERIOR = np.sqrt(2.0) - 1.0  # where a piece's mask is read: off the symmetric touch points
 
 
-class _StageCache:
-    """Everything at one time that does not depend on the state: the serpenoid reference, the
-    equilibrium and the friction of every environment of the batch. RK4 asks for each stage
-    time twice."""
+BLOCK = 256  # RK4 steps whose stage data are worked out together
+
+
+class _Stages:
+    """What each RK4 stage time of a piece needs and that does not depend on the state: the
+    serpenoid reference (eqs 54-55), the equilibrium of its shape (eqs 33-40) and the friction of
+    every environment of the batch (sec V). One solve per distinct stage time serves the batch."""
 
     def __init__(self, cases: Sequence[Case], solver: EquilibriumSolver) -> None:
         self.case, self.solver, self.robot = cases[0], solver, cases[0].robot
         self.c_xo = np.array([[c.c_xo] for c in cases])  # (B, 1)
         self.c_yo = np.array([[c.c_yo] for c in cases])
-        self.t: float | None = None
-        self.mask: np.ndarray | None = None
         self.infeasible = 0
 
-    def at(self, t: float, mask: np.ndarray) -> "_StageCache":
-        if t != self.t or mask is not self.mask:
-            c = self.case
-            self.t, self.mask = t, mask
-            self.reference = serpenoid(c.omega * t, c.omega, c.alpha, c.T, c.links)
-            eq = self.solver.solve(self.reference[0], mask, self.reference[1])
-            if not eq.solved:  # the shape cannot stand: the lifted links drop (all grounded)
-                self.infeasible += 1
-                eq = self.solver.solve(self.reference[0], np.ones(c.links, dtype=bool))
-            self.tau_hat = eq.tau_hat
-            self.contact = Contact.from_normal_forces(eq.p, self.c_xo, self.c_yo, self.robot.l)
-            self.pitch_power = np.broadcast_to(pitch_power(eq.tau_hat),
-                                               (self.c_xo.shape[0], c.links - 1))
-        return self
+    def at(self, times: np.ndarray, mask: np.ndarray) -> dict[str, np.ndarray]:
+        """Stage data at the times (S,): refs (S, 3, n-1), p, tau_hat, c_x, c_y, c_theta."""
+        c = self.case
+        phi, phi_dot, phi_ddot = serpenoid(c.omega * times[:, None], c.omega, c.alpha, c.T,
+                                           c.links)
+        p, tau_hat, solved = self.solver.solve_path(phi, mask, phi_dot)
+        for i in np.flatnonzero(~solved):  # the shape cannot stand: the lifted links drop
+            self.infeasible += 1
+            eq = self.solver.solve(phi[i], np.ones(c.links, dtype=bool))
+            p[i], tau_hat[i] = eq.p, eq.tau_hat
+        c_x, c_y, c_theta = viscous_coefficients(p[:, None, :], self.c_xo, self.c_yo,
+                                                 self.robot.l)
+        return {"refs": np.stack((phi, phi_dot, phi_ddot), axis=1), "p": p, "tau_hat": tau_hat,
+                "c_x": c_x, "c_y": c_y, "c_theta": c_theta}
 
-    def derivative(self, y: np.ndarray) -> np.ndarray:
-        """d/dt of [q, q_dot, e_yaw, e_pitch], one row per environment."""
-        n2 = 2 * (self.robot.n + 2)
-        dy, tau = closed_loop(y[:, :n2], self.reference, self.contact, self.robot)  # eqs 50-52
-        return np.concatenate((dy, yaw_power(tau, y[:, n2 - self.robot.n + 1:n2]),
-                               self.pitch_power), axis=1)
+
+def _contact(data: dict[str, np.ndarray], i: int) -> Contact:
+    """The friction of stage time i of the stage data."""
+    return Contact(data["p"][i], data["c_x"][i], data["c_y"][i], data["c_theta"][i])
+
+
+def _stage_times(t0: float, h: float, first: int, count: int, t_last: float
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """The distinct stage times of RK4 steps first..first+count-1 of a piece from t0, and the
+    index of each step's four stages among them. Index 0 is t_last, the last time already
+    worked out (a step starts where the previous one ended unless rounding parts them)."""
+    a = t0 + np.arange(first, first + count) * h
+    b, c = a + 0.5 * h, a + h
+    new_a = np.concatenate(([a[0] != t_last], a[1:] != c[:-1]))
+    start = 1 + np.concatenate(([0], np.cumsum(2 + new_a)[:-1]))
+    ia = np.where(new_a, start, start - 1)
+    ib = start + new_a
+    times = np.empty(1 + int(np.sum(2 + new_a)))
+    times[0] = t_last
+    times[ia[new_a]] = a[new_a]
+    times[ib], times[ib + 1] = b, c
+    return times, np.stack((ia, ib, ib, ib + 1), axis=1).astype(np.intp)
 
 
 def initial_state(case: Case) -> np.ndarray:
@@ -93,49 +111,69 @@ def simulate_batch(cases: Sequence[Case], record: bool = False,
         if {**asdict(other), "c_xo": 0.0, "c_yo": 0.0} != shared:
             raise ValueError("simulate_batch: cases must differ in c_xo, c_yo only")
     robot = case.robot
+    k, n2 = robot.n - 1, robot.n + 2
     solver = solver or EquilibriumSolver(robot.n, robot.m, robot.l, robot.g)
-    stage = _StageCache(cases, solver)
-    y = np.tile(initial_state(case) if y0 is None else y0, (len(cases), 1))
+    stages = _Stages(cases, solver)
+    dyn = dynamics_of(robot)
+    full = initial_state(case) if y0 is None else np.asarray(y0, dtype=float)
+    y = np.tile(full[:2 * n2], (len(cases), 1))
+    e_yaw = np.tile(full[2 * n2:2 * n2 + k], (len(cases), 1))  # eq 41, integrated per joint
+    e_pitch = np.tile(full[2 * n2 + k:], (len(cases), 1))
     h_max = 2.0 * np.pi / case.omega / case.steps_per_period
-    series: dict[str, list] = {k: [] for k in ("t", "q", "q_dot", "tau", "tau_hat", "p", "mask")}
+    series: dict[str, list] = {key: [] for key in ("t", "q", "q_dot", "tau", "tau_hat", "p",
+                                                   "mask")}
     steps = 0
     cm_start = [center_of_mass_of_state(row, robot) for row in y]
     bp = case.breakpoints()
     for t0, t1 in zip(bp[:-1], bp[1:], strict=True):
         mask = case.mask(t0 + INTERIOR * (t1 - t0))
-
-        def f(t: float, y: np.ndarray, mask: np.ndarray = mask) -> np.ndarray:
-            return stage.at(t, mask).derivative(y)
-
-        h_cap = max_stable_step(stage.at(t0, mask).contact, robot.m)  # stiffest environment
+        last = stages.at(np.array([t0]), mask)
+        h_cap = max_stable_step(_contact(last, 0), robot.m)  # the stiffest environment
         n_sub = max(1, int(np.ceil((t1 - t0) / min(h_max, h_cap) - 1e-9)))
         h = (t1 - t0) / n_sub
-        for k in range(n_sub):
+        t_last = t0
+        for first in range(0, n_sub, BLOCK):
+            count = min(BLOCK, n_sub - first)
+            times, index = _stage_times(t0, h, first, count, t_last)
+            data = stages.at(times[1:], mask)
+            data = {key: np.concatenate((last[key][-1:], v)) for key, v in data.items()}
+            taus = np.empty((count, 4, len(cases), k))
+            rates = np.empty_like(taus)
+            states = np.empty((count if record else 0, len(cases), 2 * n2))
+            rk4_steps(dyn, y, h, count, data["refs"], index, 0.0, 0.0, data["c_x"],
+                      data["c_y"], data["c_theta"], taus, rates, states)
+            e_yaw += rk4_weights(yaw_power(taus, rates), h)  # eq 41
+            e_pitch += rk4_weights(pitch_power(data["tau_hat"][index]), h)
             if record:
-                _record(series, t0 + k * h, y, stage.at(t0 + k * h, mask))
-            y = rk4_step(f, t0 + k * h, y, h)
-            steps += 1
+                _record(series, times[index[:, 0]], states, taus[:, 0], data, index[:, 0],
+                        mask, n2)
+            last, t_last = data, times[-1]
+            steps += count
     if record:
-        _record(series, case.t_end, y, stage)
-    return [make_result(c, y[b], cm_start[b], steps, stage.infeasible,
-                    {k: np.array([v[b] if k in _PER_ENV else v for v in vs])
-                     for k, vs in series.items()} if record else {})
+        _, tau = closed_loop(y, tuple(last["refs"][-1]), _contact(last, -1), robot)
+        _record(series, np.array([case.t_end]), y[None], tau[None], last, np.array([-1]), mask,
+                n2)
+    return [make_result(c, np.concatenate((y[b], e_yaw[b], e_pitch[b])), cm_start[b], steps,
+                        stages.infeasible,
+                        {key: np.array([v[b] if key in _PER_ENV else v for v in vs])
+                         for key, vs in series.items()} if record else {})
             for b, c in enumerate(cases)]
 
 
 _PER_ENV = ("q", "q_dot", "tau")
 
 
-def _record(series: dict[str, list], t: float, y: np.ndarray, stage: _StageCache) -> None:
-    n2 = stage.robot.n + 2
-    _, tau = closed_loop(y[:, :2 * n2], stage.reference, stage.contact, stage.robot)
-    series["t"].append(t)
-    series["q"].append(y[:, :n2].copy())
-    series["q_dot"].append(y[:, n2:2 * n2].copy())
-    series["tau"].append(tau)
-    series["tau_hat"].append(stage.tau_hat)
-    series["p"].append(stage.contact.p)
-    series["mask"].append(stage.mask)
+def _record(series: dict[str, list], t: np.ndarray, states: np.ndarray, tau: np.ndarray,
+            data: dict[str, np.ndarray], index: np.ndarray, mask: np.ndarray, n2: int) -> None:
+    """Append the states at the starts of steps (times t) and what held there."""
+    for i in range(t.size):
+        series["t"].append(float(t[i]))
+        series["q"].append(states[i, :, :n2].copy())
+        series["q_dot"].append(states[i, :, n2:2 * n2].copy())
+        series["tau"].append(tau[i])
+        series["tau_hat"].append(data["tau_hat"][index[i]])
+        series["p"].append(data["p"][index[i]])
+        series["mask"].append(mask)
 
 
 def simulate_summary(

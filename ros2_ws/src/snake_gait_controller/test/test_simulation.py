@@ -4,8 +4,7 @@ energy for lateral undulation, E_pitch * omega depending on the shape only, and 
 import numpy as np
 import pytest
 from snake_gait_controller.simulation import Case, initial_state, simulate
-from snake_sim.dynamics import J_q_qbar
-from snake_sim.kinematics import link_angles, link_jacobians, link_positions
+from snake_sim.kinematics import J_q_qbar, link_angles, link_jacobians, link_positions
 
 CHECK = dict(gait="sidewinding", alpha=1.0, omega=5.0, c_xo=0.1, c_yo=0.5)
 

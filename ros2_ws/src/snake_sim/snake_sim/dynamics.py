@@ -1,117 +1,374 @@
-"""Planar dynamics with anisotropic viscous friction (paper eqs 10-32) and the
-computed-torque yaw control (eqs 43-52).
+"""Planar dynamics with anisotropic viscous friction (paper eqs 8-32) and the computed-torque
+yaw control (eqs 43-52), compiled by Cython at set-up (pure-Python mode: the same file runs
+uncompiled, slowly, for debugging).
 
-Coordinates: qbar = [x_h, y_h, theta_1..theta_n] (eq 30), q = [x_h, y_h, theta_1, phi_1..phi_{n-1}]
-(eq 32), w = q[:3] the base, phi = q[3:] the yaw joints. Every function also takes a stack of
-states with leading batch dimensions (..., n+2), for several environments integrated together.
+Coordinates: qbar = [x_h, y_h, theta_1..theta_n] (eq 30), q = [x_h, y_h, theta_1,
+phi_1..phi_{n-1}] (eq 32), w = q[:3] the base, phi = q[3:] the yaw joints.
+
+Every matrix of eqs 9-32 is applied as a product, never formed: J_qqbar (eq 31) is a running
+sum over the joints, K (eq 6) a running sum over the links, so J v, J^T F and H v = J^T M J v
+(eqs 9, 11, 32) cost O(n). The computed torque needs H applied to the three base directions
+and to [0, u]; the whole derivative of a state is O(n).
 """
 
-from functools import lru_cache
-
+import cython
 import numpy as np
+from cython.cimports.libc.math import cos, sin
 
-from snake_sim.kinematics import J_phi_theta, K_matrix, link_angles, link_jacobians
 from snake_sim.robot import Robot
 
-
-@lru_cache(maxsize=64)
-def J_q_qbar(n: int) -> np.ndarray:
-    """J_qqbar = blockdiag(I_2, J_phi_theta) of eq 31: qbar = J_qqbar q."""
-    J = np.zeros((n + 2, n + 2))
-    J[:2, :2] = np.eye(2)
-    J[2:, 2:] = J_phi_theta(n)
-    J.setflags(write=False)
-    return J
+COMPILED: bool = cython.compiled  # False: this file runs as plain Python (debugging)
 
 
-def _t(A: np.ndarray) -> np.ndarray:
-    """Transpose of the last two axes."""
-    return np.swapaxes(A, -1, -2)
+@cython.cclass
+class Dynamics:
+    """The dynamics of one robot (n, m, l, J), with its work arrays. Not thread-safe."""
+
+    n: cython.Py_ssize_t
+    m: cython.double
+    l: cython.double
+    J: cython.double
+    s: cython.double[:]
+    c: cython.double[:]
+    w: cython.double[:]
+    X: cython.double[:]
+    Y: cython.double[:]
+    Fx: cython.double[:]
+    Fy: cython.double[:]
+    T: cython.double[:]
+    kx: cython.double[:]
+    ky: cython.double[:]
+    cols: cython.double[:, :]
+    h: cython.double[:]
+    v: cython.double[:]
+    u: cython.double[:]
+
+    def __init__(self, robot: Robot) -> None:
+        n = robot.n
+        self.n, self.m, self.l, self.J = n, robot.m, robot.l, robot.J
+        self.s, self.c, self.w = np.zeros(n), np.zeros(n), np.zeros(n)
+        self.X, self.Y, self.Fx, self.Fy = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
+        self.T, self.kx, self.ky = np.zeros(n), np.zeros(n), np.zeros(n)
+        self.cols = np.zeros((4, n + 2))
+        self.h = np.zeros(n + 2)
+        self.v = np.zeros(n + 2)
+        self.u = np.zeros(n - 1)
+
+    @cython.cfunc
+    @cython.boundscheck(False)
+    @cython.wraparound(False)
+    def _angles(self, q: cython.double[:]) -> cython.void:
+        """s, c of the link angles theta_i = theta_1 + sum_{j<i} phi_j (eq 31)."""
+        i: cython.Py_ssize_t
+        th: cython.double = q[2]
+        for i in range(self.n):
+            if i > 0:
+                th += q[2 + i]
+            self.s[i] = sin(th)
+            self.c[i] = cos(th)
+
+    @cython.cfunc
+    @cython.boundscheck(False)
+    @cython.wraparound(False)
+    def _jacobian(self, v: cython.double[:]) -> cython.void:
+        """X, Y = J_x, J_y J_qqbar v (eqs 9, 31) and w = the link rates of v (eq 31)."""
+        n: cython.Py_ssize_t = self.n
+        i: cython.Py_ssize_t
+        rate: cython.double = 0.0
+        run_x: cython.double = 0.0
+        run_y: cython.double = 0.0
+        a: cython.double
+        b: cython.double
+        for i in range(n):
+            rate += v[2 + i]  # eq 31: theta_dot = J_phi_theta [theta_1_dot, phi_dot]
+            self.w[i] = rate
+            a = self.s[i] * rate
+            b = self.c[i] * rate
+            self.X[i] = v[0] - self.l * (a + 2.0 * run_x)  # eq 9: -l K S_theta theta_dot
+            self.Y[i] = v[1] + self.l * (b + 2.0 * run_y)  # eq 9: l K C_theta theta_dot
+            run_x += a
+            run_y += b
+
+    @cython.cfunc
+    @cython.boundscheck(False)
+    @cython.wraparound(False)
+    def _transpose(self, Fx: cython.double[:], Fy: cython.double[:], T: cython.double[:],
+                   out: cython.double[:]) -> cython.void:
+        """out = J_qqbar^T (J_x^T Fx + J_y^T Fy + [0, 0, T]): link forces Fx, Fy and torques T
+        to generalised forces in q (eqs 14, 30, 32)."""
+        n: cython.Py_ssize_t = self.n
+        i: cython.Py_ssize_t
+        sx: cython.double = 0.0
+        sy: cython.double = 0.0
+        run_x: cython.double = 0.0
+        run_y: cython.double = 0.0
+        acc: cython.double = 0.0
+        kx: cython.double
+        ky: cython.double
+        for i in range(n - 1, -1, -1):
+            kx = Fx[i] + 2.0 * run_x  # (K^T Fx)_i
+            ky = Fy[i] + 2.0 * run_y
+            run_x += Fx[i]
+            run_y += Fy[i]
+            sx += Fx[i]
+            sy += Fy[i]
+            acc += self.l * (self.c[i] * ky - self.s[i] * kx) + T[i]
+            out[2 + i] = acc  # J_phi_theta^T: sum over the links from i to the tail
+        out[0] = sx
+        out[1] = sy
+
+    @cython.cfunc
+    @cython.boundscheck(False)
+    @cython.wraparound(False)
+    def _inertia_times(self, v: cython.double[:], out: cython.double[:]) -> cython.void:
+        """out = H v = J^T M J v (eqs 11, 32; M = m I, Jbar = J I)."""
+        i: cython.Py_ssize_t
+        self._jacobian(v)
+        for i in range(self.n):
+            self.Fx[i] = self.m * self.X[i]
+            self.Fy[i] = self.m * self.Y[i]
+            self.T[i] = self.J * self.w[i]
+        self._transpose(self.Fx, self.Fy, self.T, out)
+
+    @cython.cfunc
+    @cython.boundscheck(False)
+    @cython.wraparound(False)
+    def _coriolis_friction(self, q_dot: cython.double[:], c_x: cython.double[:],
+                           c_y: cython.double[:], c_theta: cython.double[:],
+                           W_out: cython.double[:], C_out: cython.double[:]) -> cython.void:
+        """W diag(J q_dot) J q_dot (eqs 22, 30) and C q_dot (eqs 12-15, 29) of eq 32."""
+        n: cython.Py_ssize_t = self.n
+        i: cython.Py_ssize_t
+        run_x: cython.double = 0.0
+        run_y: cython.double = 0.0
+        a: cython.double
+        b: cython.double
+        w2: cython.double
+        f_par: cython.double
+        f_perp: cython.double
+        self._jacobian(q_dot)  # X, Y: link velocities (eq 8); w: theta_dot
+        for i in range(n):
+            w2 = self.w[i] * self.w[i]
+            a = self.c[i] * w2
+            b = self.s[i] * w2
+            # eq 22: script-J diag(qbar_dot) qbar_dot = -l K (C_theta theta_dot^2, S_theta ...)
+            self.kx[i] = -self.m * self.l * (a + 2.0 * run_x)
+            self.ky[i] = -self.m * self.l * (b + 2.0 * run_y)
+            run_x += a
+            run_y += b
+            self.T[i] = 0.0
+        self._transpose(self.kx, self.ky, self.T, W_out)  # eq 30: J^T M script-J ...
+        for i in range(n):
+            f_par = c_x[i] * (self.c[i] * self.X[i] + self.s[i] * self.Y[i])  # eq 12
+            f_perp = c_y[i] * (self.c[i] * self.Y[i] - self.s[i] * self.X[i])
+            self.Fx[i] = self.c[i] * f_par - self.s[i] * f_perp  # back to the world frame
+            self.Fy[i] = self.s[i] * f_par + self.c[i] * f_perp
+            self.T[i] = c_theta[i] * self.w[i]  # eq 15
+        self._transpose(self.Fx, self.Fy, self.T, C_out)  # eq 14
+
+    @cython.cfunc
+    @cython.boundscheck(False)
+    @cython.wraparound(False)
+    def _base_columns(self) -> cython.void:
+        """cols[0..2] = H e_0, H e_1, H e_2: the base columns of H at the current angles."""
+        r: cython.Py_ssize_t
+        i: cython.Py_ssize_t
+        for r in range(3):
+            for i in range(self.n + 2):
+                self.v[i] = 0.0
+            self.v[r] = 1.0
+            self._inertia_times(self.v, self.cols[r])
+
+    @cython.cfunc
+    @cython.cdivision(True)
+    def _solve_base(self, rhs0: cython.double, rhs1: cython.double, rhs2: cython.double,
+                    w_ddot: cython.double[:]) -> cython.void:
+        """w_ddot = -H_11^-1 rhs (eq 48): H_11 = [[M, 0, a], [0, M, b], [a, b, d]]."""
+        M: cython.double = self.cols[0, 0]
+        a: cython.double = self.cols[0, 2]
+        b: cython.double = self.cols[1, 2]
+        d: cython.double = self.cols[2, 2]
+        z: cython.double = (rhs2 - (a * rhs0 + b * rhs1) / M) / (d - (a * a + b * b) / M)
+        w_ddot[2] = -z
+        w_ddot[0] = -(rhs0 - a * z) / M
+        w_ddot[1] = -(rhs1 - b * z) / M
+
+    @cython.cfunc
+    @cython.boundscheck(False)
+    @cython.wraparound(False)
+    def _computed_torque(self, Hu: cython.double[:], h: cython.double[:],
+                         w_ddot: cython.double[:], tau: cython.double[:]) -> cython.void:
+        """tau of eq 50, evaluated as eq 44 with w_ddot from eq 48; Hu = H [0, u], h = W + C,
+        and the base columns of H in cols."""
+        j: cython.Py_ssize_t
+        self._solve_base(Hu[0] + h[0], Hu[1] + h[1], Hu[2] + h[2], w_ddot)  # eq 48
+        for j in range(self.n - 1):
+            tau[j] = (self.cols[0, 3 + j] * w_ddot[0] + self.cols[1, 3 + j] * w_ddot[1]
+                      + self.cols[2, 3 + j] * w_ddot[2] + Hu[3 + j] + h[3 + j])  # eq 44
+
+    @cython.ccall
+    @cython.boundscheck(False)
+    @cython.wraparound(False)
+    def closed_loop(self, y: cython.double[:, :], phi_ref: cython.double[:],
+                    phi_dot_ref: cython.double[:], phi_ddot_ref: cython.double[:],
+                    k_p: cython.double, k_d: cython.double, c_x: cython.double[:, :],
+                    c_y: cython.double[:, :], c_theta: cython.double[:, :],
+                    dy: cython.double[:, :], tau: cython.double[:, :]) -> cython.void:
+        """dy/dt of the states y = [q, q_dot] (one row each) tracking the reference with
+        u = phi_ddot_ref + k_d (phi_dot_ref - phi_dot) + k_p (phi_ref - phi) (eqs 50-52), and
+        the yaw torques. Row b uses the friction coefficients of row b of c_x, c_y, c_theta."""
+        n: cython.Py_ssize_t = self.n
+        n2: cython.Py_ssize_t = n + 2
+        b: cython.Py_ssize_t
+        j: cython.Py_ssize_t
+        q: cython.double[:]
+        q_dot: cython.double[:]
+        for b in range(y.shape[0]):
+            q = y[b, :n2]
+            q_dot = y[b, n2:2 * n2]
+            self._angles(q)
+            self._base_columns()
+            self.v[0] = 0.0
+            self.v[1] = 0.0
+            self.v[2] = 0.0
+            for j in range(n - 1):
+                self.u[j] = (phi_ddot_ref[j] + k_d * (phi_dot_ref[j] - q_dot[3 + j])
+                             + k_p * (phi_ref[j] - q[3 + j]))
+                self.v[3 + j] = self.u[j]
+            self._inertia_times(self.v, self.cols[3])
+            self._coriolis_friction(q_dot, c_x[b], c_y[b], c_theta[b], self.h, dy[b, n2:])
+            for j in range(n2):
+                self.h[j] += dy[b, n2 + j]  # h = W + C
+            self._computed_torque(self.cols[3], self.h, dy[b, n2:n2 + 3], tau[b])
+            for j in range(n2):
+                dy[b, j] = q_dot[j]  # eq 51: d q / dt = q_dot
+            for j in range(n - 1):
+                dy[b, n2 + 3 + j] = self.u[j]  # eq 52: phi_ddot = u
+
+    @cython.ccall
+    @cython.boundscheck(False)
+    @cython.wraparound(False)
+    def terms(self, q: cython.double[:], q_dot: cython.double[:], c_x: cython.double[:],
+              c_y: cython.double[:], c_theta: cython.double[:], H: cython.double[:, :],
+              W_vec: cython.double[:], C_vec: cython.double[:]) -> cython.void:
+        """H (formed column by column), W_vec and C_vec of eq 32 at one state."""
+        i: cython.Py_ssize_t
+        k: cython.Py_ssize_t
+        self._angles(q)
+        for k in range(self.n + 2):
+            for i in range(self.n + 2):
+                self.v[i] = 0.0
+            self.v[k] = 1.0
+            self._inertia_times(self.v, self.h)
+            for i in range(self.n + 2):
+                H[i, k] = self.h[i]
+        self._coriolis_friction(q_dot, c_x, c_y, c_theta, W_vec, C_vec)
+
+    @cython.ccall
+    @cython.boundscheck(False)
+    @cython.wraparound(False)
+    def torque_from_matrix(self, H: cython.double[:, :], h: cython.double[:],
+                           u: cython.double[:], w_ddot: cython.double[:],
+                           tau: cython.double[:]) -> cython.void:
+        """Eqs 44, 48, 50 for a given H (formed) and h = W + C."""
+        i: cython.Py_ssize_t
+        j: cython.Py_ssize_t
+        acc: cython.double
+        for i in range(self.n + 2):
+            for j in range(3):
+                self.cols[j, i] = H[i, j]
+            acc = 0.0
+            for j in range(self.n - 1):
+                acc += H[i, 3 + j] * u[j]
+            self.v[i] = acc
+        self._computed_torque(self.v, h, w_ddot, tau)
+
+    @cython.ccall
+    def base_rate_at_rest(self, q: cython.double[:], phi_dot: cython.double[:],
+                          w_dot: cython.double[:]) -> cython.void:
+        """w_dot with H_11 w_dot + H_12 phi_dot = 0 (zero momenta, sec V.A)."""
+        j: cython.Py_ssize_t
+        self._angles(q)
+        self._base_columns()
+        self.v[0] = 0.0
+        self.v[1] = 0.0
+        self.v[2] = 0.0
+        for j in range(self.n - 1):
+            self.v[3 + j] = phi_dot[j]
+        self._inertia_times(self.v, self.h)
+        self._solve_base(self.h[0], self.h[1], self.h[2], w_dot)
 
 
-def inertia_bar(J_x: np.ndarray, J_y: np.ndarray, robot: Robot) -> np.ndarray:
-    """Hbar of eq 11 (M = m I, J = robot.J I)."""
-    H = robot.m * (_t(J_x) @ J_x + _t(J_y) @ J_y)  # eq 11
-    H[..., 2:, 2:] += robot.J * np.eye(robot.n)  # Jbar
-    return H
+_CACHE: dict = {}
 
 
-def coriolis_bar(
-    theta: np.ndarray, theta_dot: np.ndarray, J_x: np.ndarray, J_y: np.ndarray, robot: Robot
-) -> np.ndarray:
-    """Wbar diag(qbar_dot) qbar_dot of eq 30, with script-J_x, script-J_y of eq 22.
-
-    script-J diag(qbar_dot) qbar_dot = -l K (cos(theta) theta_dot^2) (and sin for y): the
-    centripetal accelerations of the link centres; Wbar maps them back through J^T M.
-    """
-    lK = robot.l * K_matrix(robot.n)
-    w2 = theta_dot**2
-    a_x = -(np.cos(theta) * w2) @ lK.T  # eq 22: script-J_x diag(qbar_dot) qbar_dot
-    a_y = -(np.sin(theta) * w2) @ lK.T  # eq 22: script-J_y diag(qbar_dot) qbar_dot
-    return robot.m * ((a_x[..., None, :] @ J_x)[..., 0, :]
-                      + (a_y[..., None, :] @ J_y)[..., 0, :])  # eq 30: J^T M script-J ...
+def dynamics_of(robot: Robot) -> Dynamics:
+    """The Dynamics of a robot, made once per (n, m, l)."""
+    key = (robot.n, robot.m, robot.l)
+    dyn = _CACHE.get(key)
+    if dyn is None:
+        dyn = _CACHE[key] = Dynamics(robot)
+    return dyn
 
 
-def friction_bar(
-    theta: np.ndarray,
-    J_x: np.ndarray,
-    J_y: np.ndarray,
-    c_x: np.ndarray,
-    c_y: np.ndarray,
-    c_theta: np.ndarray,
-    qbar_dot: np.ndarray,
-) -> np.ndarray:
-    """Cbar qbar_dot = dR/dqbar_dot (eq 29) of the dissipation function of eqs 12-18.
-
-    Each link's centre velocity is turned into its own frame (x^i along the link), damped by
-    c_x,i and c_y,i there (eq 12), and mapped back with J^T (eq 14); plus c_theta,i (eq 15).
-    Cbar itself is the Jacobian of this map with respect to qbar_dot.
-    """
-    c, s = np.cos(theta), np.sin(theta)
-    x_dot = (J_x @ qbar_dot[..., None])[..., 0]  # eq 8
-    y_dot = (J_y @ qbar_dot[..., None])[..., 0]
-    f_par = c_x * (c * x_dot + s * y_dot)  # eq 12: diag(c_x, c_y) (G_R_i)^T x_dot_i
-    f_perp = c_y * (-s * x_dot + c * y_dot)
-    F_x, F_y = c * f_par - s * f_perp, s * f_par + c * f_perp  # back to the world: G_R_i
-    out = (F_x[..., None, :] @ J_x)[..., 0, :] + (F_y[..., None, :] @ J_y)[..., 0, :]  # eq 14
-    out[..., 2:] += c_theta * qbar_dot[..., 2:]  # eq 15
-    return out
+def _rows(a, n: int, batch: int) -> np.ndarray:
+    return np.broadcast_to(np.asarray(a, dtype=float), (batch, n)).copy()
 
 
-def equations_of_motion(
-    q: np.ndarray,
-    q_dot: np.ndarray,
-    c_x: np.ndarray,
-    c_y: np.ndarray,
-    c_theta: np.ndarray,
-    robot: Robot,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """H, W diag(J q_dot) J q_dot and C q_dot of eq 32: H q_ddot + W_vec + C_vec = E tau."""
-    n = robot.n
-    theta = link_angles(q[..., 2], q[..., 3:])
-    J_x, J_y = link_jacobians(theta, robot.l)
-    Jq = J_q_qbar(n)
-    qbar_dot = q_dot @ Jq.T  # eq 31
-    H = Jq.T @ inertia_bar(J_x, J_y, robot) @ Jq  # eq 32: H = J^T Hbar J
-    W_vec = coriolis_bar(theta, qbar_dot[..., 2:], J_x, J_y, robot) @ Jq  # eq 32: W = J^T Wbar
-    C_vec = friction_bar(theta, J_x, J_y, c_x, c_y, c_theta, qbar_dot) @ Jq  # eq 32: J^T Cbar J
-    return H, W_vec, C_vec
+def equations_of_motion(q, q_dot, c_x, c_y, c_theta, robot: Robot):
+    """H, W diag(J q_dot) J q_dot and C q_dot of eq 32: H q_ddot + W_vec + C_vec = E tau.
+    q, q_dot may be (n+2,) or a stack (B, n+2)."""
+    q = np.asarray(q, dtype=float)
+    single = q.ndim == 1
+    q2 = np.atleast_2d(q)
+    B, n2 = q2.shape
+    qd2 = _rows(q_dot, n2, B)
+    cx, cy, ct = (_rows(a, robot.n, B) for a in (c_x, c_y, c_theta))
+    H = np.zeros((B, n2, n2))
+    W_vec, C_vec = np.zeros((B, n2)), np.zeros((B, n2))
+    dyn = dynamics_of(robot)
+    for b in range(B):
+        dyn.terms(np.ascontiguousarray(q2[b]), qd2[b], cx[b], cy[b], ct[b], H[b], W_vec[b],
+                  C_vec[b])
+    return (H[0], W_vec[0], C_vec[0]) if single else (H, W_vec, C_vec)
 
 
-def computed_torque(
-    H: np.ndarray, W_vec: np.ndarray, C_vec: np.ndarray, u: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
+def computed_torque(H, W_vec, C_vec, u) -> tuple[np.ndarray, np.ndarray]:
     """Yaw torques tau that give phi_ddot = u exactly, and the resulting base acceleration.
 
     Returns (tau, w_ddot). tau equals eq 50, tau = calH u + W_2 + C_2 - H_21 H_11^-1 (W_1 + C_1);
     it is evaluated as eq 44 with w_ddot from eq 48, which is the same expression.
     """
-    h = W_vec + C_vec
-    rhs = (H[..., :3, 3:] @ u[..., None])[..., 0] + h[..., :3]
-    w_ddot = -np.linalg.solve(H[..., :3, :3], rhs[..., None])[..., 0]  # eq 48 (= eq 51, 52)
-    tau = (H[..., 3:, :3] @ w_ddot[..., None] + H[..., 3:, 3:] @ u[..., None])[..., 0] \
-        + h[..., 3:]  # eq 44 -> eq 50
+    H = np.asarray(H, dtype=float)
+    n2 = H.shape[-1]
+    dyn = _dynamics_for_size(n2 - 2)
+    h = np.asarray(W_vec, dtype=float) + np.asarray(C_vec, dtype=float)
+    tau, w_ddot = np.zeros(n2 - 3), np.zeros(3)
+    dyn.torque_from_matrix(np.ascontiguousarray(H), np.ascontiguousarray(h),
+                           np.ascontiguousarray(u, dtype=float), w_ddot, tau)
     return tau, w_ddot
+
+
+def _dynamics_for_size(n: int) -> Dynamics:
+    return dynamics_of(Robot(n=n))  # torque_from_matrix uses no robot constant but n
+
+
+def friction_bar(theta, l: float, c_x, c_y, c_theta, qbar_dot) -> np.ndarray:
+    """Cbar qbar_dot = dR/dqbar_dot (eq 29) of the dissipation function of eqs 12-18, in the
+    link coordinates qbar: the q-space friction of the state q = [x_h, y_h, theta_1, phi]
+    with theta = theta(q), pulled back through J_qqbar^-T."""
+    theta = np.asarray(theta, dtype=float)
+    n = theta.size
+    q = np.concatenate((np.zeros(2), [theta[0]], np.diff(theta)))
+    qbar_dot = np.asarray(qbar_dot, dtype=float)
+    q_dot = np.concatenate((qbar_dot[:2], [qbar_dot[2]], np.diff(qbar_dot[2:])))
+    dyn = dynamics_of(Robot(n=n, l=l))
+    W_vec, C_vec = np.zeros(n + 2), np.zeros(n + 2)
+    dyn.terms(q, q_dot, *(np.ascontiguousarray(a, dtype=float) for a in (c_x, c_y, c_theta)),
+              np.zeros((n + 2, n + 2)), W_vec, C_vec)
+    out = C_vec.copy()  # J_qqbar^T Cbar_vec: undo the running sum over the links
+    out[2:-1] -= C_vec[3:]
+    return out
 
 
 def base_velocity_at_rest(q: np.ndarray, phi_dot: np.ndarray, robot: Robot) -> np.ndarray:
@@ -120,10 +377,10 @@ def base_velocity_at_rest(q: np.ndarray, phi_dot: np.ndarray, robot: Robot) -> n
     The first three rows of H q_dot are the linear momentum and the angular momentum about the
     head; with zero linear momentum the latter is the angular momentum about any point.
     """
-    theta = link_angles(q[2], q[3:])
-    Jq = J_q_qbar(robot.n)
-    H = Jq.T @ inertia_bar(*link_jacobians(theta, robot.l), robot) @ Jq
-    return -np.linalg.solve(H[:3, :3], H[:3, 3:] @ phi_dot)
+    w_dot = np.zeros(3)
+    dynamics_of(robot).base_rate_at_rest(np.ascontiguousarray(q, dtype=float),
+                                         np.ascontiguousarray(phi_dot, dtype=float), w_dot)
+    return w_dot
 
 
 def kinetic_energy(H: np.ndarray, q_dot: np.ndarray) -> float:

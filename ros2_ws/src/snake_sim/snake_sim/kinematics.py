@@ -21,6 +21,16 @@ def J_phi_theta(n: int) -> np.ndarray:
     return J
 
 
+@lru_cache(maxsize=64)
+def J_q_qbar(n: int) -> np.ndarray:
+    """J_qqbar = blockdiag(I_2, J_phi_theta) of eq 31: qbar = J_qqbar q."""
+    J = np.zeros((n + 2, n + 2))
+    J[:2, :2] = np.eye(2)
+    J[2:, 2:] = J_phi_theta(n)
+    J.setflags(write=False)
+    return J
+
+
 def link_angles(theta_1: float | np.ndarray, phi: np.ndarray) -> np.ndarray:
     """Absolute link orientations theta (..., n) from theta_1 (...) and phi (..., n-1) (eq 31)."""
     phi = np.asarray(phi)

@@ -21,16 +21,18 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import lru_cache
 
+import cython
 import numpy as np
-import osqp
-import scipy.sparse as sp
-from scipy.linalg import solve_triangular
-from scipy.optimize import nnls
+from cython.cimports.libc.math import cos, fabs, sin, sqrt
+
+# Compiled by Cython at set-up (pure-Python mode: this file also runs as plain Python). The
+# common case (the last active set still satisfies KKT) runs in _Reduced; scipy and OSQP serve
+# the rare robust paths and are imported only there.
+COMPILED: bool = cython.compiled
 
 _HALF_PI = 0.5 * np.pi
 DEGENERATE_STEP = 1e-7  # relative shape step off an isolated degenerate shape
 RANK_TOL = 1e-10  # relative pivot below which the equality constraints count as rank-deficient
-CHOLESKY_TOL = 1e-6  # normal equations square the conditioning: hand worse cases to QR
 _CM_REASON = "centre of mass outside the support polygon"
 
 
@@ -65,6 +67,8 @@ def _check_inputs(phi, grounded, n: int | None = None) -> tuple[np.ndarray, np.n
             f"grounded must be a bool array of shape ({phi.size + 1},), "
             f"got {grounded.dtype} {grounded.shape}"
         )
+    if not (phi.flags.writeable and grounded.flags.writeable):  # the kernels take buffers
+        phi, grounded = phi.copy(), grounded.copy()
     return phi, grounded
 
 
@@ -86,16 +90,56 @@ def equilibrium_matrices(phi: np.ndarray, l: float) -> tuple[np.ndarray, ...]:
     return D, D_c, D_bar_c, A, S_bar, S_tilde
 
 
+@cython.ccall
+@cython.boundscheck(False)
+@cython.wraparound(False)
+def _residual_kernel(c: cython.double[:], s: cython.double[:], grounded: cython.uchar[:],
+                     n_roll: cython.double[:], tau: cython.double[:], f: cython.double[:],
+                     p: cython.double[:], mg: cython.double, l: cython.double) -> cython.double:
+    """Max abs residual of the per-link equations (33) (== 34-36) and p = 0 when lifted."""
+    n: cython.Py_ssize_t = p.shape[0]
+    i: cython.Py_ssize_t
+    worst: cython.double = 0.0
+    r: cython.double
+    f_lo: cython.double
+    f_hi: cython.double
+    t_lo: cython.double
+    t_hi: cython.double
+    n_lo: cython.double
+    n_hi: cython.double
+    s_lo: cython.double
+    s_hi: cython.double
+    c_lo: cython.double
+    c_hi: cython.double
+    for i in range(n):  # link i between joint i-1 (lo) and joint i (hi); no joint at the ends
+        f_lo = f[i - 1] if i > 0 else 0.0
+        t_lo = tau[i - 1] if i > 0 else 0.0
+        n_lo = n_roll[i - 1] if i > 0 else 0.0
+        s_lo = s[i - 1] if i > 0 else 0.0
+        c_lo = c[i - 1] if i > 0 else 0.0
+        f_hi = f[i] if i < n - 1 else 0.0
+        t_hi = tau[i] if i < n - 1 else 0.0
+        n_hi = n_roll[i] if i < n - 1 else 0.0
+        s_hi = s[i] if i < n - 1 else 0.0
+        c_hi = c[i] if i < n - 1 else 0.0
+        r = fabs(f_hi - f_lo + p[i] - mg)  # eq 33a / 34
+        worst = r if (r > worst or r != r) else worst
+        r = fabs(s_lo * n_lo + c_hi * t_hi - t_lo - l * (f_hi + f_lo))  # eq 33b / 35
+        worst = r if (r > worst or r != r) else worst
+        r = fabs(n_hi - c_lo * n_lo - s_hi * t_hi)  # eq 33c / 36
+        worst = r if (r > worst or r != r) else worst
+        if not grounded[i]:
+            r = fabs(p[i])
+            worst = r if (r > worst or r != r) else worst
+    return worst
+
+
 def _residual(c, s, grounded, n_roll, tau, f, p, mg: float, l: float) -> float:
     """Max abs residual of the per-link equations (33) (== 34-36) and p = 0 when lifted."""
-    z = np.zeros(1)
-    fp, tp, npd = (np.concatenate((z, v, z)) for v in (f, tau, n_roll))
-    sp_, cp = np.concatenate((z, s, z)), np.concatenate((z, c, z))
-    r1 = fp[1:] - fp[:-1] + p - mg  # eq 33a / 34
-    r2 = sp_[:-1] * npd[:-1] + cp[1:] * tp[1:] - tp[:-1] - l * (fp[1:] + fp[:-1])  # 33b / 35
-    r3 = npd[1:] - cp[:-1] * npd[:-1] - sp_[1:] * tp[1:]  # eq 33c / 36
-    r4 = np.where(grounded, 0.0, p)
-    return float(max(np.abs(r).max() for r in (r1, r2, r3, r4)))
+    arrays = (np.ascontiguousarray(a, dtype=float) for a in (c, s, n_roll, tau, f, p))
+    c, s, n_roll, tau, f, p = arrays
+    return _residual_kernel(c, s, np.ascontiguousarray(grounded, dtype=np.uint8), n_roll, tau, f,
+                            p, float(mg), float(l))
 
 
 def equilibrium_residual(phi, grounded, sol_or_arrays, m: float, l: float, g: float) -> float:
@@ -110,6 +154,231 @@ def equilibrium_residual(phi, grounded, sol_or_arrays, m: float, l: float, g: fl
     else:
         p, tau, n_roll, f = (np.asarray(a, dtype=float) for a in sol_or_arrays)
     return _residual(np.cos(phi), np.sin(phi), grounded, n_roll, tau, f, p, m * g, l)
+
+
+@cython.cclass
+class _Reduced:
+    """The reduced problem of one shape (tau_hat the only unknowns) and its exact KKT solve by
+    QR: the compiled common case of EquilibriumSolver."""
+
+    n: cython.Py_ssize_t
+    k: cython.Py_ssize_t
+    l: cython.double
+    mg: cython.double
+    tol_p: cython.double
+    tol_res: cython.double
+    c: cython.double[:]
+    s: cython.double[:]
+    N: cython.double[:, :]
+    F: cython.double[:, :]
+    K: cython.double[:, :]
+    tail: cython.double[:, :]
+    C: cython.double[:, :]
+    CC: cython.double[:, :]
+    V: cython.double[:, :]
+    beta: cython.double[:]
+    nu: cython.double[:]
+    d: cython.double[:]
+    w: cython.double[:]
+    tau: cython.double[:]
+    p: cython.double[:]
+    p_free: cython.double[:]
+    n_roll: cython.double[:]
+    f: cython.double[:]
+    E: cython.Py_ssize_t[:]
+    arrays = cython.declare(dict, visibility="readonly")
+    ok_r = cython.declare(cython.bint, visibility="readonly")
+    ok_p = cython.declare(cython.bint, visibility="readonly")
+    ok_d = cython.declare(cython.bint, visibility="readonly")
+    worst_p = cython.declare(cython.Py_ssize_t, visibility="readonly")
+    worst_d = cython.declare(cython.Py_ssize_t, visibility="readonly")
+
+    def __init__(self, n: int, l: float, mg: float, tol_p: float, tol_res: float) -> None:
+        k = n - 1
+        self.n, self.k, self.l, self.mg = n, k, l, mg
+        self.tol_p, self.tol_res = tol_p, tol_res
+        a = {"c": np.zeros(k), "s": np.zeros(k), "N": np.zeros((k, k)), "F": np.zeros((k, k)),
+             "K": np.zeros((n, k)), "tail": np.zeros((2, k)), "C": np.zeros((n + 2, k)),
+             "CC": np.zeros((n + 2, n + 2)), "V": np.zeros((n + 2, k)),
+             "beta": np.zeros(n + 2), "nu": np.zeros(n + 2), "d": np.zeros(n + 2),
+             "w": np.zeros(n + 2), "tau": np.zeros(k), "p": np.zeros(n), "p_free": np.zeros(n),
+             "n_roll": np.zeros(k), "f": np.zeros(k), "E": np.zeros(n, dtype=np.intp)}
+        self.arrays = a
+        self.c, self.s, self.N, self.F, self.K = a["c"], a["s"], a["N"], a["F"], a["K"]
+        self.tail, self.C, self.CC, self.nu, self.d = a["tail"], a["C"], a["CC"], a["nu"], a["d"]
+        self.V, self.beta = a["V"], a["beta"]
+        self.w, self.tau, self.p, self.p_free = a["w"], a["tau"], a["p"], a["p_free"]
+        self.n_roll, self.f, self.E = a["n_roll"], a["f"], a["E"]
+
+    @cython.ccall
+    @cython.boundscheck(False)
+    @cython.wraparound(False)
+    def reduce(self, phi: cython.double[:]) -> cython.void:
+        """n_roll = N tau, f = F tau, p = m g e - K tau, and the two tail rows."""
+        k: cython.Py_ssize_t = self.k
+        i: cython.Py_ssize_t
+        j: cython.Py_ssize_t
+        g: cython.double
+        for i in range(k):
+            self.c[i] = cos(phi[i])
+            self.s[i] = sin(phi[i])
+        for i in range(k):  # eq 36 with S_bar (39): D_bar_c rows 1..n-1 (38), walked from the head
+            for j in range(k):
+                self.N[i, j] = self.c[i - 1] * self.N[i - 1, j] if (i > 0 and j < i) else 0.0
+            self.N[i, i] = self.s[i]
+        for i in range(k):  # eq 35, rows 1..n-1: l A_top F = D_c + S_tilde N (37, 40)
+            for j in range(k):
+                g = self.c[i] if j == i else (-1.0 if j == i - 1 else 0.0)
+                if i > 0:
+                    g += self.s[i - 1] * self.N[i - 1, j]
+                self.F[i, j] = g / self.l - (self.F[i - 1, j] if i > 0 else 0.0)
+        for j in range(k):  # D F (eq 34)
+            self.K[0, j] = self.F[0, j]
+            for i in range(1, k):
+                self.K[i, j] = self.F[i, j] - self.F[i - 1, j]
+            self.K[k, j] = -self.F[k - 1, j]
+            self.tail[0, j] = self.N[k - 1, j]
+            self.tail[1, j] = self.s[k - 1] * self.N[k - 1, j] - self.l * self.F[k - 1, j]
+        self.tail[1, k - 1] -= 1.0  # last row of eq 35
+
+    @cython.ccall
+    @cython.boundscheck(False)
+    @cython.wraparound(False)
+    @cython.cdivision(True)
+    def kkt(self, grounded: cython.uchar[:], active: cython.uchar[:]) -> cython.bint:
+        """Minimum-norm tau for the zero-force set ~grounded | active: C tau = d (tail rows,
+        p = 0 there) by Householder QR of C^T. False when C is rank-deficient or has more rows
+        than columns (then the SVD decides); else the solution and its KKT flags ok_r, ok_p,
+        ok_d are set."""
+        n: cython.Py_ssize_t = self.n
+        k: cython.Py_ssize_t = self.k
+        i: cython.Py_ssize_t
+        j: cython.Py_ssize_t
+        r: cython.Py_ssize_t = 0
+        m: cython.Py_ssize_t
+        n_e: cython.Py_ssize_t = 0
+        n_tail: cython.Py_ssize_t
+        acc: cython.double
+        big: cython.double
+        dmax: cython.double = 0.0
+        dmin: cython.double = 1e300
+        for i in range(2):  # the roll row vanishes at phi = 0
+            big = 0.0
+            for j in range(k):
+                big = fabs(self.tail[i, j]) if fabs(self.tail[i, j]) > big else big
+            if big > 0.0:
+                for j in range(k):
+                    self.C[r, j] = self.tail[i, j]
+                self.d[r] = 0.0
+                r += 1
+        n_tail = r
+        for i in range(n):
+            if (not grounded[i]) or active[i]:
+                self.E[n_e] = i
+                n_e += 1
+                for j in range(k):
+                    self.C[r, j] = self.K[i, j]
+                self.d[r] = self.mg
+                r += 1
+        for i in range(r):  # unit rows
+            acc = 0.0
+            for j in range(k):
+                acc += self.C[i, j] * self.C[i, j]
+            acc = sqrt(acc)
+            if acc == 0.0:
+                acc = 1.0
+            for j in range(k):
+                self.C[i, j] /= acc
+            self.d[i] /= acc
+        if r > k:
+            return False  # more zero forces than torques: least squares (SVD) decides
+        for j in range(r):  # Householder QR of C^T (rows of C are its columns): C^T = Q R
+            acc = 0.0
+            for m in range(j, k):
+                acc += self.C[j, m] * self.C[j, m]
+            acc = sqrt(acc)
+            if acc == 0.0:
+                return False
+            big = -acc if self.C[j, j] >= 0.0 else acc  # R[j, j]
+            for m in range(j, k):
+                self.V[j, m] = self.C[j, m]
+            self.V[j, j] -= big
+            acc = 0.0
+            for m in range(j, k):
+                acc += self.V[j, m] * self.V[j, m]
+            self.beta[j] = 2.0 / acc if acc > 0.0 else 0.0
+            self.CC[j, j] = big
+            dmax = fabs(big) if fabs(big) > dmax else dmax
+            dmin = fabs(big) if fabs(big) < dmin else dmin
+            for i in range(j + 1, r):
+                acc = 0.0
+                for m in range(j, k):
+                    acc += self.V[j, m] * self.C[i, m]
+                acc *= self.beta[j]
+                for m in range(j, k):
+                    self.C[i, m] -= acc * self.V[j, m]
+                self.CC[j, i] = self.C[i, j]  # R[j, i]
+        if not dmin > RANK_TOL * dmax:
+            return False  # rank-deficient: the SVD path flags the degenerate shape
+        for i in range(r):  # R^T w = d
+            acc = self.d[i]
+            for j in range(i):
+                acc -= self.CC[j, i] * self.w[j]
+            self.w[i] = acc / self.CC[i, i]
+        for i in range(r - 1, -1, -1):  # R nu = w
+            acc = self.w[i]
+            for j in range(i + 1, r):
+                acc -= self.CC[i, j] * self.nu[j]
+            self.nu[i] = acc / self.CC[i, i]
+        for m in range(k):  # tau = Q [w; 0]
+            self.tau[m] = self.w[m] if m < r else 0.0
+        for j in range(r - 1, -1, -1):
+            acc = 0.0
+            for m in range(j, k):
+                acc += self.V[j, m] * self.tau[m]
+            acc *= self.beta[j]
+            for m in range(j, k):
+                self.tau[m] -= acc * self.V[j, m]
+        for i in range(n):  # p = m g e - K tau (eq 34 reduced)
+            acc = self.mg
+            for j in range(k):
+                acc -= self.K[i, j] * self.tau[j]
+            if (not grounded[i]) or active[i]:
+                self.p_free[i] = 1e308 * 10.0
+                self.p[i] = 0.0
+            else:
+                self.p_free[i] = acc
+                self.p[i] = acc
+        for i in range(k):
+            acc = 0.0
+            big = 0.0
+            for j in range(i + 1):  # N and F are lower triangular
+                acc += self.N[i, j] * self.tau[j]
+            for j in range(k):
+                big += self.F[i, j] * self.tau[j]
+            self.n_roll[i] = acc
+            self.f[i] = big
+        acc = _residual_kernel(self.c, self.s, grounded, self.n_roll, self.tau, self.f, self.p,
+                               self.mg, self.l)
+        self.ok_r = acc <= self.tol_res
+        self.worst_p = 0
+        for i in range(n):
+            if self.p_free[i] < self.p_free[self.worst_p]:
+                self.worst_p = i
+        self.ok_p = self.p_free[self.worst_p] >= -self.tol_p
+        big = 1.0  # max(1, |nu|)
+        for i in range(r):
+            big = fabs(self.nu[i]) if fabs(self.nu[i]) > big else big
+        self.worst_d = -1
+        acc = -1e308 * 10.0
+        for i in range(n_e):  # multiplier of p_k >= 0 (active grounded k) is -nu_k / norm_k
+            if grounded[self.E[i]] and self.nu[n_tail + i] > acc:
+                acc = self.nu[n_tail + i]
+                self.worst_d = self.E[i]
+            elif self.worst_d < 0 and acc == -1e308 * 10.0:
+                self.worst_d = self.E[i]
+        self.ok_d = n_e == 0 or acc <= 1e-9 * big
+        return True
 
 
 class EquilibriumSolver:
@@ -129,12 +398,22 @@ class EquilibriumSolver:
         self._dc_sub = -np.eye(k, k=-1)  # constant part of D_c rows 1..n-1 (eq 37)
         self._tol_p = 1e-12 * max(1.0, n * self.mg)
         self._tol_res = 1e-9 * max(1.0, n * self.mg / 1e3)
-        self._tol_fast = 1e-12 * max(1.0, n * self.mg / 1e2)
         self._active = np.zeros(n, dtype=bool)  # grounded links with p = 0 last time
-        self._setup_osqp()
+        self._fast = _Reduced(n, self.l, self.mg, self._tol_p, self._tol_res)
+        arrays = self._fast.arrays
+        self._N, self._F, self._K, self._tail = (arrays[k] for k in ("N", "F", "K", "tail"))
+        self._prob = None  # OSQP, set up on first use
+
+    def _fast_result(self) -> Equilibrium:
+        a = self._fast.arrays
+        return Equilibrium("solved", np.maximum(a["p"], 0.0), a["tau"].copy(),
+                           a["n_roll"].copy(), a["f"].copy())
 
     def _setup_osqp(self) -> None:
         """Full QP in z = [n_roll, tau_hat, f, p]; sparsity fixed for every shape and mask."""
+        import osqp
+        import scipy.sparse as sp
+
         n, k, j = self.n, self.n - 1, self._j
         cn, ct, cf, cp = 0, k, 2 * k, 3 * k  # column offsets
         r34, r35, r36, rb = 0, n, 2 * n, 3 * n  # row offsets
@@ -178,35 +457,16 @@ class EquilibriumSolver:
         if update:
             self._prob.update(Ax=self._adata, u=self._u)
 
-    def _reduce(self, c: np.ndarray, s: np.ndarray) -> None:
-        """n_roll = N tau, f = F tau, p = m g e - K tau, and the two tail rows."""
-        k, j = self.n - 1, self._j
-        dbar = np.eye(k)
-        dbar[j[1:], j[:-1]] = -c[:-1]  # eq 38, rows 1..n-1
-        N = np.linalg.solve(dbar, np.diag(s))  # eq 36 with S_bar (39)
-        G = self._dc_sub.copy()
-        G[j, j] = c  # eq 37, rows 1..n-1
-        G[1:] += s[:-1, None] * N[:-1]  # + S_tilde N (eq 40)
-        F = self._ainv_l @ G  # eq 35, rows 1..n-1
-        K = np.empty((self.n, k))
-        K[0], K[1:-1], K[-1] = F[0], F[1:] - F[:-1], -F[-1]  # D F (eq 34)
-        pitch = s[-1] * N[-1] - self.l * F[-1]
-        pitch[-1] -= 1.0  # last row of eq 35
-        self._N, self._F, self._K, self._tail = N, F, K, np.vstack((N[-1], pitch))
+    def _reduce(self, phi: np.ndarray) -> None:
+        """n_roll = N tau, f = F tau, p = m g e - K tau, and the two tail rows (in _fast)."""
+        self._fast.reduce(phi)
 
-    def _min_norm(self, C: np.ndarray, d: np.ndarray, fast: bool) -> tuple[np.ndarray, np.ndarray]:
-        """Minimum-norm tau with C tau = d, and nu with tau = C^T nu (fast, QR or SVD)."""
+    def _min_norm(self, C: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Minimum-norm tau with C tau = d, and nu with tau = C^T nu, by QR (or SVD when the
+        rows are rank-deficient): the backward-stable path behind _Reduced.kkt."""
+        from scipy.linalg import solve_triangular
+
         self._rank_deficient = False
-        if fast:  # normal equations plus one refinement step: cheapest for small n
-            try:
-                CC = C @ C.T
-                dL = np.abs(np.diag(np.linalg.cholesky(CC)))  # pivots: the rank check
-                if dL.size and dL.min() > CHOLESKY_TOL * dL.max():
-                    nu = np.linalg.solve(CC, d)
-                    nu += np.linalg.solve(CC, d - C @ (C.T @ nu))
-                    return C.T @ nu, nu
-            except np.linalg.LinAlgError:
-                pass
         if C.shape[0] <= C.shape[1]:
             Q, R = np.linalg.qr(C.T)
             rd = np.abs(np.diag(R))
@@ -221,6 +481,10 @@ class EquilibriumSolver:
 
     def _kkt(self, c, s, grounded, active):
         """Exact equality-constrained QP for the zero-force set ~grounded | active."""
+        fast = self._fast
+        if fast.kkt(grounded.view(np.uint8), active.view(np.uint8)):
+            return (self._fast_result(), fast.ok_r, fast.ok_p, fast.ok_d, fast.worst_p,
+                    fast.worst_d)
         zero = ~grounded | active
         E = np.flatnonzero(zero)
         tail = self._tail[np.abs(self._tail).max(axis=1) > 0]  # roll row vanishes at phi = 0
@@ -229,15 +493,12 @@ class EquilibriumSolver:
         norms = np.linalg.norm(C, axis=1)
         norms[norms == 0] = 1.0
         C, d = C / norms[:, None], d / norms
-        for fast in (True, False):
-            tau, nu = self._min_norm(C, d, fast)
-            p = self.mg - self._K @ tau
-            p_free = np.where(zero, np.inf, p)
-            p[zero] = 0.0
-            n_roll, f = self._N @ tau, self._F @ tau
-            res = _residual(c, s, grounded, n_roll, tau, f, p, self.mg, self.l)
-            if res <= self._tol_fast:  # else redo with the backward-stable QR / SVD
-                break
+        tau, nu = self._min_norm(C, d)
+        p = self.mg - self._K @ tau
+        p_free = np.where(zero, np.inf, p)
+        p[zero] = 0.0
+        n_roll, f = self._N @ tau, self._F @ tau
+        res = _residual(c, s, grounded, n_roll, tau, f, p, self.mg, self.l)
         ok_r = res <= self._tol_res
         # multiplier of p_k >= 0 (active grounded k) is -nu_k / norm_k: must be >= 0
         nu_g = np.where(grounded[E], nu[tail.shape[0]:], -np.inf)
@@ -292,13 +553,47 @@ class EquilibriumSolver:
                     return later
         return eq
 
+    def solve_path(self, phi: np.ndarray, grounded: np.ndarray, phi_dot: np.ndarray
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """solve() for the shapes along a motion, phi and phi_dot (S, n-1), under one mask.
+
+        Returns p (S, n), tau_hat (S, n-1) and solved (S,); rows that are not solved hold NaN.
+        Each row is the solve() of that row, in order (the active set carries over).
+        """
+        phi = np.ascontiguousarray(phi, dtype=float)
+        S = phi.shape[0]
+        p, tau_hat = np.full((S, self.n), np.nan), np.full((S, self.n - 1), np.nan)
+        solved = np.zeros(S, dtype=bool)
+        if S:
+            _check_inputs(phi[0], grounded, self.n)
+            if not (np.all(np.isfinite(phi)) and np.all(np.abs(phi) < _HALF_PI)):
+                raise ValueError("phi must be finite with every |phi_i| < pi/2 "
+                                 "(range (-pi/2, pi/2))")
+        fast = self._fast
+        g8 = np.ascontiguousarray(grounded, dtype=bool).view(np.uint8)
+        enough = np.count_nonzero(grounded) >= 3
+        a = fast.arrays
+        for i in range(S):
+            if enough:
+                fast.reduce(phi[i])
+                active = (self._active & grounded).view(np.uint8)
+                if fast.kkt(g8, active) and fast.ok_r and fast.ok_p and fast.ok_d:
+                    p[i] = np.maximum(a["p"], 0.0)
+                    tau_hat[i] = a["tau"]
+                    solved[i] = True
+                    continue
+            eq = self.solve(phi[i], grounded, phi_dot[i])
+            if eq.solved:
+                p[i], tau_hat[i], solved[i] = eq.p, eq.tau_hat, True
+        return p, tau_hat, solved
+
     def _solve(self, phi: np.ndarray, grounded: np.ndarray) -> Equilibrium:
         phi, grounded = _check_inputs(phi, grounded, self.n)
-        n_g = int(grounded.sum())
+        n_g = int(np.count_nonzero(grounded))
         if n_g < 3:
             return self._infeasible(f"fewer than 3 grounded links (n_g={n_g})")
-        c, s = np.cos(phi), np.sin(phi)
-        self._reduce(c, s)
+        self._reduce(phi)
+        c, s = self._fast.arrays["c"], self._fast.arrays["s"]
         out, ok_r, ok_p, ok_d, _, _ = self._kkt(c, s, grounded, self._active & grounded)
         if ok_r and ok_p and ok_d:  # last active set still satisfies KKT: optimal
             return out
@@ -333,6 +628,8 @@ class EquilibriumSolver:
         E = np.vstack((G.T, h[None, :])) / scale
         rhs = np.zeros(E.shape[0])
         rhs[-1] = 1.0
+        from scipy.optimize import nnls
+
         u, rnorm = nnls(E, rhs)
         if rnorm < 1e-9:  # E u = e_last, u >= 0: no tau with p >= 0
             return _CM_REASON
@@ -342,6 +639,10 @@ class EquilibriumSolver:
 
     def _osqp(self, phi, grounded, c, s) -> Equilibrium:
         """Fallback: OSQP on the full variables, then exact polish from its active set."""
+        import osqp
+
+        if self._prob is None:
+            self._setup_osqp()
         self._set_data(phi, grounded)
         for eps, polish in ((1e-7, False), (1e-10, True)):
             self._prob.update_settings(eps_abs=eps, eps_rel=eps, polishing=polish)

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from snake_sim.dynamics import computed_torque, equations_of_motion
+from snake_sim.dynamics import dynamics_of
 from snake_sim.environments import viscous_coefficients
 from snake_sim.robot import Robot
 
@@ -23,6 +23,12 @@ class Contact:
     c_x: np.ndarray
     c_y: np.ndarray
     c_theta: np.ndarray
+
+    def rows(self, batch: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """c_x, c_y, c_theta as (batch, n) arrays, one row per state of a stack."""
+        return tuple(np.broadcast_to(a, (batch, a.shape[-1])).copy() if a.ndim == 1
+                     or a.shape[0] != batch else np.ascontiguousarray(a)
+                     for a in (self.c_x, self.c_y, self.c_theta))
 
     @classmethod
     def from_normal_forces(cls, p: np.ndarray, c_xo: float, c_yo: float, l: float) -> "Contact":
@@ -50,12 +56,16 @@ def closed_loop(
     k_p: float = 0.0,
     k_d: float = 0.0,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """dy/dt and the yaw torques tau, for the reference (phi, phi_dot, phi_ddot) of this instant."""
-    n2 = robot.n + 2
-    q, q_dot = y[..., :n2], y[..., n2:2 * n2]
-    phi_ref, phi_dot_ref, phi_ddot_ref = reference
-    u = phi_ddot_ref + k_d * (phi_dot_ref - q_dot[..., 3:]) + k_p * (phi_ref - q[..., 3:])
-    H, W_vec, C_vec = equations_of_motion(q, q_dot, contact.c_x, contact.c_y, contact.c_theta,
-                                          robot)
-    tau, w_ddot = computed_torque(H, W_vec, C_vec, u)  # eq 50
-    return np.concatenate((q_dot, w_ddot, u), axis=-1), tau  # eqs 51-52
+    """dy/dt and the yaw torques tau, for the reference (phi, phi_dot, phi_ddot) of this instant.
+    y is one state (2n+4,) or a stack (B, 2n+4) with one row of contact coefficients each."""
+    y = np.asarray(y, dtype=float)
+    single = y.ndim == 1
+    y2 = np.atleast_2d(y)
+    B, n = y2.shape[0], robot.n
+    if y2.shape[1] != 2 * (n + 2):
+        y2 = y2[:, :2 * (n + 2)]
+    dy, tau = np.empty((B, 2 * (n + 2))), np.empty((B, n - 1))
+    phi, phi_dot, phi_ddot = (np.ascontiguousarray(r, dtype=float) for r in reference)
+    dynamics_of(robot).closed_loop(np.ascontiguousarray(y2), phi, phi_dot, phi_ddot,
+                                   float(k_p), float(k_d), *contact.rows(B), dy, tau)  # 50-52
+    return (dy[0], tau[0]) if single else (dy, tau)

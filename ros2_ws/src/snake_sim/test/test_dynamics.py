@@ -142,7 +142,7 @@ def test_friction_matches_the_matrix_of_eq_14():
 
     n = 7
     theta = RNG.uniform(-2, 2, n)
-    J_x, J_y = link_jacobians(theta, 0.05)
+    J_x, J_y = link_jacobians(theta, 0.05)  # the reference matrices (eq 9)
     c_x, c_y, c_th = RNG.uniform(0, 1, n), RNG.uniform(0, 3, n), RNG.uniform(0, 0.1, n)
     C, S = np.diag(np.cos(theta)), np.diag(np.sin(theta))
     Cx, Cy = np.diag(c_x), np.diag(c_y)
@@ -151,7 +151,7 @@ def test_friction_matches_the_matrix_of_eq_14():
     J_xy = np.vstack((J_x, J_y))  # eq 16
     C_bar = J_xy.T @ block @ J_xy  # eq 14
     C_bar[2:, 2:] += np.diag(c_th)  # eq 15
-    columns = np.array([friction_bar(theta, J_x, J_y, c_x, c_y, c_th, e)
+    columns = np.array([friction_bar(theta, 0.05, c_x, c_y, c_th, e)
                         for e in np.eye(n + 2)]).T
     assert np.allclose(columns, C_bar, atol=1e-14)
     assert np.allclose(C_bar, C_bar.T, atol=1e-14)

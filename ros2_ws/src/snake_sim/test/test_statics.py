@@ -282,7 +282,7 @@ def test_osqp_fallback_agrees():
         phi = serpenoid(n, amp, psi)
         grounded = band_mask(phi, amp)
         ref = solve_equilibrium(phi, grounded, M, L, G)
-        solver._reduce(np.cos(phi), np.sin(phi))
+        solver._reduce(phi)
         out = solver._osqp(phi, grounded, np.cos(phi), np.sin(phi))
         assert out.status == ref.status
         if ref.solved:
