@@ -43,6 +43,15 @@ _snake_env_main() {
         esac
         export ROS_VERSION=2 ROS_PYTHON_VERSION=3
         export ROS_DISTRO="${ROS_DISTRO:-jazzy}"
+        # The ROS wheels' .pth re-executes every Python process once to set LD_LIBRARY_PATH;
+        # set it here, once, so each process starts once (saves ~0.1 s per process).
+        if [ -z "${_ROS_WHEELS_BOOTSTRAP_COMPLETE:-}" ]; then
+            local ld
+            ld="$(_ROS_WHEELS_BOOTSTRAP_COMPLETE=1 "$venv/bin/python" -c \
+                'from ros_wheels_bootstrapper import get_ros_paths; print(get_ros_paths())')" \
+                || return 1
+            export LD_LIBRARY_PATH="$ld" _ROS_WHEELS_BOOTSTRAP_COMPLETE=1
+        fi
     fi
 
     if [ -f "$ws/local_setup.sh" ]; then

@@ -3,6 +3,22 @@ from pathlib import Path
 from setuptools import find_packages, setup
 
 package_name = 'snake_gait_controller'
+
+# The executables (ros2 run snake_gait_controller <tool>) import their entry point directly; the
+# default script first looks it up in the installed metadata, ~60 ms of every start.
+FAST_ENTRY_SCRIPT = """# EASY-INSTALL-ENTRY-SCRIPT: %(spec)r,%(group)r,%(name)r
+import sys
+from importlib import import_module
+
+if __name__ == '__main__':
+    _module, _, _func = '%(ep)s'.split('=', 1)[1].strip().partition(':')
+    sys.exit(getattr(import_module(_module), _func)())
+"""
+try:
+    from setuptools.command.easy_install import ScriptWriter
+    ScriptWriter.template = FAST_ENTRY_SCRIPT
+except ImportError:  # a setuptools without easy_install writes its own scripts
+    pass
 HERE = Path(__file__).resolve().parent
 
 

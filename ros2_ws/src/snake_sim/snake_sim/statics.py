@@ -462,19 +462,11 @@ class EquilibriumSolver:
         self._fast.reduce(phi)
 
     def _min_norm(self, C: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Minimum-norm tau with C tau = d, and nu with tau = C^T nu, by QR (or SVD when the
-        rows are rank-deficient): the backward-stable path behind _Reduced.kkt."""
-        from scipy.linalg import solve_triangular
-
-        self._rank_deficient = False
-        if C.shape[0] <= C.shape[1]:
-            Q, R = np.linalg.qr(C.T)
-            rd = np.abs(np.diag(R))
-            if rd.size == 0 or rd.min() > RANK_TOL * rd.max():
-                w = solve_triangular(R, d, trans="T", check_finite=False)
-                return Q @ w, solve_triangular(R, w, check_finite=False)
-            self._rank_deficient = True
-        U, sv, Vt = np.linalg.svd(C, full_matrices=False)  # rank-deficient or overdetermined
+        """Minimum-norm tau with C tau = d, and nu with tau = C^T nu, by SVD: for the systems
+        _Reduced.kkt hands back, rank-deficient (a degenerate shape) or with more rows than
+        columns (least squares)."""
+        self._rank_deficient = C.shape[0] <= C.shape[1]
+        U, sv, Vt = np.linalg.svd(C, full_matrices=False)
         r = int(np.sum(sv > sv[0] * 1e-11)) if sv.size and sv[0] > 0 else 0
         w = (U[:, :r].T @ d) / sv[:r]
         return Vt[:r].T @ w, U[:, :r] @ (w / sv[:r])
@@ -517,7 +509,8 @@ class EquilibriumSolver:
                            reason)
 
     def _refine(self, c, s, grounded, active) -> Equilibrium | None:
-        """Active-set steps from a guess; None when KKT cannot be met in a few steps."""
+        """Active-set steps from a guess; None when KKT cannot be met in a few steps. The first
+        step keeps the guess: the last active set usually still holds along a motion."""
         active = active & grounded
         for _ in range(8):
             out, ok_r, ok_p, ok_d, wp, wd = self._kkt(c, s, grounded, active)
@@ -594,9 +587,10 @@ class EquilibriumSolver:
             return self._infeasible(f"fewer than 3 grounded links (n_g={n_g})")
         self._reduce(phi)
         c, s = self._fast.arrays["c"], self._fast.arrays["s"]
-        out, ok_r, ok_p, ok_d, _, _ = self._kkt(c, s, grounded, self._active & grounded)
-        if ok_r and ok_p and ok_d:  # last active set still satisfies KKT: optimal
-            return out
+        for start in (self._active.copy(), np.zeros(self.n, dtype=bool)):
+            out = self._refine(c, s, grounded, start)  # active-set steps from the last set, or
+            if out is not None:  # from none; KKT holds at what they return: the optimum
+                return out
         guess = self._ldp(grounded)
         if isinstance(guess, str):
             return self._infeasible(guess)
