@@ -25,13 +25,16 @@ RUN apt-get update \
 # The rest from PyPI, keeping apt's numpy (the constraint stops pip from upgrading it).
 RUN python3 -c 'import numpy; print(f"numpy=={numpy.__version__}")' > /tmp/constraints.txt \
  && pip3 install --break-system-packages -c /tmp/constraints.txt \
-      numpy scipy matplotlib 'osqp==1.1.3' 'rosbags==0.11.9' 'pytest-timeout==2.4.0' 'ruff==0.17.7' \
+      numpy scipy matplotlib 'Cython==3.3.2' 'osqp==1.1.3' 'rosbags==0.11.9' \
+      'pytest-timeout==2.4.0' 'ruff==0.17.7' \
  && rm /tmp/constraints.txt
 
 WORKDIR /opt/snake
 COPY . /opt/snake
-# Drop build outputs a host checkout may have brought along, then build the workspace.
+# Drop build outputs a host checkout may have brought along (the compiled kernels too), then
+# build the workspace: colcon compiles snake_sim's Cython kernels against this Python 3.12.
 RUN rm -rf .venv ros2_ws/build ros2_ws/install ros2_ws/log \
+ && rm -f ros2_ws/src/*/*/*.so ros2_ws/src/*/*/*.c \
  && . /opt/ros/jazzy/setup.sh \
  && cd ros2_ws \
  && colcon build --base-paths src --event-handlers summary+ --cmake-args -DBUILD_TESTING=OFF
