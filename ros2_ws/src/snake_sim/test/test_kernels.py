@@ -1,0 +1,54 @@
+"""The compiled kernels (Cython, pure-Python mode): compiled where set-up built them, and the
+same file run as plain Python (the debugging mode) gives the same simulation."""
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from snake_sim import dynamics, integrator, statics
+
+KERNELS = (dynamics, integrator, statics)
+SRC = Path(__file__).resolve().parents[1] / "snake_sim"
+
+RUN = """
+import json, sys
+import snake_sim.dynamics as d, snake_sim.statics as s, snake_sim.integrator as i
+from snake_gait_controller.simulation import Case, simulate
+r = simulate(Case("sidewinding", 1.0, 5.0, 0.1, 0.5, periods=0.15))
+print(json.dumps({"compiled": [d.COMPILED, s.COMPILED, i.COMPILED], "speed": r.speed,
+                  "E_yaw": r.E_yaw, "E_pitch": r.E_pitch, "steps": r.steps}))
+"""
+
+
+def _run(path_first: Path | None) -> dict:
+    env = dict(os.environ)
+    if path_first is not None:
+        env["PYTHONPATH"] = f"{path_first}{os.pathsep}{env.get('PYTHONPATH', '')}"
+    out = subprocess.run([sys.executable, "-c", RUN], env=env, capture_output=True, text=True,
+                         timeout=300, check=True)
+    return json.loads(out.stdout)
+
+
+def test_kernels_are_compiled_where_built():
+    built = {p.name.split(".")[0] for p in SRC.glob("*.so")}
+    if not built:
+        pytest.skip("no compiled kernels beside the sources (run scripts/setup.sh)")
+    for module in KERNELS:
+        assert module.COMPILED, module.__name__
+
+
+def test_pure_python_mode_gives_the_same_run(tmp_path):
+    """The kernel sources without their compiled modules, first on the path, run as Python."""
+    pkg = tmp_path / "snake_sim"
+    pkg.mkdir()
+    for f in SRC.glob("*.py"):
+        shutil.copy(f, pkg / f.name)
+    compiled, plain = _run(None), _run(tmp_path)
+    assert plain["compiled"] == [False, False, False]
+    assert plain["steps"] == compiled["steps"]
+    for key in ("speed", "E_yaw", "E_pitch"):
+        assert plain[key] == pytest.approx(compiled[key], rel=1e-12), key
