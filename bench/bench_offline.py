@@ -1,61 +1,187 @@
-"""Offline engine benchmark: wall time per simulation, integration steps and the median
-equilibrium solve time, for the paper's check case and a slow lateral-undulation case.
+"""Offline engine benchmark: the compiled engine beside the numpy engine it replaced (commit
+BASELINE, unpacked from git into a temporary folder), measured in one run, alternating.
 
-Run: `make bench` (or `python bench/bench_offline.py` after `source scripts/env.sh`).
-Target (issue 2): the check case in under 0.5 s on one core.
+- in-process: each gait's check case (alpha 1, omega 5, env f) after warm-up, wall and CPU;
+- the equilibrium solve along the check case (what the torque node does per step);
+- cost growth: engine time per simulated second for n = 4, 8, 16, 32, 64 (each gait);
+- the whole `simulate` process from a shell (env.sh sourced), first run and later runs.
+
+Run: `make bench` (or `python bench/bench_offline.py [ROUNDS]` after `source scripts/env.sh`).
+Targets (issue 7): check case <= 25 ms, whole process <= 0.3 s, solve <= 20 us,
+n = 64 within 4x of n = 16. Medians; this machine is shared and noisy.
 """
 
+import json
+import os
 import statistics
-import time
+import subprocess
+import sys
+import tarfile
+import tempfile
+from io import BytesIO
+from pathlib import Path
 
+ROOT = Path(__file__).resolve().parents[1]
+BASELINE = "7933128"  # the last numpy engine
+GAITS = ("lateral_undulation", "sidewinding", "sinus_lifting")
+LINKS = (4, 8, 16, 32, 64)
+CHECK = ["--alpha", "1", "--omega", "5", "--env", "f"]
+
+WORKER = r"""
+import json, statistics, sys, time
 import numpy as np
 from snake_gait_controller.grounding import serpenoid_mask
 from snake_gait_controller.serpenoid import serpenoid
 from snake_gait_controller.simulation import Case, simulate
-from snake_sim.environments import environment
 from snake_sim.statics import EquilibriumSolver
 
-CASES = {
-    "check case: sidewinding alpha=1.0 omega=5 env f": Case("sidewinding", 1.0, 5.0,
-                                                            *environment("f")),
-    "lateral_undulation alpha=0.5 omega=0.5 env b": Case("lateral_undulation", 0.5, 0.5,
-                                                         *environment("b")),
-    "sinus_lifting alpha=1.0 omega=5 env f": Case("sinus_lifting", 1.0, 5.0, *environment("f")),
-}
-REPEATS = 5
+GAITS, LINKS, REPEATS = json.loads(sys.argv[1])
+out = {"check": {}, "cpu": {}, "per_sim_s": {}}
+for gait in GAITS:
+    case = Case(gait, 1.0, 5.0, 0.1, 0.5)
+    simulate(case)
+    walls, cpus = [], []
+    for _ in range(REPEATS):
+        w, c = time.perf_counter(), time.process_time()
+        simulate(case)
+        walls.append(time.perf_counter() - w)
+        cpus.append(time.process_time() - c)
+    out["check"][gait] = statistics.median(walls)
+    out["cpu"][gait] = statistics.median(cpus)
+    for n in LINKS:
+        case = Case(gait, 0.9 * min(1.0, n / 16), 5.0, 0.1, 0.5, links=n, periods=1.0)
+        simulate(case)
+        walls = []
+        for _ in range(max(1, REPEATS // 2)):
+            w = time.perf_counter()
+            simulate(case)
+            walls.append(time.perf_counter() - w)
+        out["per_sim_s"][f"{gait}/{n}"] = statistics.median(walls) / case.t_end
+case = Case("sidewinding", 1.0, 5.0, 0.1, 0.5)
+solver = EquilibriumSolver(16, case.robot.m, case.robot.l, case.robot.g)
+times = []
+for psi in np.linspace(0.0, 2 * np.pi, 400, endpoint=False):
+    phi, phi_dot, _ = serpenoid(psi, case.omega, case.alpha, case.T, 16)
+    mask = serpenoid_mask(psi, case.alpha, case.T, 16, case.gait, case.k, case.end_links)
+    t0 = time.perf_counter()
+    solver.solve(phi, mask, phi_dot)
+    times.append(time.perf_counter() - t0)
+out["solve_us"] = statistics.median(times) * 1e6
+print(json.dumps(out))
+"""
 
 
-def median_solve_time(case: Case, samples: int = 400) -> float:
-    """Median wall time of one equilibrium solve along the case's gait."""
-    r = case.robot
-    solver = EquilibriumSolver(r.n, r.m, r.l, r.g)
+def baseline_tree(tmp: Path) -> dict | None:
+    """PYTHONPATH of the baseline engine's packages, unpacked from git; None without git."""
+    paths = ["ros2_ws/src/snake_sim/snake_sim", "ros2_ws/src/snake_gait_controller/"
+             "snake_gait_controller"]
+    try:
+        blob = subprocess.run(["git", "-C", str(ROOT), "archive", BASELINE, *paths],
+                              capture_output=True, check=True).stdout
+    except (OSError, subprocess.CalledProcessError):
+        return None
+    with tarfile.open(fileobj=BytesIO(blob)) as tar:
+        tar.extractall(tmp, filter="data")
+    env = dict(os.environ)
+    env.pop("_ROS_WHEELS_BOOTSTRAP_COMPLETE", None)  # as before: env.sh did not set it
+    env.pop("OPENBLAS_NUM_THREADS", None)
+    env["PYTHONPATH"] = os.pathsep.join([str(tmp / "ros2_ws/src/snake_sim"),
+                                         str(tmp / "ros2_ws/src/snake_gait_controller"),
+                                         env.get("PYTHONPATH", "")])
+    return env
+
+
+def measure(env: dict, repeats: int) -> dict:
+    args = json.dumps([GAITS, LINKS, repeats])
+    out = subprocess.run([sys.executable, "-c", WORKER, args], env=env, check=True,
+                         capture_output=True, text=True)
+    return json.loads(out.stdout)
+
+
+def process_times(env: dict, command: list[str], runs: int) -> list[float]:
+    script = ("import subprocess, sys, time\n"
+              "t = time.perf_counter()\n"
+              "subprocess.run(sys.argv[1:], check=True, stdout=subprocess.DEVNULL)\n"
+              "print(time.perf_counter() - t)\n")
     times = []
-    for psi in np.linspace(0.0, 2 * np.pi, samples, endpoint=False):
-        phi, phi_dot, _ = serpenoid(psi, case.omega, case.alpha, case.T, r.n)
-        mask = serpenoid_mask(psi, case.alpha, case.T, r.n, case.gait, case.k, case.end_links)
-        t0 = time.perf_counter()
-        solver.solve(phi, mask, phi_dot)
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+    for _ in range(runs):
+        out = subprocess.run([sys.executable, "-c", script, *command], env=env, check=True,
+                             capture_output=True, text=True)
+        times.append(float(out.stdout))
+    return times
+
+
+def ratio_line(name: str, new: float, old: float | None, unit: str, target: float | None,
+               scale: float = 1.0) -> None:
+    old_s = f"{old * scale:10.2f}" if old is not None else f"{'-':>10s}"
+    ratio = f"{old / new:7.1f}x" if old is not None else f"{'':>8s}"
+    verdict = ""
+    if target is not None:
+        verdict = f"  target {target * scale:g} {unit}: {'meets' if new <= target else 'MISSES'}"
+    print(f"  {name:44s} {new * scale:10.2f} {old_s} {ratio}{verdict}")
 
 
 def main() -> None:
-    print(f"offline engine, best of {REPEATS} runs, one process (one core)")
-    print(f"{'case':50s} {'wall [s]':>9s} {'steps':>6s} {'us/step':>8s} {'solve [us]':>10s}")
-    for name, case in CASES.items():
-        walls = []
-        for _ in range(REPEATS):
-            t0 = time.perf_counter()
-            res = simulate(case)
-            walls.append(time.perf_counter() - t0)
-        best = min(walls)
-        solve = median_solve_time(case) * 1e6
-        print(f"{name:50s} {best:9.3f} {res.steps:6d} {best / res.steps * 1e6:8.0f} "
-              f"{solve:10.0f}")
-        if name.startswith("check case"):
-            verdict = "meets" if best < 0.5 else "MISSES"
-            print(f"  check case {best:.3f} s: {verdict} the 0.5 s target "
-                  f"(ratio {best / 0.5:.2f} of the target)")
+    rounds = int(sys.argv[1]) if len(sys.argv) > 1 else 2
+    with tempfile.TemporaryDirectory() as tmp:
+        old_env = baseline_tree(Path(tmp))
+        new_env = dict(os.environ)
+        new_runs, old_runs = [], []
+        for _ in range(rounds):  # alternate: both engines see the same machine
+            new_runs.append(measure(new_env, 9))
+            if old_env is not None:
+                old_runs.append(measure(old_env, 5))
+        exe = ROOT / "ros2_ws/install/snake_gait_controller/lib/snake_gait_controller/simulate"
+        new_cmd = [str(exe), "--gait", "sidewinding", *CHECK]
+        first = process_times(new_env, new_cmd, 1)[0]
+        new_proc, old_proc = [], []
+        for _ in range(5):
+            new_proc += process_times(new_env, new_cmd, 1)
+            if old_env is not None:
+                old_proc += process_times(old_env, [sys.executable, "-m",
+                                                    "snake_gait_controller.cli.simulate",
+                                                    "--gait", "sidewinding", *CHECK], 1)
+
+    def med(runs: list[dict], *keys: str) -> float | None:
+        if not runs:
+            return None
+        vals = []
+        for r in runs:
+            v = r
+            for k in keys:
+                v = v[k]
+            vals.append(v)
+        return statistics.median(vals)
+
+    print(f"offline engine: compiled (this tree) vs numpy engine of commit {BASELINE}; medians "
+          f"over {rounds} alternating rounds")
+    print(f"  {'figure':44s} {'now':>10s} {'before':>10s} {'ratio':>8s}")
+    for gait in GAITS:
+        ratio_line(f"check case, {gait} [ms]", med(new_runs, "check", gait),
+                   med(old_runs, "check", gait), "ms", 0.025, 1e3)
+        ratio_line("  CPU time [ms]", med(new_runs, "cpu", gait), med(old_runs, "cpu", gait),
+                   "ms", None, 1e3)
+    ratio_line("equilibrium solve, median [us]", med(new_runs, "solve_us"),
+               med(old_runs, "solve_us"), "us", 20.0)
+    ratio_line("whole `simulate` process, median [s]", statistics.median(new_proc),
+               statistics.median(old_proc) if old_proc else None, "s", 0.3)
+    print(f"  first `simulate` process {first:.3f} s, later runs {min(new_proc):.3f}-"
+          f"{max(new_proc):.3f} s (kernels compiled at set-up, nothing compiled at start)")
+    print("cost growth: engine time per simulated second [ms/s], sidewinding-style case "
+          "(omega 5, env f, one period)")
+    print(f"  {'gait':20s}" + "".join(f"{'n=' + str(n):>16s}" for n in LINKS)
+          + f"{'64 vs 16':>10s}")
+    for gait in GAITS:
+        cells, row_new = "", {}
+        for n in LINKS:
+            new = med(new_runs, "per_sim_s", f"{gait}/{n}")
+            old = med(old_runs, "per_sim_s", f"{gait}/{n}")
+            row_new[n] = new
+            cells += f"{new * 1e3:8.1f}" + (f" ({old * 1e3:5.0f})" if old else " " * 8)
+        growth = row_new[64] / row_new[16]
+        print(f"  {gait:20s}{cells}{growth:9.1f}x  (target <= 4x: "
+              f"{'meets' if growth <= 4 else 'MISSES'})")
+    print("  (in brackets: the numpy engine)")
 
 
 if __name__ == "__main__":

@@ -63,6 +63,9 @@ _snake_env_main() {
         return 1
     fi
 
+    # The engine's matrices are tiny: threaded BLAS only spins (a 64-link SVD took 100 ms
+    # instead of 1 ms on a loaded machine); one thread per process, sweeps use processes.
+    export OPENBLAS_NUM_THREADS="${OPENBLAS_NUM_THREADS:-1}"
     # The PyPI wheels ship Fast DDS only; a system install may default to it as well.
     export RMW_IMPLEMENTATION="${RMW_IMPLEMENTATION:-rmw_fastrtps_cpp}"
     export SNAKE_ROOT="$root"

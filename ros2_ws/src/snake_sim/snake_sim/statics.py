@@ -512,7 +512,7 @@ class EquilibriumSolver:
         """Active-set steps from a guess; None when KKT cannot be met in a few steps. The first
         step keeps the guess: the last active set usually still holds along a motion."""
         active = active & grounded
-        for _ in range(8):
+        for _ in range(max(8, self.n)):  # each step changes one link; KKT stops it
             out, ok_r, ok_p, ok_d, wp, wd = self._kkt(c, s, grounded, active)
             if ok_r and ok_p and ok_d:
                 self._active = active
