@@ -22,26 +22,8 @@ COMPILED: bool = cython.compiled  # False: this file runs as plain Python (debug
 
 @cython.cclass
 class Dynamics:
-    """The dynamics of one robot (n, m, l, J), with its work arrays. Not thread-safe."""
-
-    n: cython.Py_ssize_t
-    m: cython.double
-    l: cython.double
-    J: cython.double
-    s: cython.double[:]
-    c: cython.double[:]
-    w: cython.double[:]
-    X: cython.double[:]
-    Y: cython.double[:]
-    Fx: cython.double[:]
-    Fy: cython.double[:]
-    T: cython.double[:]
-    kx: cython.double[:]
-    ky: cython.double[:]
-    cols: cython.double[:, :]
-    h: cython.double[:]
-    v: cython.double[:]
-    u: cython.double[:]
+    """The dynamics of one robot (n, m, l, J), with its work arrays. Not thread-safe.
+    Its C declarations (attributes, kernel signatures) are in dynamics.pxd."""
 
     def __init__(self, robot: Robot) -> None:
         n = robot.n

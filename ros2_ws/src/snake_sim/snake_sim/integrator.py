@@ -8,13 +8,18 @@ the caller before the loop; the loop itself only calls the compiled closed-loop 
 import cython
 import numpy as np
 
+if cython.compiled:  # the kernels' C interface (dynamics.pxd): direct calls, no Python
+    from cython.cimports.snake_sim.dynamics import Dynamics
+else:
+    from snake_sim.dynamics import Dynamics
+
 COMPILED: bool = cython.compiled
 
 
 @cython.ccall
 @cython.boundscheck(False)
 @cython.wraparound(False)
-def rk4_steps(dyn, y: cython.double[:, :], h: cython.double, steps: cython.Py_ssize_t,
+def rk4_steps(dyn: Dynamics, y: cython.double[:, :], h: cython.double, steps: cython.Py_ssize_t,
               refs: cython.double[:, :, :], stage: cython.Py_ssize_t[:, :],
               k_p: cython.double, k_d: cython.double, c_x: cython.double[:, :, :],
               c_y: cython.double[:, :, :], c_theta: cython.double[:, :, :],

@@ -380,6 +380,28 @@ class _Reduced:
         self.ok_d = n_e == 0 or acc <= 1e-9 * big
         return True
 
+    @cython.ccall
+    @cython.boundscheck(False)
+    @cython.wraparound(False)
+    def refine(self, grounded: cython.uchar[:], active: cython.uchar[:],
+               steps: cython.Py_ssize_t) -> cython.int:
+        """Primal active-set steps from ``active`` (updated in place), each adding the most
+        negative normal force or dropping the worst multiplier: 1 at a KKT point (the
+        optimum), 0 when none is met within ``steps``, -1 when a step needs the SVD."""
+        _it: cython.Py_ssize_t
+        for _it in range(steps):
+            if not self.kkt(grounded, active):
+                return -1
+            if self.ok_r and self.ok_p and self.ok_d:
+                return 1
+            if not self.ok_p:
+                active[self.worst_p] = 1
+            elif self.worst_d >= 0 and (not self.ok_d or not self.ok_r):
+                active[self.worst_d] = 0
+            else:
+                return 0
+        return 0
+
 
 class EquilibriumSolver:
     """Minimum-||tau_hat|| equilibrium for one link count; keeps a warm OSQP problem."""
@@ -510,9 +532,17 @@ class EquilibriumSolver:
 
     def _refine(self, c, s, grounded, active) -> Equilibrium | None:
         """Active-set steps from a guess; None when KKT cannot be met in a few steps. The first
-        step keeps the guess: the last active set usually still holds along a motion."""
+        step keeps the guess: the last active set usually still holds along a motion. The
+        steps run compiled (_Reduced.refine) until one needs the SVD; then here."""
         active = active & grounded
-        for _ in range(max(8, self.n)):  # each step changes one link; KKT stops it
+        steps = max(8, self.n)  # each step changes one link; KKT stops it
+        code = self._fast.refine(grounded.view(np.uint8), active.view(np.uint8), steps)
+        if code == 1:
+            self._active = active
+            return self._fast_result()
+        if code == 0:
+            return None
+        for _ in range(steps):
             out, ok_r, ok_p, ok_d, wp, wd = self._kkt(c, s, grounded, active)
             if ok_r and ok_p and ok_d:
                 self._active = active
@@ -563,17 +593,26 @@ class EquilibriumSolver:
                 raise ValueError("phi must be finite with every |phi_i| < pi/2 "
                                  "(range (-pi/2, pi/2))")
         fast = self._fast
-        g8 = np.ascontiguousarray(grounded, dtype=bool).view(np.uint8)
+        grounded = np.ascontiguousarray(grounded, dtype=bool)
+        g8 = grounded.view(np.uint8)
         enough = np.count_nonzero(grounded) >= 3
         a = fast.arrays
+        steps = max(8, self.n)
         for i in range(S):
             if enough:
                 fast.reduce(phi[i])
-                active = (self._active & grounded).view(np.uint8)
-                if fast.kkt(g8, active) and fast.ok_r and fast.ok_p and fast.ok_d:
-                    p[i] = np.maximum(a["p"], 0.0)
-                    tau_hat[i] = a["tau"]
-                    solved[i] = True
+                for start in (self._active, None):
+                    active = start & grounded if start is not None else np.zeros(self.n, bool)
+                    code = fast.refine(g8, active.view(np.uint8), steps)
+                    if code == 1:
+                        self._active = active
+                        p[i] = np.maximum(a["p"], 0.0)
+                        tau_hat[i] = a["tau"]
+                        solved[i] = True
+                        break
+                    if code == -1:
+                        break
+                if solved[i]:
                     continue
             eq = self.solve(phi[i], grounded, phi_dot[i])
             if eq.solved:
