@@ -16,13 +16,12 @@ import os
 import statistics
 import subprocess
 import sys
-import tarfile
 import tempfile
-from io import BytesIO
 from pathlib import Path
 
+from _baseline import BASELINE, baseline_tree
+
 ROOT = Path(__file__).resolve().parents[1]
-BASELINE = "7933128"  # the last numpy engine
 GAITS = ("lateral_undulation", "sidewinding", "sinus_lifting")
 LINKS = (4, 8, 16, 32, 64)
 CHECK = ["--alpha", "1", "--omega", "5", "--env", "f"]
@@ -69,26 +68,6 @@ for psi in np.linspace(0.0, 2 * np.pi, 400, endpoint=False):
 out["solve_us"] = statistics.median(times) * 1e6
 print(json.dumps(out))
 """
-
-
-def baseline_tree(tmp: Path) -> dict | None:
-    """PYTHONPATH of the baseline engine's packages, unpacked from git; None without git."""
-    paths = ["ros2_ws/src/snake_sim/snake_sim", "ros2_ws/src/snake_gait_controller/"
-             "snake_gait_controller"]
-    try:
-        blob = subprocess.run(["git", "-C", str(ROOT), "archive", BASELINE, *paths],
-                              capture_output=True, check=True).stdout
-    except (OSError, subprocess.CalledProcessError):
-        return None
-    with tarfile.open(fileobj=BytesIO(blob)) as tar:
-        tar.extractall(tmp, filter="data")
-    env = dict(os.environ)
-    env.pop("_ROS_WHEELS_BOOTSTRAP_COMPLETE", None)  # as before: env.sh did not set it
-    env.pop("OPENBLAS_NUM_THREADS", None)
-    env["PYTHONPATH"] = os.pathsep.join([str(tmp / "ros2_ws/src/snake_sim"),
-                                         str(tmp / "ros2_ws/src/snake_gait_controller"),
-                                         env.get("PYTHONPATH", "")])
-    return env
 
 
 def measure(env: dict, repeats: int) -> dict:

@@ -1,61 +1,54 @@
-"""Sweep benchmark: simulations per second of the batched engine on local processes, the
-projected time of the paper's full study (1,500 samples x 3 gaits x 8 environments), and the
-agreement of the batched engine with `simulate` on 100 random cases.
+"""Sweep benchmark: the same small sweep through the `sweep` command of this tree and of the
+numpy engine it replaced (commit BASELINE), side by side, and the projection of the paper's
+full study (1,500 samples x 3 gaits x 8 environments) on this machine's cores.
 
 Run: `make bench` (or `python bench/bench_sweep.py [SAMPLES]` after `source scripts/env.sh`).
-Target (issue 4): the full sweep in under 30 minutes on this 2-core machine.
+Target (issue 7): the full study (`make sweep`, every table and the report) within 2 minutes.
 """
 
 import os
-import random
+import statistics
+import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
 
-from snake_gait_controller.simulation import Case, simulate
-from snake_gait_controller.sweep import GAITS, plan, read_table, run_sweep, sample_cases
-from snake_sim.environments import ENVIRONMENTS
+from _baseline import BASELINE, baseline_tree
 
-FULL = 1500 * len(GAITS) * len(ENVIRONMENTS)
-
-
-def throughput(samples: int, workers: int) -> tuple[float, list[dict]]:
-    cases = plan(GAITS, list(ENVIRONMENTS), sample_cases(samples, seed=12345))
-    with tempfile.TemporaryDirectory() as tmp:
-        table = Path(tmp) / "bench.csv"
-        t0 = time.perf_counter()
-        run_sweep(cases, table, workers=workers, progress=False)
-        wall = time.perf_counter() - t0
-        rows = read_table(table)
-    return len(cases) / wall, rows
+FULL = 1500 * 3 * 8
+SWEEP_ALL = FULL + 200 * 3 * 8 + 2 * 300 * 2 * 8  # make sweep: paper, dense, two end-link tables
 
 
-def agreement(rows: list[dict], count: int = 100) -> float:
-    """Largest relative difference in speed or efficiency, batched engine vs simulate."""
-    worst = 0.0
-    for row in random.Random(7).sample(rows, min(count, len(rows))):
-        case = Case(row["gait"], float(row["alpha"]), float(row["omega"]), float(row["c_xo"]),
-                    float(row["c_yo"]))
-        alone = simulate(case)
-        for key in ("speed", "efficiency"):
-            worst = max(worst, abs(float(row[key]) / getattr(alone, key) - 1.0))
-    return worst
+def sweep_rate(env: dict, samples: int, out: Path) -> float:
+    cmd = [sys.executable, "-m", "snake_gait_controller.cli.sweep", "--out", str(out),
+           "--samples", str(samples), "--seed", "99", "--workers", str(os.cpu_count() or 1)]
+    t0 = time.perf_counter()
+    subprocess.run(cmd, env=env, check=True, capture_output=True)
+    return samples * 24 / (time.perf_counter() - t0)
 
 
 def main() -> None:
-    samples = int(sys.argv[1]) if len(sys.argv) > 1 else 20
-    workers = os.cpu_count() or 1
-    rate, rows = throughput(samples, workers)
-    print(f"sweep of {len(rows)} simulations ({samples} samples x 3 gaits x 8 environments) on "
-          f"{workers} processes: {rate:.1f} simulations/s")
-    full = FULL / rate
-    verdict = "meets" if full < 1800 else "MISSES"
-    print(f"projected full paper sweep ({FULL} simulations): {full / 60:.1f} min "
-          f"({verdict} the 30 min target; ratio {full / 1800:.2f})")
-    worst = agreement(rows)
-    print(f"batched engine vs simulate on {min(100, len(rows))} cases: largest relative "
-          f"difference in speed/efficiency {worst:.2e} (target < 1e-4)")
+    samples = int(sys.argv[1]) if len(sys.argv) > 1 else 10
+    with tempfile.TemporaryDirectory() as tmp:
+        old_env = baseline_tree(Path(tmp) / "baseline")
+        new_rates, old_rates = [], []
+        for r in range(2):  # alternate: both engines see the same machine
+            new_rates.append(sweep_rate(dict(os.environ), samples, Path(tmp) / f"new{r}.csv"))
+            if old_env is not None:
+                old_rates.append(sweep_rate(old_env, samples, Path(tmp) / f"old{r}.csv"))
+    new = statistics.median(new_rates)
+    print(f"sweep of {samples * 24} simulations ({samples} samples x 3 gaits x 8 environments) "
+          f"on {os.cpu_count()} processes, whole command, median of 2")
+    line = f"  this tree: {new:7.1f} simulations/s"
+    if old_rates:
+        old = statistics.median(old_rates)
+        line += f"   numpy engine ({BASELINE}): {old:7.1f} simulations/s   ratio {new / old:.1f}x"
+    print(line)
+    full, every = FULL / new, SWEEP_ALL / new
+    print(f"  projected paper study ({FULL} simulations): {full:.0f} s; all of `make sweep` "
+          f"({SWEEP_ALL} simulations, before the report): {every:.0f} s "
+          f"(target 120 s: {'meets' if every <= 120 else 'MISSES'}, ratio {every / 120:.2f})")
 
 
 if __name__ == "__main__":
