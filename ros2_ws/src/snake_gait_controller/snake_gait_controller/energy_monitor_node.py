@@ -22,7 +22,6 @@ from __future__ import annotations
 import json
 import math
 import signal
-import struct
 import time
 from pathlib import Path
 
@@ -36,23 +35,11 @@ from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from snake_msgs.msg import EnergyState, GroundingMask, NormalForces, PitchTorques, YawTargets
+from snake_sim.message_fields import InvalidFieldError, float_array, stamp_seconds, to_float_seq
+from snake_sim.node_runner import counted_publisher, run_node
+from snake_sim.parameters import Param, ParameterError, counts_param, declare_parameters
 from snake_sim.qos import COMMAND_QOS
 from snake_sim.robot import N_LINKS_RANGE
-from snake_sim.ros_conversions import (
-    InvalidFieldError,
-    Param,
-    ParameterError,
-    Throttle,
-    counted_publisher,
-    counts_param,
-    declare_parameters,
-    float_array,
-    normal_forces_info,
-    odometry_stamp_position,
-    run_node,
-    stamp_seconds,
-    to_float_seq,
-)
 from visualization_msgs.msg import MarkerArray
 
 from snake_gait_controller.energy import energy_efficiency, pitch_power, yaw_power
@@ -129,7 +116,6 @@ class EnergyMonitorNode(Node):
             handler = handlers.get(topic)
             self.create_subscription(cls, topic, self._recorder(topic, type_name, handler),
                                      qos, raw=True)
-        self.throttle = Throttle(2.0)
         k = self.n - 1
         self.e_yaw, self.e_pitch = np.zeros(k), np.zeros(k)
         self.prev = None  # (t, yaw power, pitch power) of the last sample
@@ -165,10 +151,7 @@ class EnergyMonitorNode(Node):
         return callback
 
     def _drop(self, topic: str, exc: Exception) -> None:
-        ok, held = self.throttle.ready(topic)
-        if ok:
-            more = f' ({held} more dropped)' if held else ''
-            self.get_logger().warning(f'dropped {topic}: {exc}{more}')
+        self.get_logger().warning(f'dropped {topic}: {exc}', throttle_duration_sec=2.0)
 
     # --- inputs ---
     def on_targets(self, data: bytes) -> None:
@@ -184,22 +167,16 @@ class EnergyMonitorNode(Node):
         self._check_end()
 
     def on_normal_forces(self, data: bytes) -> None:
-        try:  # the three fields needed, read off the CDR bytes
-            fallback, c_xo, c_yo = normal_forces_info(data, self.n)
-        except (ValueError, struct.error):
-            msg = deserialize_message(data, NormalForces)
-            fallback, c_xo, c_yo = msg.fallback, msg.c_xo, msg.c_yo
+        msg = deserialize_message(data, NormalForces)
+        fallback, c_xo, c_yo = msg.fallback, msg.c_xo, msg.c_yo
         self.info.setdefault('c_xo', c_xo)
         self.info.setdefault('c_yo', c_yo)
         self.fallback_steps += bool(fallback)
 
     def on_cm(self, data: bytes) -> None:
-        try:  # stamp and position read off the CDR bytes (no covariance arrays built)
-            ns, x, y = odometry_stamp_position(data)
-        except (ValueError, struct.error):
-            msg = deserialize_message(data, Odometry)
-            p, st = msg.pose.pose.position, msg.header.stamp
-            ns, x, y = st.sec * 1_000_000_000 + st.nanosec, p.x, p.y
+        msg = deserialize_message(data, Odometry)
+        p, st = msg.pose.pose.position, msg.header.stamp
+        ns, x, y = st.sec * 1_000_000_000 + st.nanosec, p.x, p.y
         if not (math.isfinite(x) and math.isfinite(y)):
             self._drop('/sim/cm_odom', InvalidFieldError('pose.position', 'non-finite'))
             return

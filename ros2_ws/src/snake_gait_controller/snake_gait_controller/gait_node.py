@@ -29,21 +29,12 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from snake_msgs.msg import GroundingMask, NormalForces, YawTargets
+from snake_sim.discovery import missing_subscribers, node_names
+from snake_sim.message_fields import set_stamp, to_bool_list, to_float_seq
+from snake_sim.node_runner import counted_publisher, run_node
+from snake_sim.parameters import Param, ParameterError, counts_param, declare_parameters
 from snake_sim.qos import COMMAND_QOS
 from snake_sim.robot import N_LINKS_RANGE
-from snake_sim.ros_conversions import (
-    Param,
-    ParameterError,
-    counted_publisher,
-    counts_param,
-    declare_parameters,
-    missing_subscribers,
-    node_names,
-    run_node,
-    set_stamp,
-    to_bool_list,
-    to_float_seq,
-)
 
 from snake_gait_controller.grounding import (
     END_LINKS,

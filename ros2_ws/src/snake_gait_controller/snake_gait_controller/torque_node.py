@@ -12,22 +12,17 @@ import time
 
 from rclpy.node import Node
 from snake_msgs.msg import GroundingMask, PitchTorques, YawTargets
-from snake_sim.qos import COMMAND_QOS
-from snake_sim.robot import Robot
-from snake_sim.ros_conversions import (
+from snake_sim.message_fields import (
     InvalidFieldError,
-    Param,
-    Throttle,
     bool_array,
-    counted_publisher,
-    counts_param,
-    declare_parameters,
     float_array,
-    robot_params,
-    run_node,
     to_bool_list,
     to_float_seq,
 )
+from snake_sim.node_runner import counted_publisher, run_node
+from snake_sim.parameters import Param, counts_param, declare_parameters, robot_params
+from snake_sim.qos import COMMAND_QOS
+from snake_sim.robot import Robot
 from snake_sim.statics import EquilibriumSolver
 
 KEEP = 500  # unpaired steps kept at most
@@ -57,15 +52,8 @@ class TorqueNode(Node):
                                  COMMAND_QOS)
         self.targets: dict[int, tuple] = {}
         self.masks: dict[int, object] = {}
-        self.throttle = Throttle(2.0)
         self.solved = self.infeasible = 0
         self.get_logger().info(f'torque solver n={r.n} m={r.m} l={r.l}')
-
-    def _drop(self, topic: str, exc: Exception) -> None:
-        ok, held = self.throttle.ready(topic)
-        if ok:
-            more = f' ({held} more dropped)' if held else ''
-            self.get_logger().warning(f'dropped {topic}: {exc}{more}')
 
     def on_targets(self, msg: YawTargets) -> None:
         k = self.robot.n - 1
@@ -73,7 +61,8 @@ class TorqueNode(Node):
             phi_hold = float_array(msg.phi_hold, k, 'phi_hold')
             phi_dot = float_array(msg.phi_dot, k, 'phi_dot')
         except InvalidFieldError as exc:
-            self._drop('/gait/yaw_targets', exc)
+            self.get_logger().warning(f'dropped /gait/yaw_targets: {exc}',
+                                      throttle_duration_sec=2.0)
             return
         self.targets[int(msg.step)] = (msg.header.stamp, phi_hold, phi_dot)
         self._pair(int(msg.step))
@@ -82,7 +71,8 @@ class TorqueNode(Node):
         try:
             self.masks[int(msg.step)] = bool_array(msg.grounded, self.robot.n, 'grounded')
         except InvalidFieldError as exc:
-            self._drop('/gait/grounding_mask', exc)
+            self.get_logger().warning(f'dropped /gait/grounding_mask: {exc}',
+                                      throttle_duration_sec=2.0)
             return
         self._pair(int(msg.step))
 
@@ -108,9 +98,8 @@ class TorqueNode(Node):
         else:
             out.status, out.reason = PitchTorques.STATUS_INFEASIBLE, eq.reason or 'infeasible'
             self.infeasible += 1
-            ok, held = self.throttle.ready('infeasible')
-            if ok:
-                self.get_logger().warning(f'step {step}: infeasible: {out.reason}')
+            self.get_logger().warning(f'step {step}: infeasible: {out.reason}',
+                                      throttle_duration_sec=2.0)
         out.solve_time = time.perf_counter() - t0
         self.pub.publish(out)
 

@@ -38,34 +38,34 @@ from snake_msgs.msg import GroundingMask, NormalForces, PitchTorques, YawTargets
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import Marker, MarkerArray
 
+from snake_sim.discovery import missing_subscribers, node_names
 from snake_sim.dynamics import base_velocity_at_rest
 from snake_sim.environments import ENVIRONMENTS
 from snake_sim.integrator import rk4_step
 from snake_sim.kinematics import center_of_mass, joint_positions, link_angles
-from snake_sim.qos import CLOCK_QOS, COMMAND_QOS, STATE_QOS, STATUS_QOS
-from snake_sim.reference import hermite5, taylor
-from snake_sim.robot import Robot
-from snake_sim.ros_conversions import (
+from snake_sim.message_fields import (
     InvalidFieldError,
-    Param,
-    ParameterError,
-    Throttle,
     bool_array,
-    counted_publisher,
-    counts_param,
-    declare_parameters,
     finite_scalar,
     float_array,
     joint_names,
-    missing_subscribers,
-    node_names,
-    robot_params,
-    run_node,
     set_stamp,
+    stamp_fields,
     to_bool_list,
     to_float_seq,
     yaw_quaternion,
 )
+from snake_sim.node_runner import counted_publisher, run_node
+from snake_sim.parameters import (
+    Param,
+    ParameterError,
+    counts_param,
+    declare_parameters,
+    robot_params,
+)
+from snake_sim.qos import CLOCK_QOS, COMMAND_QOS, STATE_QOS, STATUS_QOS
+from snake_sim.reference import hermite5, taylor
+from snake_sim.robot import Robot
 from snake_sim.statics import normal_forces_from_pitch_torques
 from snake_sim.tracking import Contact, closed_loop, max_stable_step
 
@@ -231,7 +231,6 @@ class SimulatorNode(Node):
         self.tau_hat = np.zeros(self.n - 1)
         self.next_marker_t = 0.0
         self.next_base_t = 0.0
-        self.throttle = Throttle(2.0)
         self.wait_since = time.monotonic()
         self.last_wait_log = self.wait_since
         self.steps_done = 0
@@ -283,7 +282,7 @@ class SimulatorNode(Node):
 
     def publish_clock(self, t: float) -> None:
         msg = self.clock_msg
-        msg.clock.sec, msg.clock.nanosec = _sec_ns(t)
+        msg.clock.sec, msg.clock.nanosec = stamp_fields(t)
         self.clock_pub.publish(msg)
 
     def publish_state(self, tau: np.ndarray) -> None:
@@ -354,27 +353,22 @@ class SimulatorNode(Node):
         self.marker_pub.publish(arr)
 
     # --- messages in ---
-    def _drop(self, topic: str, exc: Exception) -> None:
-        ok, held = self.throttle.ready(topic)
-        if ok:
-            more = f' ({held} more dropped)' if held else ''
-            self.get_logger().warning(f'dropped {topic}: {exc}{more}')
-
     def _too_far(self, topic: str, step: int) -> bool:
         """True (with a throttled warning) for a command more than max_ahead steps ahead."""
         ahead = step - self.k
         if ahead <= self.values['max_ahead']:
             return False
-        self._drop(topic, InvalidFieldError(
-            'step', f'{step} is {ahead} steps ahead of the simulator (step {self.k}); '
-            f"max_ahead is {self.values['max_ahead']}"))
+        self.get_logger().warning(
+            f'dropped {topic}: step: {step} is {ahead} steps ahead of the simulator (step '
+            f"{self.k}); max_ahead is {self.values['max_ahead']}", throttle_duration_sec=2.0)
         return True
 
     def on_targets(self, msg: YawTargets) -> None:
         try:
             target = Target(msg, self.n)
         except InvalidFieldError as exc:
-            self._drop('/gait/yaw_targets', exc)
+            self.get_logger().warning(f'dropped /gait/yaw_targets: {exc}',
+                                      throttle_duration_sec=2.0)
             return
         if self._too_far('/gait/yaw_targets', target.step):
             return
@@ -393,7 +387,8 @@ class SimulatorNode(Node):
         try:
             self.masks[int(msg.step)] = bool_array(msg.grounded, self.n, 'grounded')
         except InvalidFieldError as exc:
-            self._drop('/gait/grounding_mask', exc)
+            self.get_logger().warning(f'dropped /gait/grounding_mask: {exc}',
+                                      throttle_duration_sec=2.0)
             return
         self.advance()
 
@@ -410,7 +405,8 @@ class SimulatorNode(Node):
             except InvalidFieldError as exc:
                 # dropped: never replaces valid torques of the step; without valid ones the
                 # step falls back after torque_timeout, as for missing torques
-                self._drop('/torque/pitch_torques', exc)
+                self.get_logger().warning(f'dropped /torque/pitch_torques: {exc}',
+                                          throttle_duration_sec=2.0)
                 return
             self.torques[k] = parsed
         else:
@@ -467,9 +463,9 @@ class SimulatorNode(Node):
                 '/sim/status': self.status_pub}
         missing = missing_subscribers(self, pubs, node_names(self.values['wait_for']))
         if missing:
-            ok, _ = self.throttle.ready('wait_for')
-            if ok and time.monotonic() - self.wait_since > 1.0:
-                self.get_logger().warning(f"waiting for subscribers: {', '.join(missing)}")
+            if time.monotonic() - self.wait_since > 1.0:
+                self.get_logger().warning(f"waiting for subscribers: {', '.join(missing)}",
+                                          throttle_duration_sec=2.0)
             return False
         self.state_matched = True
         return True
@@ -587,11 +583,6 @@ class SimulatorNode(Node):
         response.message = f'reset at t={self.t:.6f} s (step {self.k})'
         self.get_logger().info(response.message)
         return response
-
-
-def _sec_ns(t: float) -> tuple[int, int]:
-    ns = int(round(t * 1e9))
-    return ns // 1_000_000_000, ns % 1_000_000_000
 
 
 def main(args=None) -> int:
