@@ -4,6 +4,10 @@ For every control step k it pairs YawTargets k and GroundingMask k, solves the m
 vertical equilibrium of the shape held over the step (YawTargets.phi_hold) with that mask
 (one EquilibriumSolver, kept warm), and publishes PitchTorques k: STATUS_SOLVED with every
 array, or STATUS_INFEASIBLE with empty arrays and the reason.
+
+Every field of both inputs is validated (snake_sim.commands); a malformed message is dropped
+with a throttled warning. A second, different command for a step is refused (the first is
+kept): logged as an error, and the node's exit code is then 3.
 """
 
 from __future__ import annotations
@@ -12,27 +16,18 @@ import time
 
 from rclpy.node import Node
 from snake_msgs.msg import GroundingMask, PitchTorques, YawTargets
-from snake_sim.message_fields import (
-    InvalidFieldError,
-    bool_array,
-    float_array,
-    to_bool_list,
-    to_float_seq,
-)
+from snake_sim.commands import Mask, StepCommands, Target
+from snake_sim.message_fields import InvalidFieldError, set_stamp, to_bool_list, to_float_seq
 from snake_sim.node_runner import counted_publisher, run_node
-from snake_sim.parameters import Param, counts_param, declare_parameters, robot_params
+from snake_sim.parameters import counts_param, declare_parameters, robot_params
 from snake_sim.qos import COMMAND_QOS
 from snake_sim.robot import Robot
 from snake_sim.statics import EquilibriumSolver
+from snake_sim.stepping import CONFLICT_EXIT
+
+from snake_gait_controller.grounding import GAITS
 
 KEEP = 500  # unpaired steps kept at most
-
-
-def torque_params() -> list[Param]:
-    return [
-        *robot_params(),
-        counts_param(),
-    ]
 
 
 class TorqueNode(Node):
@@ -40,64 +35,66 @@ class TorqueNode(Node):
 
     def __init__(self) -> None:
         super().__init__('torque')
-        v = declare_parameters(self, torque_params())
-        self.robot = Robot(n=v['links'], m=v['mass'], l=v['half_length'])
-        r = self.robot
+        v = declare_parameters(self, [*robot_params(), counts_param()])
+        self.robot = r = Robot(n=v['links'], m=v['mass'], l=v['half_length'])
         self.solver = EquilibriumSolver(r.n, r.m, r.l, r.g)
         self.events_executor_safe = True  # no timers
-        self.publish_counts: dict[str, int] = {}
         self.pub = counted_publisher(self, PitchTorques, '/torque/pitch_torques', COMMAND_QOS)
         self.create_subscription(YawTargets, '/gait/yaw_targets', self.on_targets, COMMAND_QOS)
         self.create_subscription(GroundingMask, '/gait/grounding_mask', self.on_mask,
                                  COMMAND_QOS)
-        self.targets: dict[int, tuple] = {}
-        self.masks: dict[int, object] = {}
-        self.solved = self.infeasible = 0
+        self.targets = StepCommands('/gait/yaw_targets')
+        self.masks = StepCommands('/gait/grounding_mask')
+        self.solved_steps: set[int] = set()
+        self.exit_code = 0
         self.get_logger().info(f'torque solver n={r.n} m={r.m} l={r.l}')
 
+    def _store(self, store: StepCommands, command) -> bool:
+        why = store.add(command)
+        if why is not None:
+            self.exit_code = CONFLICT_EXIT
+            self.get_logger().error(why, throttle_duration_sec=2.0)
+        return why is None
+
     def on_targets(self, msg: YawTargets) -> None:
-        k = self.robot.n - 1
         try:
-            phi_hold = float_array(msg.phi_hold, k, 'phi_hold')
-            phi_dot = float_array(msg.phi_dot, k, 'phi_dot')
+            target = Target(msg, self.robot.n, GAITS)
         except InvalidFieldError as exc:
             self.get_logger().warning(f'dropped /gait/yaw_targets: {exc}',
                                       throttle_duration_sec=2.0)
             return
-        self.targets[int(msg.step)] = (msg.header.stamp, phi_hold, phi_dot)
-        self._pair(int(msg.step))
+        if self._store(self.targets, target):
+            self._pair(target.step)
 
     def on_mask(self, msg: GroundingMask) -> None:
         try:
-            self.masks[int(msg.step)] = bool_array(msg.grounded, self.robot.n, 'grounded')
+            mask = Mask(msg, self.robot.n, GAITS)
         except InvalidFieldError as exc:
             self.get_logger().warning(f'dropped /gait/grounding_mask: {exc}',
                                       throttle_duration_sec=2.0)
             return
-        self._pair(int(msg.step))
+        if self._store(self.masks, mask):
+            self._pair(mask.step)
 
     def _pair(self, step: int) -> None:
-        if step not in self.targets or step not in self.masks:
-            if len(self.targets) > KEEP or len(self.masks) > KEEP:
-                for d in (self.targets, self.masks):
-                    for old in sorted(d)[:-KEEP]:
-                        del d[old]
+        target, mask = self.targets.get(step), self.masks.get(step)
+        if target is None or mask is None or step in self.solved_steps:
             return
-        stamp, phi, phi_dot = self.targets.pop(step)
-        grounded = self.masks.pop(step)
+        self.solved_steps.add(step)
+        for d in (self.targets, self.masks):  # kept a while: later conflicts are spotted
+            d.prune_below(step - KEEP)
+        self.solved_steps = {s for s in self.solved_steps if s >= step - KEEP}
         t0 = time.perf_counter()
-        eq = self.solver.solve(phi, grounded, phi_dot)
+        eq = self.solver.solve(target.phi_hold, mask.grounded, target.ref[1])
         out = PitchTorques(step=step)
-        out.header.stamp = stamp
-        out.phi, out.grounded = to_float_seq(phi), to_bool_list(grounded)
+        set_stamp(out.header.stamp, target.t)
+        out.phi, out.grounded = to_float_seq(target.phi_hold), to_bool_list(mask.grounded)
         if eq.solved:
             out.status = PitchTorques.STATUS_SOLVED
             out.tau_hat, out.n_roll = to_float_seq(eq.tau_hat), to_float_seq(eq.n_roll)
             out.f, out.p = to_float_seq(eq.f), to_float_seq(eq.p)
-            self.solved += 1
         else:
             out.status, out.reason = PitchTorques.STATUS_INFEASIBLE, eq.reason or 'infeasible'
-            self.infeasible += 1
             self.get_logger().warning(f'step {step}: infeasible: {out.reason}',
                                       throttle_duration_sec=2.0)
         out.solve_time = time.perf_counter() - t0

@@ -73,6 +73,14 @@ def _write_node_counts(node) -> None:
             node.get_logger().warning(f'counts_path {path}: {exc}')
 
 
+def topic_loggers(node, topics) -> dict:
+    """One logger per topic under the node's logger name: rclpy's ``throttle_duration_sec``
+    holds repeats back per logger object and call site, so a flood of bad messages on one
+    topic never hides the first warning about another."""
+    name = node.get_logger().name
+    return {topic: rclpy.logging.get_logger(name) for topic in topics}
+
+
 def use_events_executor(node) -> bool:
     """The executor choice of run_node: SNAKE_EXECUTOR=events|single forces one; otherwise
     (auto) the rclpy EventsExecutor for nodes that declare ``events_executor_safe`` (no

@@ -1,0 +1,48 @@
+"""The gait node's parameters: one table with ranges, and the check across them (alpha < n/(4T))."""
+
+from __future__ import annotations
+
+from snake_sim.parameters import Param, ParameterError, counts_param
+from snake_sim.robot import N_LINKS_RANGE
+
+from snake_gait_controller.grounding import END_LINKS, GAITS
+
+
+def gait_params() -> list[Param]:
+    lo, hi = N_LINKS_RANGE
+    return [
+        Param('gait', 'sidewinding', 'gait whose grounding criterion makes the masks',
+              choices=GAITS),
+        Param('alpha', 1.0, 'winding angle alpha [rad], < links/(4T)', 0.0, 16.0, lo_open=True,
+              hi_open=True),
+        Param('omega', 5.0, 'bending angular frequency [rad/s]', 0.0, 100.0, lo_open=True),
+        Param('T', 2.0, 'spatial frequency: waves per body length', 0.0, 8.0, lo_open=True),
+        Param('k_phi', 0.0, 'grounding threshold factor; <= 0: the gait default', -1.0, 1.0),
+        Param('links', 16, 'number of links n', lo, hi, read_only=True),
+        Param('end_links', 'serpenoid', 'end-link convention of the grounding criteria',
+              choices=END_LINKS),
+        Param('control_period', 0.01, 'control step dt [s]', 0.0005, 1.0, read_only=True),
+        Param('duration', 0.0, 'run length [s] (last step shortened to end on it); 0: endless',
+              0.0, 1e6, read_only=True),
+        Param('lookahead', 4, 'steps published ahead of the simulator (lockstep)', 0, 1000),
+        Param('publish_batch', 1, 'lockstep: publish once at least this many steps (at most '
+              'lookahead) are due, in one burst (fewer wake-ups downstream); 1: every step',
+              1, 1000),
+        Param('ramp_time', 0.5, 'blend time of an alpha or T change [s]', 0.0, 60.0),
+        Param('mode', 'lockstep', 'lockstep: paced by the simulator; free_run: sim-time timer',
+              choices=('lockstep', 'free_run'), read_only=True),
+        Param('wait_for', 'simulator,torque',
+              'comma-separated nodes that must subscribe to /gait/yaw_targets (torque and '
+              'energy_monitor also to /gait/grounding_mask) before step 0 goes out'),
+        counts_param(),
+    ]
+
+
+def check_gait_values(v: dict) -> None:
+    a_hi = v['links'] / (4.0 * v['T'])
+    if not 0.0 < v['alpha'] < a_hi:
+        raise ParameterError(f"parameter 'alpha' must be in (0, {a_hi:g}) rad "
+                             f"(links/(4T), so that |phi| < pi/2); got {v['alpha']!r}")
+    if v['k_phi'] > 0.0 and not v['k_phi'] <= 1.0:
+        raise ParameterError(f"parameter 'k_phi' must be in (0, 1] (or <= 0: default); "
+                             f"got {v['k_phi']!r}")

@@ -1,0 +1,81 @@
+"""One control step of the planar snake, integrated (no ROS): the stepping API of the simulator.
+
+``Physics`` holds the robot, the friction and the tracking gains. A control step is: the contact
+of the step (``contact``, from its normal forces), the torques at its start (``torques``), and
+``integrate`` over the step on the quintic Hermite reference between two targets (RK4
+sub-steps of at most ``h_max``, fewer if the contact needs it). ``initial_state``, ``cm`` and
+``cm_velocity`` give the start state and the centre of mass the simulator publishes.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from snake_sim.dynamics import base_velocity_at_rest
+from snake_sim.integrator import rk4_step
+from snake_sim.kinematics import center_of_mass, link_angles
+from snake_sim.reference import hermite5, taylor
+from snake_sim.robot import Robot
+from snake_sim.tracking import Contact, closed_loop, max_stable_step
+
+
+class Physics:
+    """The integration of one control step: a thin shell over snake_sim's dynamics."""
+
+    def __init__(self, robot: Robot, c_xo: float, c_yo: float, k_p: float, k_d: float,
+                 h_max: float) -> None:
+        self.robot, self.c_xo, self.c_yo = robot, c_xo, c_yo
+        self.k_p, self.k_d, self.h_max = k_p, k_d, h_max
+        self.fallback_p = np.full(robot.n, robot.m * robot.g)
+
+    def initial_state(self, alpha: float, phi: np.ndarray, phi_dot: np.ndarray) -> np.ndarray:
+        """q = [0, 0, alpha, phi], base velocity at rest (paper sec V.A)."""
+        q = np.concatenate(([0.0, 0.0, alpha], phi))
+        return np.concatenate((q, base_velocity_at_rest(q, phi_dot, self.robot), phi_dot))
+
+    def contact(self, p: np.ndarray) -> Contact:
+        return Contact.from_normal_forces(p, self.c_xo, self.c_yo, self.robot.l)
+
+    def torques(self, y: np.ndarray, ref, contact: Contact) -> tuple[np.ndarray, np.ndarray]:
+        """dy/dt and the yaw torques at y for the reference ref."""
+        return closed_loop(y, ref, contact, self.robot, self.k_p, self.k_d)
+
+    def _substeps(self, dt: float, contact: Contact) -> tuple[int, float]:
+        h = min(self.h_max, max_stable_step(contact, self.robot.m))
+        n_sub = max(1, math.ceil(dt / h - 1e-9))
+        return n_sub, dt / n_sub
+
+    def integrate(self, y: np.ndarray, start, end, dt: float, contact: Contact,
+                  on_substep=None, dy0: np.ndarray | None = None) -> np.ndarray:
+        """y at the end of a step of length dt on the Hermite reference from start to end
+        (end None: Taylor extrapolation of start). ``on_substep(s)`` is called after every RK4
+        sub-step but the last, with s the time since the step's start; ``dy0`` is dy/dt at
+        the start, if the caller has it."""
+        robot, k_p, k_d = self.robot, self.k_p, self.k_d
+        if end is None:
+            def f(s, y):
+                return closed_loop(y, taylor(start, s), contact, robot, k_p, k_d)[0]
+        else:
+            def f(s, y):
+                return closed_loop(y, hermite5(start, end, dt, s), contact, robot, k_p, k_d)[0]
+        n_sub, h = self._substeps(dt, contact)
+        for i in range(n_sub):
+            y = rk4_step(f, i * h, y, h, dy0 if i == 0 else None)
+            if on_substep is not None and i + 1 < n_sub:
+                on_substep((i + 1) * h)
+        return y
+
+    def cm(self, y: np.ndarray) -> np.ndarray:
+        n = self.robot.n
+        return center_of_mass(y[0], y[1], link_angles(y[2], y[3:n + 2]), self.robot.l)
+
+    def cm_velocity(self, y: np.ndarray) -> np.ndarray:
+        """d CM/dt (CM is smooth in q: central difference along q_dot)."""
+        n2 = self.robot.n + 2
+        q, qd = y[:n2], y[n2:2 * n2]
+        eps = 1e-6 / max(1.0, float(np.max(np.abs(qd))))
+        a = np.concatenate((q + eps * qd, qd))
+        b = np.concatenate((q - eps * qd, qd))
+        return (self.cm(a) - self.cm(b)) / (2 * eps)

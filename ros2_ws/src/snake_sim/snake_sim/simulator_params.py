@@ -1,0 +1,42 @@
+"""The simulator node's parameters: one table, with ranges."""
+
+from __future__ import annotations
+
+from snake_sim.environments import ENVIRONMENTS
+from snake_sim.parameters import Param, counts_param, robot_params
+
+
+def simulator_params() -> list[Param]:
+    return [
+        *robot_params(),
+        Param('env', '', "friction preset a..h ('' : use c_xo, c_yo)",
+              choices=('', *ENVIRONMENTS)),
+        Param('c_xo', 0.1, 'tangential viscous friction coefficient [s/m]', 0.0, 100.0),
+        Param('c_yo', 0.5, 'normal viscous friction coefficient [s/m]', 0.0, 100.0),
+        Param('control_period', 0.01, 'control step (free-run) [s]', 0.0005, 1.0,
+              read_only=True),
+        Param('integration_step', 0.01, 'largest RK4 sub-step [s] (default: one sub-step per '
+              'control step); /clock goes out at every sub-step', 1e-5, 1.0),
+        Param('mode', 'lockstep', 'lockstep: wait for the commands of each step; free_run: '
+              'wall timer at real_time_factor', choices=('lockstep', 'free_run'),
+              read_only=True),
+        Param('real_time_factor', 1.0, 'sim seconds per wall second (free-run)', 0.0, 1000.0,
+              lo_open=True),
+        Param('k_p', 400.0, 'joint tracking stiffness [1/s^2]', 0.0, 1e6),
+        Param('k_d', 40.0, 'joint tracking damping [1/s]', 0.0, 1e4),
+        Param('command_timeout', 2.0, 'wall seconds to wait (lockstep) before naming the '
+              'missing node (repeated)', 0.01, 3600.0),
+        Param('torque_timeout', 0.5, 'wall seconds without valid pitch torques before the '
+              'fallback (all links grounded)', 0.0, 3600.0),
+        Param('marker_period', 0.05, 'sim seconds between /sim/markers', 0.0, 60.0),
+        Param('base_odom_period', 0.0, 'sim seconds between /sim/base_odom (0: every control '
+              'step, like /sim/joint_states, /sim/normal_forces and /sim/cm_odom)', 0.0, 60.0),
+        Param('max_ahead', 1000, 'commands (targets, masks, torques) for steps more than this '
+              'many steps ahead of the simulator are dropped, with a throttled warning', 1,
+              1_000_000),
+        Param('wait_for', '', 'comma-separated nodes that must subscribe to every state topic '
+              'before the state of step 0 goes out (e.g. energy_monitor)'),
+        Param('force_residual_tol', 1e-6, 'largest equilibrium residual of received pitch '
+              'torques [N]', 0.0, 1e3, lo_open=True),
+        counts_param(),
+    ]

@@ -1,0 +1,132 @@
+"""The simulator's state topics: one publisher each, messages allocated once and filled in place.
+
+At the start t_k of every control step: /clock, /sim/normal_forces (contact of step k),
+/sim/cm_odom and /sim/joint_states (efforts of step k at t_k) every step, /sim/base_odom every
+``base_odom_period``, /sim/markers every ``marker_period`` sim seconds; /clock also at every
+RK4 sub-step; /sim/status on change.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
+from geometry_msgs.msg import Point
+from nav_msgs.msg import Odometry
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import JointState
+from snake_msgs.msg import NormalForces
+from visualization_msgs.msg import Marker, MarkerArray
+
+from snake_sim.control_step import Physics
+from snake_sim.kinematics import joint_positions, link_angles
+from snake_sim.message_fields import (
+    joint_names,
+    set_stamp,
+    stamp_fields,
+    to_bool_list,
+    to_float_seq,
+    yaw_quaternion,
+)
+from snake_sim.node_runner import counted_publisher
+from snake_sim.qos import CLOCK_QOS, STATE_QOS, STATUS_QOS
+
+
+class StatePublisher:
+    """Publishes the simulator's state topics for ``node`` (a robot of physics.robot.n links)."""
+
+    def __init__(self, node, physics: Physics) -> None:
+        self.node, self.physics, self.n = node, physics, physics.robot.n
+        topics = (('/clock', ClockMsg, CLOCK_QOS), ('/sim/joint_states', JointState, STATE_QOS),
+                  ('/sim/normal_forces', NormalForces, STATE_QOS),
+                  ('/sim/base_odom', Odometry, STATE_QOS), ('/sim/cm_odom', Odometry, STATE_QOS),
+                  ('/sim/markers', MarkerArray, STATE_QOS),
+                  ('/sim/status', DiagnosticStatus, STATUS_QOS))
+        self.pubs = {t: counted_publisher(node, cls, t, qos) for t, cls, qos in topics}
+        self.js = JointState(name=joint_names(self.n))
+        self.nf, self.clock = NormalForces(), ClockMsg()
+        self.base, self.cmo = Odometry(), Odometry()
+        for o, child in ((self.base, 'head'), (self.cmo, 'cm')):
+            o.header.frame_id, o.child_frame_id = 'world', child
+        self._zeros = np.zeros(self.n - 1)
+        self.next_marker_t = self.next_base_t = 0.0
+
+    LEVELS = {'ok': DiagnosticStatus.OK, 'warn': DiagnosticStatus.WARN,
+              'error': DiagnosticStatus.ERROR}
+
+    def status(self, level: str, message: str, k: int, t: float) -> None:
+        """/sim/status at level 'ok', 'warn' or 'error', with the step and time."""
+        s = DiagnosticStatus(level=self.LEVELS[level], name='simulator', message=message,
+                             hardware_id='snake_sim')
+        s.values = [KeyValue(key='step', value=str(k)), KeyValue(key='t', value=f'{t:.6f}')]
+        self.pubs['/sim/status'].publish(s)
+
+    def publish_clock(self, t: float) -> None:
+        self.clock.clock.sec, self.clock.clock.nanosec = stamp_fields(t)
+        self.pubs['/clock'].publish(self.clock)
+
+    def publish(self, k: int, t: float, y: np.ndarray, tau: np.ndarray, contact, step) -> None:
+        """State y at time t with the yaw torques tau and the contact ``step`` of step k
+        (``step``: an object with p, grounded, tau_hat and fallback)."""
+        n2, v = self.n + 2, self.node.values
+        cm = self.physics.cm(y)
+        self.publish_clock(t)
+        nf = self.nf
+        set_stamp(nf.header.stamp, t)
+        nf.step, nf.fallback, nf.c_xo, nf.c_yo = (k, step.fallback, self.physics.c_xo,
+                                                  self.physics.c_yo)
+        nf.p, nf.grounded = to_float_seq(contact.p), to_bool_list(step.grounded)
+        self.pubs['/sim/normal_forces'].publish(nf)
+        odoms = [(self.cmo, '/sim/cm_odom', cm, self.physics.cm_velocity(y), None, 0.0)]
+        if v['base_odom_period'] <= 0 or t >= self.next_base_t - 1e-9:
+            self.next_base_t = t + v['base_odom_period']
+            odoms.insert(0, (self.base, '/sim/base_odom', y[:2], y[n2:n2 + 2], y[2],
+                             y[n2 + 2]))
+        for o, _, pos, vel, yaw, rate in odoms:
+            set_stamp(o.header.stamp, t)
+            o.pose.pose.position.x, o.pose.pose.position.y = float(pos[0]), float(pos[1])
+            if yaw is not None:
+                qo = o.pose.pose.orientation
+                qo.x, qo.y, qo.z, qo.w = yaw_quaternion(float(yaw))
+            o.twist.twist.linear.x, o.twist.twist.linear.y = float(vel[0]), float(vel[1])
+            o.twist.twist.angular.z = float(rate)
+        for o, topic, *_ in odoms:
+            self.pubs[topic].publish(o)
+        js = self.js
+        set_stamp(js.header.stamp, t)
+        js.position = to_float_seq(np.concatenate((y[3:n2], self._zeros)))
+        js.velocity = to_float_seq(np.concatenate((y[n2 + 3:2 * n2], self._zeros)))
+        js.effort = to_float_seq(np.concatenate((tau, step.tau_hat)))
+        self.pubs['/sim/joint_states'].publish(js)
+        if v['marker_period'] > 0 and t >= self.next_marker_t - 1e-9:
+            self.next_marker_t = t + v['marker_period']
+            self.publish_markers(t, y, cm, step.grounded)
+
+    def publish_markers(self, t: float, y: np.ndarray, cm: np.ndarray,
+                        grounded: np.ndarray) -> None:
+        n = self.n
+        pts = joint_positions(y[0], y[1], link_angles(y[2], y[3:n + 2]), self.physics.robot.l)
+        pts = np.asarray(pts)
+        if pts.shape[0] != n + 1:
+            pts = pts.T
+        arr = MarkerArray()
+        for mid, (sel, width, rgb) in enumerate(((grounded, 0.02, (0.1, 0.6, 0.1)),
+                                                 (~grounded, 0.008, (0.9, 0.4, 0.0)))):
+            m = Marker(ns='body', id=mid, type=Marker.LINE_LIST, action=Marker.ADD)
+            m.header.frame_id = 'world'
+            set_stamp(m.header.stamp, t)
+            m.scale.x = width
+            m.color.r, m.color.g, m.color.b, m.color.a = (*rgb, 1.0)
+            m.pose.orientation.w = 1.0
+            ends = pts[np.column_stack((np.flatnonzero(sel), np.flatnonzero(sel) + 1))
+                       .reshape(-1)].tolist()
+            m.points = [Point(x=px, y=py) for px, py, *_ in ends]
+            arr.markers.append(m)
+        c = Marker(ns='cm', id=2, type=Marker.SPHERE, action=Marker.ADD)
+        c.header.frame_id = 'world'
+        set_stamp(c.header.stamp, t)
+        c.pose.position.x, c.pose.position.y = float(cm[0]), float(cm[1])
+        c.pose.orientation.w = 1.0
+        c.scale.x = c.scale.y = c.scale.z = 0.03
+        c.color.r, c.color.b, c.color.a = 0.2, 0.9, 1.0
+        arr.markers.append(c)
+        self.pubs['/sim/markers'].publish(arr)

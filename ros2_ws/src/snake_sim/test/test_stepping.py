@@ -1,0 +1,132 @@
+"""The simulator's stepping without ROS: lockstep handshake, fallback, conflicts, closing target."""
+
+import numpy as np
+import pytest
+from snake_sim.commands import Target, Torques
+from snake_sim.control_step import Physics
+from snake_sim.robot import Robot
+from snake_sim.stepping import CONFLICT_EXIT, Stepper
+from test_commands import pitch_torques, yaw_targets
+
+N = 16
+
+
+class Out:
+    def __init__(self) -> None:
+        self.states, self.clocks, self.statuses = [], [], []
+
+    def publish(self, k, t, y, tau, contact, step_contact) -> None:
+        self.states.append((k, t, step_contact.fallback))
+
+    def publish_clock(self, t) -> None:
+        self.clocks.append(t)
+
+    def status(self, level, message, k, t) -> None:
+        self.statuses.append((level, message))
+
+
+class Log:
+    def __init__(self) -> None:
+        self.lines = []
+
+    def info(self, m, **kw) -> None:
+        self.lines.append(('info', m))
+
+    def warning(self, m, **kw) -> None:
+        self.lines.append(('warn', m))
+
+    def error(self, m, **kw) -> None:
+        self.lines.append(('error', m))
+
+
+VALUES = dict(max_ahead=1000, torque_timeout=3600.0, command_timeout=2.0, mode='lockstep',
+              control_period=0.01, force_residual_tol=1e-6)
+
+
+def stepper(**values) -> tuple[Stepper, Out, Log]:
+    robot = Robot(n=N)
+    out, log = Out(), Log()
+    s = Stepper(Physics(robot, 0.1, 0.5, 400.0, 40.0, 0.01), {**VALUES, **values}, out, log,
+                {})
+    return s, out, log
+
+
+def give_target(s: Stepper, msg) -> None:
+    target = s.accept('/gait/yaw_targets', lambda: Target(msg, N), s.cmd.targets)
+    if target is not None:
+        s.on_target(target)
+    s.advance()
+
+
+def give_torques(s: Stepper, msg) -> None:
+    s.accept('/torque/pitch_torques', lambda: Torques(msg, s.physics.robot, 1e-6),
+             s.cmd.torques)
+    s.advance()
+
+
+def test_a_step_waits_for_both_targets_and_its_torques() -> None:
+    s, out, _ = stepper()
+    give_target(s, yaw_targets(0))
+    give_torques(s, pitch_torques(yaw_targets(0)))
+    assert s.k == 0 and not out.states  # target 1 missing
+    give_target(s, yaw_targets(1))
+    assert s.k == 1 and out.states == [(0, 0.0, False)]
+    assert s.t == pytest.approx(0.01)
+    give_target(s, yaw_targets(2))
+    assert s.k == 1 and s.cmd.missing(1) == ['PitchTorques 1 from /torque']
+
+
+def test_missing_torques_fall_back_once_then_recover() -> None:
+    s, out, log = stepper(torque_timeout=0.0)
+    for k in range(3):
+        give_target(s, yaw_targets(k))
+    assert s.k == 2 and [st[2] for st in out.states] == [True, True]
+    assert [lv for lv, _ in out.statuses].count('warn') == 1
+    give_torques(s, pitch_torques(yaw_targets(2)))
+    give_target(s, yaw_targets(3))
+    assert out.states[-1] == (2, pytest.approx(0.02), False)
+    assert out.statuses[-1] == ('ok', 'recovered: valid pitch torques')
+
+
+def test_torques_for_another_shape_are_not_used() -> None:
+    s, out, _ = stepper(torque_timeout=0.0)
+    give_target(s, yaw_targets(0))
+    other = pitch_torques(yaw_targets(5))  # step 5's shape, sent as step 0
+    other.step = 0
+    give_torques(s, other)
+    assert 0 in s.cmd.torques
+    give_target(s, yaw_targets(1))
+    assert out.states[0][2] is True
+    assert 'for another shape' in out.statuses[-1][1]
+
+
+def test_conflicting_targets_are_refused_and_mark_the_run() -> None:
+    s, out, log = stepper()
+    give_target(s, yaw_targets(0))
+    hostile = yaw_targets(0)
+    hostile.phi = (np.asarray(hostile.phi) + 0.05).tolist()
+    give_target(s, hostile)
+    assert s.exit_code == CONFLICT_EXIT
+    assert out.statuses[-1][0] == 'error' and 'conflicting' in out.statuses[-1][1]
+    assert np.array_equal(s.cmd.targets.get(0).ref[0], yaw_targets(0).phi)
+
+
+def test_malformed_and_far_commands_are_dropped_with_a_warning() -> None:
+    s, _, log = stepper(max_ahead=10)
+    bad = yaw_targets(0)
+    bad.dt = -1.0
+    give_target(s, bad)
+    give_target(s, yaw_targets(50))
+    assert s.y is None and len(s.cmd.targets) == 0
+    warned = [m for lv, m in log.lines if lv == 'warn']
+    assert warned[0].startswith('dropped /gait/yaw_targets: dt:')
+    assert 'max_ahead is 10' in warned[1]
+
+
+def test_the_closing_target_ends_the_run_at_its_time() -> None:
+    s, out, _ = stepper(torque_timeout=0.0)
+    give_target(s, yaw_targets(0))
+    last = yaw_targets(1, dt=0.0, last=True)
+    give_target(s, last)
+    assert s.finished and out.states[-1][:2] == (1, 0.01)
+    assert out.statuses[-1][1].startswith('finished at t=0.010000 s after 1 steps')
