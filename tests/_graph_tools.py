@@ -116,12 +116,13 @@ class ManualGraph:
             return ''
 
     def start(self, name: str) -> subprocess.Popen:
+        from snake_gait_controller.processes import start
+
         self.starts[name] += 1
         with open(self.log_path(name), 'ab') as log:
             log.write(f'=== start {self.starts[name]}: {" ".join(self.command(name))}\n'.encode())
             log.flush()
-            p = subprocess.Popen(self.command(name), env=self.env, stdout=log,
-                                 stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
+            p = start(self.command(name), self.env, log)  # dies with the test process
         self.procs[name] = p
         return p
 
@@ -311,3 +312,30 @@ def cpu_burners(count: int = 2) -> Iterator[list[subprocess.Popen]]:
                 p.kill()
         for p in procs:
             p.wait()
+
+
+# ---------------------------------------------------------------- processes of a run
+
+
+def pids_with(text: str, exclude: tuple[int, ...] = ()) -> list[int]:
+    """Processes whose command line contains ``text`` (a run folder: every node's arguments
+    name it), this process and ``exclude`` left out."""
+    out = []
+    for entry in Path('/proc').iterdir():
+        if not entry.name.isdigit() or int(entry.name) in (os.getpid(), *exclude):
+            continue
+        try:
+            cmdline = (entry / 'cmdline').read_bytes().replace(b'\0', b' ').decode(
+                errors='replace')
+        except OSError:
+            continue
+        if text in cmdline:
+            out.append(int(entry.name))
+    return out
+
+
+def launcher(args: list[str], env: dict | None = None, **kw) -> subprocess.Popen:
+    """python -m snake_gait_controller.launcher ARGS, output captured."""
+    return subprocess.Popen([sys.executable, '-m', 'snake_gait_controller.launcher', *args],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            stdin=subprocess.DEVNULL, env=env, **kw)

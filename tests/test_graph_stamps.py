@@ -39,7 +39,7 @@ def _step_stamps(msgs: dict) -> list[int]:
 
 
 def _integration_step_default() -> float:
-    from snake_sim.simulator_node import simulator_params
+    from snake_sim.simulator_params import simulator_params
     return next(p.default for p in simulator_params() if p.name == 'integration_step')
 
 

@@ -4,62 +4,60 @@
     s = run_graph('sidewinding', 1.0, 5.0, 0.1, 0.5, run_dir='runs/x')
     s['speed'], s['efficiency'], s['bag'], s['wall_time']
 
-The installed executables (``<prefix>/lib/<pkg>/<exe>`` of the AMENT_PREFIX_PATH entries:
-simulator, gait, torque, energy_monitor) start as subprocesses with ``--ros-args -p ...`` on a
-private graph: their own ROS_DOMAIN_ID and ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST.
-
-Domain id: ``domain_id`` when given; otherwise one in 40-99 (DOMAIN_RANGE) that is free:
-reserved through domain_coordinator when importable (asked for ids in that range only: its
-default hands out 1, 2, ... which tools and other test graphs use; an id it returns outside the
-range is not kept), and whose RTPS discovery port is not bound on this machine.
+The installed executables (processes.find_executable: simulator, gait, torque, energy_monitor)
+start as subprocesses with ``--ros-args -p ...`` (graph_params.graph_params, checked against
+the nodes' tables first) on a private graph: their own ROS_DOMAIN_ID (domains.py) and
+ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST; ROS_LOG_DIR defaults to run_dir/logs/ros. They die
+with the launcher, whatever kills it (processes.py).
 
 The energy monitor ends the run after ``periods`` gait periods (t_end = periods 2 pi/omega
 exactly: the gait shortens the last control step) and writes run_dir/summary.json beside
 run_dir/bag; the other nodes then get SIGINT (SIGTERM, SIGKILL after ``stop_timeout``).
+A run counts only when it is clean: the summary says ``complete`` and every node exited 0
+(the simulator and the torque node exit 3 after refusing conflicting commands). Otherwise the
+summary gets ``clean: false`` and ``faults``, and UncleanRunError is raised.
 Logs: run_dir/logs/<node>.log; every node writes the number of messages it published per
 topic to run_dir/logs/<node>.counts.json on its way out (parameter counts_path), returned as
 ``published`` = {node: {topic: count}}.
 
 Command line (scripts/demo.sh):  python -m snake_gait_controller.launcher --gait sidewinding
---alpha 1 --omega 5 --env f --run-dir runs/demo [--mode lockstep] [--json]
+--alpha 1 --omega 5 --env f --run-dir runs/demo [--mode lockstep] [--json]. Exit codes: 0 a
+clean run, 1 a run that failed or is not clean, 2 bad input (one line naming the argument and
+its range, before anything starts), 130 Ctrl-C, 143 SIGTERM.
 """
 
 from __future__ import annotations
 
 import argparse
-import contextlib
 import json
-import math
 import os
-import random
+import re
 import signal
-import socket
-import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
-NODES = (  # (name, package, executable); started in this order
-    ('energy_monitor', 'snake_gait_controller', 'energy_monitor'),
-    ('torque', 'snake_gait_controller', 'torque'),
-    ('simulator', 'snake_sim', 'simulator'),
-    ('gait', 'snake_gait_controller', 'gait'),
-)
+from snake_sim.parameters import ParameterError
+
+from snake_gait_controller.domains import domain
+from snake_gait_controller.graph_params import NODES, check_graph_params, graph_params
+from snake_gait_controller.processes import find_executable, start, stop_processes
+
+__all__ = ['GraphError', 'UncleanRunError', 'find_executable', 'graph_params', 'ros_args',
+           'run_graph', 'stop_processes', 'main']
 
 
 class GraphError(RuntimeError):
     """The run did not finish: a node died, or the timeout expired. Message has log tails."""
 
 
-def find_executable(package: str, exe: str) -> Path:
-    """<prefix>/lib/<package>/<exe> of the first AMENT_PREFIX_PATH entry that has it."""
-    for prefix in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep):
-        if prefix:
-            path = Path(prefix) / 'lib' / package / exe
-            if path.is_file() and os.access(path, os.X_OK):
-                return path
-    raise FileNotFoundError(f'{package}/{exe} not found under AMENT_PREFIX_PATH: '
-                            'run scripts/setup.sh and source scripts/env.sh')
+class UncleanRunError(GraphError):
+    """The run finished but is not a clean complete run; ``summary`` says why (faults)."""
+
+    def __init__(self, message: str, summary: dict) -> None:
+        super().__init__(message)
+        self.summary = summary
 
 
 def _value(v) -> str:
@@ -80,97 +78,6 @@ def ros_args(params: dict) -> list[str]:
     return out
 
 
-DOMAIN_RANGE = range(40, 100)  # ROS_DOMAIN_IDs the launcher picks from
-
-
-def _dds_port_free(d: int) -> bool:
-    """True when the unicast discovery port of participant 0 of domain d is not bound."""
-    port = 7400 + 250 * d + 10  # RTPS: PB + DG * d + d1
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-        try:
-            s.bind(('', port))
-        except OSError:
-            return False
-    return True
-
-
-def _candidate_ids() -> list[int]:
-    ids = list(DOMAIN_RANGE)
-    random.shuffle(ids)
-    return ids
-
-
-def _free_domain_id() -> int:
-    """A ROS_DOMAIN_ID in 40-99 whose discovery port is free on this machine."""
-    for d in _candidate_ids():
-        if _dds_port_free(d):
-            return d
-    return random.choice(DOMAIN_RANGE)
-
-
-class _RangeSelector:
-    """domain_coordinator selector: ids of DOMAIN_RANGE in random order, DDS-free ones first."""
-
-    def __init__(self) -> None:
-        ids = _candidate_ids()
-        free = [d for d in ids if _dds_port_free(d)]
-        self._ids = free + [d for d in ids if d not in free]
-        self._i = 0
-
-    def __call__(self) -> int:
-        d = self._ids[self._i % len(self._ids)]
-        self._i += 1
-        return d
-
-
-@contextlib.contextmanager
-def _domain(domain_id: int | None):
-    """The domain id of one run (see the module docstring), reserved while the run lasts."""
-    if domain_id is not None:
-        yield int(domain_id)
-        return
-    try:
-        from domain_coordinator import domain_id as coordinated
-    except ImportError:
-        yield _free_domain_id()
-        return
-    # domain_coordinator's context manager swallows an OSError raised inside it and then
-    # fails; keep the run's own errors out of it and raise them after it closed.
-    error = None
-    with coordinated(_RangeSelector()) as d:
-        d = int(d)
-        try:
-            yield d if d in DOMAIN_RANGE else _free_domain_id()
-        except BaseException as exc:  # noqa: BLE001 - re-raised below, unchanged
-            error = exc
-    if error is not None:
-        raise error
-
-
-def graph_params(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T: float,
-                 links: int, periods: float, control_period: float, mode: str,
-                 bag_path: Path, summary_path: Path, storage: str) -> dict[str, dict]:
-    """Parameters of each node for one run."""
-    duration = periods * 2.0 * math.pi / omega
-    common = {'links': int(links), 'control_period': float(control_period), 'mode': mode}
-    return {
-        'simulator': {**common, 'c_xo': float(c_xo), 'c_yo': float(c_yo),
-                      'wait_for': 'energy_monitor'},
-        # sim time only where a node reads its clock: the free-run gait (a sim-time timer) and
-        # the energy monitor (which records /clock anyway). In lockstep the gait is paced by
-        # /sim/normal_forces and the torque node never reads a clock: every /clock subscriber
-        # is one more delivery (and wake-up) per integration sub-step on the simulator's path.
-        'gait': {**common, 'use_sim_time': mode == 'free_run',
-                 'wait_for': 'simulator,torque,energy_monitor',
-                 'gait': gait, 'alpha': float(alpha),
-                 'omega': float(omega), 'T': float(T), 'duration': duration},
-        'torque': {'links': int(links), 'use_sim_time': False},
-        'energy_monitor': {'links': int(links), 'use_sim_time': True,
-                           'bag_path': str(bag_path), 'storage': storage,
-                           'duration': duration, 'summary_path': str(summary_path)},
-    }
-
-
 def _tail(path: Path, lines: int = 15) -> str:
     try:
         return '\n'.join(path.read_text(errors='replace').splitlines()[-lines:])
@@ -178,20 +85,18 @@ def _tail(path: Path, lines: int = 15) -> str:
         return ''
 
 
-def stop_processes(procs: dict, timeout: float) -> dict[str, int]:
-    """SIGINT every live process, then SIGTERM, then SIGKILL; return exit codes."""
-    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
-        live = [p for p in procs.values() if p.poll() is None]
-        if not live:
-            break
-        for p in live:
-            with contextlib.suppress(ProcessLookupError):
-                p.send_signal(sig)
-        deadline = time.monotonic() + timeout
-        for p in live:
-            with contextlib.suppress(subprocess.TimeoutExpired):
-                p.wait(max(0.0, deadline - time.monotonic()))
-    return {name: p.wait() for name, p in procs.items()}
+def new_run_dir(parent: Path = Path('runs')) -> Path:
+    """A new, unique run folder runs/<date>-<time>-<random> (two runs in one second differ)."""
+    parent.mkdir(parents=True, exist_ok=True)
+    return Path(tempfile.mkdtemp(prefix=time.strftime('%Y%m%d-%H%M%S-'), dir=parent))
+
+
+def _faults(summary: dict, codes: dict[str, int]) -> list[str]:
+    faults = [] if summary.get('complete') is True else [
+        'the run was cut short: the summary is not complete']
+    faults += [f'{name} exit {rc}' + (' (conflicting commands refused)' if rc == 3 else '')
+               for name, rc in codes.items() if rc > 0]
+    return faults
 
 
 def run_graph(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T: float = 2.0,
@@ -205,18 +110,27 @@ def run_graph(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T
     The returned dict is summary.json plus: run_dir, bag, summary_path, logs (node -> path),
     domain_id, wall_time (launch to summary, s), returncodes (node -> exit code), published
     (node -> {topic: messages published}, from run_dir/logs/<node>.counts.json; {} for a node
-    that wrote none).
-    Raises GraphError when a node exits early or the run exceeds ``timeout`` wall seconds,
+    that wrote none), clean (True).
+    Raises ParameterError for bad input (before anything starts), GraphError when a node exits
+    early or the run exceeds ``timeout`` wall seconds, UncleanRunError when it ended unclean,
     FileNotFoundError when the executables are not built.
     """
-    if run_dir is None:
-        run_dir = Path('runs') / time.strftime('%Y%m%d-%H%M%S')
-    run_dir = Path(run_dir).resolve()
-    run_dir.mkdir(parents=True, exist_ok=True)
-    bag_path, summary_path, log_dir = run_dir / 'bag', run_dir / 'summary.json', run_dir / 'logs'
-    if bag_path.exists():
-        raise FileExistsError(f'{bag_path} exists: give a new run_dir')
-    log_dir.mkdir(exist_ok=True)
+    if not (timeout > 0 and stop_timeout > 0):
+        raise ParameterError(f"parameter 'timeout' must be in (0, inf) s; got {timeout!r}")
+    params = graph_params(gait, alpha, omega, c_xo, c_yo, T, links, periods, control_period,
+                          mode, 'bag', 'summary.json', storage)
+    check_graph_params(params, periods)
+    try:
+        run_dir = (new_run_dir() if run_dir is None else Path(run_dir)).resolve()
+        run_dir.mkdir(parents=True, exist_ok=True)
+        bag_path, summary_path = run_dir / 'bag', run_dir / 'summary.json'
+        log_dir = run_dir / 'logs'
+        if bag_path.exists():
+            raise ParameterError(f"parameter 'run_dir' must be a new folder: {bag_path} exists")
+        log_dir.mkdir(exist_ok=True)
+    except OSError as exc:
+        raise ParameterError(f"parameter 'run_dir' must be a folder this user can create and "
+                             f"write: {exc.filename}: {exc.strerror}") from None
     params = graph_params(gait, alpha, omega, c_xo, c_yo, T, links, periods, control_period,
                           mode, bag_path, summary_path, storage)
     counts = {name: log_dir / f'{name}.counts.json' for name, _, _ in NODES}
@@ -227,11 +141,12 @@ def run_graph(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T
         params[node].update(extra)
     exes = {name: find_executable(pkg, exe) for name, pkg, exe in NODES}
 
-    with _domain(domain_id) as dom:
+    with domain(domain_id) as dom:
         env = dict(os.environ, ROS_DOMAIN_ID=str(dom), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
                    PYTHONUNBUFFERED='1')
         env.pop('ROS_LOCALHOST_ONLY', None)
-        procs: dict[str, subprocess.Popen] = {}
+        env.setdefault('ROS_LOG_DIR', str(log_dir / 'ros'))  # HOME may be read-only
+        procs: dict = {}
         logs = {name: log_dir / f'{name}.log' for name, _, _ in NODES}
         t0 = time.monotonic()
         try:
@@ -239,9 +154,7 @@ def run_graph(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T
                 cmd = [str(exes[name]), *ros_args(params[name])]
                 (log_dir / f'{name}.cmd').write_text(' '.join(cmd) + '\n')
                 with open(logs[name], 'wb') as log:
-                    procs[name] = subprocess.Popen(cmd, env=env, stdout=log,
-                                                   stderr=subprocess.STDOUT,
-                                                   stdin=subprocess.DEVNULL)
+                    procs[name] = start(cmd, env, log)
             monitor = procs['energy_monitor']
             deadline = t0 + timeout
             while monitor.poll() is None:
@@ -264,7 +177,13 @@ def run_graph(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T
     summary.update(run_dir=str(run_dir), bag=str(bag_path), summary_path=str(summary_path),
                    logs={k: str(v) for k, v in logs.items()}, domain_id=dom, wall_time=wall,
                    returncodes=codes, published={k: _read_counts(v) for k, v in counts.items()})
+    faults = _faults(summary, codes)
+    summary['clean'] = not faults
+    if faults:
+        summary['faults'] = faults
     summary_path.write_text(json.dumps(summary) + '\n')
+    if faults:
+        raise UncleanRunError(f"run not clean: {'; '.join(faults)} (see {log_dir})", summary)
     return summary
 
 
@@ -284,12 +203,38 @@ def _failure(what: str, names: list[str], procs: dict, logs: dict) -> str:
     return '\n'.join(parts)
 
 
+def _flag(message: str) -> str:
+    """"parameter 'c_xo' ..." -> "--c-xo: parameter 'c_xo' ..." (the argument to fix)."""
+    m = re.search(r"parameter '(\w+)'", message)
+    return f"--{m.group(1).replace('_', '-')}: {message}" if m else message
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with a one-line error (and exit code 2)."""
+
+    def error(self, message: str):
+        self.exit(2, f'launcher: error: {message} (see --help)\n')
+
+
+def _domain_id(text: str) -> int:
+    value = int(text)
+    if not 0 <= value <= 232:
+        raise argparse.ArgumentTypeError(f'must be in [0, 232]; got {value}')
+    return value
+
+
+def _on_sigterm(signum, frame) -> None:
+    raise SystemExit(128 + signum)  # unwinds run_graph's finally: the nodes are stopped
+
+
 def main(argv: list[str] | None = None) -> int:
     from snake_sim.environments import ENVIRONMENTS
 
-    ap = argparse.ArgumentParser(prog='python -m snake_gait_controller.launcher',
+    from snake_gait_controller.grounding import GAITS
+
+    ap = _Parser(prog='python -m snake_gait_controller.launcher',
                                  description='Run one case through the ROS 2 graph.')
-    ap.add_argument('--gait', default='sidewinding')
+    ap.add_argument('--gait', choices=GAITS, default='sidewinding')
     ap.add_argument('--alpha', type=float, default=1.0)
     ap.add_argument('--omega', type=float, default=5.0)
     ap.add_argument('--env', choices=sorted(ENVIRONMENTS), default=None,
@@ -303,7 +248,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--mode', choices=('lockstep', 'free_run'), default='lockstep')
     ap.add_argument('--storage', choices=('mcap', 'sqlite3'), default='mcap')
     ap.add_argument('--run-dir', default=None)
-    ap.add_argument('--domain-id', type=int, default=None)
+    ap.add_argument('--domain-id', type=_domain_id, default=None, help='in [0, 232]')
     ap.add_argument('--timeout', type=float, default=180.0)
     ap.add_argument('--json', action='store_true', help='print the summary as one JSON line')
     a = ap.parse_args(argv)
@@ -313,14 +258,22 @@ def main(argv: list[str] | None = None) -> int:
         c_xo, c_yo = a.c_xo, a.c_yo
     else:
         c_xo, c_yo = ENVIRONMENTS[a.env or 'f']
+    for sig in (signal.SIGTERM, signal.SIGHUP):
+        signal.signal(sig, _on_sigterm)
     try:
         s = run_graph(a.gait, a.alpha, a.omega, c_xo, c_yo, T=a.T, links=a.links,
                       periods=a.periods, control_period=a.control_period, mode=a.mode,
                       run_dir=a.run_dir, domain_id=a.domain_id, storage=a.storage,
                       timeout=a.timeout)
-    except (GraphError, FileNotFoundError, FileExistsError) as exc:
+    except ParameterError as exc:
+        sys.stderr.write(f'launcher: error: {_flag(str(exc))}\n')
+        return 2
+    except (GraphError, FileNotFoundError, OSError) as exc:
         sys.stderr.write(f'launcher: error: {exc}\n')
         return 1
+    except KeyboardInterrupt:
+        sys.stderr.write('launcher: interrupted: the nodes were stopped\n')
+        return 130
     if a.json:
         print(json.dumps(s))
     else:

@@ -2,20 +2,13 @@
 
 A :class:`Param` carries its default, description and allowed values; :func:`declare_parameters`
 declares a table on a node (the closed range goes into the ParameterDescriptor, so tools show it)
-and refuses invalid run-time values with the same one-line message as at start-up.
+and refuses invalid run-time values with the same one-line message as at start-up. rclpy is
+imported only to declare, so the launcher checks its arguments against the same tables.
 """
 
 from __future__ import annotations
 
 import math
-
-from rcl_interfaces.msg import (
-    FloatingPointRange,
-    IntegerRange,
-    ParameterDescriptor,
-    SetParametersResult,
-)
-from rclpy.exceptions import ParameterException
 
 from snake_sim.robot import N_LINKS_RANGE, Robot
 
@@ -73,6 +66,8 @@ class Param:
                                      f"got {value!r}")
 
     def descriptor(self):
+        from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+
         text = f'{self.description} ({self.allowed()})'
         d = ParameterDescriptor(description=text, read_only=self.read_only)
         if isinstance(self.default, float) and self.lo is not None and self.hi is not None:
@@ -93,6 +88,9 @@ def declare_parameters(node, params: list[Param], cross_check=None) -> dict:
     message. ``cross_check(values) -> None`` may raise ParameterError for relations between
     parameters (e.g. alpha < links/(4T)); it sees the values as they would be after the set.
     """
+    from rcl_interfaces.msg import SetParametersResult
+    from rclpy.exceptions import ParameterException
+
     table = {p.name: p for p in params}
     values = {}
     for p in params:

@@ -1,0 +1,88 @@
+"""The node parameters of one run, built in one place for launcher.py and launch/snake.launch.py,
+and checked against the nodes' own parameter tables before anything starts (no rclpy).
+
+The run's work is bounded: at most MAX_STEPS control steps (periods 2 pi / omega / control
+period), so a run with a huge ``periods`` or a tiny ``omega`` is refused up front.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from snake_sim.parameters import Param, ParameterError
+from snake_sim.simulator_params import simulator_params
+
+from snake_gait_controller.gait_params import check_gait_values, gait_params
+
+NODES = (  # (name, package, executable); started in this order
+    ('energy_monitor', 'snake_gait_controller', 'energy_monitor'),
+    ('torque', 'snake_gait_controller', 'torque'),
+    ('simulator', 'snake_sim', 'simulator'),
+    ('gait', 'snake_gait_controller', 'gait'),
+)
+MAX_STEPS = 1_000_000  # control steps of one run at most (100 min of sim time at 10 ms)
+
+
+def run_steps(periods: float, omega: float, control_period: float) -> float:
+    """Control steps of a run of ``periods`` gait periods (t_end = periods 2 pi / omega)."""
+    return periods * 2.0 * math.pi / omega / control_period
+
+
+def check_run(periods: float, omega: float, control_period: float) -> None:
+    """Raise ParameterError unless the run ends, within MAX_STEPS control steps."""
+    if not (math.isfinite(periods) and periods > 0):
+        raise ParameterError(f"parameter 'periods' must be in (0, inf) (a run that ends); "
+                             f"got {periods!r}")
+    if omega > 0 and control_period > 0 and not run_steps(periods, omega,
+                                                          control_period) <= MAX_STEPS:
+        p_max = MAX_STEPS * control_period * omega / (2.0 * math.pi)
+        raise ParameterError(f"parameter 'periods' must be in (0, {p_max:.6g}] for omega="
+                             f"{omega:g} and control_period={control_period:g} (at most "
+                             f"{MAX_STEPS:,} control steps); got {periods!r}")
+
+
+def graph_params(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T: float,
+                 links: int, periods: float, control_period: float, mode: str,
+                 bag_path: Path | str, summary_path: Path | str, storage: str) -> dict[str, dict]:
+    """Parameters of each node for one run (bag_path '': no bag, nobody waits for the
+    monitor)."""
+    duration = periods * 2.0 * math.pi / omega
+    common = {'links': int(links), 'control_period': float(control_period), 'mode': mode}
+    recording = bool(str(bag_path))
+    monitor = ',energy_monitor' if recording else ''
+    return {
+        'simulator': {**common, 'c_xo': float(c_xo), 'c_yo': float(c_yo),
+                      'wait_for': monitor.lstrip(',')},
+        # sim time only where a node reads its clock: the free-run gait (a sim-time timer) and
+        # the energy monitor (which records /clock anyway). In lockstep the gait is paced by
+        # /sim/normal_forces and the torque node never reads a clock: every /clock subscriber
+        # is one more delivery (and wake-up) per integration sub-step on the simulator's path.
+        'gait': {**common, 'use_sim_time': mode == 'free_run',
+                 'wait_for': 'simulator,torque' + monitor,
+                 'gait': gait, 'alpha': float(alpha),
+                 'omega': float(omega), 'T': float(T), 'duration': duration},
+        'torque': {'links': int(links), 'use_sim_time': False},
+        'energy_monitor': {'links': int(links), 'use_sim_time': True,
+                           'bag_path': str(bag_path), 'storage': storage,
+                           'duration': duration,
+                           **({'summary_path': str(summary_path)} if summary_path else {})},
+    }
+
+
+def _check_table(values: dict, table: list[Param]) -> None:
+    specs = {p.name: p for p in table}
+    for name, value in values.items():
+        if name in specs:
+            specs[name].check(value)
+
+
+def check_graph_params(params: dict[str, dict], periods: float) -> None:
+    """Raise ParameterError (naming the parameter and its range) for the first invalid value."""
+    gait = params['gait']
+    check_run(periods, gait['omega'], gait['control_period'])
+    _check_table(params['simulator'], simulator_params())
+    _check_table(gait, gait_params())
+    full = {p.name: p.default for p in gait_params()}
+    full.update(gait)
+    check_gait_values(full)
