@@ -6,15 +6,15 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
 # shellcheck disable=SC1091
-source "$ROOT/scripts/env.sh"
+source "$ROOT/scripts/env.sh" || { echo "[demo] scripts/env.sh failed (see above)" >&2; exit 1; }
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 
 mkdir -p "$ROOT/runs"
-RUN="$ROOT/runs/$(date +%Y%m%d-%H%M%S)"
+# a folder of its own, even for two demos started in the same second
+RUN="$(mktemp -d "$ROOT/runs/$(date +%Y%m%d-%H%M%S)-XXXXXX")"
 echo "[demo] check case through the lockstep graph -> $RUN"
 python -m snake_gait_controller.launcher --gait sidewinding --alpha 1.0 --omega 5.0 --env f \
-    --run-dir "$RUN" --json >"$RUN.launch.json" || { echo "[demo] graph run failed" >&2; exit 1; }
-mv "$RUN.launch.json" "$RUN/launch.json"
+    --run-dir "$RUN" --json >"$RUN/launch.json" || { echo "[demo] graph run failed" >&2; exit 1; }
 
 python - "$RUN/summary.json" <<'PY'
 import json, sys
@@ -30,11 +30,7 @@ print(f"t_end {s['t_end']:.9f} s, {s['steps']} control steps, fallback steps "
       f"(stepping {s['wall_time_steps']:.2f} s)")
 PY
 
-if python -c 'import snake_gait_controller.cli.analyze' 2>/dev/null; then
-    python -m snake_gait_controller.cli.analyze --plot "$RUN/bag" --out "$RUN" \
-        || echo "[demo] note: analyze --plot failed (see above)"
-else
-    echo "[demo] note: snake_gait_controller.cli.analyze not available yet: no plot"
-fi
+python -m snake_gait_controller.cli.analyze --plot "$RUN/bag" --out "$RUN" \
+    || echo "[demo] note: analyze --plot failed (see above)"
 echo "[demo] files: $RUN/summary.json  $RUN/bag  $RUN/logs/"
 ls "$RUN"

@@ -10,7 +10,53 @@
 # machine with apt ROS): sources /opt/ros/$ROS_DISTRO/setup.bash (ROS_DISTRO default jazzy),
 # then the workspace.
 #
-# Never exits or changes the options of the calling shell; returns non-zero on error.
+# Never exits or changes the options of the calling shell; returns non-zero, with one line on
+# stderr saying what to do, when anything fails. Works from a path with spaces.
+
+# Prepend value to the :-list variable $1 unless it is there already.
+_snake_env_prepend() {
+    local current
+    eval "current=\"\${$1:-}\""
+    case ":$current:" in
+        *":$2:"*) ;;
+        *) export "$1=$2${current:+:$current}" ;;
+    esac
+}
+
+# Apply one colcon .dsv file of the package installed at prefix $1 (file $2).
+_snake_env_dsv() {
+    local prefix="$1" file="$2" line kind rest var sub
+    if [ ! -r "$file" ]; then
+        echo "env.sh: cannot read $file: rebuild with 'bash scripts/setup.sh'" >&2
+        return 1
+    fi
+    while IFS= read -r line || [ -n "$line" ]; do
+        [ -z "$line" ] && continue
+        kind="${line%%;*}"
+        rest="${line#*;}"
+        case "$kind" in
+            source)  # x.sh and x.dsv describe the same: apply the .dsv
+                rest="${rest%.sh}"
+                rest="${rest%.dsv}.dsv"
+                if [ -f "$prefix/$rest" ]; then
+                    _snake_env_dsv "$prefix" "$prefix/$rest" || return 1
+                fi
+                ;;
+            prepend-non-duplicate | prepend-non-duplicate-if-exists)
+                var="${rest%%;*}"
+                sub="${rest#*;}"
+                if [ "$kind" = prepend-non-duplicate-if-exists ] && [ ! -e "$prefix/$sub" ]; then
+                    continue
+                fi
+                _snake_env_prepend "$var" "$prefix${sub:+/$sub}"
+                ;;
+            *)
+                echo "env.sh: $file: cannot apply '$line'" >&2
+                return 1
+                ;;
+        esac
+    done <"$file"
+}
 
 _snake_env_main() {
     local root venv ws distro
@@ -54,14 +100,21 @@ _snake_env_main() {
         fi
     fi
 
-    if [ -f "$ws/local_setup.sh" ]; then
-        # local_setup.sh finds its prefix from a path baked in at build time.
-        # shellcheck disable=SC1091
-        . "$ws/local_setup.sh" || return 1
-    else
+    # The workspace's environment, read from the packages' .dsv files (what colcon's
+    # local_setup.sh does, but quoted: colcon's script breaks on a path with spaces).
+    if [ ! -f "$ws/local_setup.sh" ]; then
         echo "env.sh: $ws/local_setup.sh is missing: run 'bash scripts/setup.sh' first" >&2
         return 1
     fi
+    local pkg
+    for pkg in snake_msgs snake_sim snake_gait_controller; do
+        if [ ! -f "$ws/$pkg/share/$pkg/package.dsv" ]; then
+            echo "env.sh: $ws/$pkg is not built: run 'bash scripts/setup.sh'" >&2
+            return 1
+        fi
+        _snake_env_dsv "$ws/$pkg" "$ws/$pkg/share/$pkg/package.dsv" || return 1
+    done
+    export COLCON_PREFIX_PATH="$ws${COLCON_PREFIX_PATH:+:$COLCON_PREFIX_PATH}"
 
     # The engine's matrices are tiny: threaded BLAS only spins (a 64-link SVD took 100 ms
     # instead of 1 ms on a loaded machine); one thread per process, sweeps use processes.
@@ -81,7 +134,7 @@ _snake_env_rc=$?
 case "$_snake_env_flags" in *e*) set -e ;; esac
 case "$_snake_env_flags" in *u*) set -u ;; esac
 unset _snake_env_flags
-unset -f _snake_env_main
+unset -f _snake_env_main _snake_env_dsv _snake_env_prepend
 # `return` works when sourced; the fallback keeps `bash scripts/env.sh` harmless.
 # shellcheck disable=SC2317
 return "$_snake_env_rc" 2>/dev/null || true

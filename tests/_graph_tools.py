@@ -103,8 +103,9 @@ class ManualGraph:
 
     def command(self, name: str) -> list[str]:
         from snake_gait_controller.launcher import ros_args
+        from snake_gait_controller.processes import command
 
-        return [str(self.exes[name]), *ros_args(self.params[name])]
+        return [*command(self.exes[name]), *ros_args(self.params[name])]
 
     def log_path(self, name: str) -> Path:
         return self.log_dir / f'{name}.log'
