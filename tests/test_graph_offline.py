@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import pytest
@@ -27,10 +28,27 @@ def _compare(s: dict, case: dict) -> dict:
     return ref
 
 
+RECORDED = {'speed': 0.1322, 'efficiency': 0.05996}  # README's figures of the check case:
+# a regression anchor taken from the offline engine, not an independent truth (the paper
+# gives no figure for this case)
+
+
 @pytest.mark.timeout(400)
-def test_check_case_speed_and_efficiency(check_run) -> None:
-    ref = _compare(check_run['summary'], CHECK)
-    assert abs(ref['speed'] - 0.1322) < 1e-4 and abs(ref['efficiency'] - 0.05996) < 1e-5
+def test_check_case_matches_offline_and_the_bag(check_run) -> None:
+    """Graph vs the offline engine (another stepping loop), and the summary's speed vs the
+    CM positions the simulator published (read from the bag, not from the monitor)."""
+    s = check_run['summary']
+    ref = _compare(s, CHECK)
+    odom = check_run['msgs']['/sim/cm_odom']
+    first, last = odom[0].pose.pose.position, odom[-1].pose.pose.position
+    t_last = odom[-1].header.stamp.sec + 1e-9 * odom[-1].header.stamp.nanosec
+    assert abs(t_last - s['t_end']) < 1e-6
+    distance = math.hypot(last.x - first.x, last.y - first.y)
+    assert distance > 0.1, 'the robot did not move'
+    assert abs(s['speed'] - distance / s['t_end']) < 1e-9 * s['speed']
+    assert abs(s['efficiency'] - distance / s['E_total']) < 1e-9 * s['efficiency']
+    assert abs(ref['speed'] - RECORDED['speed']) < 1e-4
+    assert abs(ref['efficiency'] - RECORDED['efficiency']) < 1e-5
 
 
 @pytest.mark.slow

@@ -162,6 +162,7 @@ class StepCommands:
         self.by_step: dict[int, object] = {}
         self.conflicts = 0
         self.first_conflict: int | None = None
+        self.rejected: set[int] = set()  # steps of malformed commands (dropped)
 
     def add(self, command) -> str | None:
         old = self.by_step.get(command.step)
@@ -188,6 +189,7 @@ class StepCommands:
     def prune_below(self, step: int) -> None:
         for old in [s for s in self.by_step if s < step]:
             del self.by_step[old]
+        self.rejected = {s for s in self.rejected if s >= step}
 
     def __len__(self) -> int:
         return len(self.by_step)

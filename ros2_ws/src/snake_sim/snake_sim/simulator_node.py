@@ -42,7 +42,8 @@ class SimulatorNode(Node):
         self.events_executor_safe = True  # wall timers only
         self.out = StatePublisher(self, self.physics)
         self.sim = Stepper(self.physics, v, self.out, self.get_logger(), topic_loggers(
-            self, ('/gait/yaw_targets', '/torque/pitch_torques')))
+            self, ('/gait/yaw_targets', '/torque/pitch_torques')),
+            lambda: self.count_publishers('/torque/pitch_torques') > 0)
         self.create_subscription(YawTargets, '/gait/yaw_targets', self.on_targets, COMMAND_QOS)
         self.create_subscription(PitchTorques, '/torque/pitch_torques', self.on_torques,
                                  COMMAND_QOS)
@@ -93,7 +94,7 @@ class SimulatorNode(Node):
     def on_torques(self, msg: PitchTorques) -> None:
         tol = self.values['force_residual_tol']
         if self.sim.accept('/torque/pitch_torques', lambda: Torques(msg, self.robot, tol),
-                           self.sim.cmd.torques) is not None:
+                           self.sim.cmd.torques, int(msg.step)) is not None:
             self._advance()
 
     def on_watchdog(self) -> None:

@@ -7,8 +7,10 @@ through ``out`` (an object with ``publish(k, t, y, tau, contact, step_contact)``
 and logs through ``log`` (an rclpy-like logger; ``topic_logs``: one per input topic).
 
 Lockstep: step k is integrated once :meth:`Commands.ready` has its targets and
-:meth:`Commands.contact` its contact (the fallback after ``torque_timeout`` wall seconds
-without pitch torques). A target with ``last`` set closes the run: the state at its time is
+:meth:`Commands.contact` its contact. Missing pitch torques are waited for as long as a torque
+node is in the graph (``torque_source()``), so a slow or loaded machine never changes the
+result; without one, or after malformed torques for the step, it falls back after
+``torque_timeout`` wall seconds. A target with ``last`` set closes the run: the state at its time is
 published and the Stepper idles. Free-run: :meth:`tick` steps ``control_period`` with the
 latest target at or before the sim time (Taylor extrapolation from it).
 """
@@ -29,10 +31,12 @@ CONFLICT_EXIT = 3  # exit code of a run in which conflicting commands were refus
 class Stepper:
     """The state of one simulated run and the rules that advance it."""
 
-    def __init__(self, physics: Physics, values: dict, out, log, topic_logs: dict) -> None:
+    def __init__(self, physics: Physics, values: dict, out, log, topic_logs: dict,
+                 torque_source=lambda: False) -> None:
         self.physics, self.values, self.out, self.log = physics, values, out, log
         self.topic_logs = topic_logs  # topic -> logger: throttled apart
         self.lockstep = values['mode'] == 'lockstep'
+        self.torque_source = torque_source  # () -> True while a torque node is in the graph
         self.cmd = Commands(physics.robot, values['max_ahead'])
         self.y, self.k, self.t, self.finished, self.fallback = None, 0, 0.0, False, False
         self.latest: Target | None = None
@@ -44,7 +48,7 @@ class Stepper:
     def status(self, level: str, message: str) -> None:
         self.out.status(level, message, self.k, self.t)
 
-    def accept(self, topic: str, build, store) -> object | None:
+    def accept(self, topic: str, build, store, step: int | None = None) -> object | None:
         """Validate a command (``build()``), store it; None (with a log line) if refused:
         malformed, too far ahead, or conflicting with the one already held for its step
         (None without a word for a step already integrated)."""
@@ -56,6 +60,8 @@ class Stepper:
             why = self.cmd.too_far(command.step, self.k) or store.add(command)
         except InvalidFieldError as exc:
             command, why = None, str(exc)
+            if step is not None:
+                store.rejected.add(step)  # that step may fall back: its command came, unusable
         if why is None:
             return command
         if why.startswith('conflicting'):
@@ -101,7 +107,8 @@ class Stepper:
             if self.ready_k != self.k:  # the torque timeout runs from here
                 self.ready_k, self.ready_since = self.k, time.monotonic()
             waited = time.monotonic() - self.ready_since >= self.values['torque_timeout']
-            if not self._set_contact(self.k, waited):
+            if not self._set_contact(self.k, waited and (
+                    self.k in self.cmd.torques.rejected or not self.torque_source())):
                 return
             self.step(target.t, target.ref, self.cmd.targets.get(self.k + 1).ref, target.dt)
 

@@ -130,3 +130,19 @@ def test_the_closing_target_ends_the_run_at_its_time() -> None:
     give_target(s, last)
     assert s.finished and out.states[-1][:2] == (1, 0.01)
     assert out.statuses[-1][1].startswith('finished at t=0.010000 s after 1 steps')
+
+
+def test_lockstep_waits_for_a_torque_node_in_the_graph_whatever_the_timeout() -> None:
+    s, out, _ = stepper(torque_timeout=0.0)
+    s.torque_source = lambda: True  # a torque node is there: slow, not gone
+    for k in range(3):
+        give_target(s, yaw_targets(k))
+    assert s.k == 0 and not out.states
+    bad = pitch_torques(yaw_targets(0))
+    bad.p = [-1.0] * N  # malformed torques for step 0: that step may fall back
+    s.accept('/torque/pitch_torques', lambda: Torques(bad, s.physics.robot, 1e-6),
+             s.cmd.torques, 0)
+    s.advance()
+    assert s.k == 1 and out.states == [(0, 0.0, True)]
+    give_torques(s, pitch_torques(yaw_targets(1)))
+    assert s.k == 2 and out.states[-1][2] is False
