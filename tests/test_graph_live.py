@@ -164,8 +164,11 @@ def live(tmp_path_factory) -> dict:
                 wait_until(lambda: yaw_pub.wait_for_all_acked(Duration(seconds=1))
                            and pt_pub.wait_for_all_acked(Duration(seconds=1)), 30.0,
                            'the malformed messages acknowledged')
-                assert probe.set_parameters('simulator', {'integration_step': h0})[0].successful
+                # the slowed simulator answers after the steps queued before the request
+                # (up to 60 of SLOW_H sub-steps each): minutes on a loaded machine
                 assert probe.set_parameters('gait', {'lookahead': 4})[0].successful
+                assert probe.set_parameters('simulator', {'integration_step': h0},
+                                            timeout=300.0)[0].successful
                 _wait_step(graph, probe, far + 20)
                 out['alive_after_bad'] = {n: graph.alive(n) for n in graph.procs}
                 out['sim_answers'] = probe.get_parameters('simulator', ['c_yo'])[0]
@@ -238,6 +241,13 @@ def test_gait_change_at_run_time_without_jump(live) -> None:
     assert all(yts[k].gait == ('sinus_lifting' if k >= k_gait else 'sidewinding')
                for k in steps)
     assert all(yts[k].omega == (OMEGA1 if k >= k_omega else OMEGA0) for k in steps)
+    # the summary's labels say what ran, from which step (issue 10 item 13)
+    summary = json.loads((live['run_dir'] / 'summary.json').read_text())
+    assert summary['gait'] == 'sidewinding' and summary['omega'] == OMEGA0
+    changes = summary['changes']
+    assert changes[0]['step'] == k_gait and changes[0]['gait'] == 'sinus_lifting'
+    assert changes[1]['step'] == k_omega and changes[1]['omega'] == OMEGA1
+    assert len(changes) == 2, changes
     # the phase integrates omega: continuous through the change
     for a, b in zip(steps, steps[1:], strict=False):
         assert math.isclose(yts[b].phase, yts[a].phase + yts[a].omega * yts[a].dt,

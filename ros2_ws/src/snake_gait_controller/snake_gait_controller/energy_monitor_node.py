@@ -35,6 +35,7 @@ from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from snake_msgs.msg import EnergyState, GroundingMask, NormalForces, PitchTorques, YawTargets
+from snake_sim.commands import Target
 from snake_sim.message_fields import InvalidFieldError, float_array, stamp_seconds, to_float_seq
 from snake_sim.node_runner import counted_publisher, run_node
 from snake_sim.parameters import Param, ParameterError, counts_param, declare_parameters
@@ -43,6 +44,7 @@ from snake_sim.robot import N_LINKS_RANGE
 from visualization_msgs.msg import MarkerArray
 
 from snake_gait_controller.energy import energy_efficiency, pitch_power, yaw_power
+from snake_gait_controller.grounding import GAITS
 from snake_gait_controller.recorder import STORAGES, BagRecorder
 
 # recording: deeper than the publishers' queues, so a slow write loses nothing;
@@ -155,13 +157,21 @@ class EnergyMonitorNode(Node):
 
     # --- inputs ---
     def on_targets(self, data: bytes) -> None:
-        if self.info:
-            return
         msg = deserialize_message(data, YawTargets)
+        labels = {'gait': msg.gait, 'alpha': msg.alpha, 'omega': msg.omega,
+                  'T': msg.t_shape, 'k_phi': msg.k_phi}
+        if 'gait' in self.info:  # a run-time change: listed in the summary as 'changes'
+            try:
+                Target(msg, self.n, GAITS)
+            except InvalidFieldError:
+                return
+            last = self.info['changes'][-1] if 'changes' in self.info else self.info
+            if msg.step > last.get('step', 0) and any(last[k] != v for k, v in labels.items()):
+                self.info.setdefault('changes', []).append({'step': int(msg.step), **labels})
+            return
         if msg.step != 0 or not math.isfinite(msg.omega) or msg.omega <= 0:
             return
-        self.info = {'gait': msg.gait, 'alpha': msg.alpha, 'omega': msg.omega,
-                     'T': msg.t_shape, 'k_phi': msg.k_phi}
+        self.info.update(labels)
         if self.t_end is None and self.values['periods'] > 0:
             self.t_end = self.values['periods'] * 2.0 * math.pi / msg.omega
         self._check_end()

@@ -1,0 +1,63 @@
+"""The simulator's state messages, filled for a fake node (no ROS graph)."""
+
+import copy
+
+import numpy as np
+import pytest
+from snake_sim.control_step import Physics
+from snake_sim.lockstep import StepContact
+from snake_sim.robot import Robot
+from snake_sim.state_messages import StatePublisher
+
+N = 6
+
+
+class _Pub:
+    def __init__(self, topic: str) -> None:
+        self.topic_name, self.sent = topic, []
+
+    def publish(self, msg) -> None:
+        self.sent.append(copy.deepcopy(msg))  # the publisher fills one message in place
+
+
+class _Node:
+    def __init__(self) -> None:
+        self.values = {'base_odom_period': 0.05, 'marker_period': 0.1}
+        self.pubs: dict[str, _Pub] = {}
+
+    def create_publisher(self, msg_type, topic, qos) -> _Pub:
+        return self.pubs.setdefault(topic, _Pub(topic))
+
+
+def test_the_state_of_a_step_goes_out_as_documented() -> None:
+    node = _Node()
+    physics = Physics(Robot(n=N), 0.1, 0.5, 400.0, 40.0, 0.01)
+    out = StatePublisher(node, physics)
+    phi, rates = np.linspace(-0.2, 0.2, N - 1), np.linspace(0.1, 0.5, N - 1)
+    y = physics.initial_state(0.3, phi, rates)
+    grounded = np.array([True, False, True, True, False, True])
+    p = np.where(grounded, 1.0, 0.0)
+    step = StepContact(p, grounded, np.arange(N - 1, dtype=float), False)
+    tau = -np.arange(N - 1, dtype=float)
+    for k in range(3):
+        out.publish(k, 0.03 * k, y, tau, physics.contact(p), step)
+    nf = node.pubs['/sim/normal_forces'].sent
+    assert [m.step for m in nf] == [0, 1, 2] and nf[-1].grounded == grounded.tolist()
+    assert np.array_equal(nf[-1].p, physics.contact(p).p) and not nf[-1].fallback
+    assert (nf[-1].c_xo, nf[-1].c_yo) == (0.1, 0.5)
+    js = node.pubs['/sim/joint_states'].sent[-1]
+    assert js.name[:2] == ['yaw_1', 'yaw_2'] and js.name[N - 1] == 'pitch_1'
+    assert np.allclose(js.position, np.concatenate((phi, np.zeros(N - 1))))
+    assert np.allclose(js.velocity, np.concatenate((rates, np.zeros(N - 1))))
+    assert np.array_equal(js.effort, np.concatenate((tau, step.tau_hat)))
+    assert (js.header.stamp.sec, js.header.stamp.nanosec) == (0, 60_000_000)
+    cm = node.pubs['/sim/cm_odom'].sent[-1]
+    assert (cm.pose.pose.position.x, cm.pose.pose.position.y) == pytest.approx(
+        tuple(physics.cm(y)), abs=1e-15)
+    assert len(node.pubs['/sim/base_odom'].sent) == 2  # at t = 0 and 0.06: every 0.05 s
+    assert len(node.pubs['/sim/markers'].sent) == 1  # at t = 0 (then every 0.1 s)
+    assert len(node.pubs['/clock'].sent) == 3
+    out.status('error', 'conflicting', 2, 0.06)
+    s = node.pubs['/sim/status'].sent[-1]
+    assert s.message == 'conflicting' and s.values[0].value == '2'
+    assert node.publish_counts['/sim/joint_states'] == 3
