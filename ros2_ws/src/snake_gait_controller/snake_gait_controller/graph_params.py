@@ -26,7 +26,7 @@ MAX_STEPS = 1_000_000  # control steps of one run at most (100 min of sim time a
 
 def run_steps(periods: float, omega: float, control_period: float) -> float:
     """Control steps of a run of ``periods`` gait periods (t_end = periods 2 pi / omega)."""
-    return periods * 2.0 * math.pi / omega / control_period
+    return periods * 2.0 * math.pi / omega / control_period if omega > 0 else math.inf
 
 
 def check_run(periods: float, omega: float, control_period: float) -> None:
@@ -47,7 +47,7 @@ def graph_params(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float
                  bag_path: Path | str, summary_path: Path | str, storage: str) -> dict[str, dict]:
     """Parameters of each node for one run (bag_path '': no bag, nobody waits for the
     monitor)."""
-    duration = periods * 2.0 * math.pi / omega
+    duration = periods * 2.0 * math.pi / omega if omega > 0 else math.nan  # checked later
     common = {'links': int(links), 'control_period': float(control_period), 'mode': mode}
     recording = bool(str(bag_path))
     monitor = ',energy_monitor' if recording else ''
@@ -80,9 +80,9 @@ def _check_table(values: dict, table: list[Param]) -> None:
 def check_graph_params(params: dict[str, dict], periods: float) -> None:
     """Raise ParameterError (naming the parameter and its range) for the first invalid value."""
     gait = params['gait']
-    check_run(periods, gait['omega'], gait['control_period'])
     _check_table(params['simulator'], simulator_params())
-    _check_table(gait, gait_params())
+    _check_table({k: v for k, v in gait.items() if k != 'duration'}, gait_params())
+    check_run(periods, gait['omega'], gait['control_period'])
     full = {p.name: p.default for p in gait_params()}
     full.update(gait)
     check_gait_values(full)

@@ -42,7 +42,7 @@ from snake_sim.parameters import ParameterError
 
 from snake_gait_controller.domains import domain
 from snake_gait_controller.graph_params import NODES, check_graph_params, graph_params
-from snake_gait_controller.processes import find_executable, start, stop_processes
+from snake_gait_controller.processes import command, find_executable, start, stop_processes
 
 __all__ = ['GraphError', 'UncleanRunError', 'find_executable', 'graph_params', 'ros_args',
            'run_graph', 'stop_processes', 'main']
@@ -151,7 +151,7 @@ def run_graph(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T
         t0 = time.monotonic()
         try:
             for name, _, _ in NODES:
-                cmd = [str(exes[name]), *ros_args(params[name])]
+                cmd = [*command(exes[name]), *ros_args(params[name])]
                 (log_dir / f'{name}.cmd').write_text(' '.join(cmd) + '\n')
                 with open(logs[name], 'wb') as log:
                     procs[name] = start(cmd, env, log)

@@ -32,6 +32,16 @@ def find_executable(package: str, exe: str) -> Path:
                             'run scripts/setup.sh and source scripts/env.sh')
 
 
+def command(exe: Path) -> list[str]:
+    """The argv that runs ``exe``: a Python console script runs under this interpreter (its
+    shebang cannot name a path with spaces), anything else as it is."""
+    with open(exe, 'rb') as f:
+        first = f.readline(200)
+    if first.startswith(b'#!') and b'python' in first:
+        return [sys.executable, str(exe)]
+    return [str(exe)]
+
+
 def _die_with_parent(parent: int) -> None:
     """preexec_fn: SIGTERM when the parent dies; own process group."""
     os.setpgid(0, 0)
