@@ -133,7 +133,7 @@ def test_a_second_publisher_is_refused_and_the_run_is_not_clean(tmp_path, domain
     steps; the commands are refused, and the run says so (exit codes, faults, /sim/status)."""
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
     from snake_gait_controller.launcher import UncleanRunError, run_graph
-    from snake_msgs.msg import YawTargets
+    from snake_msgs.msg import NormalForces, YawTargets
 
     probe = Probe(domain, 'hostile')
     qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
@@ -141,7 +141,11 @@ def test_a_second_publisher_is_refused_and_the_run_is_not_clean(tmp_path, domain
     pub = probe.node.create_publisher(YawTargets, '/gait/yaw_targets', qos)
     sent = []
 
+    progress = probe.node.create_publisher(NormalForces, '/sim/normal_forces', 10)
+
     def corrupt(msg) -> None:
+        if msg.step == 20:  # progress that never was: the gait must not run ahead on it
+            progress.publish(NormalForces(step=10**12))
         if 30 <= msg.step < 60 and msg.step not in sent:
             msg.phi = (np.asarray(msg.phi) + 0.05).tolist()
             pub.publish(msg)
@@ -175,3 +179,5 @@ def test_a_second_publisher_is_refused_and_the_run_is_not_clean(tmp_path, domain
     errors = [m.message for m, lv in zip(msgs['/sim/status'], levels, strict=True) if lv == 2]
     assert errors and 'conflicting' in errors[0], levels
     assert math.isfinite(exc.summary['speed'])
+    gait_log = (tmp_path / 'run' / 'logs' / 'gait.log').read_text()
+    assert 'dropped /sim/normal_forces: step 1000000000000 was never published' in gait_log

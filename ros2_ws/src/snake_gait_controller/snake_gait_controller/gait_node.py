@@ -11,9 +11,8 @@ Lockstep: once the simulator, torque and energy-monitor nodes subscribe (``wait_
 0..lookahead go out at once, then step k+lookahead+1 when /sim/normal_forces reports step k
 (with ``publish_batch`` B > 1: the steps due go out together once B of them are due, B <=
 lookahead, so the simulator never waits for them).
-Free-run: steps 0..lookahead go out once the subscribers are there (as in lockstep: sim time
-only advances once the simulator has targets), then a sim-time timer publishes the step of the
-current time, lookahead steps ahead.
+Free-run: steps 0..lookahead go out once the subscribers are there, then a sim-time timer
+publishes lookahead steps ahead of the current time.
 """
 
 from __future__ import annotations
@@ -106,6 +105,10 @@ class GaitNode(Node):
         if not self.started:
             return
         v, gen = self.values, self.gen
+        if msg.step >= gen.next_step:  # progress past what went out: not the simulator's
+            self.get_logger().warning(f'dropped /sim/normal_forces: step {msg.step} was never '
+                                      'published', throttle_duration_sec=2.0)
+            return
         self.progress = max(self.progress, int(msg.step))
         k_max = self.progress + v['lookahead'] + 1
         due = k_max - gen.next_step + 1

@@ -9,9 +9,10 @@ and logs through ``log`` (an rclpy-like logger; ``topic_logs``: one per input to
 Lockstep: step k is integrated once :meth:`Commands.ready` has its targets and
 :meth:`Commands.contact` its contact. Missing pitch torques are waited for as long as a torque
 node is in the graph (``torque_source()``), so a slow or loaded machine never changes the
-result; without one, or after malformed torques for the step, it falls back after
-``torque_timeout`` wall seconds. A target with ``last`` set closes the run: the state at its time is
-published and the Stepper idles. Free-run: :meth:`tick` steps ``control_period`` with the
+result; once it is gone, or after malformed torques for the step, the step falls back after
+``torque_timeout`` wall seconds (``command_timeout`` while no torque node was ever seen).
+A target with ``last`` set closes the run: the state at its time is published and the Stepper
+idles. Free-run: :meth:`tick` steps ``control_period`` with the
 latest target at or before the sim time (Taylor extrapolation from it).
 """
 
@@ -37,6 +38,7 @@ class Stepper:
         self.topic_logs = topic_logs  # topic -> logger: throttled apart
         self.lockstep = values['mode'] == 'lockstep'
         self.torque_source = torque_source  # () -> True while a torque node is in the graph
+        self.torque_seen = False
         self.cmd = Commands(physics.robot, values['max_ahead'])
         self.y, self.k, self.t, self.finished, self.fallback = None, 0, 0.0, False, False
         self.latest: Target | None = None
@@ -106,11 +108,23 @@ class Stepper:
                 return
             if self.ready_k != self.k:  # the torque timeout runs from here
                 self.ready_k, self.ready_since = self.k, time.monotonic()
-            waited = time.monotonic() - self.ready_since >= self.values['torque_timeout']
-            if not self._set_contact(self.k, waited and (
-                    self.k in self.cmd.torques.rejected or not self.torque_source())):
+            if not self._set_contact(self.k, self._may_fall_back()):
                 return
             self.step(target.t, target.ref, self.cmd.targets.get(self.k + 1).ref, target.dt)
+
+    def _may_fall_back(self) -> bool:
+        """May step k go on without its pitch torques? After torque_timeout wall seconds when
+        malformed ones came for it, or once the torque node is gone; a torque node never seen
+        yet (still being discovered) gets command_timeout."""
+        waited, v = time.monotonic() - self.ready_since, self.values
+        if waited < v['torque_timeout']:
+            return False
+        if self.k in self.cmd.torques.rejected:
+            return True
+        if self.torque_source():
+            self.torque_seen = True
+            return False
+        return self.torque_seen or waited >= v['command_timeout']
 
     def step(self, t0: float, start, end, dt: float) -> None:
         """Publish the state at t0, then integrate over dt on the reference from start to end

@@ -77,7 +77,7 @@ def test_a_step_waits_for_both_targets_and_its_torques() -> None:
 
 
 def test_missing_torques_fall_back_once_then_recover() -> None:
-    s, out, log = stepper(torque_timeout=0.0)
+    s, out, log = stepper(torque_timeout=0.0, command_timeout=0.0)
     for k in range(3):
         give_target(s, yaw_targets(k))
     assert s.k == 2 and [st[2] for st in out.states] == [True, True]
@@ -89,7 +89,7 @@ def test_missing_torques_fall_back_once_then_recover() -> None:
 
 
 def test_torques_for_another_shape_are_not_used() -> None:
-    s, out, _ = stepper(torque_timeout=0.0)
+    s, out, _ = stepper(torque_timeout=0.0, command_timeout=0.0)
     give_target(s, yaw_targets(0))
     other = pitch_torques(yaw_targets(5))  # step 5's shape, sent as step 0
     other.step = 0
@@ -124,7 +124,7 @@ def test_malformed_and_far_commands_are_dropped_with_a_warning() -> None:
 
 
 def test_the_closing_target_ends_the_run_at_its_time() -> None:
-    s, out, _ = stepper(torque_timeout=0.0)
+    s, out, _ = stepper(torque_timeout=0.0, command_timeout=0.0)
     give_target(s, yaw_targets(0))
     last = yaw_targets(1, dt=0.0, last=True)
     give_target(s, last)
@@ -133,7 +133,7 @@ def test_the_closing_target_ends_the_run_at_its_time() -> None:
 
 
 def test_lockstep_waits_for_a_torque_node_in_the_graph_whatever_the_timeout() -> None:
-    s, out, _ = stepper(torque_timeout=0.0)
+    s, out, _ = stepper(torque_timeout=0.0, command_timeout=0.0)
     s.torque_source = lambda: True  # a torque node is there: slow, not gone
     for k in range(3):
         give_target(s, yaw_targets(k))
@@ -146,3 +146,16 @@ def test_lockstep_waits_for_a_torque_node_in_the_graph_whatever_the_timeout() ->
     assert s.k == 1 and out.states == [(0, 0.0, True)]
     give_torques(s, pitch_torques(yaw_targets(1)))
     assert s.k == 2 and out.states[-1][2] is False
+
+
+def test_a_torque_node_not_yet_discovered_gets_command_timeout() -> None:
+    s, out, _ = stepper(torque_timeout=0.0, command_timeout=3600.0)
+    give_target(s, yaw_targets(0))
+    give_target(s, yaw_targets(1))
+    assert s.k == 0  # none seen yet: waits command_timeout, not torque_timeout
+    s.torque_source = lambda: True
+    s.advance()
+    assert s.k == 0 and s.torque_seen
+    s.torque_source = lambda: False  # it was there and is gone: torque_timeout
+    s.advance()
+    assert s.k == 1 and out.states[0][2] is True
