@@ -27,8 +27,8 @@ def simulator_params() -> list[Param]:
         Param('command_timeout', 2.0, 'wall seconds to wait (lockstep) before naming the '
               'missing node (repeated)', 0.01, 3600.0),
         Param('torque_timeout', 0.5, 'wall seconds without valid pitch torques before the '
-              'fallback (all links grounded); lockstep: only once no torque node is in the '
-              'graph, or after malformed torques for the step', 0.0, 3600.0),
+              'fallback (all links grounded); lockstep: only once the torque node is gone '
+              'from the graph, or after malformed torques for the step', 0.0, 3600.0),
         Param('marker_period', 0.05, 'sim seconds between /sim/markers', 0.0, 60.0),
         Param('base_odom_period', 0.0, 'sim seconds between /sim/base_odom (0: every control '
               'step, like /sim/joint_states, /sim/normal_forces and /sim/cm_odom)', 0.0, 60.0),

@@ -10,7 +10,7 @@ Lockstep: step k is integrated once :meth:`Commands.ready` has its targets and
 :meth:`Commands.contact` its contact. Missing pitch torques are waited for as long as a torque
 node is in the graph (``torque_source()``), so a slow or loaded machine never changes the
 result; once it is gone, or after malformed torques for the step, the step falls back after
-``torque_timeout`` wall seconds (``command_timeout`` while no torque node was ever seen).
+``torque_timeout`` wall seconds (never while no torque node was seen: it waits, named).
 A target with ``last`` set closes the run: the state at its time is published and the Stepper
 idles. Free-run: :meth:`tick` steps ``control_period`` with the
 latest target at or before the sim time (Taylor extrapolation from it).
@@ -114,17 +114,17 @@ class Stepper:
 
     def _may_fall_back(self) -> bool:
         """May step k go on without its pitch torques? After torque_timeout wall seconds when
-        malformed ones came for it, or once the torque node is gone; a torque node never seen
-        yet (still being discovered) gets command_timeout."""
-        waited, v = time.monotonic() - self.ready_since, self.values
-        if waited < v['torque_timeout']:
+        malformed ones came for it, or once the torque node is gone. While no torque node was
+        ever seen, the step waits (the watchdog names the missing node): at start-up under load
+        the torque node may just not be discovered yet."""
+        if time.monotonic() - self.ready_since < self.values['torque_timeout']:
             return False
         if self.k in self.cmd.torques.rejected:
             return True
         if self.torque_source():
             self.torque_seen = True
             return False
-        return self.torque_seen or waited >= v['command_timeout']
+        return self.torque_seen
 
     def step(self, t0: float, start, end, dt: float) -> None:
         """Publish the state at t0, then integrate over dt on the reference from start to end

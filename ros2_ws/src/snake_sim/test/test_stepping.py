@@ -48,6 +48,7 @@ def stepper(**values) -> tuple[Stepper, Out, Log]:
     out, log = Out(), Log()
     s = Stepper(Physics(robot, 0.1, 0.5, 400.0, 40.0, 0.01), {**VALUES, **values}, out, log,
                 {})
+    s.torque_seen = True  # a torque node was there and is gone (torque_source: False)
     return s, out, log
 
 
@@ -148,11 +149,12 @@ def test_lockstep_waits_for_a_torque_node_in_the_graph_whatever_the_timeout() ->
     assert s.k == 2 and out.states[-1][2] is False
 
 
-def test_a_torque_node_not_yet_discovered_gets_command_timeout() -> None:
-    s, out, _ = stepper(torque_timeout=0.0, command_timeout=3600.0)
+def test_lockstep_waits_for_a_torque_node_not_yet_discovered() -> None:
+    s, out, _ = stepper(torque_timeout=0.0, command_timeout=0.0)
+    s.torque_seen = False  # none discovered yet
     give_target(s, yaw_targets(0))
     give_target(s, yaw_targets(1))
-    assert s.k == 0  # none seen yet: waits command_timeout, not torque_timeout
+    assert s.k == 0 and s.waiting().endswith('for: PitchTorques 0 from /torque')
     s.torque_source = lambda: True
     s.advance()
     assert s.k == 0 and s.torque_seen
