@@ -92,9 +92,10 @@ class Commands:
         return out
 
     def done(self, k: int) -> None:
-        """Step k integrated: forget what is too old to matter."""
-        for d in (self.targets, self.torques):
-            d.prune_below(k - KEEP_BEHIND)
+        """Step k integrated: forget what is too old to matter (every 100 steps)."""
+        if k % 100 == 0:
+            for d in (self.targets, self.torques):
+                d.prune_below(k - KEEP_BEHIND)
 
     def at_time(self, t: float, latest: Target | None) -> Target | None:
         """Free-run: the latest target at or before time t (the earliest when all are
