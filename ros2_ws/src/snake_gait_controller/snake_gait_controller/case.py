@@ -7,9 +7,12 @@ import numpy as np
 from snake_sim.robot import Robot
 
 from snake_gait_controller.grounding import (
+    JUMP_STEP,
     K_PHI,
+    MERGE,
     check_end_links,
     check_gait,
+    equilibrium_jump_phases,
     serpenoid_mask,
     switch_phases,
 )
@@ -76,7 +79,22 @@ class Case:
                               self.end_links)
 
     def breakpoints(self) -> np.ndarray:
-        """0, every mask switch time, t_end."""
-        psi = switch_phases(self.gait, self.k, self.T, self.links, self.end_links, 0.0,
-                            self.omega * self.t_end)
+        """0, every mask switch time and every equilibrium jump time, t_end."""
+        hi = self.omega * self.t_end
+        psi = np.sort(np.concatenate((
+            switch_phases(self.gait, self.k, self.T, self.links, self.end_links, 0.0, hi),
+            equilibrium_jump_phases(self.gait, self.T, self.links, 0.0, hi))))
+        psi = psi[np.concatenate(([True], np.diff(psi) > MERGE))] if psi.size else psi
         return np.concatenate(([0.0], psi / self.omega, [self.t_end]))
+
+    def equilibrium_window(self, t0: float, t1: float) -> tuple[float, float]:
+        """[lo, hi] inside the piece [t0, t1] to which its stage times are clipped when the
+        equilibrium is solved: an end that is an equilibrium jump is read JUMP_STEP of phase
+        inside the piece (the piece's one-sided limit), every other end as it is."""
+        d = min(JUMP_STEP / self.omega, 0.5 * (t1 - t0))
+        psi = equilibrium_jump_phases(self.gait, self.T, self.links,
+                                      self.omega * t0 - JUMP_STEP, self.omega * t1 + JUMP_STEP)
+        jump = np.abs(psi - self.omega * t0).min(initial=np.inf) < JUMP_STEP
+        lo = t0 + d if jump else t0
+        jump = np.abs(psi - self.omega * t1).min(initial=np.inf) < JUMP_STEP
+        return lo, t1 - d if jump else t1

@@ -9,6 +9,7 @@ GAITS = ("lateral_undulation", "sidewinding", "sinus_lifting")
 K_PHI = {"lateral_undulation": 1.0, "sidewinding": 1.0, "sinus_lifting": 0.92}  # sec V.C
 END_LINKS = ("serpenoid", "zero", "single")
 MERGE = 1e-9  # switch phases closer than this [rad] are one switch
+JUMP_STEP = 1e-7  # [rad] of phase: how far inside a piece its ends are read at an equilibrium jump
 
 
 def check_gait(gait: str) -> str:
@@ -129,3 +130,26 @@ def switch_phases(
     r = np.sort(np.array(roots))
     r = r[(r > lo + MERGE) & (r < hi - MERGE)]
     return r[np.concatenate(([True], np.diff(r) > MERGE))] if r.size else r  # merge coincident
+
+
+def equilibrium_jump_phases(gait: str, T: float, n: int, lo: float, hi: float) -> np.ndarray:
+    """Bending phases psi in (lo, hi) where the equilibrium of a fixed mask can jump.
+
+    The heading of link j deviates from the mean by a cos(psi - beta (j - 1/2)) (the sum of
+    eq 54), which changes sign every N = n / (2T) links. When N is a whole number, the centres of
+    links j, j + N, j + 2N, ... are then exactly collinear, on the body's centre line, at
+    psi = beta (j - 1/2) (mod pi); when T is a whole number the centre of mass lies on that line
+    at every instant. If the links of such a class carry the whole weight on one side of that
+    instant (the other grounded links with p = 0), the minimum-norm pitch torques change branch
+    there: a jump inside a mask piece (sinus-lifting with 'zero' or 'single' end links, T = 2,
+    n = 16, at psi = 3 pi/8 + k pi/2: 25 % of the pitch power). The integration is split there
+    too. Lateral undulation grounds every link (tau_hat = 0): nothing jumps.
+    """
+    check_gait(gait)
+    half = n / (2.0 * T)  # links per half wave
+    if gait == "lateral_undulation" or abs(half - round(half)) > 1e-9 or abs(T - round(T)) > 1e-9:
+        return np.empty(0)
+    beta = joint_phase_lag(T, n)
+    k = np.arange(np.floor(lo / beta - 0.5), np.ceil(hi / beta - 0.5) + 1)
+    psi = beta * (k + 0.5)
+    return psi[(psi > lo + MERGE) & (psi < hi - MERGE)]

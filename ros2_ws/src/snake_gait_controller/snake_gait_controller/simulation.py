@@ -39,15 +39,19 @@ class _StageCache:
         self.mask: np.ndarray | None = None
         self.infeasible = 0
 
-    def at(self, t: float, mask: np.ndarray) -> "_StageCache":
+    def at(self, t: float, mask: np.ndarray, t_eq: float | None = None) -> "_StageCache":
+        """The stage at time t; the equilibrium is solved for the shape at t_eq (default t),
+        the stage time clipped into its piece's Case.equilibrium_window."""
         if t != self.t or mask is not self.mask:
             c = self.case
             self.t, self.mask = t, mask
             self.reference = serpenoid(c.omega * t, c.omega, c.alpha, c.T, c.links)
-            eq = self.solver.solve(self.reference[0], mask, self.reference[1])
+            shape = (self.reference if t_eq is None or t_eq == t
+                     else serpenoid(c.omega * t_eq, c.omega, c.alpha, c.T, c.links))
+            eq = self.solver.solve(shape[0], mask, shape[1])
             if not eq.solved:  # the shape cannot stand: the lifted links drop (all grounded)
                 self.infeasible += 1
-                eq = self.solver.solve(self.reference[0], np.ones(c.links, dtype=bool))
+                eq = self.solver.solve(shape[0], np.ones(c.links, dtype=bool))
             self.tau_hat = eq.tau_hat
             self.contact = Contact.from_normal_forces(eq.p, self.c_xo, self.c_yo, self.robot.l)
             self.pitch_power = np.broadcast_to(pitch_power(eq.tau_hat),
@@ -103,16 +107,20 @@ def simulate_batch(cases: Sequence[Case], record: bool = False,
     bp = case.breakpoints()
     for t0, t1 in zip(bp[:-1], bp[1:], strict=True):
         mask = case.mask(t0 + INTERIOR * (t1 - t0))
+        lo, hi = case.equilibrium_window(t0, t1)  # one-sided limits at equilibrium jumps
 
-        def f(t: float, y: np.ndarray, mask: np.ndarray = mask) -> np.ndarray:
-            return stage.at(t, mask).derivative(y)
+        def at(t: float, mask: np.ndarray = mask, lo: float = lo, hi: float = hi) -> _StageCache:
+            return stage.at(t, mask, min(max(t, lo), hi))
 
-        h_cap = max_stable_step(stage.at(t0, mask).contact, robot.m)  # stiffest environment
+        def f(t: float, y: np.ndarray, at=at) -> np.ndarray:
+            return at(t).derivative(y)
+
+        h_cap = max_stable_step(at(t0).contact, robot.m)  # stiffest environment
         n_sub = max(1, int(np.ceil((t1 - t0) / min(h_max, h_cap) - 1e-9)))
         h = (t1 - t0) / n_sub
         for k in range(n_sub):
             if record:
-                _record(series, t0 + k * h, y, stage.at(t0 + k * h, mask))
+                _record(series, t0 + k * h, y, at(t0 + k * h))
             y = rk4_step(f, t0 + k * h, y, h)
             steps += 1
     if record:
