@@ -142,7 +142,7 @@ def equilibrium_jump_phases(gait: str, T: float, n: int, lo: float, hi: float) -
     at every instant. If the links of such a class carry the whole weight on one side of that
     instant (the other grounded links with p = 0), the minimum-norm pitch torques change branch
     there: a jump inside a mask piece (sinus-lifting with 'zero' or 'single' end links, T = 2,
-    n = 16, at psi = 3 pi/8 + k pi/2: 25 % of the pitch power). The integration is split there
+    n = 16, at psi = 3 pi/8 + k pi/2: 20-36 % of the pitch power). The integration is split there
     too. Lateral undulation grounds every link (tau_hat = 0): nothing jumps.
     """
     check_gait(gait)
