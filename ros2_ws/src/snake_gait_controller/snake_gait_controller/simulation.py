@@ -41,15 +41,24 @@ class _Stages:
         self.c_yo = np.array([[c.c_yo] for c in cases])
         self.infeasible = 0
 
-    def at(self, times: np.ndarray, mask: np.ndarray) -> dict[str, np.ndarray]:
-        """Stage data at the times (S,): refs (S, 3, n-1), p, tau_hat, c_x, c_y, c_theta."""
+    def at(self, times: np.ndarray, mask: np.ndarray,
+           window: tuple[float, float]) -> dict[str, np.ndarray]:
+        """Stage data at the times (S,): refs (S, 3, n-1), p, tau_hat, c_x, c_y, c_theta. The
+        equilibrium is solved for the shape at the time clipped into ``window``, the piece's
+        Case.equilibrium_window (one-sided limits at equilibrium jumps)."""
         c = self.case
         phi, phi_dot, phi_ddot = serpenoid(c.omega * times[:, None], c.omega, c.alpha, c.T,
                                            c.links)
-        p, tau_hat, solved = self.solver.solve_path(phi, mask, phi_dot)
+        t_eq = np.clip(times, *window)
+        if np.array_equal(t_eq, times):
+            shape, shape_dot = phi, phi_dot
+        else:
+            shape, shape_dot, _ = serpenoid(c.omega * t_eq[:, None], c.omega, c.alpha, c.T,
+                                            c.links)
+        p, tau_hat, solved = self.solver.solve_path(shape, mask, shape_dot)
         for i in np.flatnonzero(~solved):  # the shape cannot stand: the lifted links drop
             self.infeasible += 1
-            eq = self.solver.solve(phi[i], np.ones(c.links, dtype=bool))
+            eq = self.solver.solve(shape[i], np.ones(c.links, dtype=bool))
             p[i], tau_hat[i] = eq.p, eq.tau_hat
         c_x, c_y, c_theta = viscous_coefficients(p[:, None, :], self.c_xo, self.c_yo,
                                                  self.robot.l)
@@ -127,7 +136,8 @@ def simulate_batch(cases: Sequence[Case], record: bool = False,
     bp = case.breakpoints()
     for t0, t1 in zip(bp[:-1], bp[1:], strict=True):
         mask = case.mask(t0 + INTERIOR * (t1 - t0))
-        last = stages.at(np.array([t0]), mask)
+        window = case.equilibrium_window(t0, t1)  # one-sided limits at equilibrium jumps
+        last = stages.at(np.array([t0]), mask, window)
         h_cap = max_stable_step(_contact(last, 0), robot.m)  # the stiffest environment
         n_sub = max(1, int(np.ceil((t1 - t0) / min(h_max, h_cap) - 1e-9)))
         h = (t1 - t0) / n_sub
@@ -135,7 +145,7 @@ def simulate_batch(cases: Sequence[Case], record: bool = False,
         for first in range(0, n_sub, BLOCK):
             count = min(BLOCK, n_sub - first)
             times, index = _stage_times(t0, h, first, count, t_last)
-            data = stages.at(times[1:], mask)
+            data = stages.at(times[1:], mask, window)
             data = {key: np.concatenate((last[key][-1:], v)) for key, v in data.items()}
             taus = np.empty((count, 4, len(cases), k))
             rates = np.empty_like(taus)

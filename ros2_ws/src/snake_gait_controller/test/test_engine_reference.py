@@ -1,11 +1,12 @@
 """The engine against a table made by an earlier engine (data/engine_reference.csv, whose first
-line names the commit: the numpy engine before the compiled kernels): 200 random cases across
-gaits, end-link conventions and the eight environments give the same figures to 1e-9 relative.
+line names the commit: e93a01f, the numpy engine of 7933128 with the equilibrium-jump
+breakpoints of docs/model.md, before the compiled kernels): 200 random cases across gaits,
+end-link conventions and the eight environments give the same figures to 1e-9 relative.
 
-Sinus-lifting is held to 2e-8: at the instants where its mask switches to four grounded links
-(one in four), the reduced equilibrium has a condition number of ~1e17 and neither engine meets
-its residual there (2.2e-7 N in both); any two correct solvers differ by up to 1e-7 at those
-single instants (QR here, normal equations before), which moves E_pitch by up to 1.1e-8."""
+Sinus-lifting is held to 5e-9 (4 of its 67 cases differ by 1e-9 to 2.7e-9): at the instants
+where its mask switches to four grounded links (one in four), the reduced equilibrium has a
+condition number of ~1e17, and any two correct solvers differ there (QR here, normal equations
+before) by far more than their rounding elsewhere."""
 
 import csv
 from pathlib import Path
@@ -43,5 +44,5 @@ def test_engine_reproduces_the_reference_table(chunk):
         for key in ("speed", "efficiency", "E_yaw", "E_pitch"):
             want = float(r[key])
             got = getattr(res, key)
-            rtol = 2e-8 if r["gait"] == "sinus_lifting" else 1e-9
+            rtol = 5e-9 if r["gait"] == "sinus_lifting" else 1e-9
             assert np.isclose(got, want, rtol=rtol, atol=0.0), (key, got, want, r)

@@ -3,6 +3,8 @@ eight environments, simulated by the engine of the commit named in the file's fi
 
     python make_engine_reference.py COMMIT > engine_reference.csv
 
+with that commit's packages first on PYTHONPATH (e.g. unpacked by `git archive COMMIT`).
+
 test_engine_reference.py checks that today's engine gives the same figures to 1e-9.
 """
 
