@@ -13,8 +13,8 @@ import math
 
 import numpy as np
 
-from snake_sim.dynamics import base_velocity_at_rest
-from snake_sim.integrator import rk4_step
+from snake_sim.dynamics import base_velocity_at_rest, dynamics_of
+from snake_sim.integrator import rk4_steps
 from snake_sim.kinematics import center_of_mass, link_angles
 from snake_sim.reference import hermite5, taylor
 from snake_sim.robot import Robot
@@ -50,22 +50,32 @@ class Physics:
     def integrate(self, y: np.ndarray, start, end, dt: float, contact: Contact,
                   on_substep=None, dy0: np.ndarray | None = None) -> np.ndarray:
         """y at the end of a step of length dt on the Hermite reference from start to end
-        (end None: Taylor extrapolation of start). ``on_substep(s)`` is called after every RK4
-        sub-step but the last, with s the time since the step's start; ``dy0`` is dy/dt at
-        the start, if the caller has it."""
-        robot, k_p, k_d = self.robot, self.k_p, self.k_d
-        if end is None:
-            def f(s, y):
-                return closed_loop(y, taylor(start, s), contact, robot, k_p, k_d)[0]
-        else:
-            def f(s, y):
-                return closed_loop(y, hermite5(start, end, dt, s), contact, robot, k_p, k_d)[0]
+        (end None: Taylor extrapolation of start), by the engine's one RK4 loop
+        (integrator.rk4_steps) with the contact held. ``on_substep(s)`` is called for every
+        RK4 sub-step but the last, with s the time since the step's start, once the step is
+        integrated. ``dy0`` (dy/dt at the start) is accepted for callers that have it; the loop
+        evaluates it again, which costs a few microseconds."""
         n_sub, h = self._substeps(dt, contact)
-        for i in range(n_sub):
-            y = rk4_step(f, i * h, y, h, dy0 if i == 0 else None)
-            if on_substep is not None and i + 1 < n_sub:
-                on_substep((i + 1) * h)
-        return y
+        times = np.empty(2 * n_sub + 1)  # 0, h/2, h, 3h/2, ...: the RK4 stage times
+        times[0::2] = np.arange(n_sub + 1) * h
+        times[1::2] = (np.arange(n_sub) + 0.5) * h
+        if end is None:
+            refs = [taylor(start, s) for s in times]
+        else:
+            refs = [hermite5(start, end, dt, s) for s in times]
+        refs = np.array(refs, dtype=float)  # (stages, 3, n-1)
+        index = (2 * np.arange(n_sub)[:, None] + np.array([0, 1, 1, 2])).astype(np.intp)
+        k = self.robot.n - 1
+        taus = np.empty((n_sub, 4, 1, k))
+        rows = [np.ascontiguousarray(a, dtype=float).reshape(1, 1, -1)
+                for a in (contact.c_x, contact.c_y, contact.c_theta)]
+        y = np.array(y, dtype=float).reshape(1, -1)
+        rk4_steps(dynamics_of(self.robot), y, h, n_sub, refs, index, self.k_p, self.k_d,
+                  *rows, taus, np.empty_like(taus), np.empty((0, 1, y.shape[1])))
+        if on_substep is not None:
+            for i in range(1, n_sub):
+                on_substep(i * h)
+        return y[0]
 
     def cm(self, y: np.ndarray) -> np.ndarray:
         n = self.robot.n

@@ -75,13 +75,3 @@ def rk4_weights(values: np.ndarray, h: float) -> np.ndarray:
     the same quadrature RK4 gives a state that obeys d/dt e = value (h/6 (1, 2, 2, 1))."""
     return h / 6.0 * (values[:, 0] + 2.0 * values[:, 1] + 2.0 * values[:, 2]
                       + values[:, 3]).sum(axis=0)
-
-
-def rk4_step(f, t: float, y: np.ndarray, h: float, k1: np.ndarray | None = None) -> np.ndarray:
-    """y(t + h) from y(t) for dy/dt = f(t, y); f sees the stage times t, t + h/2 (twice), t + h.
-    ``k1``, if given, is f(t, y) already evaluated by the caller."""
-    k1 = f(t, y) if k1 is None else k1
-    k2 = f(t + 0.5 * h, y + 0.5 * h * k1)
-    k3 = f(t + 0.5 * h, y + 0.5 * h * k2)
-    k4 = f(t + h, y + h * k3)
-    return y + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
