@@ -113,6 +113,9 @@ if [[ ${SNAKE_FORCE_BUILD:-0} != 1 && -f $SRC_STAMP && "$(cat "$SRC_STAMP")" == 
 else
     say "colcon build of ros2_ws"
     rm -f "$SRC_STAMP"
+    # Compiled kernels of an earlier build would shadow a module that is no longer compiled.
+    find "$WS/src" "$WS/build" "$WS/install" -name '*.cpython-*.so' -path '*snake_*' -delete \
+        2>/dev/null || true
     (
         # Build against the venv only: no other ROS install, no stale overlays.
         unset COLCON_PREFIX_PATH AMENT_CURRENT_PREFIX PYTHONPATH PYTHONDONTWRITEBYTECODE

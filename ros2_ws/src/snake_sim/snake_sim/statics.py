@@ -21,19 +21,16 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import lru_cache
 
-import cython
 import numpy as np
-from cython.cimports.libc.math import cos, fabs, sin, sqrt
 
-# Compiled by Cython at set-up (pure-Python mode: this file also runs as plain Python). The
-# common case (the last active set still satisfies KKT) runs in _Reduced; scipy and OSQP serve
-# the rare robust paths and are imported only there.
-COMPILED: bool = cython.compiled
+from snake_sim.statics_kkt import ReducedEquilibrium, residual
+from snake_sim.statics_osqp import CM_REASON, OsqpEquilibrium
+
+# The common case (KKT from the last active set, or active-set steps) runs compiled in
+# statics_kkt.py; scipy and OSQP serve the rare robust paths and are imported only there.
 
 _HALF_PI = 0.5 * np.pi
 DEGENERATE_STEP = 1e-7  # relative shape step off an isolated degenerate shape
-RANK_TOL = 1e-10  # relative pivot below which the equality constraints count as rank-deficient
-_CM_REASON = "centre of mass outside the support polygon"
 
 
 @dataclass(frozen=True, eq=False)
@@ -90,55 +87,11 @@ def equilibrium_matrices(phi: np.ndarray, l: float) -> tuple[np.ndarray, ...]:
     return D, D_c, D_bar_c, A, S_bar, S_tilde
 
 
-@cython.ccall
-@cython.boundscheck(False)
-@cython.wraparound(False)
-def _residual_kernel(c: cython.double[:], s: cython.double[:], grounded: cython.uchar[:],
-                     n_roll: cython.double[:], tau: cython.double[:], f: cython.double[:],
-                     p: cython.double[:], mg: cython.double, l: cython.double) -> cython.double:
-    """Max abs residual of the per-link equations (33) (== 34-36) and p = 0 when lifted."""
-    n: cython.Py_ssize_t = p.shape[0]
-    i: cython.Py_ssize_t
-    worst: cython.double = 0.0
-    r: cython.double
-    f_lo: cython.double
-    f_hi: cython.double
-    t_lo: cython.double
-    t_hi: cython.double
-    n_lo: cython.double
-    n_hi: cython.double
-    s_lo: cython.double
-    s_hi: cython.double
-    c_lo: cython.double
-    c_hi: cython.double
-    for i in range(n):  # link i between joint i-1 (lo) and joint i (hi); no joint at the ends
-        f_lo = f[i - 1] if i > 0 else 0.0
-        t_lo = tau[i - 1] if i > 0 else 0.0
-        n_lo = n_roll[i - 1] if i > 0 else 0.0
-        s_lo = s[i - 1] if i > 0 else 0.0
-        c_lo = c[i - 1] if i > 0 else 0.0
-        f_hi = f[i] if i < n - 1 else 0.0
-        t_hi = tau[i] if i < n - 1 else 0.0
-        n_hi = n_roll[i] if i < n - 1 else 0.0
-        s_hi = s[i] if i < n - 1 else 0.0
-        c_hi = c[i] if i < n - 1 else 0.0
-        r = fabs(f_hi - f_lo + p[i] - mg)  # eq 33a / 34
-        worst = r if (r > worst or r != r) else worst
-        r = fabs(s_lo * n_lo + c_hi * t_hi - t_lo - l * (f_hi + f_lo))  # eq 33b / 35
-        worst = r if (r > worst or r != r) else worst
-        r = fabs(n_hi - c_lo * n_lo - s_hi * t_hi)  # eq 33c / 36
-        worst = r if (r > worst or r != r) else worst
-        if not grounded[i]:
-            r = fabs(p[i])
-            worst = r if (r > worst or r != r) else worst
-    return worst
-
-
 def _residual(c, s, grounded, n_roll, tau, f, p, mg: float, l: float) -> float:
     """Max abs residual of the per-link equations (33) (== 34-36) and p = 0 when lifted."""
     arrays = (np.ascontiguousarray(a, dtype=float) for a in (c, s, n_roll, tau, f, p))
     c, s, n_roll, tau, f, p = arrays
-    return _residual_kernel(c, s, np.ascontiguousarray(grounded, dtype=np.uint8), n_roll, tau, f,
+    return residual(c, s, np.ascontiguousarray(grounded, dtype=np.uint8), n_roll, tau, f,
                             p, float(mg), float(l))
 
 
@@ -156,253 +109,6 @@ def equilibrium_residual(phi, grounded, sol_or_arrays, m: float, l: float, g: fl
     return _residual(np.cos(phi), np.sin(phi), grounded, n_roll, tau, f, p, m * g, l)
 
 
-@cython.cclass
-class _Reduced:
-    """The reduced problem of one shape (tau_hat the only unknowns) and its exact KKT solve by
-    QR: the compiled common case of EquilibriumSolver."""
-
-    n: cython.Py_ssize_t
-    k: cython.Py_ssize_t
-    l: cython.double
-    mg: cython.double
-    tol_p: cython.double
-    tol_res: cython.double
-    c: cython.double[:]
-    s: cython.double[:]
-    N: cython.double[:, :]
-    F: cython.double[:, :]
-    K: cython.double[:, :]
-    tail: cython.double[:, :]
-    C: cython.double[:, :]
-    CC: cython.double[:, :]
-    V: cython.double[:, :]
-    beta: cython.double[:]
-    nu: cython.double[:]
-    d: cython.double[:]
-    w: cython.double[:]
-    tau: cython.double[:]
-    p: cython.double[:]
-    p_free: cython.double[:]
-    n_roll: cython.double[:]
-    f: cython.double[:]
-    E: cython.Py_ssize_t[:]
-    arrays = cython.declare(dict, visibility="readonly")
-    ok_r = cython.declare(cython.bint, visibility="readonly")
-    ok_p = cython.declare(cython.bint, visibility="readonly")
-    ok_d = cython.declare(cython.bint, visibility="readonly")
-    worst_p = cython.declare(cython.Py_ssize_t, visibility="readonly")
-    worst_d = cython.declare(cython.Py_ssize_t, visibility="readonly")
-
-    def __init__(self, n: int, l: float, mg: float, tol_p: float, tol_res: float) -> None:
-        k = n - 1
-        self.n, self.k, self.l, self.mg = n, k, l, mg
-        self.tol_p, self.tol_res = tol_p, tol_res
-        a = {"c": np.zeros(k), "s": np.zeros(k), "N": np.zeros((k, k)), "F": np.zeros((k, k)),
-             "K": np.zeros((n, k)), "tail": np.zeros((2, k)), "C": np.zeros((n + 2, k)),
-             "CC": np.zeros((n + 2, n + 2)), "V": np.zeros((n + 2, k)),
-             "beta": np.zeros(n + 2), "nu": np.zeros(n + 2), "d": np.zeros(n + 2),
-             "w": np.zeros(n + 2), "tau": np.zeros(k), "p": np.zeros(n), "p_free": np.zeros(n),
-             "n_roll": np.zeros(k), "f": np.zeros(k), "E": np.zeros(n, dtype=np.intp)}
-        self.arrays = a
-        self.c, self.s, self.N, self.F, self.K = a["c"], a["s"], a["N"], a["F"], a["K"]
-        self.tail, self.C, self.CC, self.nu, self.d = a["tail"], a["C"], a["CC"], a["nu"], a["d"]
-        self.V, self.beta = a["V"], a["beta"]
-        self.w, self.tau, self.p, self.p_free = a["w"], a["tau"], a["p"], a["p_free"]
-        self.n_roll, self.f, self.E = a["n_roll"], a["f"], a["E"]
-
-    @cython.ccall
-    @cython.boundscheck(False)
-    @cython.wraparound(False)
-    def reduce(self, phi: cython.double[:]) -> cython.void:
-        """n_roll = N tau, f = F tau, p = m g e - K tau, and the two tail rows."""
-        k: cython.Py_ssize_t = self.k
-        i: cython.Py_ssize_t
-        j: cython.Py_ssize_t
-        g: cython.double
-        for i in range(k):
-            self.c[i] = cos(phi[i])
-            self.s[i] = sin(phi[i])
-        for i in range(k):  # eq 36 with S_bar (39): D_bar_c rows 1..n-1 (38), walked from the head
-            for j in range(k):
-                self.N[i, j] = self.c[i - 1] * self.N[i - 1, j] if (i > 0 and j < i) else 0.0
-            self.N[i, i] = self.s[i]
-        for i in range(k):  # eq 35, rows 1..n-1: l A_top F = D_c + S_tilde N (37, 40)
-            for j in range(k):
-                g = self.c[i] if j == i else (-1.0 if j == i - 1 else 0.0)
-                if i > 0:
-                    g += self.s[i - 1] * self.N[i - 1, j]
-                self.F[i, j] = g / self.l - (self.F[i - 1, j] if i > 0 else 0.0)
-        for j in range(k):  # D F (eq 34)
-            self.K[0, j] = self.F[0, j]
-            for i in range(1, k):
-                self.K[i, j] = self.F[i, j] - self.F[i - 1, j]
-            self.K[k, j] = -self.F[k - 1, j]
-            self.tail[0, j] = self.N[k - 1, j]
-            self.tail[1, j] = self.s[k - 1] * self.N[k - 1, j] - self.l * self.F[k - 1, j]
-        self.tail[1, k - 1] -= 1.0  # last row of eq 35
-
-    @cython.ccall
-    @cython.boundscheck(False)
-    @cython.wraparound(False)
-    @cython.cdivision(True)
-    def kkt(self, grounded: cython.uchar[:], active: cython.uchar[:]) -> cython.bint:
-        """Minimum-norm tau for the zero-force set ~grounded | active: C tau = d (tail rows,
-        p = 0 there) by Householder QR of C^T. False when C is rank-deficient or has more rows
-        than columns (then the SVD decides); else the solution and its KKT flags ok_r, ok_p,
-        ok_d are set."""
-        n: cython.Py_ssize_t = self.n
-        k: cython.Py_ssize_t = self.k
-        i: cython.Py_ssize_t
-        j: cython.Py_ssize_t
-        r: cython.Py_ssize_t = 0
-        m: cython.Py_ssize_t
-        n_e: cython.Py_ssize_t = 0
-        n_tail: cython.Py_ssize_t
-        acc: cython.double
-        big: cython.double
-        dmax: cython.double = 0.0
-        dmin: cython.double = 1e300
-        for i in range(2):  # the roll row vanishes at phi = 0
-            big = 0.0
-            for j in range(k):
-                big = fabs(self.tail[i, j]) if fabs(self.tail[i, j]) > big else big
-            if big > 0.0:
-                for j in range(k):
-                    self.C[r, j] = self.tail[i, j]
-                self.d[r] = 0.0
-                r += 1
-        n_tail = r
-        for i in range(n):
-            if (not grounded[i]) or active[i]:
-                self.E[n_e] = i
-                n_e += 1
-                for j in range(k):
-                    self.C[r, j] = self.K[i, j]
-                self.d[r] = self.mg
-                r += 1
-        for i in range(r):  # unit rows
-            acc = 0.0
-            for j in range(k):
-                acc += self.C[i, j] * self.C[i, j]
-            acc = sqrt(acc)
-            if acc == 0.0:
-                acc = 1.0
-            for j in range(k):
-                self.C[i, j] /= acc
-            self.d[i] /= acc
-        if r > k:
-            return False  # more zero forces than torques: least squares (SVD) decides
-        for j in range(r):  # Householder QR of C^T (rows of C are its columns): C^T = Q R
-            acc = 0.0
-            for m in range(j, k):
-                acc += self.C[j, m] * self.C[j, m]
-            acc = sqrt(acc)
-            if acc == 0.0:
-                return False
-            big = -acc if self.C[j, j] >= 0.0 else acc  # R[j, j]
-            for m in range(j, k):
-                self.V[j, m] = self.C[j, m]
-            self.V[j, j] -= big
-            acc = 0.0
-            for m in range(j, k):
-                acc += self.V[j, m] * self.V[j, m]
-            self.beta[j] = 2.0 / acc if acc > 0.0 else 0.0
-            self.CC[j, j] = big
-            dmax = fabs(big) if fabs(big) > dmax else dmax
-            dmin = fabs(big) if fabs(big) < dmin else dmin
-            for i in range(j + 1, r):
-                acc = 0.0
-                for m in range(j, k):
-                    acc += self.V[j, m] * self.C[i, m]
-                acc *= self.beta[j]
-                for m in range(j, k):
-                    self.C[i, m] -= acc * self.V[j, m]
-                self.CC[j, i] = self.C[i, j]  # R[j, i]
-        if not dmin > RANK_TOL * dmax:
-            return False  # rank-deficient: the SVD path flags the degenerate shape
-        for i in range(r):  # R^T w = d
-            acc = self.d[i]
-            for j in range(i):
-                acc -= self.CC[j, i] * self.w[j]
-            self.w[i] = acc / self.CC[i, i]
-        for i in range(r - 1, -1, -1):  # R nu = w
-            acc = self.w[i]
-            for j in range(i + 1, r):
-                acc -= self.CC[i, j] * self.nu[j]
-            self.nu[i] = acc / self.CC[i, i]
-        for m in range(k):  # tau = Q [w; 0]
-            self.tau[m] = self.w[m] if m < r else 0.0
-        for j in range(r - 1, -1, -1):
-            acc = 0.0
-            for m in range(j, k):
-                acc += self.V[j, m] * self.tau[m]
-            acc *= self.beta[j]
-            for m in range(j, k):
-                self.tau[m] -= acc * self.V[j, m]
-        for i in range(n):  # p = m g e - K tau (eq 34 reduced)
-            acc = self.mg
-            for j in range(k):
-                acc -= self.K[i, j] * self.tau[j]
-            if (not grounded[i]) or active[i]:
-                self.p_free[i] = 1e308 * 10.0
-                self.p[i] = 0.0
-            else:
-                self.p_free[i] = acc
-                self.p[i] = acc
-        for i in range(k):
-            acc = 0.0
-            big = 0.0
-            for j in range(i + 1):  # N and F are lower triangular
-                acc += self.N[i, j] * self.tau[j]
-            for j in range(k):
-                big += self.F[i, j] * self.tau[j]
-            self.n_roll[i] = acc
-            self.f[i] = big
-        acc = _residual_kernel(self.c, self.s, grounded, self.n_roll, self.tau, self.f, self.p,
-                               self.mg, self.l)
-        self.ok_r = acc <= self.tol_res
-        self.worst_p = 0
-        for i in range(n):
-            if self.p_free[i] < self.p_free[self.worst_p]:
-                self.worst_p = i
-        self.ok_p = self.p_free[self.worst_p] >= -self.tol_p
-        big = 1.0  # max(1, |nu|)
-        for i in range(r):
-            big = fabs(self.nu[i]) if fabs(self.nu[i]) > big else big
-        self.worst_d = -1
-        acc = -1e308 * 10.0
-        for i in range(n_e):  # multiplier of p_k >= 0 (active grounded k) is -nu_k / norm_k
-            if grounded[self.E[i]] and self.nu[n_tail + i] > acc:
-                acc = self.nu[n_tail + i]
-                self.worst_d = self.E[i]
-            elif self.worst_d < 0 and acc == -1e308 * 10.0:
-                self.worst_d = self.E[i]
-        self.ok_d = n_e == 0 or acc <= 1e-9 * big
-        return True
-
-    @cython.ccall
-    @cython.boundscheck(False)
-    @cython.wraparound(False)
-    def refine(self, grounded: cython.uchar[:], active: cython.uchar[:],
-               steps: cython.Py_ssize_t) -> cython.int:
-        """Primal active-set steps from ``active`` (updated in place), each adding the most
-        negative normal force or dropping the worst multiplier: 1 at a KKT point (the
-        optimum), 0 when none is met within ``steps``, -1 when a step needs the SVD."""
-        _it: cython.Py_ssize_t
-        for _it in range(steps):
-            if not self.kkt(grounded, active):
-                return -1
-            if self.ok_r and self.ok_p and self.ok_d:
-                return 1
-            if not self.ok_p:
-                active[self.worst_p] = 1
-            elif self.worst_d >= 0 and (not self.ok_d or not self.ok_r):
-                active[self.worst_d] = 0
-            else:
-                return 0
-        return 0
-
-
 class EquilibriumSolver:
     """Minimum-||tau_hat|| equilibrium for one link count; keeps a warm OSQP problem."""
 
@@ -414,70 +120,18 @@ class EquilibriumSolver:
         n = int(n)
         self.n, self.m, self.l, self.g = n, float(m), float(l), float(g)
         self.mg = self.m * self.g
-        k = n - 1
-        self._j = np.arange(k)
-        self._ainv_l = np.linalg.inv(np.eye(k) + np.eye(k, k=-1)) / self.l  # (l A_top)^-1
-        self._dc_sub = -np.eye(k, k=-1)  # constant part of D_c rows 1..n-1 (eq 37)
         self._tol_p = 1e-12 * max(1.0, n * self.mg)
         self._tol_res = 1e-9 * max(1.0, n * self.mg / 1e3)
         self._active = np.zeros(n, dtype=bool)  # grounded links with p = 0 last time
-        self._fast = _Reduced(n, self.l, self.mg, self._tol_p, self._tol_res)
+        self._fast = ReducedEquilibrium(n, self.l, self.mg, self._tol_p, self._tol_res)
         arrays = self._fast.arrays
         self._N, self._F, self._K, self._tail = (arrays[k] for k in ("N", "F", "K", "tail"))
-        self._prob = None  # OSQP, set up on first use
+        self._qp: OsqpEquilibrium | None = None  # the OSQP fallback, set up on first use
 
     def _fast_result(self) -> Equilibrium:
         a = self._fast.arrays
         return Equilibrium("solved", np.maximum(a["p"], 0.0), a["tau"].copy(),
                            a["n_roll"].copy(), a["f"].copy())
-
-    def _setup_osqp(self) -> None:
-        """Full QP in z = [n_roll, tau_hat, f, p]; sparsity fixed for every shape and mask."""
-        import osqp
-        import scipy.sparse as sp
-
-        n, k, j = self.n, self.n - 1, self._j
-        cn, ct, cf, cp = 0, k, 2 * k, 3 * k  # column offsets
-        r34, r35, r36, rb = 0, n, 2 * n, 3 * n  # row offsets
-        groups = [  # (rows, cols, fixed value or None for phi-dependent)
-            (r34 + j, cf + j, 1.0), (r34 + j + 1, cf + j, -1.0),  # eq 34: D f
-            (r34 + np.arange(n), cp + np.arange(n), 1.0),  # eq 34: + p
-            (r35 + j + 1, cn + j, None), (r35 + j, ct + j, None),  # eq 35: S_tilde n, D_c tau
-            (r35 + j + 1, ct + j, -1.0),
-            (r35 + j, cf + j, -self.l), (r35 + j + 1, cf + j, -self.l),  # eq 35: -l A f
-            (r36 + j, cn + j, 1.0), (r36 + j + 1, cn + j, None),  # eq 36: D_bar_c n
-            (r36 + j, ct + j, None),  # eq 36: -S_bar tau
-            (rb + np.arange(n), cp + np.arange(n), 1.0),  # bounds on p
-        ]
-        rows = np.concatenate([g[0] for g in groups])
-        cols = np.concatenate([g[1] for g in groups])
-        vals = np.concatenate([np.full(g[0].size, 1.0 if g[2] is None else g[2]) for g in groups])
-        order = np.lexsort((rows, cols))
-        inv = np.empty_like(order)
-        inv[order] = np.arange(order.size)
-        starts = np.cumsum([0] + [g[0].size for g in groups])
-        self._pos = [inv[starts[i]:starts[i + 1]] for i in (3, 4, 9, 10)]  # s, c, -c, -s
-        self._adata = vals[order]
-        nv, nr = 4 * n - 3, 4 * n
-        indptr = np.concatenate(([0], np.cumsum(np.bincount(cols, minlength=nv))))
-        diag = np.arange(ct, cf)
-        P = sp.csc_matrix((np.ones(k), (diag, diag)), shape=(nv, nv))  # 1/2 ||tau_hat||^2
-        self._l = np.zeros(nr)
-        self._l[:n] = self.mg  # eq 34 right-hand side
-        self._u = self._l.copy()
-        self._prob = osqp.OSQP()
-        self._set_data(np.full(k, 0.3), np.ones(n, dtype=bool), update=False)
-        A = sp.csc_matrix((self._adata.copy(), rows[order], indptr), shape=(nr, nv))
-        self._prob.setup(P, np.zeros(nv), A, self._l, self._u, verbose=False, eps_abs=1e-7,
-                         eps_rel=1e-7, max_iter=20000, polishing=False, warm_starting=True)
-
-    def _set_data(self, phi: np.ndarray, grounded: np.ndarray, update: bool = True) -> None:
-        c, s = np.cos(phi), np.sin(phi)
-        for pos, v in zip(self._pos, (s, c, -c, -s), strict=True):
-            self._adata[pos] = v
-        self._u[3 * self.n:] = np.where(grounded, np.inf, 0.0)  # 0 <= p_i <= inf or 0
-        if update:
-            self._prob.update(Ax=self._adata, u=self._u)
 
     def _reduce(self, phi: np.ndarray) -> None:
         """n_roll = N tau, f = F tau, p = m g e - K tau, and the two tail rows (in _fast)."""
@@ -485,8 +139,8 @@ class EquilibriumSolver:
 
     def _min_norm(self, C: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Minimum-norm tau with C tau = d, and nu with tau = C^T nu, by SVD: for the systems
-        _Reduced.kkt hands back, rank-deficient (a degenerate shape) or with more rows than
-        columns (least squares)."""
+        ReducedEquilibrium.kkt hands back, rank-deficient (a degenerate shape) or with more
+        rows than columns (least squares)."""
         self._rank_deficient = C.shape[0] <= C.shape[1]
         U, sv, Vt = np.linalg.svd(C, full_matrices=False)
         r = int(np.sum(sv > sv[0] * 1e-11)) if sv.size and sv[0] > 0 else 0
@@ -533,7 +187,7 @@ class EquilibriumSolver:
     def _refine(self, c, s, grounded, active) -> Equilibrium | None:
         """Active-set steps from a guess; None when KKT cannot be met in a few steps. The first
         step keeps the guess: the last active set usually still holds along a motion. The
-        steps run compiled (_Reduced.refine) until one needs the SVD; then here."""
+        steps run compiled (ReducedEquilibrium.refine) until one needs the SVD; then here."""
         active = active & grounded
         steps = max(8, self.n)  # each step changes one link; KKT stops it
         code = self._fast.refine(grounded.view(np.uint8), active.view(np.uint8), steps)
@@ -665,31 +319,22 @@ class EquilibriumSolver:
 
         u, rnorm = nnls(E, rhs)
         if rnorm < 1e-9:  # E u = e_last, u >= 0: no tau with p >= 0
-            return _CM_REASON
+            return CM_REASON
         active = np.zeros(self.n, dtype=bool)
         active[np.flatnonzero(grounded)[u > 0]] = True
         return active
 
     def _osqp(self, phi, grounded, c, s) -> Equilibrium:
-        """Fallback: OSQP on the full variables, then exact polish from its active set."""
-        import osqp
-
-        if self._prob is None:
-            self._setup_osqp()
-        self._set_data(phi, grounded)
-        for eps, polish in ((1e-7, False), (1e-10, True)):
-            self._prob.update_settings(eps_abs=eps, eps_rel=eps, polishing=polish)
-            res = self._prob.solve(raise_error=False)
-            if res.info.status_val == osqp.SolverStatus.OSQP_PRIMAL_INFEASIBLE:
-                return self._infeasible(_CM_REASON + " (OSQP)")
-            x = np.asarray(res.x)
-            if np.all(np.isfinite(x)):
-                guess = grounded & (x[3 * self.n - 3:] < 1e-6 * self.mg)
-                out = self._refine(c, s, grounded, guess)
-                if out is not None:
-                    return out
-        self._prob.update_settings(eps_abs=1e-7, eps_rel=1e-7, polishing=False)
-        return self._infeasible(f"OSQP: {res.info.status}; no accurate KKT point")
+        """Fallback: OSQP on the full variables guides the active set, then exact KKT."""
+        if self._qp is None:
+            self._qp = OsqpEquilibrium(self.n, self.l, self.mg)
+        for guess in self._qp.guesses(phi, grounded):
+            if isinstance(guess, str):
+                return self._infeasible(guess)
+            out = self._refine(c, s, grounded, guess)
+            if out is not None:
+                return out
+        raise AssertionError("OsqpEquilibrium.guesses ends with a reason")  # pragma: no cover
 
 
 @lru_cache(maxsize=64)

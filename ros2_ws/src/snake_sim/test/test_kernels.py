@@ -9,14 +9,14 @@ import sys
 from pathlib import Path
 
 import pytest
-from snake_sim import dynamics, integrator, statics
+from snake_sim import dynamics, integrator, statics_kkt
 
-KERNELS = (dynamics, integrator, statics)
+KERNELS = (dynamics, integrator, statics_kkt)
 SRC = Path(__file__).resolve().parents[1] / "snake_sim"
 
 RUN = """
 import json, sys
-import snake_sim.dynamics as d, snake_sim.statics as s, snake_sim.integrator as i
+import snake_sim.dynamics as d, snake_sim.statics_kkt as s, snake_sim.integrator as i
 from snake_gait_controller.simulation import Case, simulate
 r = simulate(Case("sidewinding", 1.0, 5.0, 0.1, 0.5, periods=0.15))
 print(json.dumps({"compiled": [d.COMPILED, s.COMPILED, i.COMPILED], "speed": r.speed,
