@@ -293,9 +293,11 @@ class ReducedEquilibrium:
                 return -1
             if self.ok_r and self.ok_p and self.ok_d:
                 return 1
-            if not self.ok_p:
+            if not self.ok_d and self.worst_d >= 0:  # a link held at zero wants to pull
+                active[self.worst_d] = 0
+            elif not self.ok_p:
                 active[self.worst_p] = 1
-            elif self.worst_d >= 0 and (not self.ok_d or not self.ok_r):
+            elif self.worst_d >= 0 and not self.ok_r:
                 active[self.worst_d] = 0
             else:
                 return 0
