@@ -152,31 +152,14 @@ class Dynamics:
     @cython.boundscheck(False)
     @cython.wraparound(False)
     def _base_columns(self) -> cython.void:
-        """cols[0..2] = H e_0, H e_1, H e_2: the base columns of H at the current angles. The
-        first two are J^T of a uniform force m along x and y: one pass, the same sums."""
-        n: cython.Py_ssize_t = self.n
+        """cols[0..2] = H e_0, H e_1, H e_2: the base columns of H at the current angles."""
+        r: cython.Py_ssize_t
         i: cython.Py_ssize_t
-        run: cython.double = 0.0
-        total: cython.double = 0.0
-        acc_x: cython.double = 0.0
-        acc_y: cython.double = 0.0
-        kk: cython.double
-        for i in range(n - 1, -1, -1):
-            kk = self.m + 2.0 * run  # (K^T m 1)_i
-            run += self.m
-            total += self.m
-            acc_x += self.l * (self.c[i] * 0.0 - self.s[i] * kk) + 0.0
-            acc_y += self.l * (self.c[i] * kk - self.s[i] * 0.0) + 0.0
-            self.cols[0, 2 + i] = acc_x
-            self.cols[1, 2 + i] = acc_y
-        self.cols[0, 0] = total
-        self.cols[0, 1] = 0.0
-        self.cols[1, 0] = 0.0
-        self.cols[1, 1] = total
-        for i in range(n + 2):
-            self.v[i] = 0.0
-        self.v[2] = 1.0
-        self._inertia_times(self.v, self.cols[2])
+        for r in range(3):
+            for i in range(self.n + 2):
+                self.v[i] = 0.0
+            self.v[r] = 1.0
+            self._inertia_times(self.v, self.cols[r])
 
     @cython.cfunc
     @cython.cdivision(True)
