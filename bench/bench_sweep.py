@@ -29,17 +29,17 @@ def sweep_rate(env: dict, samples: int, out: Path) -> float:
 
 
 def main() -> None:
-    samples = int(sys.argv[1]) if len(sys.argv) > 1 else 10
+    samples = int(sys.argv[1]) if len(sys.argv) > 1 else 30
     with tempfile.TemporaryDirectory() as tmp:
         old_env = baseline_tree(Path(tmp) / "baseline")
         new_rates, old_rates = [], []
-        for r in range(2):  # alternate: both engines see the same machine
+        for r in range(2):  # alternate: both engines see the same machine (the old one once)
             new_rates.append(sweep_rate(dict(os.environ), samples, Path(tmp) / f"new{r}.csv"))
-            if old_env is not None:
+            if old_env is not None and r == 0:
                 old_rates.append(sweep_rate(old_env, samples, Path(tmp) / f"old{r}.csv"))
     new = statistics.median(new_rates)
     print(f"sweep of {samples * 24} simulations ({samples} samples x 3 gaits x 8 environments) "
-          f"on {os.cpu_count()} processes, whole command, median of 2")
+          f"on {os.cpu_count()} processes, whole command (this tree: median of 2)")
     line = f"  this tree: {new:7.1f} simulations/s"
     if old_rates:
         old = statistics.median(old_rates)
