@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from snake_sim.dynamics import base_velocity_at_rest, dynamics_of
+from snake_sim.dynamics import as_buffer, base_velocity_at_rest, dynamics_of
 from snake_sim.integrator import rk4_steps
 from snake_sim.kinematics import center_of_mass, link_angles
 from snake_sim.reference import hermite5, taylor
@@ -67,7 +67,7 @@ class Physics:
         index = (2 * np.arange(n_sub)[:, None] + np.array([0, 1, 1, 2])).astype(np.intp)
         k = self.robot.n - 1
         taus = np.empty((n_sub, 4, 1, k))
-        rows = [np.ascontiguousarray(a, dtype=float).reshape(1, 1, -1)
+        rows = [as_buffer(a).reshape(1, 1, -1)
                 for a in (contact.c_x, contact.c_y, contact.c_theta)]
         y = np.array(y, dtype=float).reshape(1, -1)
         rk4_steps(dynamics_of(self.robot), y, h, n_sub, refs, index, self.k_p, self.k_d,

@@ -284,6 +284,13 @@ class Dynamics:
 _CACHE: dict = {}
 
 
+def as_buffer(a, dtype=float) -> np.ndarray:
+    """``a`` as a C-contiguous, writeable array: what the kernels' typed memoryviews take (a
+    read-only array, e.g. one that wraps a message's buffer, is copied)."""
+    a = np.ascontiguousarray(a, dtype=dtype)
+    return a if a.flags.writeable else a.copy()
+
+
 def dynamics_of(robot: Robot) -> Dynamics:
     """The Dynamics of a robot, made once per (n, m, l)."""
     key = (robot.n, robot.m, robot.l)
@@ -310,7 +317,7 @@ def equations_of_motion(q, q_dot, c_x, c_y, c_theta, robot: Robot):
     W_vec, C_vec = np.zeros((B, n2)), np.zeros((B, n2))
     dyn = dynamics_of(robot)
     for b in range(B):
-        dyn.terms(np.ascontiguousarray(q2[b]), qd2[b], cx[b], cy[b], ct[b], H[b], W_vec[b],
+        dyn.terms(as_buffer(q2[b]), qd2[b], cx[b], cy[b], ct[b], H[b], W_vec[b],
                   C_vec[b])
     return (H[0], W_vec[0], C_vec[0]) if single else (H, W_vec, C_vec)
 
@@ -326,8 +333,7 @@ def computed_torque(H, W_vec, C_vec, u) -> tuple[np.ndarray, np.ndarray]:
     dyn = _dynamics_for_size(n2 - 2)
     h = np.asarray(W_vec, dtype=float) + np.asarray(C_vec, dtype=float)
     tau, w_ddot = np.zeros(n2 - 3), np.zeros(3)
-    dyn.torque_from_matrix(np.ascontiguousarray(H), np.ascontiguousarray(h),
-                           np.ascontiguousarray(u, dtype=float), w_ddot, tau)
+    dyn.torque_from_matrix(as_buffer(H), as_buffer(h), as_buffer(u), w_ddot, tau)
     return tau, w_ddot
 
 
@@ -346,7 +352,7 @@ def friction_bar(theta, l: float, c_x, c_y, c_theta, qbar_dot) -> np.ndarray:
     q_dot = np.concatenate((qbar_dot[:2], [qbar_dot[2]], np.diff(qbar_dot[2:])))
     dyn = dynamics_of(Robot(n=n, l=l))
     W_vec, C_vec = np.zeros(n + 2), np.zeros(n + 2)
-    dyn.terms(q, q_dot, *(np.ascontiguousarray(a, dtype=float) for a in (c_x, c_y, c_theta)),
+    dyn.terms(q, q_dot, *(as_buffer(a) for a in (c_x, c_y, c_theta)),
               np.zeros((n + 2, n + 2)), W_vec, C_vec)
     out = C_vec.copy()  # J_qqbar^T Cbar_vec: undo the running sum over the links
     out[2:-1] -= C_vec[3:]
@@ -360,8 +366,7 @@ def base_velocity_at_rest(q: np.ndarray, phi_dot: np.ndarray, robot: Robot) -> n
     head; with zero linear momentum the latter is the angular momentum about any point.
     """
     w_dot = np.zeros(3)
-    dynamics_of(robot).base_rate_at_rest(np.ascontiguousarray(q, dtype=float),
-                                         np.ascontiguousarray(phi_dot, dtype=float), w_dot)
+    dynamics_of(robot).base_rate_at_rest(as_buffer(q), as_buffer(phi_dot), w_dot)
     return w_dot
 
 

@@ -23,6 +23,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from snake_sim.dynamics import as_buffer
 from snake_sim.statics_kkt import ReducedEquilibrium, residual
 from snake_sim.statics_osqp import CM_REASON, OsqpEquilibrium
 
@@ -89,10 +90,9 @@ def equilibrium_matrices(phi: np.ndarray, l: float) -> tuple[np.ndarray, ...]:
 
 def _residual(c, s, grounded, n_roll, tau, f, p, mg: float, l: float) -> float:
     """Max abs residual of the per-link equations (33) (== 34-36) and p = 0 when lifted."""
-    arrays = (np.ascontiguousarray(a, dtype=float) for a in (c, s, n_roll, tau, f, p))
-    c, s, n_roll, tau, f, p = arrays
-    return residual(c, s, np.ascontiguousarray(grounded, dtype=np.uint8), n_roll, tau, f,
-                            p, float(mg), float(l))
+    c, s, n_roll, tau, f, p = (as_buffer(a) for a in (c, s, n_roll, tau, f, p))
+    return residual(c, s, as_buffer(grounded, np.uint8), n_roll, tau, f, p, float(mg),
+                    float(l))
 
 
 def equilibrium_residual(phi, grounded, sol_or_arrays, m: float, l: float, g: float) -> float:
@@ -237,7 +237,7 @@ class EquilibriumSolver:
         Returns p (S, n), tau_hat (S, n-1) and solved (S,); rows that are not solved hold NaN.
         Each row is the solve() of that row, in order (the active set carries over).
         """
-        phi = np.ascontiguousarray(phi, dtype=float)
+        phi = as_buffer(phi)
         S = phi.shape[0]
         p, tau_hat = np.full((S, self.n), np.nan), np.full((S, self.n - 1), np.nan)
         solved = np.zeros(S, dtype=bool)
@@ -246,31 +246,23 @@ class EquilibriumSolver:
             if not (np.all(np.isfinite(phi)) and np.all(np.abs(phi) < _HALF_PI)):
                 raise ValueError("phi must be finite with every |phi_i| < pi/2 "
                                  "(range (-pi/2, pi/2))")
-        fast = self._fast
-        grounded = np.ascontiguousarray(grounded, dtype=bool)
+        grounded = as_buffer(grounded, bool)
         g8 = grounded.view(np.uint8)
         enough = np.count_nonzero(grounded) >= 3
-        a = fast.arrays
-        steps = max(8, self.n)
-        for i in range(S):
-            if enough:
-                fast.reduce(phi[i])
-                for start in (self._active, None):
-                    active = start & grounded if start is not None else np.zeros(self.n, bool)
-                    code = fast.refine(g8, active.view(np.uint8), steps)
-                    if code == 1:
-                        self._active = active
-                        p[i] = np.maximum(a["p"], 0.0)
-                        tau_hat[i] = a["tau"]
-                        solved[i] = True
-                        break
-                    if code == -1:
-                        break
-                if solved[i]:
-                    continue
+        steps = max(8, self.n)  # each step changes one link; KKT stops it
+        i = 0
+        while i < S:
+            if enough:  # compiled rows, up to one that needs the rare paths
+                done = self._fast.solve_path(phi[i:], g8, self._active.view(np.uint8), steps,
+                                             p[i:], tau_hat[i:])
+                solved[i:i + done] = True
+                i += done
+                if i == S:
+                    break
             eq = self.solve(phi[i], grounded, phi_dot[i])
             if eq.solved:
                 p[i], tau_hat[i], solved[i] = eq.p, eq.tau_hat, True
+            i += 1
         return p, tau_hat, solved
 
     def _solve(self, phi: np.ndarray, grounded: np.ndarray) -> Equilibrium:

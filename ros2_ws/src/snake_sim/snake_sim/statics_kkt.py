@@ -302,3 +302,37 @@ class ReducedEquilibrium:
             else:
                 return 0
         return 0
+
+    @cython.ccall
+    @cython.boundscheck(False)
+    @cython.wraparound(False)
+    def solve_path(self, phi: cython.double[:, :], grounded: cython.uchar[:],
+                   active: cython.uchar[:], steps: cython.Py_ssize_t, p: cython.double[:, :],
+                   tau_hat: cython.double[:, :]) -> cython.Py_ssize_t:
+        """The shapes phi (S, n-1) in order under one mask: active-set steps from ``active``
+        (carried from row to row, updated in place), else from none. Fills p and tau_hat row
+        by row and returns the first row that needs the rare paths (S when none does)."""
+        S: cython.Py_ssize_t = phi.shape[0]
+        n: cython.Py_ssize_t = self.n
+        i: cython.Py_ssize_t
+        j: cython.Py_ssize_t
+        code: cython.int
+        work = np.zeros(n, dtype=np.uint8)
+        w: cython.uchar[:] = work
+        for i in range(S):
+            self.reduce(phi[i])
+            for j in range(n):
+                w[j] = active[j] and grounded[j]
+            code = self.refine(grounded, w, steps)
+            if code == 0:
+                for j in range(n):
+                    w[j] = 0
+                code = self.refine(grounded, w, steps)
+            if code != 1:
+                return i
+            for j in range(n):
+                active[j] = w[j]
+                p[i, j] = self.p[j] if self.p[j] > 0.0 else 0.0
+            for j in range(n - 1):
+                tau_hat[i, j] = self.tau[j]
+        return S

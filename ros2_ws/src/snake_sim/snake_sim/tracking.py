@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from snake_sim.dynamics import dynamics_of
+from snake_sim.dynamics import as_buffer, dynamics_of
 from snake_sim.environments import viscous_coefficients
 from snake_sim.robot import Robot
 
@@ -27,7 +27,7 @@ class Contact:
     def rows(self, batch: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """c_x, c_y, c_theta as (batch, n) arrays, one row per state of a stack."""
         return tuple(np.broadcast_to(a, (batch, a.shape[-1])).copy() if a.ndim == 1
-                     or a.shape[0] != batch else np.ascontiguousarray(a)
+                     or a.shape[0] != batch else as_buffer(a)
                      for a in (self.c_x, self.c_y, self.c_theta))
 
     @classmethod
@@ -65,7 +65,7 @@ def closed_loop(
     if y2.shape[1] != 2 * (n + 2):
         y2 = y2[:, :2 * (n + 2)]
     dy, tau = np.empty((B, 2 * (n + 2))), np.empty((B, n - 1))
-    phi, phi_dot, phi_ddot = (np.ascontiguousarray(r, dtype=float) for r in reference)
-    dynamics_of(robot).closed_loop(np.ascontiguousarray(y2), phi, phi_dot, phi_ddot,
+    phi, phi_dot, phi_ddot = (as_buffer(r) for r in reference)
+    dynamics_of(robot).closed_loop(as_buffer(y2), phi, phi_dot, phi_ddot,
                                    float(k_p), float(k_d), *contact.rows(B), dy, tau)  # 50-52
     return (dy[0], tau[0]) if single else (dy, tau)

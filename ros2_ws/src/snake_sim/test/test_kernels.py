@@ -52,3 +52,28 @@ def test_pure_python_mode_gives_the_same_run(tmp_path):
     assert plain["steps"] == compiled["steps"]
     for key in ("speed", "E_yaw", "E_pitch"):
         assert plain[key] == pytest.approx(compiled[key], rel=1e-12), key
+
+
+def test_kernels_take_read_only_arrays():
+    """Arrays that wrap a message's buffer are read-only: the wrappers copy them."""
+    import numpy as np
+    from snake_sim.robot import Robot
+    from snake_sim.statics import EquilibriumSolver, equilibrium_residual
+    from snake_sim.tracking import Contact, closed_loop
+
+    def frozen(a):
+        a = np.array(a, dtype=a.dtype if hasattr(a, "dtype") else float)
+        a.setflags(write=False)
+        return a
+
+    robot = Robot(n=8)
+    phi = frozen(0.3 * np.sin(np.arange(7)))
+    grounded = frozen(np.ones(8, dtype=bool))
+    eq = EquilibriumSolver(8, robot.m, robot.l).solve(phi, grounded)
+    assert eq.solved
+    arrays = tuple(frozen(a) for a in (eq.p, eq.tau_hat, eq.n_roll, eq.f))
+    assert equilibrium_residual(phi, grounded, arrays, robot.m, robot.l, robot.g) < 1e-9
+    y = frozen(np.concatenate(([0.0, 0.0, 0.1], phi, np.zeros(10))))
+    contact = Contact(*(frozen(a) for a in (eq.p, eq.p * 0.1, eq.p * 0.5, eq.p * 1e-4)))
+    dy, tau = closed_loop(y, (phi, phi * 0, phi * 0), contact, robot, 1.0, 1.0)
+    assert np.all(np.isfinite(dy)) and np.all(np.isfinite(tau))
