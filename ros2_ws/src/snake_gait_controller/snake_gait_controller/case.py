@@ -1,17 +1,27 @@
 """One simulation case: gait, serpenoid parameters, friction environment and robot, checked
-on construction."""
+on construction against the ranges of snake_sim.spec, step budget included."""
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 from snake_sim.robot import Robot
+from snake_sim.spec import (
+    END_LINKS,
+    GAITS,
+    MAX_STEPS,
+    PIECES_PER_PERIOD_PER_LINK,
+    check_alpha,
+    check_choice,
+    check_range,
+)
+from snake_sim.tracking import STABILITY
 
+from snake_gait_controller.energy import DEFAULT_READING, check_reading
 from snake_gait_controller.grounding import (
     JUMP_STEP,
     K_PHI,
     MERGE,
-    check_end_links,
-    check_gait,
     equilibrium_jump_phases,
     serpenoid_mask,
     switch_phases,
@@ -35,31 +45,28 @@ class Case:
     end_links: str = "serpenoid"
     k_phi: float | None = None
     steps_per_period: int = STEPS_PER_PERIOD
+    energy_reading: str = DEFAULT_READING
 
     def __post_init__(self) -> None:
-        check_gait(self.gait)
-        check_end_links(self.end_links)
+        check_choice("gait", self.gait, GAITS)
+        check_choice("end_links", self.end_links, END_LINKS)
+        check_reading(self.energy_reading)
         Robot(n=self.links)  # checks links
-        if not (np.isfinite(self.T) and self.T > 0.0):
-            raise ValueError(f"T must be > 0; got {self.T!r}")
-        a_hi = self.links / (4.0 * self.T)
-        if not 0.0 < self.alpha < a_hi:
+        check_range("T", self.T)
+        check_alpha(self.alpha, self.links, self.T)
+        check_range("omega", self.omega, " rad/s")
+        check_range("periods", self.periods)
+        check_range("c_xo", self.c_xo, " s/m")
+        check_range("c_yo", self.c_yo, " s/m")
+        if self.k_phi is not None:
+            check_range("k_phi", self.k_phi)
+        if not isinstance(self.steps_per_period, int | np.integer):
+            raise ValueError(f"steps_per_period must be an integer; got {self.steps_per_period!r}")
+        check_range("steps_per_period", self.steps_per_period)
+        if self.max_steps() > MAX_STEPS:
             raise ValueError(
-                f"alpha must be in (0, {a_hi:g}) rad (n/(4T), so that |phi| < pi/2); "
-                f"got {self.alpha!r}"
-            )
-        for name in ("omega", "periods"):
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value > 0.0):
-                raise ValueError(f"{name} must be > 0; got {value!r}")
-        for name in ("c_xo", "c_yo"):
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value >= 0.0):
-                raise ValueError(f"{name} must be >= 0 s/m; got {value!r}")
-        if self.k_phi is not None and not 0.0 < self.k_phi <= 1.0:
-            raise ValueError(f"k_phi must be in (0, 1]; got {self.k_phi!r}")
-        if self.steps_per_period < 8:
-            raise ValueError(f"steps_per_period must be >= 8; got {self.steps_per_period!r}")
+                f"this case needs up to {self.max_steps():.3g} integration steps, more than the "
+                f"maximum {MAX_STEPS:,} (fewer periods, a larger omega or a smaller c_yo)")
 
     @property
     def robot(self) -> Robot:
@@ -72,6 +79,17 @@ class Case:
     @property
     def t_end(self) -> float:
         return self.periods * 2.0 * np.pi / self.omega
+
+    def max_steps(self) -> float:
+        """An upper bound on the RK4 steps of the engine's rule: steps no longer than a period
+        over steps_per_period, nor than the friction cap STABILITY m / max(c_y), where
+        c_y = p c_yo and p is at most the weight n m g; plus one per piece (mask switches and
+        equilibrium jumps)."""
+        r = self.robot
+        h_cap = STABILITY * r.m / (self.c_yo * r.weight) if self.c_yo > 0 else math.inf
+        h = min(2.0 * np.pi / self.omega / self.steps_per_period, h_cap)
+        pieces = PIECES_PER_PERIOD_PER_LINK * self.links * math.ceil(self.periods) + 1
+        return self.t_end / h + pieces
 
     def mask(self, t: float) -> np.ndarray:
         """Grounding mask at time t."""

@@ -1,4 +1,24 @@
-"""DC-motor energy model (paper eqs 41-42) and the energy efficiency (eq 56)."""
+"""The energy ledger: the DC-motor model (paper eqs 41-42) under its two readings, the time
+integral of eq 41 over sampled joint states, and the run figures (eq 56).
+
+Eq 41 per motor is max(tau omega, 0) + gamma/r_m^2 tau^2 with tau the torque "at the motor".
+
+* ``joint`` reading (default): tau is the joint torque. The motor torque is tau/r_m and its
+  speed r_m phi_dot, so the mechanical term is the joint's own tau phi_dot and the heat is
+  gamma (tau/r_m)^2, the unit of gamma (Ohm (A/Nm)^2 = R/K_t^2) referring to the motor torque.
+* ``motor`` reading: tau in eq 41 is already the motor-side torque tau_joint/r_m. The mechanical
+  term is unchanged (omega is then the motor speed), the heat becomes gamma tau_joint^2 / r_m^4:
+  the ``joint`` heat divided by r_m^2 (5,776 for yaw, 2,601 for pitch).
+
+The integrals are kept per term and per joint under the ``joint`` reading (``JointEnergies``);
+a reading is applied when the totals are formed (``EnergyFigures``), so one run gives either.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -7,27 +27,181 @@ R_YAW = 76.0  # gear reduction ratio of the yaw motors
 GAMMA_PITCH = 8.1e2  # heat-loss coefficient of the pitch motors [Ohm (A/Nm)^2]
 R_PITCH = 51.0  # gear reduction ratio of the pitch motors
 
+READINGS: tuple[str, ...] = ("joint", "motor")
+DEFAULT_READING = "joint"
+
+
+def check_reading(reading: str) -> str:
+    """``reading`` if it is one of READINGS, else ValueError naming the option."""
+    if reading not in READINGS:
+        raise ValueError(f"energy_reading must be one of {', '.join(READINGS)}; got {reading!r}")
+    return reading
+
+
+def heat_factor(reading: str, r_m: float) -> float:
+    """What the ``joint`` heat of a motor with gear ratio r_m is multiplied by under
+    ``reading``: 1, or 1/r_m^2 for ``motor``."""
+    return 1.0 if check_reading(reading) == "joint" else 1.0 / r_m**2
+
+
+def mechanical_power(tau: np.ndarray, omega: np.ndarray) -> np.ndarray:
+    """Mechanical term of eq 41 at the joint (negative work is not stored)."""
+    return np.maximum(tau * omega, 0.0)  # eq 41, first term
+
+
+def heat_power(tau: np.ndarray, gamma: float, r_m: float) -> np.ndarray:
+    """Heat term of eq 41 under the ``joint`` reading: gamma tau^2 / r_m^2."""
+    return gamma / r_m**2 * tau**2  # eq 41, second term
+
 
 def motor_power(tau: np.ndarray, omega: np.ndarray, gamma: float, r_m: float) -> np.ndarray:
-    """Integrand of eq 41 for joint torques tau and joint rates omega.
-
-    The motor torque is tau / r_m and its speed r_m omega, so the mechanical term is the joint's
-    own tau omega (negative work is not stored) and the heat term gamma tau^2 / r_m^2.
-    """
-    return np.maximum(tau * omega, 0.0) + gamma / r_m**2 * tau**2  # eq 41
+    """Integrand of eq 41 (``joint`` reading) for joint torques tau and joint rates omega."""
+    return mechanical_power(tau, omega) + heat_power(tau, gamma, r_m)  # eq 41
 
 
 def yaw_power(tau: np.ndarray, phi_dot: np.ndarray) -> np.ndarray:
-    """Power drawn by each yaw motor (eq 41 with gamma_yaw, r_yaw)."""
+    """Power drawn by each yaw motor (eq 41 with gamma_yaw, r_yaw, ``joint`` reading)."""
     return motor_power(tau, phi_dot, GAMMA_YAW, R_YAW)
+
+
+def yaw_heat_power(tau: np.ndarray) -> np.ndarray:
+    """Joule heat of each yaw motor (``joint`` reading)."""
+    return heat_power(tau, GAMMA_YAW, R_YAW)
 
 
 def pitch_power(tau_hat: np.ndarray) -> np.ndarray:
     """Power drawn by each pitch motor: pitch joints do not move in the planar model (omega = 0),
-    so eq 41 leaves the Joule heat only."""
-    return GAMMA_PITCH / R_PITCH**2 * tau_hat**2  # eq 41 with omega = 0
+    so eq 41 leaves the Joule heat only (``joint`` reading)."""
+    return heat_power(tau_hat, GAMMA_PITCH, R_PITCH)  # eq 41 with omega = 0
 
 
 def energy_efficiency(distance: float, energy: float) -> float:
     """Distance the CM travelled per joule (eq 56)."""
     return distance / energy if energy > 0.0 else float("nan")  # eq 56
+
+
+@dataclass(frozen=True)
+class EnergyFigures:
+    """A run's energy totals [J] under one reading. The heats are stored under the ``joint``
+    reading; the properties apply ``reading``."""
+
+    E_yaw_work: float  # yaw mechanical energy (the same under both readings)
+    yaw_heat_joint: float
+    pitch_heat_joint: float
+    reading: str = DEFAULT_READING
+
+    def __post_init__(self) -> None:
+        check_reading(self.reading)
+
+    @property
+    def E_yaw_heat(self) -> float:
+        return self.yaw_heat_joint * heat_factor(self.reading, R_YAW)
+
+    @property
+    def E_pitch_heat(self) -> float:
+        return self.pitch_heat_joint * heat_factor(self.reading, R_PITCH)
+
+    @property
+    def E_yaw(self) -> float:
+        return self.E_yaw_work + self.E_yaw_heat
+
+    @property
+    def E_pitch(self) -> float:
+        return self.E_pitch_heat
+
+    @property
+    def E_total(self) -> float:
+        return self.E_yaw + self.E_pitch  # eq 42
+
+    @property
+    def E_pitch_ratio(self) -> float:
+        """The pitch-energy share E_pitch / E_total (NaN without energy)."""
+        return self.E_pitch / self.E_total if self.E_total > 0 else math.nan
+
+    def under(self, reading: str) -> EnergyFigures:
+        """The same integrals under another reading."""
+        return EnergyFigures(self.E_yaw_work, self.yaw_heat_joint, self.pitch_heat_joint,
+                             check_reading(reading))
+
+    def columns(self) -> dict[str, Any]:
+        """The summary / table fields: the reading, the three terms and the totals."""
+        return {"energy_reading": self.reading, "E_total": self.E_total, "E_yaw": self.E_yaw,
+                "E_pitch": self.E_pitch, "E_pitch_ratio": self.E_pitch_ratio,
+                "E_yaw_work": self.E_yaw_work, "E_yaw_heat": self.E_yaw_heat,
+                "E_pitch_heat": self.E_pitch_heat}
+
+    @classmethod
+    def from_columns(cls, row: Any) -> EnergyFigures:
+        """Back from ``columns()`` (a summary or a table row with its ``energy_reading``)."""
+        reading = check_reading(str(row.get("energy_reading") or DEFAULT_READING))
+        return cls(float(row["E_yaw_work"]),
+                   float(row["E_yaw_heat"]) / heat_factor(reading, R_YAW),
+                   float(row["E_pitch_heat"]) / heat_factor(reading, R_PITCH), reading)
+
+
+@dataclass(frozen=True)
+class JointEnergies:
+    """Per-joint integrals of the terms of eq 41 (``joint`` reading) [J], shape (n-1,)."""
+
+    yaw_work: np.ndarray
+    yaw_heat: np.ndarray
+    pitch_heat: np.ndarray
+
+    def figures(self, reading: str = DEFAULT_READING) -> EnergyFigures:
+        return EnergyFigures(float(self.yaw_work.sum()), float(self.yaw_heat.sum()),
+                             float(self.pitch_heat.sum()), reading)
+
+    def per_joint(self, reading: str = DEFAULT_READING) -> tuple[np.ndarray, np.ndarray]:
+        """(e_yaw, e_pitch) per joint under ``reading``."""
+        return (self.yaw_work + self.yaw_heat * heat_factor(reading, R_YAW),
+                self.pitch_heat * heat_factor(reading, R_PITCH))
+
+
+class EnergyAccumulator:
+    """The time integral of eq 41 over joint-state samples (one per control step, at its
+    start): trapezoid for the yaw terms, the pitch heat of sample k held over [t_k, t_k+1]
+    (the simulator holds tau_hat over the step). Samples must come in increasing time."""
+
+    def __init__(self, joints: int) -> None:
+        self.yaw_work, self.yaw_heat, self.pitch_heat = (np.zeros(joints) for _ in range(3))
+        self.t: float | None = None
+        self.samples = 0
+        self._prev: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+
+    def add(self, t: float, tau: np.ndarray, phi_dot: np.ndarray, tau_hat: np.ndarray) -> None:
+        """One sample at time t (ValueError when t does not increase)."""
+        if self.t is not None and not t > self.t:
+            raise ValueError(f"sample time must increase; got {t!r} after {self.t!r}")
+        now = (mechanical_power(tau, phi_dot), yaw_heat_power(tau), pitch_power(tau_hat))
+        if self._prev is not None:
+            h = t - self.t
+            self.yaw_work += 0.5 * (self._prev[0] + now[0]) * h  # trapezoid
+            self.yaw_heat += 0.5 * (self._prev[1] + now[1]) * h
+            self.pitch_heat += self._prev[2] * h  # rectangle: tau_hat held over the step
+        self._prev, self.t = now, t
+        self.samples += 1
+
+    def ledger(self) -> JointEnergies:
+        return JointEnergies(self.yaw_work.copy(), self.yaw_heat.copy(), self.pitch_heat.copy())
+
+
+@dataclass(frozen=True)
+class RunFigures:
+    """Locomotion and energy figures of one run: speed and efficiency (eq 56)."""
+
+    distance: float  # |CM(t_end) - CM(0)| [m]
+    duration: float  # [s]
+    energy: EnergyFigures
+
+    @property
+    def speed(self) -> float:
+        return self.distance / self.duration if self.duration > 0 else math.nan
+
+    @property
+    def efficiency(self) -> float:
+        return energy_efficiency(self.distance, self.energy.E_total)
+
+    def columns(self) -> dict[str, Any]:
+        return {"speed": self.speed, "efficiency": self.efficiency, **self.energy.columns(),
+                "distance": self.distance}
+

@@ -2,26 +2,20 @@
 (sinus-lifting); lateral undulation keeps every link grounded."""
 
 import numpy as np
+from snake_sim.spec import END_LINKS, GAITS, K_PHI, check_choice  # noqa: F401 - re-exported
 
 from snake_gait_controller.serpenoid import joint_phase_lag, phi_max, serpenoid
 
-GAITS = ("lateral_undulation", "sidewinding", "sinus_lifting")
-K_PHI = {"lateral_undulation": 1.0, "sidewinding": 1.0, "sinus_lifting": 0.92}  # sec V.C
-END_LINKS = ("serpenoid", "zero", "single")
 MERGE = 1e-9  # switch phases closer than this [rad] are one switch
 JUMP_STEP = 1e-7  # [rad] of phase: how far inside a piece its ends are read at an equilibrium jump
 
 
 def check_gait(gait: str) -> str:
-    if gait not in GAITS:
-        raise ValueError(f"gait must be one of {', '.join(GAITS)}; got {gait!r}")
-    return gait
+    return check_choice("gait", gait, GAITS)
 
 
 def check_end_links(end_links: str) -> str:
-    if end_links not in END_LINKS:
-        raise ValueError(f"end_links must be one of {', '.join(END_LINKS)}; got {end_links!r}")
-    return end_links
+    return check_choice("end_links", end_links, END_LINKS)
 
 
 def grounded_links(

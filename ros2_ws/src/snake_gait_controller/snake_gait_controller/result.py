@@ -7,29 +7,57 @@ from snake_sim.kinematics import center_of_mass, link_angles
 from snake_sim.robot import Robot
 
 from snake_gait_controller.case import Case
-from snake_gait_controller.energy import energy_efficiency
+from snake_gait_controller.energy import JointEnergies, RunFigures
 
 
-@dataclass
+@dataclass(frozen=True)
 class Result:
     """Figures of one simulation, and its time series when recorded."""
 
     case: Case
-    speed: float
-    efficiency: float
-    E_total: float
-    E_yaw: float
-    E_pitch: float
+    figures: RunFigures  # under case.energy_reading
+    joints: JointEnergies  # the per-joint ledger (``joint`` reading)
     cm_start: np.ndarray
     cm_end: np.ndarray
     steps: int
     infeasible_steps: int
-    e_yaw: np.ndarray  # per joint [J]
-    e_pitch: np.ndarray  # per joint [J]
     series: dict[str, np.ndarray] = field(default_factory=dict)
 
     @property
+    def speed(self) -> float:
+        return self.figures.speed
+
+    @property
+    def efficiency(self) -> float:
+        return self.figures.efficiency
+
+    @property
+    def E_total(self) -> float:
+        return self.figures.energy.E_total
+
+    @property
+    def E_yaw(self) -> float:
+        return self.figures.energy.E_yaw
+
+    @property
+    def E_pitch(self) -> float:
+        return self.figures.energy.E_pitch
+
+    @property
+    def e_yaw(self) -> np.ndarray:
+        """Yaw energy per joint [J] under the case's reading."""
+        return self.joints.per_joint(self.case.energy_reading)[0]
+
+    @property
+    def e_pitch(self) -> np.ndarray:
+        return self.joints.per_joint(self.case.energy_reading)[1]
+
+    @property
     def status(self) -> str:
+        """ok, infeasible (some steps fell back to all links grounded) or non-finite."""
+        values = (self.speed, self.E_total, *self.cm_end)
+        if not all(np.isfinite(v) for v in values):
+            return "non-finite"
         return "ok" if self.infeasible_steps == 0 else "infeasible"
 
     def summary(self) -> dict:
@@ -38,13 +66,7 @@ class Result:
             **asdict(self.case),
             "k_phi": self.case.k,
             "status": self.status,
-            "speed": self.speed,
-            "efficiency": self.efficiency,
-            "E_total": self.E_total,
-            "E_yaw": self.E_yaw,
-            "E_pitch": self.E_pitch,
-            "E_pitch_ratio": self.E_pitch / self.E_total if self.E_total > 0 else float("nan"),
-            "distance": float(np.linalg.norm(self.cm_end - self.cm_start)),
+            **self.figures.columns(),
             "cm_start": self.cm_start.tolist(),
             "cm_end": self.cm_end.tolist(),
             "t_end": self.case.t_end,
@@ -59,26 +81,12 @@ def center_of_mass_of_state(y: np.ndarray, robot: Robot) -> np.ndarray:
 
 
 def make_result(case: Case, y: np.ndarray, cm_start: np.ndarray, steps: int, infeasible: int,
-            series: dict[str, np.ndarray]) -> Result:
-    robot = case.robot
-    n1 = robot.n - 1
-    e_yaw, e_pitch = y[-2 * n1:-n1], y[-n1:]
-    cm_end = center_of_mass_of_state(y, robot)
+                series: dict[str, np.ndarray]) -> Result:
+    """The figures of a finished state y = [q, q_dot, yaw work, yaw heat, pitch heat]."""
+    n1 = case.links - 1
+    joints = JointEnergies(y[-3 * n1:-2 * n1].copy(), y[-2 * n1:-n1].copy(), y[-n1:].copy())
+    cm_end = center_of_mass_of_state(y, case.robot)
     distance = float(np.linalg.norm(cm_end - cm_start))
-    E_yaw, E_pitch = float(e_yaw.sum()), float(e_pitch.sum())
-    E_total = E_yaw + E_pitch  # eq 42
-    return Result(
-        case=case,
-        speed=distance / case.t_end,
-        efficiency=energy_efficiency(distance, E_total),
-        E_total=E_total,
-        E_yaw=E_yaw,
-        E_pitch=E_pitch,
-        cm_start=cm_start,
-        cm_end=cm_end,
-        steps=steps,
-        infeasible_steps=infeasible,
-        e_yaw=e_yaw,
-        e_pitch=e_pitch,
-        series=series,
-    )
+    figures = RunFigures(distance, case.t_end, joints.figures(case.energy_reading))
+    return Result(case=case, figures=figures, joints=joints, cm_start=cm_start, cm_end=cm_end,
+                  steps=steps, infeasible_steps=infeasible, series=series)

@@ -17,7 +17,7 @@ from snake_sim.statics import EquilibriumSolver
 from snake_sim.tracking import Contact, closed_loop, max_stable_step
 
 from snake_gait_controller.case import STEPS_PER_PERIOD, Case
-from snake_gait_controller.energy import pitch_power, yaw_power
+from snake_gait_controller.energy import mechanical_power, pitch_power, yaw_heat_power
 from snake_gait_controller.result import Result, center_of_mass_of_state, make_result
 from snake_gait_controller.serpenoid import serpenoid
 
@@ -90,13 +90,14 @@ def _stage_times(t0: float, h: float, first: int, count: int, t_last: float
 
 
 def initial_state(case: Case) -> np.ndarray:
-    """[q, q_dot, e_yaw, e_pitch] at t = 0: q(0) = [0, 0, alpha, phi(0)], phi_dot(0) from eq 54,
-    and the base velocity that leaves the CM at rest with zero angular momentum (sec V.A)."""
+    """[q, q_dot, yaw work, yaw heat, pitch heat] at t = 0: q(0) = [0, 0, alpha, phi(0)],
+    phi_dot(0) from eq 54, and the base velocity that leaves the CM at rest with zero angular
+    momentum (sec V.A). The energies are the terms of eq 41 per joint (energy.JointEnergies)."""
     n = case.links
     phi, phi_dot, _ = serpenoid(0.0, case.omega, case.alpha, case.T, n)
     q = np.concatenate(([0.0, 0.0, case.alpha], phi))
     w_dot = base_velocity_at_rest(q, phi_dot, case.robot)
-    return np.concatenate((q, w_dot, phi_dot, np.zeros(2 * (n - 1))))
+    return np.concatenate((q, w_dot, phi_dot, np.zeros(3 * (n - 1))))
 
 
 def simulate(case: Case, record: bool = False, solver: EquilibriumSolver | None = None,
@@ -126,8 +127,9 @@ def simulate_batch(cases: Sequence[Case], record: bool = False,
     dyn = dynamics_of(robot)
     full = initial_state(case) if y0 is None else np.asarray(y0, dtype=float)
     y = np.tile(full[:2 * n2], (len(cases), 1))
-    e_yaw = np.tile(full[2 * n2:2 * n2 + k], (len(cases), 1))  # eq 41, integrated per joint
-    e_pitch = np.tile(full[2 * n2 + k:], (len(cases), 1))
+    # eq 41, integrated per joint and per term: yaw work, yaw heat, pitch heat
+    e_work, e_heat, e_pitch = (np.tile(full[2 * n2 + j * k:2 * n2 + (j + 1) * k],
+                                       (len(cases), 1)) for j in range(3))
     h_max = 2.0 * np.pi / case.omega / case.steps_per_period
     series: dict[str, list] = {key: [] for key in ("t", "q", "q_dot", "tau", "tau_hat", "p",
                                                    "mask")}
@@ -152,7 +154,8 @@ def simulate_batch(cases: Sequence[Case], record: bool = False,
             states = np.empty((count if record else 0, len(cases), 2 * n2))
             rk4_steps(dyn, y, h, count, data["refs"], index, 0.0, 0.0, data["c_x"],
                       data["c_y"], data["c_theta"], taus, rates, states)
-            e_yaw += rk4_weights(yaw_power(taus, rates), h)  # eq 41
+            e_work += rk4_weights(mechanical_power(taus, rates), h)  # eq 41
+            e_heat += rk4_weights(yaw_heat_power(taus), h)
             e_pitch += rk4_weights(pitch_power(data["tau_hat"][index]), h)
             if record:
                 _record(series, times[index[:, 0]], states, taus[:, 0], data, index[:, 0],
@@ -163,7 +166,8 @@ def simulate_batch(cases: Sequence[Case], record: bool = False,
         _, tau = closed_loop(y, tuple(last["refs"][-1]), _contact(last, -1), robot)
         _record(series, np.array([case.t_end]), y[None], tau[None], last, np.array([-1]), mask,
                 n2)
-    return [make_result(c, np.concatenate((y[b], e_yaw[b], e_pitch[b])), cm_start[b], steps,
+    return [make_result(c, np.concatenate((y[b], e_work[b], e_heat[b], e_pitch[b])), cm_start[b],
+                        steps,
                         stages.infeasible,
                         {key: np.array([v[b] if key in _PER_ENV else v for v in vs])
                          for key, vs in series.items()} if record else {})
@@ -196,10 +200,11 @@ def simulate_summary(
     links: int = 16,
     periods: float = 2.1,
     end_links: str = "serpenoid",
+    energy_reading: str = "joint",
 ) -> dict:
     """The `simulate --json` figures of one case (used by sweeps)."""
     case = Case(gait, alpha, omega, c_xo, c_yo, T=T, links=links, periods=periods,
-                end_links=end_links)
+                end_links=end_links, energy_reading=energy_reading)
     return simulate(case).summary()
 
 

@@ -9,32 +9,37 @@ cluster with ``scheduler="tcp://HOST:PORT"``), in chunks of cases per task.
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
 import csv
+import ctypes
+import fcntl
 import hashlib
 import io
 import json
 import math
 import os
+import signal
 import sys
-import time
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from snake_sim.spec import GAITS
 
-GAITS: tuple[str, ...] = ("lateral_undulation", "sidewinding", "sinus_lifting")
-DEFAULTS: dict[str, Any] = {"T": 2.0, "links": 16, "periods": 2.1, "end_links": "serpenoid"}
+DEFAULTS: dict[str, Any] = {"T": 2.0, "links": 16, "periods": 2.1, "end_links": "serpenoid",
+                            "energy_reading": "joint"}
 INPUT_COLUMNS: tuple[str, ...] = (
     "case_id", "gait", "env", "c_xo", "c_yo", "omega", "alpha", "T", "links", "periods",
-    "end_links",
+    "end_links", "energy_reading",
 )
 OUTPUT_COLUMNS: tuple[str, ...] = (
-    "status", "speed", "efficiency", "E_total", "E_yaw", "E_pitch", "cm_start_x", "cm_start_y",
+    "status", "speed", "efficiency", "E_total", "E_yaw", "E_pitch", "E_pitch_ratio",
+    "E_yaw_work", "E_yaw_heat", "E_pitch_heat", "distance", "cm_start_x", "cm_start_y",
     "cm_end_x", "cm_end_y", "t_end", "steps", "infeasible_steps", "error",
 )
 RUN_KEYS: tuple[str, ...] = ("gait", "alpha", "omega", "c_xo", "c_yo")
-PROGRESS_INTERVAL_S = 10.0
+PROGRESS_INTERVAL_S = 10.0  # least seconds between progress lines off a terminal
 
 RunFn = Callable[..., Mapping[str, Any]]
 
@@ -210,11 +215,42 @@ def _run_chunk(run: RunFn | None, cases: list[dict[str, Any]]) -> list[dict[str,
     return rows
 
 
+class TableError(ValueError):
+    """A path that cannot hold a sweep table (a folder, foreign or corrupt content)."""
+
+
+class TableLockedError(RuntimeError):
+    """Another process is writing the table."""
+
+
+@contextlib.contextmanager
+def table_lock(path: str | os.PathLike[str]) -> Iterator[Path]:
+    """Hold an exclusive lock on ``<table>.lock`` (flock, released when the process dies);
+    TableLockedError when another sweep holds it, OSError when the folder cannot be written."""
+    lock = Path(path).with_name(Path(path).name + ".lock")
+    lock.parent.mkdir(parents=True, exist_ok=True)
+    fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            owner = os.pread(fd, 32, 0).decode(errors="replace").strip() or "?"
+            raise TableLockedError(f"{path}: another sweep (pid {owner}) is writing this table; "
+                              "wait for it to finish or give another --out") from None
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        yield lock
+    finally:
+        os.close(fd)
+
+
 class CsvTable:
     """Append-only CSV with a growing header; every row is flushed and fsync'd."""
 
     def __init__(self, path: str | os.PathLike[str]) -> None:
         self.path = Path(path)
+        if self.path.is_dir():
+            raise TableError(f"{self.path} is a folder; give the path of a .csv file")
         self.columns: list[str] = []
         self.done: set[str] = set()
         self._f: io.TextIOWrapper | None = None
@@ -226,14 +262,21 @@ class CsvTable:
             return
         data = self.path.read_bytes()
         cut = data.rfind(b"\n") + 1
-        lines = data[:cut].decode("utf-8").split("\n")[:-1]
+        try:
+            lines = data[:cut].decode("utf-8").split("\n")[:-1]
+        except UnicodeDecodeError as exc:
+            raise TableError(f"{self.path}: not a sweep table (not UTF-8 text at byte "
+                             f"{exc.start})") from None
         if lines:
-            self.columns = next(csv.reader([lines[0]]))
+            self.columns = next(csv.reader([lines[0]]), [])
+            if "case_id" not in self.columns:
+                raise TableError(f"{self.path}: not a sweep table (no case_id column)")
         good = cut
         for i, row in enumerate(csv.reader(lines[1:]), start=1):
             if len(row) != len(self.columns):
                 if i != len(lines) - 1:
-                    raise ValueError(f"{self.path}: malformed row at line {i + 1}")
+                    raise TableError(f"{self.path}: malformed row at line {i + 1} "
+                                     f"({len(row)} fields, the header has {len(self.columns)})")
                 good = cut - len(lines[-1].encode()) - 1  # only the last row may be torn
                 break
             self.done.add(row[self.columns.index("case_id")])
@@ -303,58 +346,6 @@ def read_table(path: str | os.PathLike[str]) -> list[dict[str, str]]:
         return list(csv.DictReader(f))
 
 
-# --------------------------------------------------------------------------- progress
-
-
-def _eta(seconds: float) -> str:
-    if not math.isfinite(seconds):
-        return "?"
-    if seconds < 90:
-        return f"{seconds:.0f} s"
-    if seconds < 5400:
-        return f"{seconds / 60:.0f} min"
-    return f"{seconds / 3600:.1f} h"
-
-
-class Progress:
-    """tqdm bar on a TTY, else a plain line every ``interval`` seconds on stderr."""
-
-    def __init__(self, total: int, initial: int, enabled: bool, interval: float) -> None:
-        self.total, self.done, self.new = total, initial, 0
-        self.enabled, self.interval = enabled, interval
-        self.t0 = self.last = time.monotonic()
-        self.bar = None
-        if enabled and sys.stderr.isatty():
-            try:
-                from tqdm import tqdm
-
-                self.bar = tqdm(total=total, initial=initial, unit="sim", desc="sweep")
-            except ImportError:
-                pass
-
-    def line(self) -> str:
-        dt = time.monotonic() - self.t0
-        rate = self.new / dt if dt > 0 else float("nan")
-        left = (self.total - self.done) / rate if rate > 0 else float("inf")
-        return (f"sweep: {self.done}/{self.total} done, {rate:.1f} sim/s, "
-                f"~{_eta(left)} left")
-
-    def update(self, k: int) -> None:
-        self.done += k
-        self.new += k
-        if self.bar is not None:
-            self.bar.update(k)
-        elif self.enabled and time.monotonic() - self.last >= self.interval:
-            self.last = time.monotonic()
-            print(self.line(), file=sys.stderr, flush=True)
-
-    def close(self) -> None:
-        if self.bar is not None:
-            self.bar.close()
-        elif self.enabled:
-            print(self.line(), file=sys.stderr, flush=True)
-
-
 # --------------------------------------------------------------------------- runner
 
 
@@ -383,6 +374,24 @@ def _chunks(cases: list[dict[str, Any]], size: int) -> list[list[dict[str, Any]]
     return [c for c in chunks if c]
 
 
+PR_SET_PDEATHSIG = 1
+
+
+def _worker_init(parent: int) -> None:
+    """A local worker dies with its sweep, however the sweep ends, and leaves Ctrl-C to it."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    with contextlib.suppress(OSError, AttributeError):
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+    if os.getppid() != parent:  # the sweep died before prctl
+        os._exit(1)
+
+
+def _kill_workers(executor: cf.ProcessPoolExecutor) -> None:
+    for proc in list((getattr(executor, "_processes", None) or {}).values()):
+        with contextlib.suppress(OSError, AttributeError):
+            proc.kill()
+
+
 def run_sweep(
     cases: Sequence[Mapping[str, Any]],
     table_path: str | os.PathLike[str],
@@ -403,7 +412,15 @@ def run_sweep(
     over a fresh ``ProcessPoolExecutor(workers or os.cpu_count())``. Returns counts: total,
     skipped (already in the table), done (this call), errors (this call).
     """
-    table = CsvTable(table_path)
+    with table_lock(table_path):
+        return _run_locked(cases, CsvTable(table_path), executor, workers, run, progress,
+                           scheduler, chunk_size, progress_interval)
+
+
+def _run_locked(cases: Sequence[Mapping[str, Any]], table: CsvTable,
+                executor: cf.Executor | None, workers: int | None, run: RunFn | None,
+                progress: bool, scheduler: str | None, chunk_size: int | None,
+                progress_interval: float) -> dict[str, int]:
     seen: set[str] = set()
     todo: list[dict[str, Any]] = []
     for c in cases:
@@ -424,9 +441,13 @@ def run_sweep(
         if scheduler is not None:
             executor, closer = dask_executor(scheduler)
         else:
-            executor = cf.ProcessPoolExecutor(max_workers=nw)
-            closer = executor.shutdown
-    bar = Progress(stats["total"], stats["skipped"], progress, progress_interval)
+            pool = cf.ProcessPoolExecutor(max_workers=nw, initializer=_worker_init,
+                                          initargs=(os.getpid(),))
+            executor, closer = pool, pool.shutdown
+    from tqdm import tqdm
+
+    bar = tqdm(total=stats["total"], initial=stats["skipped"], unit="sim", desc="sweep",
+               disable=not progress, mininterval=0.1 if sys.stderr.isatty() else progress_interval)
     pending = iter(_chunks(todo, size))
     window = max(2, 4 * nw)
     inflight: set[cf.Future] = set()
@@ -445,6 +466,10 @@ def run_sweep(
                     stats["done"] += 1
                     stats["errors"] += row.get("status") == "error"
                 bar.update(len(fut.result()))
+    except BaseException:  # Ctrl-C, a failing table: stop the local workers now
+        if isinstance(executor, cf.ProcessPoolExecutor) and closer is not None:
+            _kill_workers(executor)
+        raise
     finally:
         for fut in inflight:
             fut.cancel()

@@ -10,7 +10,8 @@ GAIT_GAIN = {"lateral_undulation": 1.0, "sidewinding": 1.7, "sinus_lifting": 1.3
 
 
 def fake_run(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T: float = 2.0,
-             links: int = 16, periods: float = 2.1, end_links: str = "serpenoid") -> dict[str, Any]:
+             links: int = 16, periods: float = 2.1, end_links: str = "serpenoid",
+             energy_reading: str = "joint") -> dict[str, Any]:
     """Same signature and keys as the real simulate_summary; a speed/efficiency trade-off."""
     if not 0 < alpha < links / (4 * T) or omega <= 0:
         raise ValueError("alpha or omega out of range")

@@ -182,13 +182,13 @@ def test_truncated_last_line_dropped(tmp_path):
     _check_exactly_once(out, cases[:2])
 
 
-def test_progress_plain_lines(tmp_path, capsys):
+def test_progress_bar_counts_to_the_total(tmp_path, capsys):
+    """Progress is plain tqdm: a count of the cases done, ending at the total."""
     sw.run_sweep(small_plan(2), tmp_path / "t.csv", workers=1, run=fake_run, progress=True,
                  chunk_size=1, progress_interval=0.0)
-    err = capsys.readouterr().err.strip().splitlines()
-    assert err and all(re.fullmatch(r"sweep: \d+/12 done, [\d.]+ sim/s, ~.+ left", s)
-                       for s in err)
-    assert err[-1].startswith("sweep: 12/12 done")
+    err = capsys.readouterr().err.replace("\r", "\n").strip().splitlines()
+    assert err and all(re.match(r"sweep: +\d+%\|.*\| \d+/12 ", s) for s in err)
+    assert "| 12/12 " in err[-1]
 
 
 def test_scheduler_without_dask(monkeypatch, tmp_path):

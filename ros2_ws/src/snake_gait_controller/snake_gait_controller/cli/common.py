@@ -1,10 +1,16 @@
 """What the command-line tools share: one-line errors with exit code 2, and number parsing."""
 
 import argparse
+import errno
 import math
+import os
+import signal
 import sys
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any, NoReturn
+
+from snake_gait_controller.energy import DEFAULT_READING, READINGS
 
 
 class Parser(argparse.ArgumentParser):
@@ -15,21 +21,66 @@ class Parser(argparse.ArgumentParser):
         raise SystemExit(2)
 
 
+def add_energy_reading(parser: argparse.ArgumentParser) -> None:
+    """``--energy-reading joint|motor`` (default joint): which reading of eq 41 the energies
+    use (snake_gait_controller.energy). For simulate, sweep and optimize."""
+    parser.add_argument("--energy-reading", choices=READINGS, default=DEFAULT_READING,
+                        help="eq 41's heat with the joint torque (joint, default) or with the "
+                        "motor-side torque tau/r_m (motor: heat / r_m^2)")
+
+
 def run_checked(parser: Parser, action: Callable[[], int]) -> int:
-    """Run ``action``; a ValueError from the model becomes the parser's one-line error."""
+    """Run ``action``; a ValueError from the model becomes the parser's one-line error;
+    Ctrl-C exits 130 and a closed stdout (``| head``) exits quietly."""
     try:
         return action()
     except ValueError as exc:
         parser.error(str(exc))
+    except KeyboardInterrupt:
+        sys.stderr.write(f"{parser.prog}: interrupted\n")
+        return 128 + signal.SIGINT
+    except BrokenPipeError:
+        return quiet_broken_pipe()
+
+
+def quiet_broken_pipe() -> int:
+    """After a reader closed our stdout: point stdout at /dev/null so the interpreter's final
+    flush raises nothing, and exit like a command killed by SIGPIPE."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, sys.stdout.fileno())
+    return 128 + signal.SIGPIPE
+
+
+def writable_file(parser: Parser, option: str, path: str, make_folders: bool = False) -> Path:
+    """``path`` as a file that can be created or replaced, checked before any work: not a
+    folder, its folder existing (or creatable, with ``make_folders``) and writable. Else the
+    parser's one-line error."""
+    p = Path(path)
+    if p.is_dir():
+        parser.error(f"{option} must be a file path; {path!r} is a folder")
+    folder = p.parent
+    while make_folders and not folder.exists() and folder != folder.parent:
+        folder = folder.parent
+    if not folder.is_dir():
+        what = "is not a folder" if folder.exists() else "does not exist"
+        parser.error(f"{option}: {str(folder)!r} {what}")
+    if not os.access(folder, os.W_OK) or (p.exists() and not os.access(p, os.W_OK)):
+        parser.error(f"{option}: cannot write {path!r} ({os.strerror(errno.EACCES)})")
+    return p
 
 
 def float_list(text: str) -> list[float]:
-    """'0.1,-0.2,0.3' -> [0.1, -0.2, 0.3]."""
+    """'0.1,-0.2,0.3' -> [0.1, -0.2, 0.3]; an empty field is an error."""
+    fields = text.split(",")
     try:
-        return [float(v) for v in text.split(",") if v.strip()]
+        values = [float(v) for v in fields]
     except ValueError:
-        msg = f"expected comma-separated numbers, got {text!r}"
+        empty = " (empty field)" if any(not v.strip() for v in fields) else ""
+        msg = f"expected comma-separated numbers, got {text!r}{empty}"
         raise argparse.ArgumentTypeError(msg) from None
+    if not all(math.isfinite(v) for v in values):
+        raise argparse.ArgumentTypeError(f"expected finite numbers, got {text!r}")
+    return values
 
 
 def strict_json(obj: Any) -> Any:

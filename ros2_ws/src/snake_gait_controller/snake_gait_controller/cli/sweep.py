@@ -4,20 +4,21 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import signal
 import sys
 from collections.abc import Sequence
 
-from snake_gait_controller.cli.common import Parser
+from snake_sim.spec import END_LINKS, ENV_NAMES, GAITS, RANGES, alpha_max
+
+from snake_gait_controller.cli.common import Parser, add_energy_reading, writable_file
 from snake_gait_controller.sweep import (
     DEFAULTS,
-    GAITS,
+    TableError,
+    TableLockedError,
     plan,
     run_sweep,
     sample_cases,
 )
-
-ENV_NAMES = tuple("abcdefgh")
-END_LINKS = ("serpenoid", "zero", "single")
 
 
 def _names(values: list[str] | None, default: Sequence[str]) -> list[str]:
@@ -27,6 +28,7 @@ def _names(values: list[str] | None, default: Sequence[str]) -> list[str]:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    wlo, whi = RANGES["omega"]
     p = Parser(prog="sweep", description=__doc__)
     p.add_argument("--out", required=True, metavar="TABLE.csv", help="CSV table (resumed)")
     p.add_argument("--samples", type=int, default=1500, help="(omega, alpha) samples (1500)")
@@ -34,7 +36,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--gaits", nargs="+", metavar="GAIT", help=f"subset of {', '.join(GAITS)}")
     p.add_argument("--envs", nargs="+", metavar="ENV", help="environments, e.g. a,b,c (all)")
     p.add_argument("--omega-range", nargs=2, type=float, default=(0.01, 50.0),
-                   metavar=("LO", "HI"), help="omega range in rad/s (0.01 50)")
+                   metavar=("LO", "HI"),
+                   help=f"omega range in rad/s, within [{wlo:g}, {whi:g}] (0.01 50)")
     p.add_argument("--alpha-range", nargs=2, type=float, default=(0.01, 1.4),
                    metavar=("LO", "HI"), help="alpha range in rad (0.01 1.4)")
     p.add_argument("--omega-log", action="store_true", help="sample omega log-uniformly")
@@ -47,32 +50,39 @@ def build_parser() -> argparse.ArgumentParser:
                    help="simulated gait periods (2.1)")
     p.add_argument("--end-links", default=DEFAULTS["end_links"],
                    help=f"end-link rule: {'|'.join(END_LINKS)} (serpenoid)")
+    add_energy_reading(p)
     p.add_argument("--no-progress", action="store_true", help="no progress output")
     p.add_argument("--run", metavar="MODULE:FUNC",
                    help="simulate function to call instead of the physics (testing)")
     return p
 
 
+MAX_SAMPLES = 1_000_000
+
+
 def _validate(p: argparse.ArgumentParser, a: argparse.Namespace) -> None:
     T = DEFAULTS["T"]
-    if a.samples < 1:
-        p.error(f"--samples must be an integer >= 1; got {a.samples}")
+    if not 1 <= a.samples <= MAX_SAMPLES:
+        p.error(f"--samples must be an integer in [1, {MAX_SAMPLES}]; got {a.samples}")
     if not 4 <= a.links <= 64:
         p.error(f"--links must be an integer in [4, 64]; got {a.links}")
-    if not a.periods > 0:
-        p.error(f"--periods must be > 0; got {a.periods}")
+    plo, phi = RANGES["periods"]
+    if not plo <= a.periods <= phi:
+        p.error(f"--periods must be > 0 and in [{plo:g}, {phi:g}]; got {a.periods}")
     if a.end_links not in END_LINKS:
         p.error(f"--end-links must be one of {', '.join(END_LINKS)}; got {a.end_links!r}")
     wlo, whi = a.omega_range
-    if not 0 < wlo < whi < float("inf"):
-        p.error(f"--omega-range must satisfy 0 < LO < HI (rad/s); got {wlo:g} {whi:g}")
+    lo, hi = RANGES["omega"]
+    if not lo <= wlo < whi <= hi:
+        p.error(f"--omega-range must satisfy {lo:g} <= LO < HI <= {hi:g} (rad/s); "
+                f"got {wlo:g} {whi:g}")
     alo, ahi = a.alpha_range
-    amax = a.links / (4 * T)
+    amax = alpha_max(a.links, T)
     if not 0 < alo < ahi < amax:
         p.error(f"--alpha-range must satisfy 0 < LO < HI < links/(4T) = {amax:g} (rad); "
                 f"got {alo:g} {ahi:g}")
-    if a.workers is not None and a.workers < 1:
-        p.error(f"--workers must be an integer >= 1; got {a.workers}")
+    if a.workers is not None and not 1 <= a.workers <= 1024:
+        p.error(f"--workers must be an integer in [1, 1024]; got {a.workers}")
     if a.chunk_size is not None and a.chunk_size < 1:
         p.error(f"--chunk-size must be an integer >= 1; got {a.chunk_size}")
     if a.scheduler is not None and not a.scheduler.startswith(("tcp://", "tls://", "inproc://")):
@@ -80,20 +90,32 @@ def _validate(p: argparse.ArgumentParser, a: argparse.Namespace) -> None:
     for opt, vals, allowed in (("--gaits", a.gaits, GAITS), ("--envs", a.envs, ENV_NAMES)):
         bad = [v for v in _names(vals, ()) if v not in allowed]
         if bad:
-            p.error(f"{opt} must be chosen from {', '.join(allowed)}; got {', '.join(bad)}")
+            p.error(f"--{opt[2:]} must be chosen from {', '.join(allowed)}; got {', '.join(bad)}")
+
+
+def _check_cases(p: argparse.ArgumentParser, cases: list[dict]) -> None:
+    """Every planned case as the engine would check it (ranges, step budget), before any run."""
+    from snake_gait_controller.case import Case
+
+    for c in cases:
+        try:
+            Case(**{k: v for k, v in c.items() if k not in ("case_id", "env")})
+        except ValueError as exc:
+            p.error(f"case omega={c['omega']:g} alpha={c['alpha']:g} env {c['env']}: {exc}")
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Parse, plan, run; returns the exit status (argparse exits 2 on bad values)."""
+    """Parse, plan, check, run; returns the exit status (2 on bad values, 130 on Ctrl-C)."""
     p = build_parser()
     a = p.parse_args(argv)
     _validate(p, a)
+    writable_file(p, "--out", a.out, make_folders=True)
     gaits = _names(a.gaits, GAITS)
     envs = _names(a.envs, ENV_NAMES)
     samples = sample_cases(a.samples, a.seed, tuple(a.omega_range), tuple(a.alpha_range),
                            omega_log=a.omega_log, grid=a.grid)
     cases = plan(gaits, envs, samples, links=a.links, periods=a.periods,
-                 end_links=a.end_links)
+                 end_links=a.end_links, energy_reading=a.energy_reading)
     run = None  # the real engine, batched over environments
     if a.run:
         mod, _, fn = a.run.partition(":")
@@ -101,12 +123,20 @@ def main(argv: Sequence[str] | None = None) -> int:
             run = getattr(importlib.import_module(mod), fn)
         except (ImportError, AttributeError, ValueError) as exc:
             p.error(f"--run must name an importable MODULE:FUNC; got {a.run!r} ({exc})")
+    else:
+        _check_cases(p, cases)
     try:
         stats = run_sweep(cases, a.out, workers=a.workers, scheduler=a.scheduler, run=run,
                           chunk_size=a.chunk_size, progress=not a.no_progress)
-    except RuntimeError as exc:
+    except TableError as exc:
+        p.error(f"--out: {exc}")
+    except (TableLockedError, RuntimeError, OSError) as exc:
         print(f"sweep: error: {exc}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:
+        print(f"sweep: interrupted; the finished rows are in {a.out} (rerun to resume)",
+              file=sys.stderr)
+        return 128 + signal.SIGINT
     print(f"sweep: {a.out}: {stats['total']} cases, {stats['skipped']} already done, "
           f"{stats['done']} run now ({stats['errors']} errors)")
     return 0
