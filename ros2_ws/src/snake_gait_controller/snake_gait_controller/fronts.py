@@ -1,16 +1,14 @@
 """Sec V.D analysis of a sweep table: per gait/env Pareto fronts, crossings, winners, plots.
 
-``analyse`` returns plain JSON-able dicts; ``plot_all`` draws Figs 12, 13, 14 and 17 with
-matplotlib's Agg backend. Environments and their (c_xo, c_yo) come from the table itself.
+``analyse`` returns plain JSON-able dicts (the figures are drawn by plots.plot_all).
+Environments and their (c_xo, c_yo) come from the table itself.
 """
 
 from __future__ import annotations
 
-import csv
 import math
 import os
 from collections.abc import Iterable, Mapping, Sequence
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -21,8 +19,6 @@ from snake_gait_controller.pareto import pareto_front as _pareto_front
 LABEL = {"lateral_undulation": "LU", "sidewinding": "SW", "sinus_lifting": "SL"}
 GAIT_OF = {v: k for k, v in LABEL.items()}
 NAME = {"LU": "lateral undulation", "SW": "sidewinding", "SL": "sinus-lifting"}
-# Fig. 12 caption: blue crosses LU, green asterisks SL, red circles SW
-STYLE = {"LU": ("tab:blue", "x"), "SL": ("tab:green", "*"), "SW": ("tab:red", "o")}
 PAIRS = (("LU", "SW"), ("SL", "SW"), ("LU", "SL"))
 FIELDS = ("speed", "efficiency", "E_pitch", "E_total", "omega", "alpha")
 
@@ -36,14 +32,23 @@ def _num(text: str) -> Any:
         return text
 
 
+REQUIRED = ("gait", "env", "c_xo", "c_yo", "status", *FIELDS)
+
+
 def load_table(path: str | os.PathLike[str]) -> Rows:
-    """Sweep rows with numeric columns as floats (empty cells become NaN)."""
-    with open(path, newline="", encoding="utf-8") as f:
-        return [{k: (math.nan if v == "" else _num(v)) for k, v in r.items()}
-                for r in csv.DictReader(f)]
+    """Sweep rows (sweep.read_table) with numeric columns as floats (empty cells NaN)."""
+    from snake_gait_controller.sweep import TableError, read_table
+
+    rows = [{k: (math.nan if v == "" else _num(v)) for k, v in r.items()}
+            for r in read_table(path, REQUIRED)]
+    for i, r in enumerate(rows, start=2):
+        if not (isinstance(r["c_xo"], float) and isinstance(r["c_yo"], float)):
+            raise TableError(f"{path}: line {i}: c_xo and c_yo must be numbers")
+    return rows
 
 
-def _envs(rows: Rows) -> dict[str, tuple[float, float]]:
+def environments_of(rows: Rows) -> dict[str, tuple[float, float]]:
+    """env -> (c_xo, c_yo), as the table gives them."""
     envs = {str(r["env"]): (float(r["c_xo"]), float(r["c_yo"])) for r in rows}
     return dict(sorted(envs.items()))
 
@@ -71,27 +76,19 @@ def front_of(pts: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
     i = _pareto_front(pts["speed"], pts["efficiency"])
     f = {k: np.asarray(v)[i] for k, v in pts.items()}
     with np.errstate(divide="ignore", invalid="ignore"):
-        f["pitch_ratio"] = f["E_pitch"] / f["E_total"]
+        f["E_pitch_ratio"] = f["E_pitch"] / f["E_total"]
     return f
 
 
-def _ranks(a: np.ndarray) -> np.ndarray:
-    """Ranks with ties averaged."""
-    r = np.empty(a.size)
-    r[np.argsort(a, kind="stable")] = np.arange(a.size)
-    _, inv = np.unique(a, return_inverse=True)
-    return (np.bincount(inv, r) / np.bincount(inv))[inv]
-
-
 def spearman(x: np.ndarray, y: np.ndarray) -> float:
-    """Rank correlation (NaN with fewer than 3 finite pairs)."""
+    """Spearman rank correlation (scipy.stats.spearmanr) over the finite pairs; NaN with fewer
+    than 3 of them or a constant side."""
+    from scipy.stats import spearmanr
+
     ok = np.isfinite(x) & np.isfinite(y)
-    if ok.sum() < 3:
+    if ok.sum() < 3 or np.ptp(x[ok]) == 0 or np.ptp(y[ok]) == 0:
         return math.nan
-    rx, ry = _ranks(x[ok]), _ranks(y[ok])
-    if rx.std() == 0 or ry.std() == 0:
-        return math.nan
-    return float(np.corrcoef(rx, ry)[0, 1])
+    return float(spearmanr(x[ok], y[ok]).statistic)
 
 
 def _coverage(bands: Sequence[tuple[float, float, str]]) -> dict[str, float]:
@@ -148,7 +145,7 @@ def _lists(f: Mapping[str, np.ndarray]) -> dict[str, list[float]]:
 
 def analyse(rows: Rows) -> dict[str, Any]:
     """Fronts, pairwise crossings, envelope winners, E_pitch trend and c_yo doubling gains."""
-    envs, pts = _envs(rows), points(rows)
+    envs, pts = environments_of(rows), points(rows)
     res: dict[str, Any] = {"envs": {}, "cyo_doubling": {}, "pitch_trend": {}}
     fronts: dict[str, dict[str, dict[str, np.ndarray]]] = {}
     for env, (c_xo, c_yo) in envs.items():
@@ -191,114 +188,10 @@ def analyse(rows: Rows) -> dict[str, Any]:
         res["cyo_doubling"][f"{lo}->{hi}"] = gains
     for g in ("SW", "SL"):
         res["pitch_trend"][g] = {
-            env: {"spearman_speed": spearman(fr[g]["speed"], fr[g]["pitch_ratio"]),
-                  "median_ratio": float(np.nanmedian(fr[g]["pitch_ratio"]))}
+            env: {"spearman_speed": spearman(fr[g]["speed"], fr[g]["E_pitch_ratio"]),
+                  "median_ratio": float(np.nanmedian(fr[g]["E_pitch_ratio"]))}
             for env, fr in fronts.items() if g in fr and fr[g]["speed"].size}
     return res
-
-
-# --------------------------------------------------------------------------- plots
-
-
-def _grid(n: int, ncols: int, **kw: Any) -> tuple[Any, np.ndarray]:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    nrows = max(1, math.ceil(n / ncols))
-    fig, ax = plt.subplots(nrows, ncols, squeeze=False, figsize=(4.2 * ncols, 3.2 * nrows), **kw)
-    for a in ax.flat[n:]:
-        a.set_visible(False)
-    return fig, ax
-
-
-def _save(fig: Any, out_dir: Path, name: str, fmt: str) -> str:
-    import matplotlib.pyplot as plt
-    from matplotlib.ticker import NullFormatter
-
-    for a in fig.axes:  # log axes spanning less than a decade label their minor ticks: crowded
-        for axis in (a.xaxis, a.yaxis):
-            if axis.get_scale() == "log":
-                axis.set_minor_formatter(NullFormatter())
-    out_dir.mkdir(parents=True, exist_ok=True)
-    path = out_dir / f"{name}.{fmt}"
-    fig.tight_layout()
-    fig.savefig(path, format=fmt, dpi=120)
-    plt.close(fig)
-    return str(path)
-
-
-def _panel_title(ax: Any, env: str, envs: Mapping[str, tuple[float, float]]) -> None:
-    x, y = envs[env]
-    ax.set_title(f"({env}) c_xo={x:g}, c_yo={y:g}", fontsize=9)
-
-
-def _marker(ax: Any, g: str, s: np.ndarray, e: np.ndarray, line: bool, **kw: Any) -> None:
-    color, m = STYLE.get(g, ("k", "."))
-    face = "none" if m == "o" else color
-    ax.plot(s, e, ("-" if line else "") + m, color=color, mfc=face, ms=4 if line else 3,
-            lw=1, label=g, **kw)
-
-
-def plot_all(rows: Rows, out_dir: str | os.PathLike[str], fmt: str = "png",
-             analysis: Mapping[str, Any] | None = None) -> dict[str, str]:
-    """Write fig12 (scatter), fig13 (fronts), fig14 (E_pitch/E_total), fig17 (by gait)."""
-    if fmt not in ("png", "svg", "pdf"):
-        raise ValueError(f"fmt must be png, svg or pdf; got {fmt!r}")
-    out = Path(out_dir)
-    envs, pts = _envs(rows), points(rows)
-    an = analysis if analysis is not None else analyse(rows)
-    paths = {}
-    names = list(envs)
-    for key, line in (("fig12_scatter", False), ("fig13_fronts", True)):
-        fig, ax = _grid(len(names), 2)
-        for a, env in zip(ax.flat, names, strict=False):
-            data = an["envs"][env]["fronts"] if line else pts.get(env, {})
-            for g in ("LU", "SL", "SW"):
-                if g in data and len(data[g]["speed"]):
-                    _marker(a, g, np.asarray(data[g]["speed"]),
-                            np.asarray(data[g]["efficiency"]), line)
-            a.set_xscale("log")
-            a.set_yscale("log")
-            _panel_title(a, env, envs)
-            a.set_xlabel("speed [m/s]")
-            a.set_ylabel("efficiency [m/J]")
-            if a.has_data():
-                a.legend(fontsize=7)
-        paths[key] = _save(fig, out, key, fmt)
-    fig, ax = _grid(len(names), 2)
-    for a, env in zip(ax.flat, names, strict=False):
-        fr = an["envs"][env]["fronts"]
-        for g in ("SW", "SL"):
-            if g in fr and len(fr[g]["speed"]):
-                _marker(a, g, np.asarray(fr[g]["speed"]), np.asarray(fr[g]["pitch_ratio"]), True)
-        a.set_xscale("log")
-        a.set_ylim(0, 1)
-        _panel_title(a, env, envs)
-        a.set_xlabel("speed [m/s]")
-        a.set_ylabel("E_pitch / E_total")
-        if a.has_data():
-            a.legend(fontsize=7)
-    paths["fig14_pitch_ratio"] = _save(fig, out, "fig14_pitch_ratio", fmt)
-    cxos = sorted({x for x, _ in envs.values()})
-    gaits = ("LU", "SL", "SW")
-    fig, ax = _grid(len(cxos) * len(gaits), len(gaits))
-    for i, cx in enumerate(cxos):
-        for j, g in enumerate(gaits):
-            a = ax[i, j]
-            for env in [e for e, (x, _) in envs.items() if x == cx]:
-                f = an["envs"][env]["fronts"].get(g)
-                if f and len(f["speed"]):
-                    a.loglog(f["speed"], f["efficiency"], "-.", ms=3, lw=1,
-                             label=f"({env}) c_yo={envs[env][1]:g}")
-            a.set_title(f"{NAME[g]}, c_xo={cx:g}", fontsize=9)
-            a.set_xlabel("speed [m/s]")
-            a.set_ylabel("efficiency [m/J]")
-            if a.has_data():
-                a.legend(fontsize=7)
-    paths["fig17_fronts_by_gait"] = _save(fig, out, "fig17_fronts_by_gait", fmt)
-    return paths
 
 
 def summary_lines(an: Mapping[str, Any]) -> Iterable[str]:

@@ -47,14 +47,6 @@ def pareto_front(speed: np.ndarray, efficiency: np.ndarray) -> np.ndarray:
     return np.array(keep[::-1], dtype=int)
 
 
-def as_front(speed: np.ndarray, efficiency: np.ndarray) -> Front:
-    """The Pareto front of a point cloud as a ``(speed, efficiency)`` pair."""
-    s = np.asarray(speed, dtype=float)
-    e = np.asarray(efficiency, dtype=float)
-    i = pareto_front(s, e)
-    return s[i], e[i]
-
-
 def _check(front: Front) -> Front:
     s = np.asarray(front[0], dtype=float).ravel()
     e = np.asarray(front[1], dtype=float).ravel()

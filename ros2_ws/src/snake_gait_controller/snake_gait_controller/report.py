@@ -14,18 +14,18 @@ from typing import Any
 
 import numpy as np
 
-from snake_gait_controller.differences import (
-    density_section,
-    end_links_section,
-    pitch_reading_section,
-)
 from snake_gait_controller.fronts import (
     MIN_BAND_DECADES,
     Rows,
     analyse,
     load_table,
-    plot_all,
     summary_lines,
+)
+from snake_gait_controller.plots import plot_all
+from snake_gait_controller.where_we_differ import (
+    density_section,
+    end_links_section,
+    pitch_reading_section,
 )
 
 # A crossing "about" the paper's speed: within this factor of it.
@@ -196,7 +196,7 @@ def check_case_pitch_energy() -> dict[str, float]:
 
 def differences(rows: Rows, dense: Rows | None,
                 end_links: Mapping[str, Rows] | None) -> list[str]:
-    """The 'where we differ, and why' sections (see differences.py)."""
+    """The 'where we differ, and why' sections (see where_we_differ.py)."""
     lines = ["## Where we differ, and why", ""]
     if dense:
         lines += density_section(rows, dense)

@@ -340,10 +340,46 @@ class CsvTable:
             self._f = None
 
 
-def read_table(path: str | os.PathLike[str]) -> list[dict[str, str]]:
-    """All complete rows of a sweep table as string dicts."""
-    with open(path, newline="", encoding="utf-8") as f:
-        return list(csv.DictReader(f))
+def read_table(path: str | os.PathLike[str],
+               required: Sequence[str] = ("case_id",)) -> list[dict[str, str]]:
+    """The rows of a sweep table as string dicts: the one CSV loader of the study.
+
+    A torn last line (a sweep killed mid-write) is left out, with a warning on stderr. Raises
+    TableError naming the path for anything that is not a sweep table: a folder, non-UTF-8
+    bytes, no header, missing ``required`` columns, a malformed row before the last, no rows.
+    """
+    p = Path(path)
+    if p.is_dir():
+        raise TableError(f"{path} is a folder, not a sweep table")
+    try:
+        text = p.read_bytes().decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise TableError(f"{path}: not a sweep table (not UTF-8 text at byte {exc.start})") \
+            from None
+    lines = text.split("\n")
+    torn = lines.pop() if lines else ""  # text after the last newline: a torn row, or ""
+    try:
+        records = list(csv.reader(lines))
+    except csv.Error as exc:
+        raise TableError(f"{path}: not a sweep table ({exc})") from None
+    if not records:
+        raise TableError(f"{path}: empty (no header, no rows)")
+    header, rows = records[0], records[1:]
+    missing = [c for c in required if c not in header]
+    if missing:
+        raise TableError(f"{path}: not a sweep table (no {', '.join(missing)} column)")
+    out = []
+    for i, row in enumerate(rows, start=2):
+        if len(row) != len(header):
+            raise TableError(f"{path}: malformed row at line {i} ({len(row)} fields, the "
+                             f"header has {len(header)})")
+        out.append(dict(zip(header, row, strict=True)))
+    if torn:
+        print(f"warning: {path}: left out a torn last row (no newline at the end)",
+              file=sys.stderr)
+    if not out:
+        raise TableError(f"{path}: no rows")
+    return out
 
 
 # --------------------------------------------------------------------------- runner

@@ -1,4 +1,4 @@
-"""bag_analysis, run_plots and the analyze CLI on small synthetic bags (MCAP and sqlite3).
+"""bag_analysis, plots and the analyze CLI on small synthetic bags (MCAP and sqlite3).
 
 The synthetic run: 16 straight links (phi = 0, theta_1 = 0) translating along x at 0.05 m/s for
 1 s; every yaw joint reports torque 0.1 N m at phi_dot 2 rad/s and every pitch joint 0.5 N m,
@@ -21,7 +21,7 @@ from rosbags.rosbag2 import StoragePlugin, Writer  # noqa: E402
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore  # noqa: E402
 from snake_gait_controller.bag_analysis import BagError, read_run, run_figures  # noqa: E402
 from snake_gait_controller.cli.analyze import main  # noqa: E402
-from snake_gait_controller.run_plots import plot_run, plot_runs_scatter  # noqa: E402
+from snake_gait_controller.plots import plot_run, plot_runs_scatter  # noqa: E402
 
 MSG_DIR = Path(__file__).resolve().parents[2] / "snake_msgs" / "msg"
 N = 16

@@ -28,6 +28,8 @@ RANGES: dict[str, tuple[float, float]] = {
     "c_yo": (0.0, 100.0),
     "k_phi": (1e-3, 1.0),  # grounding threshold factor
     "steps_per_period": (8, 100_000),
+    "mass": (1e-3, 1e3),  # link mass [kg] (Table I: 5/16)
+    "half_length": (1e-3, 10.0),  # half link length [m] (Table I: 1/32)
 }
 
 # Most RK4 steps one simulation may take (about 10 minutes of one core with today's engine).

@@ -82,7 +82,7 @@ def _analyze(a: Any, p: Parser) -> int:
     else:
         print("\n".join(table_lines(rows)))
     if a.plot:
-        from snake_gait_controller.run_plots import plot_run, plot_runs_scatter
+        from snake_gait_controller.plots import plot_run, plot_runs_scatter
 
         out = Path(a.out) if a.out else None
         for run, row, bag in zip(runs, rows, paths, strict=True):

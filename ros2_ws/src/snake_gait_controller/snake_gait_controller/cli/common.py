@@ -6,6 +6,7 @@ import math
 import os
 import signal
 import sys
+import tempfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any, NoReturn
@@ -64,8 +65,13 @@ def writable_file(parser: Parser, option: str, path: str, make_folders: bool = F
     if not folder.is_dir():
         what = "is not a folder" if folder.exists() else "does not exist"
         parser.error(f"{option}: {str(folder)!r} {what}")
-    if not os.access(folder, os.W_OK) or (p.exists() and not os.access(p, os.W_OK)):
-        parser.error(f"{option}: cannot write {path!r} ({os.strerror(errno.EACCES)})")
+    try:  # a real probe: os.access says yes to root on read-only file systems' folders too
+        with tempfile.NamedTemporaryFile(dir=folder, prefix=".probe-"):
+            pass
+        if p.exists() and not os.access(p, os.W_OK):
+            raise PermissionError(errno.EACCES, os.strerror(errno.EACCES))
+    except OSError as exc:
+        parser.error(f"{option}: cannot write {path!r} ({exc.strerror or exc})")
     return p
 
 

@@ -9,7 +9,8 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from snake_gait_controller.cli.common import Parser, strict_json
-from snake_gait_controller.fronts import analyse, load_table, plot_all, summary_lines
+from snake_gait_controller.fronts import analyse, load_table, summary_lines
+from snake_gait_controller.plots import plot_all
 
 
 def build_parser() -> argparse.ArgumentParser:

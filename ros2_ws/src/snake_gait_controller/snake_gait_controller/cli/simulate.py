@@ -6,7 +6,13 @@ import sys
 import numpy as np
 from snake_sim.environments import ENVIRONMENTS, environment
 
-from snake_gait_controller.cli.common import Parser, run_checked
+from snake_gait_controller.cli.common import (
+    Parser,
+    add_energy_reading,
+    run_checked,
+    strict_json,
+    writable_file,
+)
 from snake_gait_controller.grounding import END_LINKS, GAITS
 from snake_gait_controller.simulation import STEPS_PER_PERIOD, Case, Result, simulate
 
@@ -26,8 +32,9 @@ def build_parser() -> Parser:
                    help="phi_0, phi_n of the end links' grounding criteria")
     p.add_argument("--k-phi", type=float, help="grounding threshold factor (default per gait)")
     p.add_argument("--steps-per-period", type=int, default=STEPS_PER_PERIOD)
+    add_energy_reading(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
-    p.add_argument("--out", help="write the time series to this .npz file")
+    p.add_argument("--out", metavar="FILE.npz", help="write the time series to this .npz file")
     return p
 
 
@@ -48,12 +55,12 @@ def case_from_args(parser: Parser, args) -> Case:
             parser.error(f"{name} must be > 0; got {value!r}")
     return Case(args.gait, args.alpha, args.omega, c_xo, c_yo, T=args.T, links=args.links,
                 periods=args.periods, end_links=args.end_links, k_phi=args.k_phi,
-                steps_per_period=args.steps_per_period)
+                steps_per_period=args.steps_per_period, energy_reading=args.energy_reading)
 
 
 def format_summary(result: Result) -> str:
     s, c = result.summary(), result.case
-    share = 100.0 * s["E_pitch_ratio"] if s["E_total"] > 0 else float("nan")
+    share = 100.0 * s["E_pitch_ratio"]
     return "\n".join([
         f"{c.gait}  alpha={c.alpha:g} rad  omega={c.omega:g} rad/s  T={c.T:g}  n={c.links}  "
         f"(c_xo, c_yo)=({c.c_xo:g}, {c.c_yo:g}) s/m  {c.periods:g} periods  "
@@ -62,6 +69,8 @@ def format_summary(result: Result) -> str:
         f"  efficiency  {s['efficiency']:.6g} m/J",
         f"  E_total     {s['E_total']:.6g} J  (E_yaw {s['E_yaw']:.6g} J, "
         f"E_pitch {s['E_pitch']:.6g} J, pitch share {share:.1f} %)",
+        f"  reading     {s['energy_reading']}: yaw work {s['E_yaw_work']:.6g} J, yaw heat "
+        f"{s['E_yaw_heat']:.6g} J, pitch heat {s['E_pitch_heat']:.6g} J",
         f"  distance    {s['distance']:.6g} m in {s['t_end']:.6g} s",
         f"  steps       {s['steps']} ({s['infeasible_steps']} infeasible)  status {s['status']}",
     ])
@@ -73,10 +82,20 @@ def main(argv: list[str] | None = None) -> int:
 
     def run() -> int:
         case = case_from_args(parser, args)
+        if args.out is not None:
+            if not args.out.endswith(".npz"):
+                parser.error(f"--out must name a .npz file; got {args.out!r}")
+            writable_file(parser, "--out", args.out)
         result = simulate(case, record=args.out is not None)
         if args.out:
-            np.savez_compressed(args.out, **result.series)
-        print(json.dumps(result.summary()) if args.json else format_summary(result))
+            with open(args.out, "wb") as f:  # exactly this path (numpy adds .npz to names)
+                np.savez_compressed(f, **result.series)
+        summary = strict_json(result.summary())
+        print(json.dumps(summary, allow_nan=False) if args.json else format_summary(result),
+              flush=True)
+        if result.status == "non-finite":
+            sys.stderr.write("simulate: error: the simulation gave non-finite figures\n")
+            return 1
         return 0
 
     return run_checked(parser, run)

@@ -5,9 +5,10 @@ import sys
 
 import numpy as np
 from snake_sim.robot import Robot
+from snake_sim.spec import check_range
 from snake_sim.statics import solve_equilibrium
 
-from snake_gait_controller.cli.common import Parser, float_list, run_checked
+from snake_gait_controller.cli.common import Parser, float_list, run_checked, strict_json
 
 
 def build_parser() -> Parser:
@@ -34,6 +35,8 @@ def main(argv: list[str] | None = None) -> int:
 
     def run() -> int:
         phi = np.array(args.phi)
+        check_range("mass", args.mass, " kg")
+        check_range("half_length", args.half_length, " m")
         robot = Robot(n=phi.size + 1, m=args.mass, l=args.half_length)
         grounded = parse_mask(args.grounded, robot.n)
         eq = solve_equilibrium(phi, grounded, robot.m, robot.l, robot.g)
@@ -46,7 +49,7 @@ def main(argv: list[str] | None = None) -> int:
             "f": eq.f.tolist() if eq.solved else None,
         }
         if args.json:
-            print(json.dumps(out))
+            print(json.dumps(strict_json(out), allow_nan=False))
         elif not eq.solved:
             print(f"infeasible: {eq.reason}")
         else:

@@ -1,4 +1,9 @@
-"""Other readings of the energy model, applied to a finished sweep table without rerunning it.
+"""Readings of the energy model applied to a finished sweep table, without rerunning it.
+
+``under_reading`` gives a table's rows under the ``joint`` or ``motor`` reading of eq 41
+(snake_gait_controller.energy), from the separate columns every row carries: the yaw work, the
+yaw heat and the pitch heat. ``scale_pitch_energy`` and ``pitch_scale_scan`` scale the pitch
+heat alone by one factor s.
 
 A run's pitch energy enters its efficiency only through E_total = E_yaw + E_pitch (eq 42), and
 E_pitch is the Joule heat gamma_pitch / r_pitch^2 tau_hat^2 (eq 41 with omega = 0). Any reading
@@ -14,9 +19,28 @@ import math
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
+from snake_sim.spec import PAPER_LU_SW_CRITICAL as PAPER_LU_SW
+
+from snake_gait_controller.energy import EnergyFigures, RunFigures, check_reading
 from snake_gait_controller.fronts import Rows, analyse
 
-PAPER_LU_SW = {"a": 6.5e-3, "c": 1.1e-2, "e": 1.5e-2, "g": 5.0e-2}  # sec V.D.1 [m/s]
+
+def under_reading(rows: Rows, reading: str) -> Rows:
+    """The rows with their energies and efficiency under ``reading``: the same ledger
+    (energy.EnergyFigures) a run with ``--energy-reading reading`` uses. Rows without the
+    energy terms (error rows) are returned as they are."""
+    check_reading(reading)
+    out = []
+    for r in rows:
+        try:
+            energy = EnergyFigures.from_columns(r).under(reading)
+            figures = RunFigures(float(r["distance"]), float(r["t_end"]), energy)
+        except (KeyError, TypeError, ValueError):
+            out.append(r)
+            continue
+        cols = figures.columns()
+        out.append({**r, **{k: v for k, v in cols.items() if k not in ("speed", "distance")}})
+    return out
 
 
 def scale_pitch_energy(rows: Rows, s: float) -> Rows:

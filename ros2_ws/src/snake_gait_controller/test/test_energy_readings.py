@@ -3,8 +3,8 @@
 import math
 
 import pytest
-from snake_gait_controller.differences import _largest_shift
-from snake_gait_controller.readings import scale_pitch_energy
+from snake_gait_controller.energy_readings import scale_pitch_energy
+from snake_gait_controller.where_we_differ import _largest_shift
 
 
 def test_scale_pitch_energy_by_hand():

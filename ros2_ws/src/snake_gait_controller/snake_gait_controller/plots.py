@@ -1,5 +1,6 @@
-"""Plots of recorded runs (matplotlib Agg): a Fig. 11-style run plot and a speed-efficiency
-scatter of several runs with a Pareto front per gait."""
+"""Every figure of the project (matplotlib, Agg backend), with one save and one set of gait
+colours: the study's Figs 12-14 and 17 from a sweep table, and the run plots of recorded bags
+(a Fig. 11-style run plot, a speed-efficiency scatter of several runs)."""
 
 from __future__ import annotations
 
@@ -13,13 +14,19 @@ import numpy as np
 from snake_sim.kinematics import joint_positions, link_angles
 
 from snake_gait_controller.bag_analysis import Run, joint_state_energy
+from snake_gait_controller.fronts import NAME, Rows, analyse, environments_of, points
 from snake_gait_controller.pareto import pareto_front
 
 GAIT_COLOR = {"lateral_undulation": "tab:blue", "sinus_lifting": "tab:green",
               "sidewinding": "tab:red"}
+# Fig. 12 caption: blue crosses LU, green asterisks SL, red circles SW
+STYLE = {"LU": (GAIT_COLOR["lateral_undulation"], "x"), "SL": (GAIT_COLOR["sinus_lifting"], "*"),
+         "SW": (GAIT_COLOR["sidewinding"], "o")}
+FORMATS = ("png", "svg", "pdf")
 
 
-def _pyplot() -> Any:
+def pyplot() -> Any:
+    """matplotlib.pyplot on the Agg backend (no display needed)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -28,14 +35,113 @@ def _pyplot() -> Any:
     return plt
 
 
-def _save(fig: Any, out_png: str | os.PathLike[str]) -> str:
-    plt = _pyplot()
-    out = Path(out_png)
+def save(fig: Any, path: str | os.PathLike[str], fmt: str = "png") -> str:
+    """Write and close ``fig``; returns the path. Log axes get no minor tick labels."""
+    from matplotlib.ticker import NullFormatter
+
+    if fmt not in FORMATS:
+        raise ValueError(f"fmt must be one of {', '.join(FORMATS)}; got {fmt!r}")
+    for a in fig.axes:  # log axes spanning less than a decade label their minor ticks: crowded
+        for axis in (a.xaxis, a.yaxis):
+            if axis.get_scale() == "log":
+                axis.set_minor_formatter(NullFormatter())
+    out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.tight_layout()
-    fig.savefig(out, format="png", dpi=120)
-    plt.close(fig)
+    fig.savefig(out, format=fmt, dpi=120)
+    pyplot().close(fig)
     return str(out)
+
+
+# --------------------------------------------------------------------------- study (Figs 12-17)
+
+
+def _grid(n: int, ncols: int, **kw: Any) -> tuple[Any, np.ndarray]:
+    plt = pyplot()
+    nrows = max(1, math.ceil(n / ncols))
+    fig, ax = plt.subplots(nrows, ncols, squeeze=False, figsize=(4.2 * ncols, 3.2 * nrows), **kw)
+    for a in ax.flat[n:]:
+        a.set_visible(False)
+    return fig, ax
+
+
+def _panel_title(ax: Any, env: str, envs: Mapping[str, tuple[float, float]]) -> None:
+    x, y = envs[env]
+    ax.set_title(f"({env}) c_xo={x:g}, c_yo={y:g}", fontsize=9)
+
+
+def _marker(ax: Any, g: str, s: np.ndarray, e: np.ndarray, line: bool, **kw: Any) -> None:
+    color, m = STYLE.get(g, ("k", "."))
+    face = "none" if m == "o" else color
+    ax.plot(s, e, ("-" if line else "") + m, color=color, mfc=face, ms=4 if line else 3,
+            lw=1, label=g, **kw)
+
+
+def plot_all(rows: Rows, out_dir: str | os.PathLike[str], fmt: str = "png",
+             analysis: Mapping[str, Any] | None = None, suffix: str = "") -> dict[str, str]:
+    """Write fig12 (scatter), fig13 (fronts), fig14 (E_pitch/E_total), fig17 (by gait);
+    ``suffix`` is added to each name (e.g. "_motor" for the same runs under another reading)."""
+    if fmt not in FORMATS:
+        raise ValueError(f"fmt must be one of {', '.join(FORMATS)}; got {fmt!r}")
+    out = Path(out_dir)
+    envs, pts = environments_of(rows), points(rows)
+    an = analysis if analysis is not None else analyse(rows)
+    paths = {}
+    names = list(envs)
+    for key, line in (("fig12_scatter", False), ("fig13_fronts", True)):
+        fig, ax = _grid(len(names), 2)
+        for a, env in zip(ax.flat, names, strict=False):
+            data = an["envs"][env]["fronts"] if line else pts.get(env, {})
+            for g in ("LU", "SL", "SW"):
+                if g in data and len(data[g]["speed"]):
+                    _marker(a, g, np.asarray(data[g]["speed"]),
+                            np.asarray(data[g]["efficiency"]), line)
+            a.set_xscale("log")
+            a.set_yscale("log")
+            _panel_title(a, env, envs)
+            a.set_xlabel("speed [m/s]")
+            a.set_ylabel("efficiency [m/J]")
+            if a.has_data():
+                a.legend(fontsize=7)
+        paths[key] = save(fig, out / f"{key}{suffix}.{fmt}", fmt)
+    fig, ax = _grid(len(names), 2)
+    for a, env in zip(ax.flat, names, strict=False):
+        fr = an["envs"][env]["fronts"]
+        for g in ("SW", "SL"):
+            if g in fr and len(fr[g]["speed"]):
+                _marker(a, g, np.asarray(fr[g]["speed"]), np.asarray(fr[g]["E_pitch_ratio"]),
+                        True)
+        a.set_xscale("log")
+        a.set_ylim(0, 1)
+        _panel_title(a, env, envs)
+        a.set_xlabel("speed [m/s]")
+        a.set_ylabel("E_pitch / E_total")
+        if a.has_data():
+            a.legend(fontsize=7)
+    paths["fig14_pitch_ratio"] = save(fig, out / f"fig14_pitch_ratio{suffix}.{fmt}", fmt)
+    cxos = sorted({x for x, _ in envs.values()})
+    gaits = ("LU", "SL", "SW")
+    fig, ax = _grid(len(cxos) * len(gaits), len(gaits))
+    for i, cx in enumerate(cxos):
+        for j, g in enumerate(gaits):
+            a = ax[i, j]
+            for env in [e for e, (x, _) in envs.items() if x == cx]:
+                f = an["envs"][env]["fronts"].get(g)
+                if f and len(f["speed"]):
+                    a.loglog(f["speed"], f["efficiency"], "-.", ms=3, lw=1,
+                             label=f"({env}) c_yo={envs[env][1]:g}")
+            a.set_title(f"{NAME[g]}, c_xo={cx:g}", fontsize=9)
+            a.set_xlabel("speed [m/s]")
+            a.set_ylabel("efficiency [m/J]")
+            if a.has_data():
+                a.legend(fontsize=7)
+    paths["fig17_fronts_by_gait"] = save(fig, out / f"fig17_fronts_by_gait{suffix}.{fmt}",
+                                         fmt)
+    return paths
+
+
+
+# --------------------------------------------------------------------------- runs (bags)
 
 
 def snapshot_indices(t: np.ndarray, count: int = 6) -> np.ndarray:
@@ -60,7 +166,7 @@ def _title(run: Run) -> str:
 def plot_run(run: Run, out_png: str | os.PathLike[str], snapshots: int = 6) -> str:
     """Fig. 11 style: body snapshots (grounded links solid, lifted dashed) and the CM path
     ('x'), beside the cumulative E_yaw, E_pitch, E_total vs time. Returns the path written."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, (ax, ae) = plt.subplots(1, 2, figsize=(11, 4.6),
                                  gridspec_kw={"width_ratios": [1.5, 1.0]})
     idx = snapshot_indices(run.t, snapshots)
@@ -111,7 +217,7 @@ def plot_run(run: Run, out_png: str | os.PathLike[str], snapshots: int = 6) -> s
     ae.grid(True, lw=0.3)
     if ae.has_data():
         ae.legend(fontsize=7)
-    return _save(fig, out_png)
+    return save(fig, out_png, "png")
 
 
 def _positive(f: Mapping[str, Any], key: str) -> float:
@@ -127,7 +233,7 @@ def plot_runs_scatter(figures_list: Sequence[Mapping[str, Any]],
                       out_png: str | os.PathLike[str]) -> str:
     """Speed vs efficiency of several runs (log axes, a colour per gait) with the Pareto front
     of each gait. Runs without a positive speed and efficiency are left out."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6, 4.5))
     gaits: dict[str, list[tuple[float, float]]] = {}
     for f in figures_list:
@@ -152,4 +258,4 @@ def plot_runs_scatter(figures_list: Sequence[Mapping[str, Any]],
     ax.set_ylabel("efficiency [m/J]")
     ax.set_title("recorded runs: speed vs efficiency", fontsize=9)
     ax.grid(True, which="both", lw=0.3)
-    return _save(fig, out_png)
+    return save(fig, out_png, "png")

@@ -4,7 +4,7 @@ of the energy model. Each function returns markdown lines for docs/results.md.
 
 Nothing here tunes the model: the density and end-link sections rerun the same model on other
 samples or under another documented convention; the energy section rescales the recorded pitch
-energies (readings.py) to show which reading the paper's numbers would need.
+energies (energy_readings.py) to show which reading the paper's numbers would need.
 """
 
 from __future__ import annotations
@@ -15,8 +15,8 @@ from typing import Any
 
 import numpy as np
 
+from snake_gait_controller.energy_readings import PAPER_LU_SW, pitch_scale_scan
 from snake_gait_controller.fronts import Rows, analyse
-from snake_gait_controller.readings import PAPER_LU_SW, pitch_scale_scan
 
 PAIRS_SHOWN = ("LU-SW", "SL-SW", "LU-SL")
 
