@@ -1,9 +1,12 @@
 """Read a recorded run (rosbag2, MCAP or sqlite3) into numpy arrays and compute its figures.
 
 Pure functions on top of ``rosbags`` (no rclpy). ``read_run`` aligns every series on the
-header stamps (simulation time) of ``/sim/joint_states``; ``run_figures`` takes the distance
-from the recorded CM (``/sim/cm_odom``), the energies from the last ``/energy/state`` and
-re-integrates eq 41 from the joint states so the monitor can be cross-checked.
+header stamps (simulation time) of ``/sim/joint_states`` and reads the run settings the
+recorder wrote (metadata custom data, else the last settings message); ``run_figures`` takes
+the distance from the recorded CM (``/sim/cm_odom``), the energies from the last
+``/energy/state`` and re-integrates eq 41 from the joint states with the energy ledger
+(energy.EnergyAccumulator), so the monitor can be cross-checked. A run whose settings do not
+say ``complete`` is reported as incomplete.
 """
 
 from __future__ import annotations
@@ -18,7 +21,8 @@ from typing import Any
 
 import numpy as np
 
-from snake_gait_controller.energy import energy_efficiency, pitch_power, yaw_power
+from snake_gait_controller.energy import DEFAULT_READING, EnergyAccumulator, energy_efficiency
+from snake_gait_controller.recorder import SETTINGS_KEY, SETTINGS_TOPIC
 
 TOPICS = {
     "clock": "/clock",
@@ -31,11 +35,11 @@ TOPICS = {
     "cm_odom": "/sim/cm_odom",
     "markers": "/sim/markers",
     "status": "/sim/status",
-    "config": "/sim/config",
     "energy": "/energy/state",
+    "settings": SETTINGS_TOPIC,
 }
 _READ = ("yaw_targets", "grounding_mask", "pitch_torques", "joint_states", "normal_forces",
-         "base_odom", "cm_odom", "status", "config", "energy")
+         "base_odom", "cm_odom", "status", "energy", "settings")
 DEFAULT_HALF_LINK = 1.0 / 32.0  # snake_sim.robot.Robot().l, used when the bag does not say
 
 
@@ -86,6 +90,12 @@ class Run:
     l: float = DEFAULT_HALF_LINK  # half link length [m]
     counts: dict[str, int] = field(default_factory=dict)  # messages per topic
     storage: str = ""
+    settings: dict[str, Any] = field(default_factory=dict)  # as the recorder wrote them
+
+    @property
+    def complete(self) -> bool:
+        """True only when the recorder said the run reached its end."""
+        return self.settings.get("complete") is True
 
 
 # --------------------------------------------------------------------------- reading
@@ -139,7 +149,8 @@ def _default_typestore() -> Any:
     return store
 
 
-def _read_messages(bag: Path) -> tuple[dict[str, list[Any]], dict[str, int], str]:
+def _read_messages(bag: Path) -> tuple[dict[str, list[Any]], dict[str, int], str,
+                                       dict[str, Any]]:
     from rosbags.highlevel import AnyReader
 
     want = {TOPICS[k]: k for k in _READ}
@@ -153,11 +164,28 @@ def _read_messages(bag: Path) -> tuple[dict[str, list[Any]], dict[str, int], str
             for c, _t, raw in reader.messages(connections=conns):
                 out[want[c.topic]].append(reader.deserialize(raw, c.msgtype))
             storage = "mcap" if any(bag.glob("*.mcap")) else "sqlite3"
+            custom = [getattr(getattr(getattr(r, "storage", None), "metadata", None), "custom",
+                              None) for r in reader.readers]
     except BagError:
         raise
     except Exception as exc:  # rosbags raises several unrelated types for a bad bag
         raise BagError(f"{bag}: cannot read bag: {exc}") from exc
-    return out, counts, storage
+    return out, counts, storage, _settings(custom, out["settings"])
+
+
+def _settings(custom: list[dict[str, str] | None], msgs: list[Any]) -> dict[str, Any]:
+    """The run settings: metadata.yaml's custom data (written at close), else the last
+    settings message (a bag cut short and recovered); {} for bags recorded without them."""
+    texts = [c[SETTINGS_KEY] for c in custom if c and SETTINGS_KEY in c]
+    texts = texts or [m.data for m in msgs[-1:]]
+    for text in texts:
+        try:
+            obj = json.loads(text)
+        except ValueError:
+            continue
+        if isinstance(obj, dict):
+            return obj
+    return {}
 
 
 def _joint_index(names: list[str], prefix: str) -> list[int]:
@@ -246,52 +274,31 @@ def _as_float(v: Any) -> float | None:
     return f if math.isfinite(f) else None
 
 
-def _pairs_of(msg: Any) -> dict[str, Any]:
-    """Key/value pairs a config-like message carries: fields, KeyValue lists, JSON text."""
-    found: dict[str, Any] = {}
-    for key in ("c_xo", "c_yo", "l", "half_link_length"):
-        if hasattr(msg, key):
-            found[key] = getattr(msg, key)
-    for kv in getattr(msg, "values", None) or []:
-        if hasattr(kv, "key"):
-            found.setdefault(str(kv.key), kv.value)
-    text = getattr(msg, "data", None)
-    if isinstance(text, str):
-        try:
-            obj = json.loads(text)
-        except ValueError:
-            obj = dict(re.findall(r"(\w+)\s*[=:]\s*([-+.\deE]+)", text))
-        if isinstance(obj, dict):
-            for k, v in obj.items():
-                found.setdefault(str(k), v)
-    return found
-
-
-def _config(out: dict[str, list[Any]], bag: Path) -> tuple[float | None, float | None, float]:
-    """c_xo, c_yo and the half link length from /sim/config, NormalForces fields, /sim/status
-    key/values or other message fields; then summary.json beside the bag; None (unknown) where
-    nothing says. Non-positive values (fields left unset) count as unknown."""
-    found: dict[str, Any] = {}
-    for key in ("config", "normal_forces", "status", "yaw_targets", "energy"):
-        for m in out[key] if key in ("config", "status") else out[key][:1]:
-            for k, v in _pairs_of(m).items():
-                if _as_float(v) is not None and _as_float(v) > 0:  # 0: a field left unset
-                    found.setdefault(k, v)
-    if "c_xo" not in found or "c_yo" not in found:
-        for s in (bag / "summary.json", bag.parent / "summary.json"):
-            if s.is_file():
-                try:
-                    obj = json.loads(s.read_text().strip().splitlines()[0])
-                except (ValueError, IndexError, OSError):
-                    continue
-                if isinstance(obj, dict):
-                    for sub in (obj, obj.get("config"), obj.get("params")):
-                        if isinstance(sub, dict):
-                            for k in ("c_xo", "c_yo"):
-                                if (_as_float(sub.get(k)) or 0.0) > 0:
-                                    found.setdefault(k, sub[k])
-                break
-    l = _as_float(found.get("l", found.get("half_link_length")))
+def _config(out: dict[str, list[Any]], bag: Path,
+            settings: dict[str, Any]) -> tuple[float | None, float | None, float]:
+    """c_xo, c_yo and the half link length: the run settings, else (bags recorded before the
+    recorder wrote settings) the NormalForces fields, the /sim/status key/values, the summary
+    beside the bag; None (unknown) where nothing says. Non-positive values count as unknown."""
+    found = {k: settings[k] for k in ("c_xo", "c_yo", "l") if (_as_float(settings.get(k)) or 0) > 0}
+    sources: list[dict[str, Any]] = [
+        {k: getattr(m, k) for k in ("c_xo", "c_yo") if hasattr(m, k)}
+        for m in out["normal_forces"][:1]]
+    sources += [{str(kv.key): kv.value for kv in getattr(m, "values", None) or []
+                 if hasattr(kv, "key")} for m in out["status"]]
+    for s in (bag / "summary.json", bag.parent / "summary.json"):
+        if s.is_file():
+            try:
+                obj = json.loads(s.read_text().strip().splitlines()[0])
+            except (ValueError, IndexError, OSError):
+                continue
+            if isinstance(obj, dict):
+                sources.append(obj)
+            break
+    for src in sources:
+        for k in ("c_xo", "c_yo"):
+            if (_as_float(src.get(k)) or 0.0) > 0:
+                found.setdefault(k, src[k])
+    l = _as_float(found.get("l"))
     return (_as_float(found.get("c_xo")), _as_float(found.get("c_yo")),
             l if l is not None and l > 0 else DEFAULT_HALF_LINK)
 
@@ -299,7 +306,7 @@ def _config(out: dict[str, list[Any]], bag: Path) -> tuple[float | None, float |
 def read_run(bag_path: str | os.PathLike[str]) -> Run:
     """Read a snake run's bag into a :class:`Run` (raises BagError naming the path)."""
     bag = resolve_bag(bag_path)
-    out, counts, storage = _read_messages(bag)
+    out, counts, storage, settings = _read_messages(bag)
     try:
         js = _joint_states(_sorted(out["joint_states"]))
     except ValueError as exc:
@@ -323,28 +330,32 @@ def read_run(bag_path: str | os.PathLike[str]) -> Run:
         y0 = yts[0]
         gait = str(y0.gait) or "unknown"
         params = {k: float(getattr(y0, k)) for k in ("alpha", "omega", "t_shape", "k_phi")}
-    c_xo, c_yo, l = _config(out, bag)
+    c_xo, c_yo, l = _config(out, bag, settings)
     return Run(
         path=str(bag), n=n, t=t, phi=js["phi"], phi_dot=js["phi_dot"], tau=js["tau"],
         tau_hat=tau_hat, x_h=_interp(t, bt, bxy[:, 0]), y_h=_interp(t, bt, bxy[:, 1]),
         theta_1=_interp(t, bt, byaw), cm=cm, masks=_masks(out, t, n), cm_t=ct, cm_xy=cxy,
         energy=_energy(_sorted(out["energy"]), nj), gait=gait, params=params,
-        c_xo=c_xo, c_yo=c_yo, l=l, counts=counts, storage=storage)
+        c_xo=c_xo, c_yo=c_yo, l=l, counts=counts, storage=storage, settings=settings)
 
 
 # --------------------------------------------------------------------------- figures
 
 
 def joint_state_energy(run: Run) -> tuple[np.ndarray, np.ndarray]:
-    """Cumulative (E_yaw, E_pitch) [J] on ``run.t`` re-integrated from the joint states (eq 41):
-    trapezoid rule for the yaw power, pitch power held from each sample to the next."""
-    if run.t.size == 0:
-        return np.empty(0), np.empty(0)
-    dt = np.diff(run.t)
-    p_yaw = np.nansum(yaw_power(run.tau, run.phi_dot), axis=1)
-    p_pitch = np.nansum(pitch_power(run.tau_hat), axis=1)
-    e_yaw = np.concatenate(([0.0], np.cumsum(0.5 * (p_yaw[1:] + p_yaw[:-1]) * dt)))
-    e_pitch = np.concatenate(([0.0], np.cumsum(p_pitch[:-1] * dt)))
+    """Cumulative (E_yaw, E_pitch) [J] on ``run.t`` re-integrated from the joint states with
+    the monitor's ledger (energy.EnergyAccumulator), under the run's energy reading."""
+    reading = str(run.settings.get("energy_reading", DEFAULT_READING))
+    acc = EnergyAccumulator(run.tau.shape[1] if run.tau.ndim == 2 else 0)
+    e_yaw, e_pitch = np.zeros(run.t.size), np.zeros(run.t.size)
+    for k, t in enumerate(run.t):
+        if acc.t is not None and not t > acc.t:  # a repeated stamp adds nothing
+            e_yaw[k], e_pitch[k] = e_yaw[k - 1], e_pitch[k - 1]
+            continue
+        acc.add(float(t), np.nan_to_num(run.tau[k]), np.nan_to_num(run.phi_dot[k]),
+                np.nan_to_num(run.tau_hat[k]))
+        ledger = acc.ledger().per_joint(reading)
+        e_yaw[k], e_pitch[k] = float(ledger[0].sum()), float(ledger[1].sum())
     return e_yaw, e_pitch
 
 
@@ -377,7 +388,9 @@ def run_figures(run: Run) -> dict[str, Any]:
         "speed": distance / duration if duration > 0 else nan,
         "efficiency": energy_efficiency(distance, e_total) if math.isfinite(e_total) else nan,
         "E_yaw": e_yaw, "E_pitch": e_pitch, "E_total": e_total,
-        "E_pitch/E_total": e_pitch / e_total if e_total > 0 else nan,
+        "E_pitch_ratio": e_pitch / e_total if e_total > 0 else nan,
+        "energy_reading": run.settings.get("energy_reading", DEFAULT_READING),
+        "complete": run.complete,
         "E_yaw_joint_states": ey_js, "E_pitch_joint_states": ep_js,
         "distance_monitor": float(es.distance[-1]) if es.t.size else nan,
         "speed_monitor": float(es.speed[-1]) if es.t.size else nan,

@@ -9,6 +9,11 @@
   rosbags message object (serialized with the typestore).
 * ``close()`` is idempotent and leaves a complete bag (metadata.yaml written); the energy
   monitor calls it on SIGINT/SIGTERM.
+* Run settings (``set_settings``): one JSON object, written as a std_msgs/String message on
+  ``SETTINGS_TOPIC`` each time it is set (so a bag cut short by SIGKILL keeps the latest), and
+  into metadata.yaml's custom_data (``SETTINGS_KEY``) at close. bag_analysis reads them.
+* sqlite3 storage commits at least every ``COMMIT_INTERVAL_S``, so a killed recorder leaves
+  the rows written until then (``recover`` rebuilds the metadata).
 
     with BagRecorder('/tmp/run1/bag') as bag:
         bag.write('/clock', 'rosgraph_msgs/msg/Clock', raw_bytes, t_ns)
@@ -16,14 +21,20 @@
 
 from __future__ import annotations
 
+import json
 import os
 import threading
+import time
 from pathlib import Path
+from typing import Any
 
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 STORAGES = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}
+SETTINGS_TOPIC, SETTINGS_TYPE = '/energy/run_settings', 'std_msgs/msg/String'
+SETTINGS_KEY = 'snake_run_settings'
+COMMIT_INTERVAL_S = 0.5
 
 
 def find_msg_files(package: str, prefixes: list[str] | None = None) -> list[Path]:
@@ -74,6 +85,8 @@ class BagRecorder:
         self.counts: dict[str, int] = {}
         self._lock = threading.Lock()
         self.closed = False
+        self.settings: dict[str, Any] = {}
+        self._committed = time.monotonic()
 
     def add_topic(self, topic: str, msgtype: str):
         """The connection of a topic (created on first use)."""
@@ -96,12 +109,24 @@ class BagRecorder:
                 data = self.typestore.serialize_cdr(data, msgtype)
             self._writer.write(conn, int(timestamp_ns), bytes(data))
             self.counts[topic] += 1
+            if self.storage == 'sqlite3' and time.monotonic() - self._committed >= \
+                    COMMIT_INTERVAL_S:
+                self._writer.storage.conn.commit()  # rosbags commits only at close otherwise
+                self._committed = time.monotonic()
             return True
+
+    def set_settings(self, timestamp_ns: int, **settings: Any) -> None:
+        """Merge ``settings`` into the run settings and record them (see module docstring)."""
+        self.settings.update(settings)
+        msg = self.typestore.types[SETTINGS_TYPE](data=json.dumps(self.settings))
+        self.write(SETTINGS_TOPIC, SETTINGS_TYPE, msg, timestamp_ns)
 
     def close(self) -> None:
         with self._lock:
             if not self.closed:
                 self.closed = True
+                if self.settings:
+                    self._writer.set_custom_data(SETTINGS_KEY, json.dumps(self.settings))
                 self._writer.close()
 
     def __enter__(self) -> BagRecorder:

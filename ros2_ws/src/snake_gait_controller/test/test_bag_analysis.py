@@ -214,7 +214,7 @@ def test_run_figures_hand_values(bag: Path) -> None:
     assert f["E_pitch"] == pytest.approx(E_PITCH)
     assert f["E_total"] == pytest.approx(E_YAW + E_PITCH)
     assert f["efficiency"] == pytest.approx(V / (E_YAW + E_PITCH))
-    assert f["E_pitch/E_total"] == pytest.approx(E_PITCH / (E_YAW + E_PITCH))
+    assert f["E_pitch_ratio"] == pytest.approx(E_PITCH / (E_YAW + E_PITCH))
     assert f["E_yaw_joint_states"] == pytest.approx(E_YAW)
     assert f["E_pitch_joint_states"] == pytest.approx(E_PITCH)
     json.dumps(f)  # plain types only
@@ -269,7 +269,7 @@ def test_cli_table_and_json(bag: Path, capsys) -> None:
     rows = [json.loads(s) for s in lines]
     assert rows[0]["speed"] == pytest.approx(V)
     assert rows[0]["E_pitch"] == pytest.approx(E_PITCH)
-    assert rows[0]["E_pitch/E_total"] == pytest.approx(E_PITCH / (E_YAW + E_PITCH))
+    assert rows[0]["E_pitch_ratio"] == pytest.approx(E_PITCH / (E_YAW + E_PITCH))
 
 
 def test_cli_unknown_friction_in_table(tmp_path: Path, capsys) -> None:

@@ -13,7 +13,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from snake_gait_controller.cli.common import Parser, strict_json
+from snake_gait_controller.cli.common import Parser, quiet_broken_pipe, strict_json
 
 COLUMNS = (  # (heading, key, format)
     ("run", "run", "s"), ("gait", "gait", "s"), ("alpha[rad]", "alpha", ".4g"),
@@ -21,7 +21,8 @@ COLUMNS = (  # (heading, key, format)
     ("c_xo", "c_xo", ".4g"), ("c_yo", "c_yo", ".4g"), ("t_end[s]", "t_end", ".4g"),
     ("distance[m]", "distance", ".4g"), ("speed[m/s]", "speed", ".4g"),
     ("efficiency[m/J]", "efficiency", ".4g"), ("E_yaw[J]", "E_yaw", ".4g"),
-    ("E_pitch[J]", "E_pitch", ".4g"), ("E_pitch/E_total", "E_pitch/E_total", ".3f"),
+    ("E_pitch[J]", "E_pitch", ".4g"), ("E_pitch_ratio", "E_pitch_ratio", ".3f"),
+    ("reading", "energy_reading", "s"), ("complete", "complete", "s"),
 )
 
 
@@ -42,6 +43,8 @@ def build_parser() -> Parser:
 def _cell(v: Any, fmt: str) -> str:
     if v is None:
         return "unknown"
+    if isinstance(v, bool):
+        return "yes" if v else "NO (cut short)"
     if isinstance(v, float) and not math.isfinite(v):
         return "nan"
     return format(v, fmt)
@@ -78,9 +81,13 @@ def _analyze(a: Any, p: Parser) -> int:
         row["run"] = name
     if a.json:
         for row in rows:
-            print(json.dumps(strict_json(row), sort_keys=False))
+            print(json.dumps(strict_json(row), sort_keys=False, allow_nan=False))
     else:
         print("\n".join(table_lines(rows)))
+    cut = [r["run"] for r in rows if not r["complete"]]
+    if cut:
+        print(f"analyze: warning: incomplete run (cut short, or recorded without its settings): "
+              f"{', '.join(cut)}", file=sys.stderr)
     if a.plot:
         from snake_gait_controller.plots import plot_run, plot_runs_scatter
 
@@ -106,6 +113,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     a = p.parse_args(args)
     try:
         return _analyze(a, p)
+    except BrokenPipeError:  # | head
+        return quiet_broken_pipe()
+    except KeyboardInterrupt:
+        return 130
     except OSError as exc:
         p.error(f"{exc.filename or ''}: {exc.strerror or exc}")
 

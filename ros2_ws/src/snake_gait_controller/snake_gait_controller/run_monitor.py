@@ -1,0 +1,153 @@
+"""What the energy monitor knows of one run, without rclpy: the energy ledger over the joint
+states, the CM track, the gait segments, the end of the run and the summary.
+
+The energy monitor node feeds it decoded messages; tests feed it numbers.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from snake_gait_controller.energy import (
+    DEFAULT_READING,
+    EnergyAccumulator,
+    RunFigures,
+    check_reading,
+)
+
+
+def write_json(path: Path, obj: dict[str, Any]) -> None:
+    """``obj`` as one JSON line, replacing ``path`` atomically."""
+    tmp = path.with_suffix('.json.tmp')
+    tmp.parent.mkdir(parents=True, exist_ok=True)
+    tmp.write_text(json.dumps(obj) + '\n')
+    tmp.replace(path)
+
+
+@dataclass(frozen=True)
+class GaitSegment:
+    """The gait from a step on, as the first YawTargets of the segment gave it."""
+
+    step: int
+    gait: str
+    alpha: float
+    omega: float
+    T: float
+    k_phi: float
+
+
+class RunMonitor:
+    """Energies (eqs 41-42 under ``reading``), CM displacement and the end of a run.
+
+    The run ends at sim time ``duration`` (> 0), else after ``periods`` (> 0) periods of the
+    first gait's omega, else never. ``ended`` tells when the joint-state sample at the end has
+    come in and the CM sample of the same stamp too.
+    """
+
+    def __init__(self, links: int, reading: str = DEFAULT_READING, duration: float = 0.0,
+                 periods: float = 0.0) -> None:
+        self.links, self.reading = links, check_reading(reading)
+        self.periods = periods
+        self.t_end: float | None = duration if duration > 0 else None
+        self.energy = EnergyAccumulator(links - 1)
+        self.segments: list[GaitSegment] = []
+        self.friction: tuple[float, float] | None = None
+        self.fallback_steps = 0
+        self.cm: dict[int, tuple[float, float]] = {}
+        self.cm_start: tuple[float, float] | None = None
+        self.cm_latest: tuple[float, float] | None = None
+        self.end_stamp: int | None = None  # ns stamp of the joint-state sample at t_end
+
+    # --- inputs ---
+    def on_targets(self, seg: GaitSegment) -> None:
+        """A YawTargets: opens a segment at step 0 or when the gait or its parameters change."""
+        if not (math.isfinite(seg.omega) and seg.omega > 0):
+            return
+        last = self.segments[-1] if self.segments else None
+        if last is None:
+            if seg.step != 0:
+                return
+        elif (last.gait, last.alpha, last.omega, last.T, last.k_phi) == (
+                seg.gait, seg.alpha, seg.omega, seg.T, seg.k_phi) or seg.step <= last.step:
+            return
+        self.segments.append(seg)
+        if self.t_end is None and self.periods > 0:
+            self.t_end = self.periods * 2.0 * math.pi / seg.omega
+
+    def on_normal_forces(self, fallback: bool, c_xo: float, c_yo: float) -> None:
+        if self.friction is None:
+            self.friction = (c_xo, c_yo)
+        self.fallback_steps += bool(fallback)
+
+    def on_cm(self, stamp_ns: int, x: float, y: float) -> None:
+        """A CM sample (ValueError when not finite)."""
+        if not (math.isfinite(x) and math.isfinite(y)):
+            raise ValueError('pose.position: non-finite')
+        self.cm_latest = (x, y)
+        if self.cm_start is None:
+            self.cm_start = self.cm_latest
+        self.cm[stamp_ns] = self.cm_latest
+
+    def on_joint_state(self, stamp_ns: int, tau: np.ndarray, phi_dot: np.ndarray,
+                       tau_hat: np.ndarray) -> bool:
+        """One joint-state sample; False when it comes after the end (ignored). ValueError
+        when its stamp does not increase."""
+        if self.end_stamp is not None:
+            return False
+        t = stamp_ns * 1e-9
+        self.energy.add(t, tau, phi_dot, tau_hat)
+        if self.t_end is not None and t >= self.t_end - 1e-9:
+            self.end_stamp = stamp_ns
+        return True
+
+    @property
+    def ended(self) -> bool:
+        return self.end_stamp is not None and self.end_stamp in self.cm
+
+    # --- outputs ---
+    def figures(self, cm_end: tuple[float, float] | None = None) -> RunFigures:
+        end = cm_end if cm_end is not None else self.cm_latest
+        d = (np.subtract(end, self.cm_start) if end is not None and self.cm_start is not None
+             else np.zeros(2))
+        return RunFigures(float(np.hypot(*d)), self.energy.t or 0.0,
+                          self.energy.ledger().figures(self.reading))
+
+    def displacement(self) -> tuple[float, float]:
+        if self.cm_latest is None or self.cm_start is None:
+            return 0.0, 0.0
+        return (self.cm_latest[0] - self.cm_start[0], self.cm_latest[1] - self.cm_start[1])
+
+    def summary(self, complete: bool, **extra: Any) -> dict[str, Any]:
+        """The one-line summary.json object. Gait labels are those the run started with; each
+        run-time change is listed under ``changes`` with the step it starts at."""
+        cm_end = self.cm.get(self.end_stamp, self.cm_latest) if complete else self.cm_latest
+        f = self.figures(cm_end)
+        e_yaw, e_pitch = self.energy.ledger().per_joint(self.reading)
+        first = self.segments[0] if self.segments else None
+        info = ({'gait': first.gait, 'alpha': first.alpha, 'omega': first.omega, 'T': first.T,
+                 'k_phi': first.k_phi} if first else {})
+        if len(self.segments) > 1:  # run-time changes, each from its step on
+            info['changes'] = [vars(s) for s in self.segments[1:]]
+        c_xo, c_yo = self.friction or (None, None)
+        return {
+            **info, 'c_xo': c_xo, 'c_yo': c_yo,
+            'links': self.links, 'complete': complete, 't_end': self.energy.t,
+            **f.columns(),
+            'cm_start': list(self.cm_start) if self.cm_start else None,
+            'cm_end': list(cm_end) if cm_end else None,
+            'steps': max(self.energy.samples - 1, 0), 'fallback_steps': self.fallback_steps,
+            'e_yaw': e_yaw.tolist(), 'e_pitch': e_pitch.tolist(), **extra,
+        }
+
+    def settings(self, complete: bool, **params: Any) -> dict[str, Any]:
+        """The run settings a bag carries (recorder.BagRecorder.set_settings)."""
+        s = self.summary(complete)
+        keep = ('gait', 'alpha', 'omega', 'T', 'k_phi', 'c_xo', 'c_yo', 'changes', 'links')
+        return {**{k: s[k] for k in keep if k in s}, 'complete': complete,
+                'energy_reading': self.reading, **params}
