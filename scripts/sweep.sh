@@ -29,7 +29,7 @@ for conv in zero single; do
     sweep --out "$out/end-links-$conv.csv" --samples "$variant" \
         --gaits sidewinding,sinus_lifting --end-links "$conv"
 done
-python -m snake_gait_controller.report "$out/paper.csv" "$report" "$figures" \
+python -m snake_gait_controller.cli.report "$out/paper.csv" "$report" "$figures" \
     --dense "$out/dense.csv" --end-links "zero=$out/end-links-zero.csv" \
     "single=$out/end-links-single.csv"
 python -m snake_gait_controller.cli.fronts "$out/paper.csv"

@@ -56,6 +56,8 @@ setup(
             'analyze = snake_gait_controller.cli.analyze:main',
             'sweep = snake_gait_controller.cli.sweep:main',
             'fronts = snake_gait_controller.cli.fronts:main',
+            'recover = snake_gait_controller.cli.recover:main',
+            'report = snake_gait_controller.cli.report:main',
         ],
     },
 )

@@ -126,6 +126,8 @@ def resolve_bag(bag_path: str | os.PathLike[str]) -> Path:
     if len(subs) == 1:
         return subs[0]
     why = "several bags in it" if subs else "no metadata.yaml"
+    if not subs and (any(p.glob("*.mcap")) or any(p.glob("*.db3"))):
+        why += f": a recording cut short? `recover {bag_path}` rebuilds it"
     raise BagError(f"{bag_path}: not a rosbag2 bag ({why})")
 
 

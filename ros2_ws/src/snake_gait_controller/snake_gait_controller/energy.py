@@ -38,10 +38,10 @@ def check_reading(reading: str) -> str:
     return reading
 
 
-def heat_factor(reading: str, r_m: float) -> float:
-    """What the ``joint`` heat of a motor with gear ratio r_m is multiplied by under
-    ``reading``: 1, or 1/r_m^2 for ``motor``."""
-    return 1.0 if check_reading(reading) == "joint" else 1.0 / r_m**2
+def heat_divisor(reading: str, r_m: float) -> float:
+    """What the ``joint`` heat of a motor with gear ratio r_m is divided by under ``reading``:
+    1, or r_m^2 for ``motor`` (eq 41 with tau = tau_joint / r_m)."""
+    return 1.0 if check_reading(reading) == "joint" else r_m**2
 
 
 def mechanical_power(tau: np.ndarray, omega: np.ndarray) -> np.ndarray:
@@ -95,11 +95,11 @@ class EnergyFigures:
 
     @property
     def E_yaw_heat(self) -> float:
-        return self.yaw_heat_joint * heat_factor(self.reading, R_YAW)
+        return self.yaw_heat_joint / heat_divisor(self.reading, R_YAW)
 
     @property
     def E_pitch_heat(self) -> float:
-        return self.pitch_heat_joint * heat_factor(self.reading, R_PITCH)
+        return self.pitch_heat_joint / heat_divisor(self.reading, R_PITCH)
 
     @property
     def E_yaw(self) -> float:
@@ -135,8 +135,8 @@ class EnergyFigures:
         """Back from ``columns()`` (a summary or a table row with its ``energy_reading``)."""
         reading = check_reading(str(row.get("energy_reading") or DEFAULT_READING))
         return cls(float(row["E_yaw_work"]),
-                   float(row["E_yaw_heat"]) / heat_factor(reading, R_YAW),
-                   float(row["E_pitch_heat"]) / heat_factor(reading, R_PITCH), reading)
+                   float(row["E_yaw_heat"]) * heat_divisor(reading, R_YAW),
+                   float(row["E_pitch_heat"]) * heat_divisor(reading, R_PITCH), reading)
 
 
 @dataclass(frozen=True)
@@ -153,8 +153,8 @@ class JointEnergies:
 
     def per_joint(self, reading: str = DEFAULT_READING) -> tuple[np.ndarray, np.ndarray]:
         """(e_yaw, e_pitch) per joint under ``reading``."""
-        return (self.yaw_work + self.yaw_heat * heat_factor(reading, R_YAW),
-                self.pitch_heat * heat_factor(reading, R_PITCH))
+        return (self.yaw_work + self.yaw_heat / heat_divisor(reading, R_YAW),
+                self.pitch_heat / heat_divisor(reading, R_PITCH))
 
 
 class EnergyAccumulator:
