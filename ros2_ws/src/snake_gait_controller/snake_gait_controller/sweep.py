@@ -353,6 +353,8 @@ def read_table(path: str | os.PathLike[str],
         raise TableError(f"{path} is a folder, not a sweep table")
     try:
         text = p.read_bytes().decode("utf-8")
+    except OSError as exc:
+        raise TableError(f"{path}: {exc.strerror or exc}") from None
     except UnicodeDecodeError as exc:
         raise TableError(f"{path}: not a sweep table (not UTF-8 text at byte {exc.start})") \
             from None
@@ -503,12 +505,14 @@ def _run_locked(cases: Sequence[Mapping[str, Any]], table: CsvTable,
                     stats["errors"] += row.get("status") == "error"
                 bar.update(len(fut.result()))
     except BaseException:  # Ctrl-C, a failing table: stop the local workers now
-        if isinstance(executor, cf.ProcessPoolExecutor) and closer is not None:
+        stopped = isinstance(executor, cf.ProcessPoolExecutor) and closer is not None
+        if stopped:  # their futures fail as the pool breaks: cancelling them races with that
             _kill_workers(executor)
+        else:
+            for fut in inflight:
+                fut.cancel()
         raise
     finally:
-        for fut in inflight:
-            fut.cancel()
         bar.close()
         table.close()
         if closer is not None:

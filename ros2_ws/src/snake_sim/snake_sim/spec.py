@@ -32,8 +32,10 @@ RANGES: dict[str, tuple[float, float]] = {
     "half_length": (1e-3, 10.0),  # half link length [m] (Table I: 1/32)
 }
 
-# Most RK4 steps one simulation may take (about 10 minutes of one core with today's engine).
-MAX_STEPS = 2_000_000
+# Most RK4 steps one simulation may take: 1 to 3 ms each with today's engine on this 2-core
+# machine, so at most 10 to 25 minutes. The slowest case of the paper's study (omega = 0.01
+# rad/s in environment (h)) is bounded by 1.04e5 (snake_gait_controller.case.Case.max_steps).
+MAX_STEPS = 500_000
 # A bound on the mask pieces per gait period: each link's criteria are at most three
 # comparisons of sinusoids of the phase, each with at most two roots per period.
 PIECES_PER_PERIOD_PER_LINK = 6

@@ -18,8 +18,13 @@ class Parser(argparse.ArgumentParser):
     """An ArgumentParser whose errors are one line on stderr and exit code 2."""
 
     def error(self, message: str) -> NoReturn:
-        sys.stderr.write(f"{self.prog}: error: {message}\n")
+        sys.stderr.write(f"{self.prog}: error: {one_line(message)}\n")
         raise SystemExit(2)
+
+
+def one_line(text: str) -> str:
+    """``text`` with every unprintable character (newlines in a path, too) escaped."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
 
 
 def add_energy_reading(parser: argparse.ArgumentParser) -> None:
@@ -72,6 +77,18 @@ def writable_file(parser: Parser, option: str, path: str, make_folders: bool = F
             raise PermissionError(errno.EACCES, os.strerror(errno.EACCES))
     except OSError as exc:
         parser.error(f"{option}: cannot write {path!r} ({exc.strerror or exc})")
+    return p
+
+
+def writable_folder(parser: Parser, option: str, path: str) -> Path:
+    """``path`` as a folder to write into (created if missing), checked before any work."""
+    p = Path(path)
+    try:
+        p.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=p, prefix=".probe-"):
+            pass
+    except OSError as exc:
+        parser.error(f"{option}: cannot write into {path!r} ({exc.strerror or exc})")
     return p
 
 

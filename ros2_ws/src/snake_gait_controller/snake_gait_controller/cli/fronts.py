@@ -8,7 +8,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from snake_gait_controller.cli.common import Parser, strict_json
+from snake_gait_controller.cli.common import Parser, run_checked, strict_json, writable_folder
 from snake_gait_controller.fronts import analyse, load_table, summary_lines
 from snake_gait_controller.plots import plot_all
 
@@ -30,18 +30,25 @@ def main(argv: Sequence[str] | None = None) -> int:
         p.error(f"--format must be one of png, svg, pdf; got {a.format!r}")
     if not Path(a.table).is_file():
         p.error(f"TABLE.csv must be an existing sweep table; got {a.table!r}")
-    rows = load_table(a.table)
-    an = analyse(rows)
-    if a.json:
-        json.dump(strict_json(an), sys.stdout, indent=1)
-        print()
-    else:
-        for line in summary_lines(an):
-            print(line)
     if a.plots:
-        for path in plot_all(rows, a.plots, a.format, analysis=an).values():
-            print(f"wrote {path}", file=sys.stderr)
-    return 0
+        writable_folder(p, "--plots", a.plots)
+
+    def run() -> int:
+        rows = load_table(a.table)  # TableError (a ValueError): one line, exit 2
+        an = analyse(rows)
+        if a.json:
+            json.dump(strict_json(an), sys.stdout, indent=1, allow_nan=False)
+            print()
+        else:
+            for line in summary_lines(an):
+                print(line)
+        sys.stdout.flush()
+        if a.plots:
+            for path in plot_all(rows, a.plots, a.format, analysis=an).values():
+                print(f"wrote {path}", file=sys.stderr)
+        return 0
+
+    return run_checked(p, run)
 
 
 if __name__ == "__main__":

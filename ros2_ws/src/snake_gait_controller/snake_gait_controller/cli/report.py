@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import sys
 from collections.abc import Sequence
+from pathlib import Path
 
-from snake_gait_controller.cli.common import Parser, run_checked
+from snake_gait_controller.cli.common import Parser, run_checked, writable_file, writable_folder
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -29,6 +30,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     def run() -> int:
         from snake_gait_controller.report import write_results_report
 
+        for path in (a.table, a.dense, *variants.values()):
+            if path is not None and not Path(path).is_file():
+                p.error(f"{path!r} is not a sweep table file")
+        writable_folder(p, "fig_dir", a.fig_dir)
+        writable_file(p, "out_md", a.out_md, make_folders=True)
         claims = write_results_report(a.table, a.out_md, a.fig_dir, fmt=a.format,
                                       dense=a.dense, end_links=variants)
         held = {r: sum(c[key] == "holds" for c in claims)
