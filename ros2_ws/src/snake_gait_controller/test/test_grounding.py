@@ -2,7 +2,13 @@
 
 import numpy as np
 import pytest
-from snake_gait_controller.grounding import grounded_links, switch_phases
+from snake_gait_controller.grounding import (
+    end_angles,
+    end_joint_angles,
+    grounded_links,
+    serpenoid_mask,
+    switch_phases,
+)
 from snake_gait_controller.serpenoid import phi_max, serpenoid
 
 PHI_A = np.array([0.1, 0.3, -0.2])  # n = 4
@@ -66,4 +72,40 @@ def test_k_phi_one_touches_the_threshold_only_at_instants():
     its neighbourhood, which is why a piece's mask is read off its interior, not its midpoint."""
     n, T, alpha = 16, 2.0, 0.9
     phi, _, _ = serpenoid(np.pi / 4, 1.0, alpha, T, n)  # sin(pi/4 - pi/4 * j) = -1 at j = 3
-    assert abs(phi[2]) == pytest.approx(phi_max(alpha, T, n), rel=1e-15)
+    pm = phi_max(alpha, T, n)
+    assert abs(phi[2]) == pytest.approx(pm, rel=1e-15)
+    touching = np.isclose(np.abs(phi), pm, rtol=1e-12)
+    phi = np.where(touching, np.sign(phi) * pm, phi)  # exactly at the threshold
+    ends = end_joint_angles(np.pi / 4, alpha, T, n, "serpenoid")
+    at = grounded_links(phi, "sidewinding", pm, ends)  # k_phi = 1: phi_th = phi_max
+    before, after = (serpenoid_mask(np.pi / 4 + d, alpha, T, n, "sidewinding", 1.0,
+                                    "serpenoid") for d in (-1e-6, 1e-6))
+    np.testing.assert_array_equal(before, after)  # the touch is an isolated instant
+    lifted_at_touch = before & ~at
+    assert lifted_at_touch.any() and not (at & ~before).any()
+    # the links lifted only at the touch are those next to a touching joint j (links j, j+1)
+    next_to = np.zeros(n, dtype=bool)
+    next_to[np.flatnonzero(touching)] = True
+    next_to[np.flatnonzero(touching) + 1] = True
+    assert not (lifted_at_touch & ~next_to).any()
+
+
+def test_serpenoid_mask_is_grounded_links_of_eq_54():
+    """serpenoid_mask = grounded_links of the eq 54 angles with phi_th = k_phi phi_max."""
+    n, T, alpha, k = 12, 2.0, 0.7, 0.92
+    for psi in np.linspace(0.1, 6.0, 7):
+        phi = 0.7 * (2 * np.pi * T / n) * np.sin(psi - 2 * np.pi * T / n * np.arange(1, n))
+        ends = end_joint_angles(psi, alpha, T, n, "zero")
+        want = grounded_links(phi, "sinus_lifting", k * phi_max(alpha, T, n), ends)
+        got = serpenoid_mask(psi, alpha, T, n, "sinus_lifting", k, "zero")
+        np.testing.assert_array_equal(got, want)
+    assert serpenoid_mask(1.0, alpha, T, n, "lateral_undulation", 1.0, "serpenoid").all()
+
+
+def test_end_angles_conventions():
+    ext = np.array([0.3, 0.1, -0.2, 0.4])
+    assert end_angles(ext, "serpenoid") == (0.3, 0.4)
+    assert end_angles(ext, "zero") == (0.0, 0.0)
+    assert end_angles(ext, "single") is None
+    with pytest.raises(ValueError, match="end_links must be one of"):
+        end_angles(ext, "loose")

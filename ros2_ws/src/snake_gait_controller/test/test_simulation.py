@@ -66,6 +66,14 @@ def test_converged_to_1e4(kwargs):
 def test_check_case_moves_and_costs_energy():
     s = simulate(Case(**CHECK)).summary()
     assert s["status"] == "ok" and s["infeasible_steps"] == 0
+    # it moves (more than 0.1 m, a tenth of its 1 m body, in 2.1 periods)
+    cm0, cm1 = np.array(s["cm_start"]), np.array(s["cm_end"])
+    assert np.linalg.norm(cm1 - cm0) > 0.1 and s["distance"] == pytest.approx(
+        np.linalg.norm(cm1 - cm0), rel=1e-12)
+    # and it costs energy: every joint draws a positive amount, yaw and pitch
+    res = simulate(Case(**CHECK))
+    assert np.all(res.e_yaw > 0) and np.all(res.e_pitch > 0)
+    assert s["E_yaw_work"] > 0 and s["E_yaw_heat"] > 0 and s["E_pitch_heat"] > 0
     assert s["E_total"] == pytest.approx(s["E_yaw"] + s["E_pitch"], rel=1e-12)
     assert s["t_end"] == pytest.approx(2.1 * 2 * np.pi / 5.0)
     assert s["speed"] == pytest.approx(s["distance"] / s["t_end"])

@@ -81,21 +81,32 @@ def test_hand_worked_straight_beam_three_supports():
     np.testing.assert_allclose(e.n_roll, 0.0, atol=1e-12)
 
 
-def test_determinate_curved_three_grounded_matches_square_solve():
+@pytest.mark.parametrize("seed", [0, 4, 6])  # seeds whose direct solve has every p >= 0
+def test_determinate_curved_three_grounded_matches_square_solve(seed):
     # bent body, n_g = 3: 3n equations, 3n unknowns -> unique, compare with a direct solve
-    rng = np.random.default_rng(3)
+    rng = np.random.default_rng(seed)
     n = 6
     phi = rng.uniform(-0.4, 0.4, n - 1)
     grounded = np.array([True, False, False, True, False, True])
     Mx, b = full_system(phi, grounded)
     z = np.linalg.solve(Mx, b)
+    assert np.all(z[3 * (n - 1):] >= 0)  # the match below is checked, not skipped
     e = solve_equilibrium(phi, grounded, M, L, G)
-    if np.all(z[3 * (n - 1):] >= 0):
-        assert e.solved
-        np.testing.assert_allclose(e.tau_hat, z[n - 1:2 * (n - 1)], atol=1e-10)
-        np.testing.assert_allclose(e.p[grounded], z[3 * (n - 1):], atol=1e-10)
-    else:
-        assert not e.solved
+    assert e.solved
+    np.testing.assert_allclose(e.tau_hat, z[n - 1:2 * (n - 1)], atol=1e-10)
+    np.testing.assert_allclose(e.p[grounded], z[3 * (n - 1):], atol=1e-10)
+
+
+@pytest.mark.parametrize("seed", [3, 5])  # seeds whose direct solve has some p < 0
+def test_determinate_curved_with_a_negative_normal_force_is_infeasible(seed):
+    rng = np.random.default_rng(seed)
+    n = 6
+    phi = rng.uniform(-0.4, 0.4, n - 1)
+    grounded = np.array([True, False, False, True, False, True])
+    Mx, b = full_system(phi, grounded)
+    z = np.linalg.solve(Mx, b)
+    assert np.any(z[3 * (n - 1):] < 0)  # the unique solution pulls on the ground
+    assert not solve_equilibrium(phi, grounded, M, L, G).solved
 
 
 def slsqp_reference(phi, grounded):
