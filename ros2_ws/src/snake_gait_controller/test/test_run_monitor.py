@@ -1,0 +1,65 @@
+"""RunMonitor, the energy monitor's logic without rclpy: the end of a run, the ledger under
+each reading, gait segments in the summary, bad samples refused."""
+
+import math
+
+import numpy as np
+import pytest
+from snake_gait_controller.energy import R_PITCH, R_YAW
+from snake_gait_controller.run_monitor import GaitSegment, RunMonitor
+
+NS = 1_000_000_000
+
+
+def feed(mon: RunMonitor, steps: int, dt: float = 0.01) -> None:
+    k = mon.links - 1
+    for i in range(steps):
+        stamp = round(i * dt * NS)
+        mon.on_cm(stamp, 0.001 * i, 0.0)
+        mon.on_joint_state(stamp, np.full(k, 0.2), np.full(k, 1.0), np.full(k, 0.1))
+
+
+def test_run_ends_after_periods_of_the_first_gait():
+    mon = RunMonitor(4, periods=1.0)
+    mon.on_targets(GaitSegment(0, "sidewinding", 1.0, 2 * math.pi, 2.0, 1.0))  # period 1 s
+    feed(mon, 150)
+    assert mon.ended and mon.end_stamp == NS
+    s = mon.summary(complete=True)
+    assert s["t_end"] == pytest.approx(1.0) and s["steps"] == 100
+    assert s["distance"] == pytest.approx(0.1) and s["complete"] is True
+
+
+def test_gait_change_relabels_the_summary_and_keeps_every_segment():
+    mon = RunMonitor(4)
+    mon.on_targets(GaitSegment(0, "sidewinding", 1.0, 5.0, 2.0, 1.0))
+    mon.on_targets(GaitSegment(1, "sidewinding", 1.0, 5.0, 2.0, 1.0))  # same gait: no segment
+    mon.on_targets(GaitSegment(300, "sinus_lifting", 0.7, 2.0, 2.0, 0.92))
+    s = mon.summary(complete=False)
+    assert s["gait"] == "sinus_lifting" and s["alpha"] == 0.7
+    assert [g["gait"] for g in s["gaits"]] == ["sidewinding", "sinus_lifting"]
+    assert s["gaits"][1]["step"] == 300
+
+
+def test_motor_reading_divides_the_heats():
+    joint, motor = RunMonitor(4, "joint"), RunMonitor(4, "motor")
+    for mon in (joint, motor):
+        feed(mon, 20)
+    a, b = joint.figures().energy, motor.figures().energy
+    assert b.E_yaw_heat == a.E_yaw_heat / R_YAW**2 and b.E_pitch == a.E_pitch / R_PITCH**2
+    assert b.E_yaw_work == a.E_yaw_work > 0
+
+
+def test_bad_samples_are_refused_without_changing_the_ledger():
+    mon = RunMonitor(4)
+    feed(mon, 3)
+    before = mon.figures().energy
+    with pytest.raises(ValueError, match="increase"):
+        mon.on_joint_state(0, np.ones(3), np.ones(3), np.ones(3))
+    with pytest.raises(ValueError, match="non-finite"):
+        mon.on_cm(5 * NS, math.nan, 0.0)
+    assert mon.figures().energy == before
+
+
+def test_unknown_reading_refused():
+    with pytest.raises(ValueError, match="energy_reading"):
+        RunMonitor(4, "shaft")
