@@ -209,6 +209,16 @@ def differences(rows: Rows, dense: Rows | None,
     return lines
 
 
+def _samples(rows: Rows) -> str:
+    """How many (omega, alpha) samples each gait/environment has: 'N' or 'N-M'."""
+    per: dict[tuple[Any, Any], set[tuple[Any, Any]]] = {}
+    for r in rows:
+        per.setdefault((r.get("gait"), r.get("env")), set()).add((r.get("omega"),
+                                                                   r.get("alpha")))
+    sizes = sorted({len(v) for v in per.values()}) or [0]
+    return f"{sizes[0]:,}" if len(sizes) == 1 else f"{sizes[0]:,}-{sizes[-1]:,}"
+
+
 def write_results_report(table: str | os.PathLike[str] | Rows, out_md: str | os.PathLike[str],
                          fig_dir: str | os.PathLike[str], fmt: str = "png",
                          dense: str | os.PathLike[str] | None = None,
@@ -240,8 +250,9 @@ def write_results_report(table: str | os.PathLike[str] | Rows, out_md: str | os.
              "tables; every number and verdict below is computed from them, nothing is typed "
              "in.", "",
              f"Table: `{src}`, {len(rows)} rows, "
-             f"{sum(r.get('status') == 'ok' for r in rows)} with status ok. Model and "
-             "conventions: docs/model.md.", "",
+             f"{sum(r.get('status') == 'ok' for r in rows)} with status ok, "
+             f"{_samples(rows)} (omega, alpha) samples per gait and environment (the paper: "
+             "1,500). Model and conventions: docs/model.md.", "",
              "## Summary", "",
              f"Under the default (`joint`) reading of eq 41, {verdicts.count('holds')} of "
              f"{len(claims)} claims of sec V.D hold, {verdicts.count('differs')} differ, "
