@@ -36,7 +36,6 @@ from snake_gait_controller.run_monitor import GaitSegment, RunMonitor, write_jso
 
 class EnergyMonitorNode(Node):
     """Feeds a RunMonitor, publishes /energy/state, records the bag."""
-
     def __init__(self) -> None:
         super().__init__('energy_monitor')
         v = self.values = declare_parameters(self, monitor_params())
@@ -132,8 +131,7 @@ class EnergyMonitorNode(Node):
                 bag=self.values['bag_path'] or None, storage=self.values['storage'],
                 counts=dict(self.bag.counts) if self.bag is not None else {}))
 
-    def _on_signal(self, signum, frame) -> None:
-        self.get_logger().info(f'signal {signum}: closing the bag')  # flags only, see close()
+    def _on_signal(self, signum, frame) -> None:  # flags only: close() closes the bag
         self.interrupted = self.stop_requested = True
 
     def close(self) -> None:

@@ -106,15 +106,23 @@ def reading_section(joint: Mapping[str, Any], motor: Mapping[str, Any],
                    f"speeds by at most a factor {max(shifts):.2f}." if shifts else
                    "No log-uniform table was given, or no critical speed under one of the "
                    "samplings: the resolution cannot be judged here."), ""]
-    near = [env for env in PAPER_LU_SW_CRITICAL
-            if lowest_switch(motor, env) is not None and abs(math.log(
-                lowest_switch(motor, env) / PAPER_LU_SW_CRITICAL[env])) <= math.log(2.0)]
+    def near(an: Mapping[str, Any]) -> list[str]:
+        return [e for e, paper in PAPER_LU_SW_CRITICAL.items() if lowest_switch(an, e)
+                and abs(math.log(lowest_switch(an, e) / paper)) <= math.log(2.0)]
+
+    edge = [e for e in PAPER_LU_SW_CRITICAL
+            if lowest_switch(motor, e) and _front_low(motor, e, "SW")
+            and lowest_switch(motor, e) <= 1.01 * _front_low(motor, e, "SW")]
     lines += [
         "### What the comparison shows, and what it cannot prove", "",
-        f"- Under `motor`, the critical speed is within a factor 2 of the paper's in "
-        f"{len(near)} of {len(PAPER_LU_SW_CRITICAL)} environments "
-        f"({', '.join(f'({e})' for e in near) or 'none'}); under `joint` the table above gives "
-        "the same comparison.",
+        f"- The critical speed is within a factor 2 of the paper's in {len(near(motor))} of "
+        f"{len(PAPER_LU_SW_CRITICAL)} environments under `motor` "
+        f"({', '.join(f'({e})' for e in near(motor)) or 'none'}) and in {len(near(joint))} "
+        f"under `joint` ({', '.join(f'({e})' for e in near(joint)) or 'none'}).",
+        (f"- Under `motor`, the switch in {', '.join(f'({e})' for e in edge)} sits at the "
+         "slowest point of the sidewinding front: there it is bounded by where the samples "
+         "stop, not resolved (see the resolution table)." if edge else
+         "- Under `motor`, no switch sits at the slowest point of the sidewinding front."),
         "- Agreement under one reading is evidence about which formula would reproduce the "
         "paper's figures, not about which formula the paper used: the end-link convention, the "
         "sampling and the paper's unstated numerical choices move the same crossings (see "

@@ -149,11 +149,16 @@ def evaluate_claims(an: Mapping[str, Any]) -> list[Claim]:
     return out
 
 
+def _ratio(x: float) -> str:
+    """A pitch-energy share: three decimals, or two significant digits below 0.0005."""
+    return f"{x:.3f}" if not 0 <= x < 5e-4 else f"{x:.2g}"
+
+
 def _pitch_claims(an: Mapping[str, Any]) -> list[Claim]:
     sw, sl = an["pitch_trend"].get("SW", {}), an["pitch_trend"].get("SL", {})
     common = sorted(set(sw) & set(sl))
     larger = [sw[e]["median_ratio"] > sl[e]["median_ratio"] for e in common]
-    ours = ", ".join(f"({e}) {sw[e]['median_ratio']:.3f} vs {sl[e]['median_ratio']:.3f}"
+    ours = ", ".join(f"({e}) {_ratio(sw[e]['median_ratio'])} vs {_ratio(sl[e]['median_ratio'])}"
                      for e in common)
     first = _claim("pitch-larger", "E_pitch/E_total on the fronts larger for SW than SL "
                    "(median per environment)", "fig14_pitch_ratio", ours or "-",
