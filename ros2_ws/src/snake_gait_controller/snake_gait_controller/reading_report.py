@@ -110,19 +110,26 @@ def reading_section(joint: Mapping[str, Any], motor: Mapping[str, Any],
         return [e for e, paper in PAPER_LU_SW_CRITICAL.items() if lowest_switch(an, e)
                 and abs(math.log(lowest_switch(an, e) / paper)) <= math.log(2.0)]
 
-    edge = [e for e in PAPER_LU_SW_CRITICAL
-            if lowest_switch(motor, e) and _front_low(motor, e, "SW")
-            and lowest_switch(motor, e) <= 1.01 * _front_low(motor, e, "SW")]
+    def edge(an: Mapping[str, Any] | None) -> list[str]:
+        """Environments whose switch sits at the slowest point of the sampled SW front."""
+        return [e for e in PAPER_LU_SW_CRITICAL if an and lowest_switch(an, e)
+                and _front_low(an, e, "SW")
+                and lowest_switch(an, e) <= 1.01 * _front_low(an, e, "SW")] if an else []
+
+    def envs(names: Sequence[str]) -> str:
+        return ", ".join(f"({e})" for e in names) or "none"
+
     lines += [
         "### What the comparison shows, and what it cannot prove", "",
         f"- The critical speed is within a factor 2 of the paper's in {len(near(motor))} of "
-        f"{len(PAPER_LU_SW_CRITICAL)} environments under `motor` "
-        f"({', '.join(f'({e})' for e in near(motor)) or 'none'}) and in {len(near(joint))} "
-        f"under `joint` ({', '.join(f'({e})' for e in near(joint)) or 'none'}).",
-        (f"- Under `motor`, the switch in {', '.join(f'({e})' for e in edge)} sits at the "
-         "slowest point of the sidewinding front: there it is bounded by where the samples "
-         "stop, not resolved (see the resolution table)." if edge else
-         "- Under `motor`, no switch sits at the slowest point of the sidewinding front."),
+        f"{len(PAPER_LU_SW_CRITICAL)} environments under `motor` ({envs(near(motor))}) and in "
+        f"{len(near(joint))} under `joint` ({envs(near(joint))}).",
+        f"- Under `motor`, the switch sits at the slowest point of the sampled sidewinding front "
+        f"in {envs(edge(motor))} with the paper's sampling"
+        + (f", and in {envs(edge(motor_dense))} with the log-uniform samples added"
+           if motor_dense else "")
+        + ". There the critical speed is bounded by the slowest sidewinding run sampled, not "
+        "resolved: the true crossing may lie lower.",
         "- Agreement under one reading is evidence about which formula would reproduce the "
         "paper's figures, not about which formula the paper used: the end-link convention, the "
         "sampling and the paper's unstated numerical choices move the same crossings (see "

@@ -43,7 +43,8 @@ Claim = dict[str, str]
 # samples, seed 2026) and quoting no number. Reread it against the tables when the model or the
 # sampling changes.
 DISCUSSION = [
-    "What the evidence says (details in *Where we differ, and why*):",
+    "What the evidence says (details in *Where we differ, and why*; under the default `joint` "
+    "reading of eq 41 unless said):",
     "",
     "- **Lateral undulation wins at the lowest speeds in every environment.** Its friction "
     "torques scale with omega, so its energy per distance falls without bound as omega falls. "
@@ -62,6 +63,13 @@ DISCUSSION = [
     "pitch heat down moves the switches towards the paper's values but not onto them.",
     "- **What the model does reproduce:** E_pitch/E_total is larger for SW than for SL and falls "
     "with speed, and doubling c_yo helps SW a fraction of what it helps SL.",
+    "- **The `motor` reading of eq 41** (every heat term divided by r_m^2, the yaw heat "
+    "included) brings the LU/SW critical speeds of (a), (c), (e) and (g) within the tolerance "
+    "of the paper's and gives (h) its two crossings. It breaks the order of the critical "
+    "speeds and the c_yo-doubling ratio, and the SL/SW claims still differ. In (a) the switch "
+    "sits at the slowest sidewinding run sampled, so it is bounded, not resolved. This is "
+    "evidence that the paper's figures are closer to what a code applying the gear ratio twice "
+    "gives; it cannot show which formula the paper used (*The two readings of eq 41*).",
 ]
 
 

@@ -63,3 +63,13 @@ def test_bad_samples_are_refused_without_changing_the_ledger():
 def test_unknown_reading_refused():
     with pytest.raises(ValueError, match="energy_reading"):
         RunMonitor(4, "shaft")
+
+
+def test_run_length_and_reading_cannot_change_at_run_time():
+    """A run-time change of duration or periods was accepted and had no effect: they are
+    read-only now (rclpy refuses the set), like the energy reading."""
+    from snake_gait_controller.monitor_interface import monitor_params
+
+    params = {p.name: p for p in monitor_params()}
+    assert all(params[k].read_only for k in ("duration", "periods", "energy_reading"))
+    assert params["energy_reading"].choices == ("joint", "motor")

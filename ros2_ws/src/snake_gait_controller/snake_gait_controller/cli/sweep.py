@@ -8,7 +8,7 @@ import signal
 import sys
 from collections.abc import Sequence
 
-from snake_sim.spec import END_LINKS, ENV_NAMES, GAITS, RANGES, alpha_max
+from snake_sim.spec import END_LINKS, ENV_NAMES, GAITS, LINKS_RANGE, RANGES, alpha_max
 
 from snake_gait_controller.cli.common import Parser, add_energy_reading, writable_file
 from snake_gait_controller.sweep import (
@@ -64,8 +64,9 @@ def _validate(p: argparse.ArgumentParser, a: argparse.Namespace) -> None:
     T = DEFAULTS["T"]
     if not 1 <= a.samples <= MAX_SAMPLES:
         p.error(f"--samples must be an integer in [1, {MAX_SAMPLES}]; got {a.samples}")
-    if not 4 <= a.links <= 64:
-        p.error(f"--links must be an integer in [4, 64]; got {a.links}")
+    if not LINKS_RANGE[0] <= a.links <= LINKS_RANGE[1]:
+        p.error(f"--links must be an integer in [{LINKS_RANGE[0]}, {LINKS_RANGE[1]}]; "
+                f"got {a.links}")
     plo, phi = RANGES["periods"]
     if not plo <= a.periods <= phi:
         p.error(f"--periods must be > 0 and in [{plo:g}, {phi:g}]; got {a.periods}")
