@@ -80,7 +80,8 @@ def mask_of(step: int) -> np.ndarray:
 
 
 def write_bag(path: Path, storage: StoragePlugin, friction: str | None = "normal_forces",
-              gait: str = "sinus_lifting", speed: float = V, tau_hat: float = TAU_HAT) -> Path:
+              gait: str = "sinus_lifting", speed: float = V, tau_hat: float = TAU_HAT,
+              settings: dict | None = None) -> Path:
     """Write the synthetic run (see the module docstring) into the bag folder ``path``.
 
     ``friction``: where c_xo = 0.01, c_yo = 0.02 are recorded ("normal_forces" fields, "status"
@@ -124,6 +125,8 @@ def write_bag(path: Path, storage: StoragePlugin, friction: str | None = "normal
           for k, v in (("c_xo", "0.01"), ("c_yo", "0.02"))] if friction == "status" else []
     with Writer(path, version=9, storage_plugin=storage) as w:
         con = {tp: w.add_connection(tp, mt, typestore=ts) for tp, mt in topics.items()}
+        if settings is not None:  # as the recorder writes them at close
+            w.set_custom_data("snake_run_settings", json.dumps(settings))
 
         def put(topic: str, t: float, m) -> None:
             w.write(con[topic], int(round(t * 1e9)), ts.serialize_cdr(m, topics[topic]))
@@ -314,3 +317,29 @@ def test_cli_sweep_delegates(monkeypatch) -> None:
     monkeypatch.setattr(fronts, "main", lambda argv=None: seen.append(list(argv)) or 0)
     assert main(["--sweep", "t.csv", "--json"]) == 0
     assert seen == [["t.csv", "--json"]]
+
+
+@pytest.mark.parametrize("complete", [True, False])
+def test_incomplete_run_shows_in_table_and_json(tmp_path: Path, capsys, complete) -> None:
+    """A run the recorder did not mark complete never reads as one (issue 10, defect 5); the
+    run settings come from the bag and win over the message fields."""
+    b = write_bag(tmp_path / "bag", StoragePlugin.MCAP,
+                  settings={"complete": complete, "energy_reading": "motor", "c_xo": 0.5,
+                            "c_yo": 2.0})
+    run = read_run(b)
+    assert run.complete is complete and (run.c_xo, run.c_yo) == (0.5, 2.0)
+    assert main([str(b), "--json"]) == 0
+    out, err = capsys.readouterr()
+    row = json.loads(out)
+    assert row["complete"] is complete and row["energy_reading"] == "motor"
+    assert ("incomplete run" in err) is not complete
+    assert main([str(b)]) == 0
+    table = capsys.readouterr().out.splitlines()[1]
+    assert ("NO (cut short)" in table) is not complete
+
+
+def test_a_bag_without_settings_is_not_complete(bag: Path, capsys) -> None:
+    assert read_run(bag).complete is False
+    assert main([str(bag), "--json"]) == 0
+    out, err = capsys.readouterr()
+    assert json.loads(out)["complete"] is False and "incomplete run" in err
