@@ -100,6 +100,8 @@ class RunMonitor:
         when its stamp does not increase."""
         if self.end_stamp is not None:
             return False
+        if not all(np.isfinite(v).all() for v in (tau, phi_dot, tau_hat)):
+            raise ValueError('effort, velocity: non-finite')
         t = stamp_ns * 1e-9
         self.energy.add(t, tau, phi_dot, tau_hat)
         if self.t_end is not None and t >= self.t_end - 1e-9:
@@ -125,9 +127,14 @@ class RunMonitor:
 
     def summary(self, complete: bool, **extra: Any) -> dict[str, Any]:
         """The one-line summary.json object. Gait labels are those the run started with; each
-        run-time change is listed under ``changes`` with the step it starts at."""
+        run-time change is listed under ``changes`` with the step it starts at. A run whose
+        figures are not finite is not complete."""
         cm_end = self.cm.get(self.end_stamp, self.cm_latest) if complete else self.cm_latest
         f = self.figures(cm_end)
+        cols = f.columns()
+        finite = all(math.isfinite(cols[k]) for k in ('E_total', 'distance')) and (
+            f.duration == 0 or math.isfinite(cols['speed']))
+        complete = complete and finite
         e_yaw, e_pitch = self.energy.ledger().per_joint(self.reading)
         first = self.segments[0] if self.segments else None
         info = ({'gait': first.gait, 'alpha': first.alpha, 'omega': first.omega, 'T': first.T,
@@ -137,8 +144,8 @@ class RunMonitor:
         c_xo, c_yo = self.friction or (None, None)
         return {
             **info, 'c_xo': c_xo, 'c_yo': c_yo,
-            'links': self.links, 'complete': complete, 't_end': self.energy.t,
-            **f.columns(),
+            'links': self.links, 'complete': complete, 'finite': finite,
+            't_end': self.energy.t, **cols,
             'cm_start': list(self.cm_start) if self.cm_start else None,
             'cm_end': list(cm_end) if cm_end else None,
             'steps': max(self.energy.samples - 1, 0), 'fallback_steps': self.fallback_steps,

@@ -73,3 +73,35 @@ def test_run_length_and_reading_cannot_change_at_run_time():
     params = {p.name: p for p in monitor_params()}
     assert all(params[k].read_only for k in ("duration", "periods", "energy_reading"))
     assert params["energy_reading"].choices == ("joint", "motor")
+
+
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+anything = st.floats(allow_nan=True, allow_infinity=True)
+
+
+@settings(max_examples=60, deadline=None, derandomize=True)
+@given(events=st.lists(st.tuples(st.sampled_from(["joint", "cm", "targets", "forces"]),
+                                 st.integers(-10**12, 10**12), anything, anything),
+                       max_size=30))
+def test_fuzz_monitor_inputs(events):
+    """Random stamps, NaN, inf and huge values: only ValueError is raised, and a run whose
+    figures are not finite is never marked complete."""
+    mon = RunMonitor(4, periods=1.0)
+    for kind, stamp, a, b in events:
+        try:
+            if kind == "joint":
+                mon.on_joint_state(abs(stamp), np.full(3, a), np.full(3, b), np.full(3, a))
+            elif kind == "cm":
+                mon.on_cm(stamp, a, b)
+            elif kind == "targets":
+                mon.on_targets(GaitSegment(stamp % 1000, "sidewinding", a, b, 2.0, 1.0))
+            else:
+                mon.on_normal_forces(bool(stamp % 2), a, b)
+        except ValueError:
+            pass
+    s = mon.summary(complete=mon.ended)
+    if s["complete"]:  # never with a non-finite figure
+        assert all(math.isfinite(s[k]) for k in ("E_total", "E_yaw", "E_pitch", "distance",
+                                                 "speed"))
