@@ -4,6 +4,7 @@ gets one error line naming the parameter, exit code 2, before any work."""
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import signal
@@ -200,13 +201,20 @@ def test_ctrl_c_on_a_sweep_exits_130_without_traceback(tmp_path):
     kids = _children(proc.pid)
     proc.send_signal(signal.SIGINT)
     for k in kids:  # a terminal's Ctrl-C reaches the whole foreground group
-        os.kill(k, signal.SIGINT)
+        with contextlib.suppress(ProcessLookupError):  # already stopped by the sweep
+            os.kill(k, signal.SIGINT)
     _, err = proc.communicate(timeout=30)
     assert proc.returncode == 130 and b"Traceback" not in err, err.decode()
     assert b"interrupted" in err
     time.sleep(0.5)
-    assert not [k for k in kids if Path(f"/proc/{k}").exists()
-                and "Z" not in Path(f"/proc/{k}/stat").read_text().split()[2]]
+    assert not [k for k in kids if _running(k)]
+
+
+def _running(pid: int) -> bool:
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
 
 
 def test_sweep_workers_die_with_a_killed_sweep(tmp_path):
@@ -217,11 +225,12 @@ def test_sweep_workers_die_with_a_killed_sweep(tmp_path):
     proc.kill()
     proc.wait(timeout=10)
     t0 = time.monotonic()
-    while time.monotonic() - t0 < 10 and any(Path(f"/proc/{k}").exists() for k in kids):
+    while time.monotonic() - t0 < 10 and any(_running(k) for k in kids):
         time.sleep(0.05)
-    alive = [k for k in kids if Path(f"/proc/{k}").exists()]
+    alive = [k for k in kids if _running(k)]
     for k in alive:
-        os.kill(k, signal.SIGKILL)
+        with contextlib.suppress(ProcessLookupError):
+            os.kill(k, signal.SIGKILL)
     assert not alive
 
 
