@@ -223,13 +223,28 @@ class TableLockedError(RuntimeError):
     """Another process is writing the table."""
 
 
+_HELD_LOCKS: set[int] = set()  # lock fds a forked worker must not keep open
+
+
+def _close_held_locks() -> None:
+    for fd in list(_HELD_LOCKS):
+        with contextlib.suppress(OSError):
+            os.close(fd)
+    _HELD_LOCKS.clear()
+
+
+os.register_at_fork(after_in_child=_close_held_locks)
+
+
 @contextlib.contextmanager
 def table_lock(path: str | os.PathLike[str]) -> Iterator[Path]:
-    """Hold an exclusive lock on ``<table>.lock`` (flock, released when the process dies);
-    TableLockedError when another sweep holds it, OSError when the folder cannot be written."""
+    """Hold an exclusive lock on ``<table>.lock`` (flock, released when the process dies; its
+    forked workers do not inherit it); TableLockedError when another sweep holds it, OSError
+    when the folder cannot be written."""
     lock = Path(path).with_name(Path(path).name + ".lock")
     lock.parent.mkdir(parents=True, exist_ok=True)
-    fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
+    fd = os.open(lock, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o644)
+    _HELD_LOCKS.add(fd)
     try:
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
@@ -241,6 +256,7 @@ def table_lock(path: str | os.PathLike[str]) -> Iterator[Path]:
         os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
         yield lock
     finally:
+        _HELD_LOCKS.discard(fd)
         os.close(fd)
 
 
@@ -505,9 +521,10 @@ def _run_locked(cases: Sequence[Mapping[str, Any]], table: CsvTable,
                     stats["errors"] += row.get("status") == "error"
                 bar.update(len(fut.result()))
     except BaseException:  # Ctrl-C, a failing table: stop the local workers now
-        stopped = isinstance(executor, cf.ProcessPoolExecutor) and closer is not None
-        if stopped:  # their futures fail as the pool breaks: cancelling them races with that
-            _kill_workers(executor)
+        if isinstance(executor, cf.ProcessPoolExecutor) and closer is not None:
+            _kill_workers(executor)  # their futures fail as the pool breaks: no cancel
+            executor.shutdown(wait=False, cancel_futures=True)
+            closer = None  # a broken pool's feeder may never drain: do not wait on it
         else:
             for fut in inflight:
                 fut.cancel()

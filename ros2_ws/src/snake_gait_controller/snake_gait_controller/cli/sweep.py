@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import signal
 import sys
 from collections.abc import Sequence
@@ -136,8 +137,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 1
     except KeyboardInterrupt:
         print(f"sweep: interrupted; the finished rows are in {a.out} (rerun to resume)",
-              file=sys.stderr)
-        return 128 + signal.SIGINT
+              file=sys.stderr, flush=True)
+        sys.stdout.flush()
+        # every row is fsync'd; exit now rather than join a pool whose workers were killed
+        os._exit(128 + signal.SIGINT)
     print(f"sweep: {a.out}: {stats['total']} cases, {stats['skipped']} already done, "
           f"{stats['done']} run now ({stats['errors']} errors)")
     return 0
