@@ -171,7 +171,9 @@ def _sweep_process(tmp_path: Path, *extra: str) -> subprocess.Popen:
     cmd = [sys.executable, "-m", "snake_gait_controller.cli.sweep", "--out",
            str(tmp_path / "t.csv"), "--samples", "400", "--workers", "2", "--chunk-size", "1",
            "--no-progress", "--run", "_fake_sim:slow_run", *extra]
-    return subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    # SIGINT as a terminal leaves it (a test run from a background job inherits it ignored)
+    return subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
 
 
 def _children(pid: int) -> list[int]:
