@@ -29,15 +29,18 @@ def test_run_ends_after_periods_of_the_first_gait():
     assert s["distance"] == pytest.approx(0.1) and s["complete"] is True
 
 
-def test_gait_change_relabels_the_summary_and_keeps_every_segment():
+def test_gait_change_is_listed_with_its_step():
+    """The labels say what the run started with; each run-time change follows, from its step."""
     mon = RunMonitor(4)
     mon.on_targets(GaitSegment(0, "sidewinding", 1.0, 5.0, 2.0, 1.0))
-    mon.on_targets(GaitSegment(1, "sidewinding", 1.0, 5.0, 2.0, 1.0))  # same gait: no segment
+    mon.on_targets(GaitSegment(1, "sidewinding", 1.0, 5.0, 2.0, 1.0))  # same gait: no change
+    assert "changes" not in mon.summary(complete=False)
     mon.on_targets(GaitSegment(300, "sinus_lifting", 0.7, 2.0, 2.0, 0.92))
+    mon.on_targets(GaitSegment(200, "lateral_undulation", 0.7, 2.0, 2.0, 1.0))  # stale step
     s = mon.summary(complete=False)
-    assert s["gait"] == "sinus_lifting" and s["alpha"] == 0.7
-    assert [g["gait"] for g in s["gaits"]] == ["sidewinding", "sinus_lifting"]
-    assert s["gaits"][1]["step"] == 300
+    assert s["gait"] == "sidewinding" and s["alpha"] == 1.0
+    assert s["changes"] == [{"step": 300, "gait": "sinus_lifting", "alpha": 0.7, "omega": 2.0,
+                             "T": 2.0, "k_phi": 0.92}]
 
 
 def test_motor_reading_divides_the_heats():
