@@ -37,7 +37,7 @@ REQUIRED = ("gait", "env", "c_xo", "c_yo", "status", *FIELDS)
 
 def load_table(path: str | os.PathLike[str]) -> Rows:
     """Sweep rows (sweep.read_table) with numeric columns as floats (empty cells NaN)."""
-    from snake_gait_controller.sweep import TableError, read_table
+    from snake_gait_controller.sweep_table import TableError, read_table
 
     rows = [{k: (math.nan if v == "" else _num(v)) for k, v in r.items()}
             for r in read_table(path, REQUIRED)]

@@ -1,6 +1,7 @@
-"""Parameter sweeps of the gait simulation: sampling, case plans, and a resumable CSV runner.
+"""Parameter sweeps of the gait simulation: sampling, case plans, and a resumable runner.
 
-``run_sweep`` streams one CSV row per finished simulation, fsync'd row by row, and on restart
+``run_sweep`` streams one row per finished simulation into a sweep table (sweep_table.py:
+fsync'd row by row, one writer at a time), and on restart
 skips the case_ids already in the table (a half-written last line from a kill is dropped).
 Work goes through any ``concurrent.futures``-style executor (local processes by default, a Dask
 cluster with ``scheduler="tcp://HOST:PORT"``), in chunks of cases per task.
@@ -10,34 +11,31 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import contextlib
-import csv
 import ctypes
-import fcntl
 import hashlib
-import io
 import json
 import math
 import os
 import signal
 import sys
-from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
-from pathlib import Path
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
 from snake_sim.spec import GAITS
 
+from snake_gait_controller.sweep_table import (  # noqa: F401 - the table API, re-exported
+    INPUT_COLUMNS,
+    OUTPUT_COLUMNS,
+    CsvTable,
+    TableError,
+    TableLockedError,
+    read_table,
+    table_lock,
+)
+
 DEFAULTS: dict[str, Any] = {"T": 2.0, "links": 16, "periods": 2.1, "end_links": "serpenoid",
                             "energy_reading": "joint"}
-INPUT_COLUMNS: tuple[str, ...] = (
-    "case_id", "gait", "env", "c_xo", "c_yo", "omega", "alpha", "T", "links", "periods",
-    "end_links", "energy_reading",
-)
-OUTPUT_COLUMNS: tuple[str, ...] = (
-    "status", "speed", "efficiency", "E_total", "E_yaw", "E_pitch", "E_pitch_ratio",
-    "E_yaw_work", "E_yaw_heat", "E_pitch_heat", "distance", "cm_start_x", "cm_start_y",
-    "cm_end_x", "cm_end_y", "t_end", "steps", "infeasible_steps", "error",
-)
 RUN_KEYS: tuple[str, ...] = ("gait", "alpha", "omega", "c_xo", "c_yo")
 PROGRESS_INTERVAL_S = 10.0  # least seconds between progress lines off a terminal
 
@@ -213,191 +211,6 @@ def _run_chunk(run: RunFn | None, cases: list[dict[str, Any]]) -> list[dict[str,
         except Exception as exc:  # noqa: BLE001 - any simulation failure is data
             rows.append(_error_row(case, exc))
     return rows
-
-
-class TableError(ValueError):
-    """A path that cannot hold a sweep table (a folder, foreign or corrupt content)."""
-
-
-class TableLockedError(RuntimeError):
-    """Another process is writing the table."""
-
-
-_HELD_LOCKS: set[int] = set()  # lock fds a forked worker must not keep open
-
-
-def _close_held_locks() -> None:
-    for fd in list(_HELD_LOCKS):
-        with contextlib.suppress(OSError):
-            os.close(fd)
-    _HELD_LOCKS.clear()
-
-
-os.register_at_fork(after_in_child=_close_held_locks)
-
-
-@contextlib.contextmanager
-def table_lock(path: str | os.PathLike[str]) -> Iterator[Path]:
-    """Hold an exclusive lock on ``<table>.lock`` (flock, released when the process dies; its
-    forked workers do not inherit it); TableLockedError when another sweep holds it, OSError
-    when the folder cannot be written."""
-    lock = Path(path).with_name(Path(path).name + ".lock")
-    lock.parent.mkdir(parents=True, exist_ok=True)
-    fd = os.open(lock, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o644)
-    _HELD_LOCKS.add(fd)
-    try:
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            owner = os.pread(fd, 32, 0).decode(errors="replace").strip() or "?"
-            raise TableLockedError(f"{path}: another sweep (pid {owner}) is writing this table; "
-                              "wait for it to finish or give another --out") from None
-        os.ftruncate(fd, 0)
-        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
-        yield lock
-    finally:
-        _HELD_LOCKS.discard(fd)
-        os.close(fd)
-
-
-class CsvTable:
-    """Append-only CSV with a growing header; every row is flushed and fsync'd."""
-
-    def __init__(self, path: str | os.PathLike[str]) -> None:
-        self.path = Path(path)
-        if self.path.is_dir():
-            raise TableError(f"{self.path} is a folder; give the path of a .csv file")
-        self.columns: list[str] = []
-        self.done: set[str] = set()
-        self._f: io.TextIOWrapper | None = None
-        self._recover()
-
-    def _recover(self) -> None:
-        """Read existing rows; cut a torn last line; drop a torn header."""
-        if not self.path.exists():
-            return
-        data = self.path.read_bytes()
-        cut = data.rfind(b"\n") + 1
-        try:
-            lines = data[:cut].decode("utf-8").split("\n")[:-1]
-        except UnicodeDecodeError as exc:
-            raise TableError(f"{self.path}: not a sweep table (not UTF-8 text at byte "
-                             f"{exc.start})") from None
-        if lines:
-            self.columns = next(csv.reader([lines[0]]), [])
-            if "case_id" not in self.columns:
-                raise TableError(f"{self.path}: not a sweep table (no case_id column)")
-        good = cut
-        for i, row in enumerate(csv.reader(lines[1:]), start=1):
-            if len(row) != len(self.columns):
-                if i != len(lines) - 1:
-                    raise TableError(f"{self.path}: malformed row at line {i + 1} "
-                                     f"({len(row)} fields, the header has {len(self.columns)})")
-                good = cut - len(lines[-1].encode()) - 1  # only the last row may be torn
-                break
-            self.done.add(row[self.columns.index("case_id")])
-        if good != len(data):
-            with open(self.path, "r+b") as f:
-                f.truncate(good)
-                f.flush()
-                os.fsync(f.fileno())
-
-    def _open(self) -> io.TextIOWrapper:
-        if self._f is None:
-            self.path.parent.mkdir(parents=True, exist_ok=True)
-            self._f = open(self.path, "a", newline="", encoding="utf-8")
-        return self._f
-
-    def _line(self, values: Sequence[str]) -> str:
-        buf = io.StringIO()
-        csv.writer(buf, lineterminator="\n").writerow(values)
-        return buf.getvalue()
-
-    def _sync(self, text: str) -> None:
-        f = self._open()
-        f.write(text)
-        f.flush()
-        os.fsync(f.fileno())
-
-    def _grow(self, new: list[str]) -> None:
-        """Rewrite the table atomically with extra columns (rare: first rows, new keys)."""
-        self.close()
-        old = self.columns
-        self.columns = old + new
-        tmp = self.path.with_name(self.path.name + ".tmp")
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        with open(tmp, "w", newline="", encoding="utf-8") as out:
-            out.write(self._line(self.columns))
-            if old and self.path.exists():
-                with open(self.path, newline="", encoding="utf-8") as src:
-                    rd = csv.reader(src)
-                    next(rd, None)
-                    for row in rd:
-                        out.write(self._line(row + [""] * len(new)))
-            out.flush()
-            os.fsync(out.fileno())
-        os.replace(tmp, self.path)
-
-    def append(self, row: Mapping[str, str]) -> None:
-        """Append one row, extending the header first if it has new keys."""
-        if not self.columns:
-            base = [*INPUT_COLUMNS, *OUTPUT_COLUMNS]
-            self._grow(base + sorted(k for k in row if k not in base))
-        else:
-            new = sorted(k for k in row if k not in self.columns)
-            if new:
-                self._grow(new)
-        self._sync(self._line([row.get(c, "") for c in self.columns]))
-        self.done.add(row["case_id"])
-
-    def close(self) -> None:
-        if self._f is not None:
-            self._f.close()
-            self._f = None
-
-
-def read_table(path: str | os.PathLike[str],
-               required: Sequence[str] = ("case_id",)) -> list[dict[str, str]]:
-    """The rows of a sweep table as string dicts: the one CSV loader of the study.
-
-    A torn last line (a sweep killed mid-write) is left out, with a warning on stderr. Raises
-    TableError naming the path for anything that is not a sweep table: a folder, non-UTF-8
-    bytes, no header, missing ``required`` columns, a malformed row before the last, no rows.
-    """
-    p = Path(path)
-    if p.is_dir():
-        raise TableError(f"{path} is a folder, not a sweep table")
-    try:
-        text = p.read_bytes().decode("utf-8")
-    except OSError as exc:
-        raise TableError(f"{path}: {exc.strerror or exc}") from None
-    except UnicodeDecodeError as exc:
-        raise TableError(f"{path}: not a sweep table (not UTF-8 text at byte {exc.start})") \
-            from None
-    lines = text.split("\n")
-    torn = lines.pop() if lines else ""  # text after the last newline: a torn row, or ""
-    try:
-        records = list(csv.reader(lines))
-    except csv.Error as exc:
-        raise TableError(f"{path}: not a sweep table ({exc})") from None
-    if not records:
-        raise TableError(f"{path}: empty (no header, no rows)")
-    header, rows = records[0], records[1:]
-    missing = [c for c in required if c not in header]
-    if missing:
-        raise TableError(f"{path}: not a sweep table (no {', '.join(missing)} column)")
-    out = []
-    for i, row in enumerate(rows, start=2):
-        if len(row) != len(header):
-            raise TableError(f"{path}: malformed row at line {i} ({len(row)} fields, the "
-                             f"header has {len(header)})")
-        out.append(dict(zip(header, row, strict=True)))
-    if torn:
-        print(f"warning: {path}: left out a torn last row (no newline at the end)",
-              file=sys.stderr)
-    if not out:
-        raise TableError(f"{path}: no rows")
-    return out
 
 
 # --------------------------------------------------------------------------- runner
