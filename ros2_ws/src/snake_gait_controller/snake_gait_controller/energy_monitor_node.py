@@ -37,7 +37,7 @@ from sensor_msgs.msg import JointState
 from snake_msgs.msg import EnergyState, GroundingMask, NormalForces, PitchTorques, YawTargets
 from snake_sim.commands import Target
 from snake_sim.message_fields import InvalidFieldError, float_array, stamp_seconds, to_float_seq
-from snake_sim.node_runner import counted_publisher, run_node
+from snake_sim.node_runner import counted_publisher, run_node, topic_loggers
 from snake_sim.parameters import Param, ParameterError, counts_param, declare_parameters
 from snake_sim.qos import COMMAND_QOS
 from snake_sim.robot import N_LINKS_RANGE
@@ -153,7 +153,9 @@ class EnergyMonitorNode(Node):
         return callback
 
     def _drop(self, topic: str, exc: Exception) -> None:
-        self.get_logger().warning(f'dropped {topic}: {exc}', throttle_duration_sec=2.0)
+        if not hasattr(self, '_drop_logs'):  # one throttled logger per topic
+            self._drop_logs = topic_loggers(self, TOPICS)
+        self._drop_logs[topic].warning(f'dropped {topic}: {exc}', throttle_duration_sec=2.0)
 
     # --- inputs ---
     def on_targets(self, data: bytes) -> None:
