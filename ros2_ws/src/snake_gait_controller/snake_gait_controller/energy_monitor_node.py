@@ -163,12 +163,12 @@ class EnergyMonitorNode(Node):
         labels = {'gait': msg.gait, 'alpha': msg.alpha, 'omega': msg.omega,
                   'T': msg.t_shape, 'k_phi': msg.k_phi}
         if 'gait' in self.info:  # a run-time change: listed in the summary as 'changes'
-            try:
-                Target(msg, self.n, GAITS)
-            except InvalidFieldError:
-                return
             last = self.info['changes'][-1] if 'changes' in self.info else self.info
             if msg.step > last.get('step', 0) and any(last[k] != v for k, v in labels.items()):
+                try:  # only valid targets count (checked here only: changes are rare)
+                    Target(msg, self.n, GAITS)
+                except InvalidFieldError:
+                    return
                 self.info.setdefault('changes', []).append({'step': int(msg.step), **labels})
             return
         if msg.step != 0 or not math.isfinite(msg.omega) or msg.omega <= 0:
