@@ -40,6 +40,8 @@ def outage(tmp_path_factory) -> dict:
     reliable = QoSProfile(depth=10000, reliability=ReliabilityPolicy.RELIABLE)
     latched = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    commands = QoSProfile(depth=10000, reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
     out: dict = {}
     params = endless_params(run_dir, bag=False,
                             simulator={'torque_timeout': TORQUE_TIMEOUT})
@@ -55,7 +57,8 @@ def outage(tmp_path_factory) -> dict:
 
         try:
             probe.subscribe('/sim/normal_forces', NormalForces, reliable)
-            probe.subscribe('/gait/grounding_mask', GroundingMask, reliable)
+            # transient-local, as published: a probe matched late still gets every mask
+            probe.subscribe('/gait/grounding_mask', GroundingMask, commands)
             probe.subscribe('/sim/status', DiagnosticStatus, latched)
             graph.start_all()
 
