@@ -14,12 +14,14 @@ from __future__ import annotations
 
 import time
 
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from snake_msgs.msg import GroundingMask, PitchTorques, YawTargets
 from snake_sim.commands import Mask, StepCommands, Target
+from snake_sim.discovery import missing_subscribers, node_names
 from snake_sim.message_fields import InvalidFieldError, set_stamp, to_bool_list, to_float_seq
 from snake_sim.node_runner import counted_publisher, run_node
-from snake_sim.parameters import counts_param, declare_parameters, robot_params
+from snake_sim.parameters import Param, counts_param, declare_parameters, robot_params
 from snake_sim.qos import COMMAND_QOS
 from snake_sim.robot import Robot
 from snake_sim.statics import EquilibriumSolver
@@ -35,7 +37,10 @@ class TorqueNode(Node):
 
     def __init__(self) -> None:
         super().__init__('torque')
-        v = declare_parameters(self, [*robot_params(), counts_param()])
+        v = declare_parameters(self, [*robot_params(), counts_param(), Param(
+            'wait_for', '', 'comma-separated nodes that must subscribe to (and match) '
+            '/torque/pitch_torques before any goes out (then all waiting ones go out)')])
+        self.wait_for = node_names(v['wait_for'])
         self.robot = r = Robot(n=v['links'], m=v['mass'], l=v['half_length'])
         self.solver = EquilibriumSolver(r.n, r.m, r.l, r.g)
         self.events_executor_safe = True  # no timers
@@ -46,8 +51,19 @@ class TorqueNode(Node):
         self.targets = StepCommands('/gait/yaw_targets')
         self.masks = StepCommands('/gait/grounding_mask')
         self.solved_steps: set[int] = set()
-        self.exit_code = 0
+        self.exit_code, self.ready = 0, not self.wait_for
+        if not self.ready:
+            self._discovery = self.create_timer(0.02, self.try_start, clock=Clock(
+                clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f'torque solver n={r.n} m={r.m} l={r.l}')
+
+    def try_start(self) -> None:
+        if missing_subscribers(self, {'/torque/pitch_torques': self.pub}, self.wait_for):
+            return
+        self._discovery.cancel()
+        self.ready = True
+        for step in sorted(self.targets.by_step):
+            self._pair(step)
 
     def _store(self, store: StepCommands, command) -> bool:
         why = store.add(command)
@@ -78,7 +94,7 @@ class TorqueNode(Node):
 
     def _pair(self, step: int) -> None:
         target, mask = self.targets.get(step), self.masks.get(step)
-        if target is None or mask is None or step in self.solved_steps:
+        if not self.ready or target is None or mask is None or step in self.solved_steps:
             return
         self.solved_steps.add(step)
         for d in (self.targets, self.masks):  # kept a while: later conflicts are spotted

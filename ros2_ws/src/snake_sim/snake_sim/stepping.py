@@ -56,9 +56,8 @@ class Stepper:
         (None without a word for a step already integrated)."""
         try:
             command = build()
-            if command.step < self.k and self.lockstep:  # integrated already (a restarted
-                # node's history)
-                return None
+            if command.step < self.k and self.lockstep and store is self.cmd.torques:
+                return None  # integrated already: a restarted torque node's history
             why = self.cmd.too_far(command.step, self.k) or store.add(command)
         except InvalidFieldError as exc:
             command, why = None, str(exc)
