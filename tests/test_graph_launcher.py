@@ -129,8 +129,8 @@ def test_two_runs_in_one_second_get_their_own_folders(tmp_path) -> None:
 
 @pytest.mark.timeout(400)
 def test_a_second_publisher_is_refused_and_the_run_is_not_clean(tmp_path, domain) -> None:
-    """Issue 10 item 1: a node republishes real YawTargets with phi + 0.05 for a stretch of
-    steps; the commands are refused, and the run says so (exit codes, faults, /sim/status)."""
+    """Issue 10 item 1: a node republishes real YawTargets with phi + 0.05 for 30 steps; the
+    commands are refused, and the run says so (exit codes, faults, /sim/status)."""
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
     from snake_gait_controller.launcher import UncleanRunError, run_graph
     from snake_msgs.msg import NormalForces, YawTargets
@@ -146,7 +146,9 @@ def test_a_second_publisher_is_refused_and_the_run_is_not_clean(tmp_path, domain
     def corrupt(msg) -> None:
         if msg.step == 20:  # progress that never was: the gait must not run ahead on it
             progress.publish(NormalForces(step=10**12))
-        if 30 <= msg.step < 60 and msg.step not in sent:
+        # once the simulator, the torque node and the monitor all take this publisher's
+        # messages (discovery may lag under load), 30 consecutive steps are corrupted
+        if len(sent) < 30 and msg.step not in sent and pub.get_subscription_count() >= 3:
             msg.phi = (np.asarray(msg.phi) + 0.05).tolist()
             pub.publish(msg)
             sent.append(msg.step)
@@ -155,7 +157,7 @@ def test_a_second_publisher_is_refused_and_the_run_is_not_clean(tmp_path, domain
 
     def run() -> None:
         try:
-            result['summary'] = run_graph(**CHECK, periods=2.1, run_dir=tmp_path / 'run',
+            result['summary'] = run_graph(**CHECK, periods=6.0, run_dir=tmp_path / 'run',
                                           domain_id=domain, timeout=300)
         except Exception as exc:  # noqa: BLE001 - inspected below
             result['error'] = exc
