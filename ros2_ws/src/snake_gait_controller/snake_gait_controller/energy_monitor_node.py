@@ -18,7 +18,7 @@ from sensor_msgs.msg import JointState
 from snake_msgs.msg import EnergyState, NormalForces, YawTargets
 from snake_sim.commands import Target
 from snake_sim.message_fields import float_array
-from snake_sim.node_runner import counted_publisher, run_node
+from snake_sim.node_runner import counted_publisher, run_node, topic_loggers
 from snake_sim.parameters import ParameterError, declare_parameters
 from snake_sim.spec import GAITS
 
@@ -49,7 +49,8 @@ class EnergyMonitorNode(Node):
         path = v['summary_path'] or (v['bag_path'] and
                                      str(Path(v['bag_path']).resolve().parent / 'summary.json'))
         self.summary_path = Path(path) if path else None
-        self.wall, self.msg = [None, None], EnergyState()  # wall: first, last joint state
+        # wall: first, last joint state; logs: one per topic, for throttled drop warnings
+        self.wall, self.msg, self.logs = [None, None], EnergyState(), topic_loggers(self, TOPICS)
         self.write_summary(complete=False)  # a run cut short, however, never reads as complete
         self.events_executor_safe = True  # one wall (steady) timer, no sim-time timer
         self.pub = counted_publisher(self, EnergyState, ENERGY_TOPIC, RELIABLE)
@@ -70,15 +71,15 @@ class EnergyMonitorNode(Node):
                 try:
                     handler(data)
                 except (ValueError, RuntimeError, TypeError) as exc:  # bad field, stamp, bytes
-                    self.get_logger().warning(f'dropped {topic}: {exc}',
-                                              throttle_duration_sec=2.0)
+                    self.logs[topic].warning(f'dropped {topic}: {exc}', throttle_duration_sec=2.0)
         return callback
 
     def on_targets(self, data: bytes) -> None:
         m = deserialize_message(data, YawTargets)
-        if self.run.segments:  # a run-time change counts only from a valid message
+        seg = GaitSegment(m.step, m.gait, m.alpha, m.omega, m.t_shape, m.k_phi)
+        if self.run.changes_gait(seg):  # a run-time change counts only from a valid message
             Target(m, self.run.links, GAITS)
-        self.run.on_targets(GaitSegment(m.step, m.gait, m.alpha, m.omega, m.t_shape, m.k_phi))
+        self.run.on_targets(seg)
         self._check_end()
 
     def on_forces(self, data: bytes) -> None:

@@ -65,6 +65,13 @@ class RunMonitor:
         self.end_stamp: int | None = None  # ns stamp of the joint-state sample at t_end
 
     # --- inputs ---
+    def changes_gait(self, seg: GaitSegment) -> bool:
+        """True when a YawTargets after the first carries other gait labels than the current
+        segment (only those are validated whole: changes are rare)."""
+        last = self.segments[-1] if self.segments else None
+        return last is not None and (last.gait, last.alpha, last.omega, last.T, last.k_phi) != (
+            seg.gait, seg.alpha, seg.omega, seg.T, seg.k_phi)
+
     def on_targets(self, seg: GaitSegment) -> None:
         """A YawTargets: opens a segment at step 0 or when the gait or its parameters change."""
         if not (math.isfinite(seg.omega) and seg.omega > 0):
