@@ -49,7 +49,6 @@ class EnergyMonitorNode(Node):
         path = v['summary_path'] or (v['bag_path'] and
                                      str(Path(v['bag_path']).resolve().parent / 'summary.json'))
         self.summary_path = Path(path) if path else None
-        # wall: first, last joint state; logs: one per topic, for throttled drop warnings
         self.wall, self.msg, self.logs = [None, None], EnergyState(), topic_loggers(self, TOPICS)
         self.write_summary(complete=False)  # a run cut short, however, never reads as complete
         self.events_executor_safe = True  # one wall (steady) timer, no sim-time timer
