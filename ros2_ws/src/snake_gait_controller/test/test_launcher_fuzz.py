@@ -11,6 +11,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from snake_gait_controller import launcher
+from snake_gait_controller.cli import run_graph as run_graph_cli
 from snake_gait_controller.graph_params import MAX_STEPS, check_graph_params, graph_params
 from snake_sim.parameters import ParameterError
 
@@ -54,7 +55,7 @@ def test_launcher_arguments_never_traceback(values, tmp_path_factory, monkeypatc
     for flag, value in values:
         argv += [flag, str(value)]
     try:
-        code = launcher.main(argv)
+        code = run_graph_cli.main(argv)
     except SystemExit as exc:  # argparse: exit 2 with one line
         code = exc.code
     err = capsys.readouterr().err
