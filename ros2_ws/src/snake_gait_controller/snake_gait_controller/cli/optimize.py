@@ -1,0 +1,130 @@
+"""``optimize``: search one gait's speed-efficiency front (or a lifting pattern's) in one
+environment within a budget of simulations, into a resumable CSV table."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import math
+import sys
+from collections.abc import Sequence
+
+from snake_gait_controller.cli.common import Parser
+from snake_gait_controller.optimize import (
+    ALPHA_RANGE,
+    BATCH,
+    K_PHI_RANGE,
+    METHODS,
+    OMEGA_RANGE,
+    SEARCHES,
+    WINDOWS_MAX,
+    Search,
+    run_optimize,
+)
+from snake_gait_controller.sweep import DEFAULTS
+
+ENV_NAMES = tuple("abcdefgh")
+END_LINKS = ("serpenoid", "zero", "single")
+MAX_WINDOWS = 4
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = Parser(prog="optimize", description=__doc__)
+    p.add_argument("--out", required=True, metavar="TABLE.csv", help="CSV table (resumed)")
+    p.add_argument("--gait", required=True, metavar="GAIT",
+                   help=f"{'|'.join(SEARCHES)} (pattern: search the lifting-pattern family)")
+    p.add_argument("--env", required=True, metavar="ENV", help="environment a..h")
+    p.add_argument("--method", default="optuna", help=f"{'|'.join(METHODS)} (optuna)")
+    p.add_argument("--budget", type=int, default=150, help="simulations (150)")
+    p.add_argument("--seed", type=int, default=0, help="sampler seed (0)")
+    p.add_argument("--batch", type=int, default=BATCH, help=f"cases per ask ({BATCH})")
+    p.add_argument("--omega-range", nargs=2, type=float, default=OMEGA_RANGE,
+                   metavar=("LO", "HI"), help="omega range in rad/s (0.01 50)")
+    p.add_argument("--alpha-range", nargs=2, type=float, default=ALPHA_RANGE,
+                   metavar=("LO", "HI"), help="alpha range in rad (0.01 1.4)")
+    p.add_argument("--k-phi-range", nargs=2, type=float, default=K_PHI_RANGE,
+                   metavar=("LO", "HI"), help="k_phi range of the patterns (0.5 1)")
+    p.add_argument("--windows-max", type=int, default=WINDOWS_MAX,
+                   help=f"most lifting windows per wave searched ({WINDOWS_MAX})")
+    p.add_argument("--workers", type=int, help="local worker processes (CPU count)")
+    p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="Dask scheduler address")
+    p.add_argument("--links", type=int, default=DEFAULTS["links"], help="links (16)")
+    p.add_argument("--periods", type=float, default=DEFAULTS["periods"],
+                   help="simulated gait periods (2.1)")
+    p.add_argument("--end-links", default=DEFAULTS["end_links"],
+                   help=f"end-link rule: {'|'.join(END_LINKS)} (serpenoid)")
+    p.add_argument("--no-progress", action="store_true", help="no progress output")
+    p.add_argument("--run", metavar="MODULE:FUNC",
+                   help="evaluate function to call instead of the physics (testing)")
+    return p
+
+
+def _validate(p: argparse.ArgumentParser, a: argparse.Namespace) -> None:
+    T = DEFAULTS["T"]
+    checks = [
+        (a.gait in SEARCHES, f"--gait must be one of {', '.join(SEARCHES)}; got {a.gait!r}"),
+        (a.env in ENV_NAMES, f"--env must be one of {', '.join(ENV_NAMES)}; got {a.env!r}"),
+        (a.method in METHODS, f"--method must be one of {', '.join(METHODS)}; got {a.method!r}"),
+        (a.budget >= 1, f"--budget must be an integer >= 1; got {a.budget}"),
+        (a.seed >= 0, f"--seed must be an integer >= 0; got {a.seed}"),
+        (a.batch >= 1, f"--batch must be an integer >= 1; got {a.batch}"),
+        (4 <= a.links <= 64, f"--links must be an integer in [4, 64]; got {a.links}"),
+        (a.periods > 0 and math.isfinite(a.periods), f"--periods must be > 0; got {a.periods}"),
+        (a.end_links in END_LINKS,
+         f"--end-links must be one of {', '.join(END_LINKS)}; got {a.end_links!r}"),
+        (0 < a.omega_range[0] < a.omega_range[1] < math.inf,
+         "--omega-range must satisfy 0 < LO < HI (rad/s); got "
+         f"{a.omega_range[0]:g} {a.omega_range[1]:g}"),
+        (0 < a.alpha_range[0] < a.alpha_range[1] < a.links / (4 * T),
+         f"--alpha-range must satisfy 0 < LO < HI < links/(4T) = {a.links / (4 * T):g} (rad); "
+         f"got {a.alpha_range[0]:g} {a.alpha_range[1]:g}"),
+        (0 < a.k_phi_range[0] < a.k_phi_range[1] <= 1,
+         f"--k-phi-range must satisfy 0 < LO < HI <= 1; got "
+         f"{a.k_phi_range[0]:g} {a.k_phi_range[1]:g}"),
+        (1 <= a.windows_max <= MAX_WINDOWS,
+         f"--windows-max must be an integer in [1, {MAX_WINDOWS}]; got {a.windows_max}"),
+        (a.workers is None or a.workers >= 1,
+         f"--workers must be an integer >= 1; got {a.workers}"),
+        (a.scheduler is None or a.scheduler.startswith(("tcp://", "tls://", "inproc://")),
+         f"--scheduler must be an address like tcp://HOST:PORT; got {a.scheduler!r}"),
+    ]
+    for ok, message in checks:
+        if not ok:
+            p.error(message)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Parse, check, search; returns the exit status (2 on bad values, before any work)."""
+    p = build_parser()
+    a = p.parse_args(argv)
+    _validate(p, a)
+    from snake_sim.environments import environment
+
+    run = None
+    if a.run:
+        mod, _, fn = a.run.partition(":")
+        try:
+            run = getattr(importlib.import_module(mod), fn)
+        except (ImportError, AttributeError, ValueError) as exc:
+            p.error(f"--run must name an importable MODULE:FUNC; got {a.run!r} ({exc})")
+    c_xo, c_yo = environment(a.env)
+    search = Search(a.gait, a.env, c_xo, c_yo, method=a.method, budget=a.budget, seed=a.seed,
+                    batch=a.batch, omega_range=tuple(a.omega_range),
+                    alpha_range=tuple(a.alpha_range), k_phi_range=tuple(a.k_phi_range),
+                    windows_max=a.windows_max,
+                    fixed={"links": a.links, "periods": a.periods, "end_links": a.end_links})
+    try:
+        stats = run_optimize(search, a.out, workers=a.workers, scheduler=a.scheduler, run=run,
+                             progress=not a.no_progress)
+    except ValueError as exc:
+        p.error(str(exc))
+    except RuntimeError as exc:
+        print(f"optimize: error: {exc}", file=sys.stderr)
+        return 1
+    print(f"optimize: {a.out}: {stats['total']} cases, {stats['skipped']} already done, "
+          f"{stats['done']} run now ({stats['infeasible']} infeasible, {stats['errors']} errors)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
