@@ -4,7 +4,7 @@ SHELL := /bin/bash
 QUICK ?= 0
 RUFF_PATHS := $(wildcard ros2_ws/src tests bench scripts)
 
-.PHONY: setup demo test bench sweep lint
+.PHONY: setup demo test bench sweep optimize lint
 
 setup:
 	bash scripts/setup.sh
@@ -20,6 +20,9 @@ bench: setup
 
 sweep: setup
 	QUICK=$(QUICK) bash scripts/sweep.sh
+
+optimize: setup
+	QUICK=$(QUICK) bash scripts/optimize.sh
 
 lint: setup
 	.venv/bin/ruff check $(RUFF_PATHS)

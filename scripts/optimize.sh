@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# Beyond the paper (issue 8): each gait's front in each environment by multi-objective search
+# within a budget of simulations, against random sampling (the paper's study table), and the
+# lifting-pattern family searched jointly with (omega, alpha); then docs/optimization.md.
+#   make optimize           full: budget 150 per gait x env, patterns 300 per env, against
+#                           runs/sweep/paper.csv (1,500 random samples; run here if missing)
+#   make optimize QUICK=1   small budgets into runs/optimize-quick/, in about two minutes
+# Every table resumes if interrupted. OPT_SEEDS, OPT_WORKERS override the seeds and workers.
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$ROOT"
+# shellcheck disable=SC1091
+source "$ROOT/scripts/env.sh"
+
+method=optuna  # chosen by measurement: see README, "Choosing the optimiser"
+if [[ "${QUICK:-0}" == "1" ]]; then
+    out=runs/optimize-quick budget=10 pbudget=30 samples=30 seeds="${OPT_SEEDS:-0}"
+    range=(--omega-range 1 50) compare=""
+    report="$out/optimization.md" figures="$out/figures" random="$out/random.csv"
+else
+    out=runs/optimize budget=150 pbudget=300 samples=1500 seeds="${OPT_SEEDS:-0 1 2}"
+    range=() compare="sidewinding:f sinus_lifting:h lateral_undulation:b"
+    report="$ROOT/docs/optimization.md" figures="$ROOT/docs/figures" random=runs/sweep/paper.csv
+fi
+workers=(); [[ -n "${OPT_WORKERS:-}" ]] && workers=(--workers "$OPT_WORKERS")
+mkdir -p "$out"
+start=$(date +%s)
+opt() { python -m snake_gait_controller.cli.optimize --no-progress "${workers[@]}" "${range[@]}" "$@"; }
+
+# the random baseline: the paper's study (same command, seed and table as make sweep)
+python -m snake_gait_controller.cli.sweep --seed 2026 --out "$random" --samples "$samples" \
+    --no-progress "${workers[@]}" "${range[@]}"
+echo "[optimize] random baseline $random: $(( $(date +%s) - start )) s"
+for env in a b c d e f g h; do
+    for gait in lateral_undulation sidewinding sinus_lifting; do
+        for seed in $seeds; do
+            opt --out "$out/$gait-$env-$method-$seed.csv" --gait "$gait" --env "$env" \
+                --method "$method" --budget "$budget" --seed "$seed"
+        done
+    done
+    opt --out "$out/pattern-$env-$method-0.csv" --gait pattern --env "$env" \
+        --method "$method" --budget "$pbudget" --seed 0
+done
+for ge in $compare; do  # the other library, where the choice was measured
+    for seed in $seeds; do
+        opt --out "$out/${ge%:*}-${ge#*:}-pymoo-$seed.csv" --gait "${ge%:*}" --env "${ge#*:}" \
+            --method pymoo --budget "$budget" --seed "$seed"
+    done
+done
+echo "[optimize] searches: $(( $(date +%s) - start )) s"
+python -m snake_gait_controller.optimize_report "$report" "$figures" "$random" "$out"/*.csv
+echo "[optimize] $(( $(date +%s) - start )) s in all; tables in $out/; report $report"
