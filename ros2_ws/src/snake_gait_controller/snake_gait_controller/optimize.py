@@ -43,6 +43,8 @@ SEARCHES = ("lateral_undulation", "sidewinding", "sinus_lifting", "pattern")
 OMEGA_RANGE = (0.01, 50.0)  # rad/s, the paper's sampling range
 ALPHA_RANGE = (0.01, 1.4)  # rad
 K_PHI_RANGE = (0.5, 1.0)
+K_PHI_OVERSHOOT = 0.1  # k_phi is searched this far above its range and clipped to it, so
+# that the top of the range (k_phi = 1, the paper's sidewinding threshold) has a finite share
 WINDOWS_MAX = 2
 BATCH = 10
 INFEASIBLE = -10.0  # objective value told for a violating case (log10 units: far below all)
@@ -102,7 +104,9 @@ class Search:
                 Variable("alpha", *self.alpha_range))
         if self.search != "pattern":
             return base
-        return base + (Variable("k_phi", *self.k_phi_range), Variable("phase", 0.0, 2 * math.pi),
+        lo, hi = self.k_phi_range
+        return base + (Variable("k_phi", lo, hi + K_PHI_OVERSHOOT * (hi - lo)),
+                       Variable("phase", 0.0, 2 * math.pi),
                        Variable("direction", 0, 1, kind="bool"),
                        Variable("windows", 1, self.windows_max, kind="int"))
 
@@ -111,7 +115,8 @@ class Search:
         from snake_gait_controller.lifting_patterns import LiftingPattern
 
         if self.search == "pattern":
-            pattern = LiftingPattern(float(params["k_phi"]), bool(params["direction"]),
+            k_phi = min(float(params["k_phi"]), self.k_phi_range[1])
+            pattern = LiftingPattern(k_phi, bool(params["direction"]),
                                      float(params["phase"]) % (2 * math.pi),
                                      int(params["windows"]))
             gait = pattern.gait

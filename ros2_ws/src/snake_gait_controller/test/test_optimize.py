@@ -188,3 +188,10 @@ def test_objectives_of_rows():
     assert objectives({"status": "ok", "speed": "0", "efficiency": "0.01"}) is None
     assert math.isclose(objectives({"status": "ok", "speed": "2", "efficiency": "1"})[0],
                         math.log10(2))
+
+
+def test_pattern_k_phi_reaches_the_top_of_its_range(tmp_path):
+    out, _ = _run(tmp_path, "k.csv", method="random", search="pattern", budget=60)
+    k = [float(r["k_phi"]) for r in read_table(out)]
+    assert all(0.5 <= v <= 1.0 for v in k)
+    assert 0 < sum(v == 1.0 for v in k) < 30  # the clipped share: the paper's SW threshold
