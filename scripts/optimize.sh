@@ -5,7 +5,8 @@
 #   make optimize           full: budget 150 per gait x env, patterns 300 per env, against
 #                           runs/sweep/paper.csv (1,500 random samples; run here if missing)
 #   make optimize QUICK=1   small budgets into runs/optimize-quick/, in about two minutes
-# Every table resumes if interrupted. OPT_SEEDS, OPT_WORKERS override the seeds and workers.
+# Every table resumes if interrupted. OPT_SEEDS, OPT_WORKERS override the seeds and workers;
+# OPT_SAMPLES the random baseline's size (its own table, runs/optimize/random-N.csv, unless 1500).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
@@ -18,9 +19,10 @@ if [[ "${QUICK:-0}" == "1" ]]; then
     range=(--omega-range 1 50) compare=""
     report="$out/optimization.md" figures="$out/figures" random="$out/random.csv"
 else
-    out=runs/optimize budget=150 pbudget=300 samples=1500 seeds="${OPT_SEEDS:-0 1 2}"
-    range=() compare="sidewinding:f sinus_lifting:h lateral_undulation:b"
+    out=runs/optimize budget=150 pbudget=300 samples="${OPT_SAMPLES:-1500}"
+    seeds="${OPT_SEEDS:-0 1 2}" range=() compare="sidewinding:f sinus_lifting:h"
     report="$ROOT/docs/optimization.md" figures="$ROOT/docs/figures" random=runs/sweep/paper.csv
+    [[ "$samples" == 1500 ]] || random="$out/random-$samples.csv"
 fi
 workers=(); [[ -n "${OPT_WORKERS:-}" ]] && workers=(--workers "$OPT_WORKERS")
 mkdir -p "$out"
@@ -41,6 +43,8 @@ for env in a b c d e f g h; do
     opt --out "$out/pattern-$env-$method-0.csv" --gait pattern --env "$env" \
         --method "$method" --budget "$pbudget" --seed 0
 done
+python -c "import pymoo" 2>/dev/null || { compare=""; echo "[optimize] pymoo not installed: \
+no library comparison (pip install pymoo==0.6.2)"; }
 for ge in $compare; do  # the other library, where the choice was measured
     for seed in $seeds; do
         opt --out "$out/${ge%:*}-${ge#*:}-pymoo-$seed.csv" --gait "${ge%:*}" --env "${ge#*:}" \

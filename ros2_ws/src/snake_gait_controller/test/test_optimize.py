@@ -33,6 +33,8 @@ def _search(method="optuna", search="sidewinding", budget=30, seed=0):
 
 
 def _run(tmp_path, name, **kw):
+    if kw.get("method") == "pymoo":
+        pytest.importorskip("pymoo")  # optional: requirements.txt pins optuna only
     out = tmp_path / name
     with cf.ThreadPoolExecutor(2) as ex:
         stats = run_optimize(_search(**kw), out, executor=ex, run=fake_evaluate, progress=False)
