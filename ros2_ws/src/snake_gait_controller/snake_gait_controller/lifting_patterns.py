@@ -106,6 +106,14 @@ class LiftingPattern:
         r = r[(r > lo + MERGE) & (r < hi - MERGE)]
         return r[np.concatenate(([True], np.diff(r) > MERGE))] if r.size else r
 
+    def lifts_any(self, T: float, n: int, end_links: str) -> bool:
+        """False when every link is grounded at every phase (then the gait is lateral
+        undulation). The mask does not depend on alpha: w and the threshold both scale with A."""
+        cuts = np.concatenate(([0.0], self.switch_phases(T, n, end_links, 0.0, TWO_PI),
+                               [TWO_PI]))
+        mids = cuts[:-1] + (math.sqrt(2.0) - 1.0) * np.diff(cuts)
+        return any(not self.mask(float(p), 1.0, T, n, end_links).all() for p in mids)
+
 
 def paper_pattern(gait: str) -> LiftingPattern:
     """The paper's criterion of sidewinding or sinus-lifting as a member of the family."""

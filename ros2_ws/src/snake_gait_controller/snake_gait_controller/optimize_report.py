@@ -140,7 +140,7 @@ def pattern_table(rows: Rows, refs: Mapping[str, tuple[tuple[float, float], str]
         if not pat:
             continue
         paper = {g: [r for r in rows if r["env"] == env and r["pattern"] == "paper"
-                     and r["gait"] == g] for g in ("sidewinding", "sinus_lifting")}
+                     and r["gait"] == g] for g in GAITS}
         pf = log_front(pat)
         best = log_front(paper["sidewinding"] + paper["sinus_lifting"])
         row = {"env": env, "n": len(pat),
@@ -148,7 +148,10 @@ def pattern_table(rows: Rows, refs: Mapping[str, tuple[tuple[float, float], str]
                "hv_patterns": hypervolume(pf, ref),
                "hv_sw": hypervolume(log_front(paper["sidewinding"]), ref),
                "hv_sl": hypervolume(log_front(paper["sinus_lifting"]), ref),
-               "hv_paper": hypervolume(best, ref), "gains": [], "best": []}
+               "hv_paper": hypervolume(best, ref),
+               "hv_lu": hypervolume(log_front(paper["lateral_undulation"]), ref),
+               "hv_all": hypervolume(log_front([r for g in GAITS for r in paper[g]]), ref),
+               "lifting": sum(_lifts(r) for r in _ok(pat)), "gains": [], "best": []}
         ok = _ok(pat)
         if pf.size and best.size:
             lo, hi = max(pf[0, 0], best[0, 0]), min(pf[-1, 0], best[-1, 0])
@@ -164,6 +167,10 @@ def pattern_table(rows: Rows, refs: Mapping[str, tuple[tuple[float, float], str]
                 row["best"].append(near)
         out.append(row)
     return out
+
+
+def _lifts(r: Mapping[str, Any]) -> bool:
+    return bool(_pattern_of(r).lifts_any(float(r["T"]), int(r["links"]), str(r["end_links"])))
 
 
 def _on_front(r: Mapping[str, Any], front: np.ndarray) -> bool:
@@ -297,10 +304,11 @@ def plot_best_pattern(r: Mapping[str, Any], out_png: Path) -> str:
 
 def _describe(r: Mapping[str, Any]) -> str:
     direction = "on" if r["gait"] == "sidewinding" else "off"
+    none = "" if _lifts(r) else " (lifts no link: lateral undulation)"
     return (f"k_phi {float(r['k_phi']):.3f}, direction {direction}, "
             f"phase {float(r['phase']):.3f} rad, "
             f"windows {int(r['windows'])}, "
-            f"alpha {float(r['alpha']):.3f} rad, omega {float(r['omega']):.3g} rad/s")
+            f"alpha {float(r['alpha']):.3f} rad, omega {float(r['omega']):.3g} rad/s{none}")
 
 
 def _save(fig: Any, path: Path) -> str:
@@ -365,13 +373,19 @@ def write_report(tables: Sequence[str | os.PathLike[str]], out_md: str | os.Path
               "rule. A pattern that cannot stand at some phase of the period is a row with "
               "status infeasible. The paper's fronts use every paper-criteria row of the "
               "environment (random and optimised).", "",
-              "| env | pattern trials | infeasible | HV patterns | HV paper SW | HV paper SL | "
-              "HV paper SW+SL | patterns beat the paper |",
-              "|---|---|---|---|---|---|---|---|"]
+              "Columns: trials; infeasible (pre-screen or engine); feasible patterns that lift "
+              "some link (k_phi = 1 without the direction test grounds every link: lateral "
+              "undulation); HVs; whether the patterns' front beats the paper's SW+SL front, "
+              "and the paper's front of all three gaits.", "",
+              "| env | trials | infeasible | lifting, ok | HV patterns | HV SW | HV SL | "
+              "HV SW+SL | HV LU | HV all three | beats SW+SL | beats all three |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for p in pt:
-            L.append(f"| ({p['env']}) | {p['n']} | {p['infeasible']} | {p['hv_patterns']:.3f} "
-                     f"| {p['hv_sw']:.3f} | {p['hv_sl']:.3f} | {p['hv_paper']:.3f} | "
-                     f"{'yes' if p['hv_patterns'] > p['hv_paper'] else 'no'} |")
+            L.append(f"| ({p['env']}) | {p['n']} | {p['infeasible']} | {p['lifting']} | "
+                     f"{p['hv_patterns']:.3f} | {p['hv_sw']:.3f} | {p['hv_sl']:.3f} | "
+                     f"{p['hv_paper']:.3f} | {p['hv_lu']:.3f} | {p['hv_all']:.3f} | "
+                     f"{'yes' if p['hv_patterns'] > p['hv_paper'] else 'no'} | "
+                     f"{'yes' if p['hv_patterns'] > p['hv_all'] else 'no'} |")
         L += ["", "Efficiency of the patterns' front over the better paper front (SW or SL) at "
               "three speeds: the 25, 50 and 75 % points of their common log-speed range "
               "(log-log interpolation, as in docs/results.md).", "",

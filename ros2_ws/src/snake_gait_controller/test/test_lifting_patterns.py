@@ -151,3 +151,10 @@ def test_feasibility_pre_screen():
     few = feasibility(LiftingPattern(0.2, True), 1.0)
     assert not few.feasible and "fewer than 3 grounded links" in few.reason
     assert 0.0 <= few.psi < TWO_PI
+
+
+def test_lifts_any():
+    assert paper_pattern("sidewinding").lifts_any(T, N, "serpenoid")
+    assert paper_pattern("sinus_lifting").lifts_any(T, N, "serpenoid")
+    assert not LiftingPattern(1.0, False, 0.7).lifts_any(T, N, "serpenoid")  # all grounded
+    assert LiftingPattern(1.0, True, 0.7).lifts_any(T, N, "serpenoid")
