@@ -307,8 +307,11 @@ def plot_best_pattern(r: Mapping[str, Any], out_png: Path) -> str:
 def _describe(r: Mapping[str, Any]) -> str:
     direction = "on" if r["gait"] == "sidewinding" else "off"
     none = "" if _lifts(r) else " (lifts no link: lateral undulation)"
+    phase = float(r["phase"])
+    if direction == "off":  # |w| is the same at delta and delta + pi: one rule
+        phase %= math.pi
     return (f"k_phi {float(r['k_phi']):.3f}, direction {direction}, "
-            f"phase {float(r['phase']):.3f} rad, "
+            f"phase {phase:.3f} rad, "
             f"windows {int(r['windows'])}, "
             f"alpha {float(r['alpha']):.3f} rad, omega {float(r['omega']):.3g} rad/s{none}")
 
@@ -373,7 +376,9 @@ def write_report(tables: Sequence[str | os.PathLike[str]], out_md: str | os.Path
               "The family (`lifting_patterns.py`) grounds link i when the lifting wave "
               "w_j = A sin(m (psi - beta j) + delta) passes |w_{i-1}|, |w_i| < k_phi A, and, "
               "with the direction test on, w_{i-1} < w_i. m = 1, delta = 0 is the paper's "
-              "rule. A pattern that cannot stand at some phase of the period is a row with "
+              "rule; without the direction test, delta and delta + pi are the same rule (the "
+              "phases below are reduced to [0, pi)). A pattern that cannot stand at some "
+              "phase of the period is a row with "
               "status infeasible. The paper's fronts use every paper-criteria row of the "
               "environment (random and optimised).", "",
               "Columns: trials; infeasible (pre-screen or engine); feasible patterns that lift "
