@@ -159,6 +159,9 @@ def test_another_search_in_the_table_is_refused(tmp_path, capsys):
 
 @pytest.mark.parametrize("args,name", [
     (["--gait", "crawl"], "--gait"),
+    (["--gait", "sidewinding,crawl"], "--gait"),
+    (["--env", "f,z"], "--env"),
+    (["--gait", "sidewinding,sinus_lifting"], "--out"),
     (["--env", "z"], "--env"),
     (["--method", "grid"], "--method"),
     (["--budget", "0"], "--budget"),
@@ -197,3 +200,15 @@ def test_pattern_k_phi_reaches_the_top_of_its_range(tmp_path):
     k = [float(r["k_phi"]) for r in read_table(out)]
     assert all(0.5 <= v <= 1.0 for v in k)
     assert 0 < sum(v == 1.0 for v in k) < 30  # the clipped share: the paper's SW threshold
+
+
+def test_several_searches_into_a_folder(tmp_path):
+    out = tmp_path / "all"
+    assert cli.main(["--out", str(out), "--gait", "sidewinding,pattern", "--env", "f,h",
+                     "--budget", "6", "--batch", "3", "--workers", "1", "--no-progress",
+                     "--run", "_fake_opt:fake_evaluate"]) == 0
+    names = sorted(p.name for p in out.iterdir())
+    assert names == ["pattern-f-optuna-0.csv", "pattern-h-optuna-0.csv",
+                     "sidewinding-f-optuna-0.csv", "sidewinding-h-optuna-0.csv"]
+    assert all(len(read_table(out / n)) == 6 for n in names)
+    assert {r["env"] for r in read_table(out / "pattern-h-optuna-0.csv")} == {"h"}

@@ -4,10 +4,13 @@ environment within a budget of simulations, into a resumable CSV table."""
 from __future__ import annotations
 
 import argparse
+import concurrent.futures as cf
 import importlib
 import math
+import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from pathlib import Path
 
 from snake_gait_controller.cli.common import Parser
 from snake_gait_controller.optimize import (
@@ -19,9 +22,10 @@ from snake_gait_controller.optimize import (
     SEARCHES,
     WINDOWS_MAX,
     Search,
+    check_table,
     run_optimize,
 )
-from snake_gait_controller.sweep import DEFAULTS
+from snake_gait_controller.sweep import DEFAULTS, dask_executor
 
 ENV_NAMES = tuple("abcdefgh")
 END_LINKS = ("serpenoid", "zero", "single")
@@ -30,10 +34,14 @@ MAX_WINDOWS = 4
 
 def build_parser() -> argparse.ArgumentParser:
     p = Parser(prog="optimize", description=__doc__)
-    p.add_argument("--out", required=True, metavar="TABLE.csv", help="CSV table (resumed)")
+    p.add_argument("--out", required=True, metavar="TABLE.csv|DIR",
+                   help="CSV table (resumed); a folder of GAIT-ENV-METHOD-SEED.csv tables when "
+                        "several gaits or environments are given")
     p.add_argument("--gait", required=True, metavar="GAIT",
-                   help=f"{'|'.join(SEARCHES)} (pattern: search the lifting-pattern family)")
-    p.add_argument("--env", required=True, metavar="ENV", help="environment a..h")
+                   help=f"{'|'.join(SEARCHES)} (pattern: search the lifting-pattern family); "
+                        "several, comma-separated, run one after the other")
+    p.add_argument("--env", required=True, metavar="ENV",
+                   help="environment a..h; several, comma-separated")
     p.add_argument("--method", default="optuna", help=f"{'|'.join(METHODS)} (optuna)")
     p.add_argument("--budget", type=int, default=150, help="simulations (150)")
     p.add_argument("--seed", type=int, default=0, help="sampler seed (0)")
@@ -59,11 +67,19 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _names(text: str) -> list[str]:
+    """Comma-separated names, de-duplicated in order."""
+    return list(dict.fromkeys(v.strip() for v in text.split(",") if v.strip()))
+
+
 def _validate(p: argparse.ArgumentParser, a: argparse.Namespace) -> None:
     T = DEFAULTS["T"]
+    gaits, envs = _names(a.gait), _names(a.env)
+    bad_g = [g for g in gaits if g not in SEARCHES] or ([] if gaits else [a.gait])
+    bad_e = [e for e in envs if e not in ENV_NAMES] or ([] if envs else [a.env])
     checks = [
-        (a.gait in SEARCHES, f"--gait must be one of {', '.join(SEARCHES)}; got {a.gait!r}"),
-        (a.env in ENV_NAMES, f"--env must be one of {', '.join(ENV_NAMES)}; got {a.env!r}"),
+        (not bad_g, f"--gait must be chosen from {', '.join(SEARCHES)}; got {', '.join(bad_g)}"),
+        (not bad_e, f"--env must be chosen from {', '.join(ENV_NAMES)}; got {', '.join(bad_e)}"),
         (a.method in METHODS, f"--method must be one of {', '.join(METHODS)}; got {a.method!r}"),
         (a.budget >= 1, f"--budget must be an integer >= 1; got {a.budget}"),
         (a.seed >= 0, f"--seed must be an integer >= 0; got {a.seed}"),
@@ -93,6 +109,14 @@ def _validate(p: argparse.ArgumentParser, a: argparse.Namespace) -> None:
             p.error(message)
 
 
+def _executor(a: argparse.Namespace) -> tuple[cf.Executor, Callable[[], None]]:
+    """One executor for every search of the call: a Dask client or local processes."""
+    if a.scheduler is not None:
+        return dask_executor(a.scheduler)
+    ex = cf.ProcessPoolExecutor(max_workers=a.workers or os.cpu_count() or 1)
+    return ex, ex.shutdown
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Parse, check, search; returns the exit status (2 on bad values, before any work)."""
     p = build_parser()
@@ -107,22 +131,39 @@ def main(argv: Sequence[str] | None = None) -> int:
             run = getattr(importlib.import_module(mod), fn)
         except (ImportError, AttributeError, ValueError) as exc:
             p.error(f"--run must name an importable MODULE:FUNC; got {a.run!r} ({exc})")
-    c_xo, c_yo = environment(a.env)
-    search = Search(a.gait, a.env, c_xo, c_yo, method=a.method, budget=a.budget, seed=a.seed,
-                    batch=a.batch, omega_range=tuple(a.omega_range),
-                    alpha_range=tuple(a.alpha_range), k_phi_range=tuple(a.k_phi_range),
-                    windows_max=a.windows_max,
-                    fixed={"links": a.links, "periods": a.periods, "end_links": a.end_links})
+    searches = [(g, e) for g in _names(a.gait) for e in _names(a.env)]
+    out = Path(a.out)
+    if len(searches) > 1 and out.suffix == ".csv":
+        p.error(f"--out must be a folder when several gaits or environments are given; "
+                f"got {a.out!r}")
+    fixed = {"links": a.links, "periods": a.periods, "end_links": a.end_links}
+    plans = []
+    for gait, env in searches:
+        path = out / f"{gait}-{env}-{a.method}-{a.seed}.csv" if len(searches) > 1 else out
+        c_xo, c_yo = environment(env)
+        search = Search(gait, env, c_xo, c_yo, method=a.method, budget=a.budget, seed=a.seed,
+                        batch=a.batch, omega_range=tuple(a.omega_range),
+                        alpha_range=tuple(a.alpha_range), k_phi_range=tuple(a.k_phi_range),
+                        windows_max=a.windows_max, fixed=fixed)
+        try:
+            check_table(search, path)
+        except ValueError as exc:
+            p.error(str(exc))
+        plans.append((search, path))
     try:
-        stats = run_optimize(search, a.out, workers=a.workers, scheduler=a.scheduler, run=run,
-                             progress=not a.no_progress)
-    except ValueError as exc:
-        p.error(str(exc))
+        executor, closer = _executor(a)
     except RuntimeError as exc:
         print(f"optimize: error: {exc}", file=sys.stderr)
         return 1
-    print(f"optimize: {a.out}: {stats['total']} cases, {stats['skipped']} already done, "
-          f"{stats['done']} run now ({stats['infeasible']} infeasible, {stats['errors']} errors)")
+    try:
+        for search, path in plans:
+            stats = run_optimize(search, path, executor=executor, run=run,
+                                 progress=not a.no_progress)
+            print(f"optimize: {path}: {stats['total']} cases, {stats['skipped']} already done, "
+                  f"{stats['done']} run now ({stats['infeasible']} infeasible, "
+                  f"{stats['errors']} errors)")
+    finally:
+        closer()
     return 0
 
 
