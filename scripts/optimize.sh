@@ -33,16 +33,12 @@ opt() { python -m snake_gait_controller.cli.optimize --no-progress "${workers[@]
 python -m snake_gait_controller.cli.sweep --seed 2026 --out "$random" --samples "$samples" \
     --no-progress "${workers[@]}" "${range[@]}"
 echo "[optimize] random baseline $random: $(( $(date +%s) - start )) s"
-for env in a b c d e f g h; do
-    for gait in lateral_undulation sidewinding sinus_lifting; do
-        for seed in $seeds; do
-            opt --out "$out/$gait-$env-$method-$seed.csv" --gait "$gait" --env "$env" \
-                --method "$method" --budget "$budget" --seed "$seed"
-        done
-    done
-    opt --out "$out/pattern-$env-$method-0.csv" --gait pattern --env "$env" \
-        --method "$method" --budget "$pbudget" --seed 0
+for seed in $seeds; do  # one call per seed: every gait x environment on one executor
+    opt --out "$out" --gait lateral_undulation,sidewinding,sinus_lifting --env a,b,c,d,e,f,g,h \
+        --method "$method" --budget "$budget" --seed "$seed"
 done
+opt --out "$out" --gait pattern --env a,b,c,d,e,f,g,h --method "$method" --budget "$pbudget" \
+    --seed 0
 python -c "import pymoo" 2>/dev/null || { compare=""; echo "[optimize] pymoo not installed: \
 no library comparison (pip install pymoo==0.6.2)"; }
 for ge in $compare; do  # the other library, where the choice was measured
@@ -52,5 +48,5 @@ for ge in $compare; do  # the other library, where the choice was measured
     done
 done
 echo "[optimize] searches: $(( $(date +%s) - start )) s"
-python -m snake_gait_controller.optimize_report "$report" "$figures" "$random" "$out"/*.csv
+python -m snake_gait_controller.optimize_report "$report" "$figures" "$random" "$out"/*-*-*-*.csv
 echo "[optimize] $(( $(date +%s) - start )) s in all; tables in $out/; report $report"
