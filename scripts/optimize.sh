@@ -15,7 +15,7 @@ source "$ROOT/scripts/env.sh"
 
 method=optuna  # chosen by measurement: see README, "Choosing the optimiser"
 if [[ "${QUICK:-0}" == "1" ]]; then
-    out=runs/optimize-quick budget=10 pbudget=30 samples=30 seeds="${OPT_SEEDS:-0}"
+    out=runs/optimize-quick budget=8 pbudget=20 samples=24 seeds="${OPT_SEEDS:-0}"
     range=(--omega-range 1 50) compare=""
     report="$out/optimization.md" figures="$out/figures" random="$out/random.csv"
 else
