@@ -143,18 +143,20 @@ def pattern_table(rows: Rows, refs: Mapping[str, tuple[tuple[float, float], str]
             continue
         paper = {g: [r for r in rows if r["env"] == env and r["pattern"] == "paper"
                      and r["gait"] == g] for g in GAITS}
-        pf = log_front(pat)
+        lifting = [r for r in _ok(pat) if _lifts(r)]
+        pf = log_front(lifting)
         best = log_front(paper["sidewinding"] + paper["sinus_lifting"])
         row = {"env": env, "n": len(pat),
                "infeasible": sum(r.get("status") == "infeasible" for r in pat),
                "hv_patterns": hypervolume(pf, ref),
+               "hv_patterns_all": hypervolume(log_front(pat), ref),
                "hv_sw": hypervolume(log_front(paper["sidewinding"]), ref),
                "hv_sl": hypervolume(log_front(paper["sinus_lifting"]), ref),
                "hv_paper": hypervolume(best, ref),
                "hv_lu": hypervolume(log_front(paper["lateral_undulation"]), ref),
                "hv_all": hypervolume(log_front([r for g in GAITS for r in paper[g]]), ref),
-               "lifting": sum(_lifts(r) for r in _ok(pat)), "gains": [], "best": []}
-        ok = _ok(pat)
+               "lifting": len(lifting), "gains": [], "best": []}
+        ok = lifting
         if pf.size and best.size:
             lo, hi = max(pf[0, 0], best[0, 0]), min(pf[-1, 0], best[-1, 0])
             for q in GAIN_QUANTILES if lo <= hi else ():
@@ -240,8 +242,9 @@ def plot_patterns(rows: Rows, pt: list[dict], out: Path) -> str:
             _step(ax, log_front([r for r in rows if r["env"] == env and r["gait"] == gait
                                  and r["pattern"] == "paper"]), color=col, lw=1,
                   label=f"paper {LABEL[gait]}")
-        _step(ax, log_front([r for r in rows if r["env"] == env and r["search"] == "pattern"]),
-              color="k", lw=1.5, label="patterns")
+        _step(ax, log_front([r for r in _ok(rows) if r["env"] == env
+                             and r["search"] == "pattern" and _lifts(r)]),
+              color="k", lw=1.5, label="lifting patterns")
         for v, _ in p["gains"]:
             ax.axvline(v, color="0.6", lw=0.6, ls="--")
         ax.set(xscale="log", yscale="log", xlabel="speed [m/s]", ylabel="efficiency [m/J]",
@@ -309,7 +312,7 @@ def _describe(r: Mapping[str, Any]) -> str:
     none = "" if _lifts(r) else " (lifts no link: lateral undulation)"
     phase = float(r["phase"])
     if direction == "off":  # |w| is the same at delta and delta + pi: one rule
-        phase %= math.pi
+        phase = (phase + 0.5 * math.pi) % math.pi - 0.5 * math.pi
     return (f"k_phi {float(r['k_phi']):.3f}, direction {direction}, "
             f"phase {phase:.3f} rad, "
             f"windows {int(r['windows'])}, "
@@ -377,25 +380,29 @@ def write_report(tables: Sequence[str | os.PathLike[str]], out_md: str | os.Path
               "w_j = A sin(m (psi - beta j) + delta) passes |w_{i-1}|, |w_i| < k_phi A, and, "
               "with the direction test on, w_{i-1} < w_i. m = 1, delta = 0 is the paper's "
               "rule; without the direction test, delta and delta + pi are the same rule (the "
-              "phases below are reduced to [0, pi)). A pattern that cannot stand at some "
+              "phases below are reduced to [-pi/2, pi/2)). A pattern that cannot stand at some "
               "phase of the period is a row with "
               "status infeasible. The paper's fronts use every paper-criteria row of the "
               "environment (random and optimised).", "",
               "Columns: trials; infeasible (pre-screen or engine); feasible patterns that lift "
-              "some link (k_phi = 1 without the direction test grounds every link: lateral "
-              "undulation); HVs; whether the patterns' front beats the paper's SW+SL front, "
-              "and the paper's front of all three gaits.", "",
-              "| env | trials | infeasible | lifting, ok | HV patterns | HV SW | HV SL | "
-              "HV SW+SL | HV LU | HV all three | beats SW+SL | beats all three |",
-              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+              "some link; HV of their front (the *lifting patterns*, compared below); HV of "
+              "every feasible pattern, including those that lift no link (k_phi = 1 without "
+              "the direction test grounds every link: lateral undulation); the paper's fronts; "
+              "whether the lifting patterns' front beats the paper's SW+SL front, and the "
+              "paper's front of all three gaits.", "",
+              "| env | trials | infeasible | lifting, ok | HV lifting patterns | HV all patterns "
+              "| HV SW | HV SL | HV SW+SL | HV LU | HV all three | beats SW+SL | "
+              "beats all three |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for p in pt:
             L.append(f"| ({p['env']}) | {p['n']} | {p['infeasible']} | {p['lifting']} | "
-                     f"{p['hv_patterns']:.3f} | {p['hv_sw']:.3f} | {p['hv_sl']:.3f} | "
+                     f"{p['hv_patterns']:.3f} | {p['hv_patterns_all']:.3f} | "
+                     f"{p['hv_sw']:.3f} | {p['hv_sl']:.3f} | "
                      f"{p['hv_paper']:.3f} | {p['hv_lu']:.3f} | {p['hv_all']:.3f} | "
                      f"{'yes' if p['hv_patterns'] > p['hv_paper'] else 'no'} | "
                      f"{'yes' if p['hv_patterns'] > p['hv_all'] else 'no'} |")
-        L += ["", "Efficiency of the patterns' front over the better paper front (SW or SL) at "
-              "three speeds: the 25, 50 and 75 % points of their common log-speed range "
+        L += ["", "Efficiency of the lifting patterns' front over the better paper front (SW or "
+              "SL) at three speeds: the 25, 50 and 75 % points of their common log-speed range "
               "(log-log interpolation, as in docs/results.md).", "",
               "| env | speed [m/s] | gain | nearest pattern on the front |", "|---|---|---|---|"]
         for p in pt:
