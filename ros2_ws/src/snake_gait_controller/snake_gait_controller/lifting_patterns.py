@@ -33,6 +33,7 @@ from snake_gait_controller.grounding import (
     _sinusoid_roots,
     end_angles,
     end_joint_coefficients,
+    equilibrium_jump_phases,
     grounded_links,
 )
 from snake_gait_controller.serpenoid import joint_phase_lag, phi_max, serpenoid
@@ -149,8 +150,13 @@ class PatternCase(Case):
         return self.pattern.mask(self.omega * t, self.alpha, self.T, self.links, self.end_links)
 
     def breakpoints(self) -> np.ndarray:
-        psi = self.pattern.switch_phases(self.T, self.links, self.end_links, 0.0,
-                                         self.omega * self.t_end)
+        """0, every switch of the pattern and every equilibrium jump time (a property of the
+        shape, `grounding.equilibrium_jump_phases`), t_end."""
+        hi = self.omega * self.t_end
+        psi = np.sort(np.concatenate((
+            self.pattern.switch_phases(self.T, self.links, self.end_links, 0.0, hi),
+            equilibrium_jump_phases(self.gait, self.T, self.links, 0.0, hi))))
+        psi = psi[np.concatenate(([True], np.diff(psi) > MERGE))] if psi.size else psi
         return np.concatenate(([0.0], psi / self.omega, [self.t_end]))
 
 

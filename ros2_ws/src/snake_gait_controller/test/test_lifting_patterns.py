@@ -122,9 +122,10 @@ def test_pattern_case_refuses_lateral_undulation_and_bad_windows():
 
 
 @pytest.mark.parametrize("gait", ["sidewinding", "sinus_lifting"])
-def test_engine_runs_the_paper_pattern_identically(gait):
+@pytest.mark.parametrize("end_links", ["serpenoid", "zero"])  # zero: equilibrium jumps (SL)
+def test_engine_runs_the_paper_pattern_identically(gait, end_links):
     kw = {"gait": gait, "alpha": 1.0, "omega": 5.0, "c_xo": 0.1, "c_yo": 0.5,
-          "periods": 0.3, "steps_per_period": 32}
+          "periods": 0.3, "steps_per_period": 32, "end_links": end_links}
     ref, fam = simulate(Case(**kw)), simulate(PatternCase(**kw))
     assert np.array_equal(PatternCase(**kw).breakpoints(), Case(**kw).breakpoints())
     for name in ("speed", "efficiency", "E_yaw", "E_pitch", "steps", "infeasible_steps"):
