@@ -68,9 +68,11 @@ def log_front(rows: Rows) -> np.ndarray:
 
 
 def _trial_order(rows: Rows) -> Rows:
+    """By trial; a sweep table (no trials, rows in completion order) by case_id, a hash: a
+    random order that does not depend on which worker finished first."""
     if all(isinstance(r.get("trial"), float) and math.isfinite(r["trial"]) for r in rows):
         return sorted(rows, key=lambda r: r["trial"])
-    return rows
+    return sorted(rows, key=lambda r: str(r["case_id"]))
 
 
 def groups(rows: Rows) -> dict[tuple[str, str, str, str], Rows]:
@@ -374,7 +376,8 @@ def write_report(tables: Sequence[str | os.PathLike[str]], out_md: str | os.Path
     methods = sorted({m for h in hv for m in h["methods"]})
     L += ["", "## Optimiser against random sampling", "",
           "Random N: the paper's sampling, N samples. Random at the budget: the same table "
-          "cut into disjoint blocks of the optimiser's budget, median [min, max] over the "
+          "cut into disjoint blocks of the optimiser's budget (rows in case_id order), "
+          "median [min, max] over the "
           "blocks. Optimisers: median [min, max] over seeds. Goal: optimiser >= random N.", "",
           "| env | gait | random N | HV random N | budget | HV random at budget | "
           + " | ".join(f"HV {m}" for m in methods) + " | goal met by |",
