@@ -19,6 +19,7 @@ from __future__ import annotations
 import concurrent.futures as cf
 import math
 import os
+import sys
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -29,8 +30,8 @@ import numpy as np
 from snake_gait_controller.grounding import K_PHI
 from snake_gait_controller.sweep import (
     DEFAULTS,
+    PROGRESS_INTERVAL_S,
     CsvTable,
-    Progress,
     case_id,
     dask_executor,
     read_table,
@@ -260,7 +261,7 @@ SAMPLERS: dict[str, Callable[[Search], Any]] = {
 def evaluate(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T: float = 2.0,
              links: int = 16, periods: float = 2.1, end_links: str = "serpenoid",
              k_phi: float | None = None, phase: float = 0.0, windows: int = 1,
-             **_: Any) -> dict[str, Any]:
+             energy_reading: str = DEFAULTS["energy_reading"], **_: Any) -> dict[str, Any]:
     """Simulate one case; a lifting pattern that cannot stand somewhere in the period is a
     row with status infeasible (and the phase and reason), without a simulation."""
     from snake_gait_controller.case import Case
@@ -272,7 +273,8 @@ def evaluate(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T:
     from snake_gait_controller.simulation import simulate
 
     kw = {"gait": gait, "alpha": alpha, "omega": omega, "c_xo": c_xo, "c_yo": c_yo, "T": T,
-          "links": links, "periods": periods, "end_links": end_links}
+          "links": links, "periods": periods, "end_links": end_links,
+          "energy_reading": energy_reading}
     if gait == "lateral_undulation":
         return simulate(Case(**kw)).summary()
     case = PatternCase(**kw, k_phi=k_phi, phase=float(phase), windows=int(windows))
@@ -285,16 +287,6 @@ def evaluate(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T:
 
 
 # --------------------------------------------------------------------------- runner
-
-
-class _Progress(Progress):
-    def __init__(self, *args: Any) -> None:
-        super().__init__(*args)
-        if self.bar is not None:
-            self.bar.set_description("optimize")
-
-    def line(self) -> str:
-        return "optimize" + super().line().removeprefix("sweep")
 
 
 def _coerce(v: str) -> Any:
@@ -338,7 +330,11 @@ def run_optimize(
             closer = executor.shutdown
     stats = {"total": search.budget, "skipped": 0, "done": 0, "errors": 0, "infeasible": 0}
     done = len(CsvTable(table_path).done) if Path(table_path).exists() else 0
-    bar = _Progress(search.budget, min(done, search.budget), progress, 10.0)
+    from tqdm import tqdm  # the sweep's progress bar: a bar on a terminal, else plain lines
+
+    bar = tqdm(total=search.budget, initial=min(done, search.budget), unit="sim",
+               desc="optimize", disable=not progress,
+               mininterval=0.1 if sys.stderr.isatty() else PROGRESS_INTERVAL_S)
     trial = 0
     try:
         while trial < search.budget:

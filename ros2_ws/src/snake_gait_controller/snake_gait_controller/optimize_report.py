@@ -18,7 +18,7 @@ import numpy as np
 
 from snake_gait_controller.fronts import load_table
 from snake_gait_controller.hypervolume import REF_MARGIN, hypervolume, log_points
-from snake_gait_controller.pareto import _log_eval, as_front
+from snake_gait_controller.pareto import _log_eval, pareto_front
 
 Rows = list[dict[str, Any]]
 GAITS = ("lateral_undulation", "sidewinding", "sinus_lifting")
@@ -63,8 +63,9 @@ def log_front(rows: Rows) -> np.ndarray:
     ok = _ok(rows)
     if not ok:
         return np.empty((0, 2))
-    s, e = as_front(np.array([r["speed"] for r in ok]), np.array([r["efficiency"] for r in ok]))
-    return log_points(s, e)
+    s, e = np.array([r["speed"] for r in ok]), np.array([r["efficiency"] for r in ok])
+    i = pareto_front(s, e)
+    return log_points(s[i], e[i])
 
 
 def _trial_order(rows: Rows) -> Rows:

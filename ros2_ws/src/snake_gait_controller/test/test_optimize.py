@@ -207,7 +207,7 @@ def test_several_searches_into_a_folder(tmp_path):
     assert cli.main(["--out", str(out), "--gait", "sidewinding,pattern", "--env", "f,h",
                      "--budget", "6", "--batch", "3", "--workers", "1", "--no-progress",
                      "--run", "_fake_opt:fake_evaluate"]) == 0
-    names = sorted(p.name for p in out.iterdir())
+    names = sorted(p.name for p in out.glob("*.csv"))  # beside them: the tables' locks
     assert names == ["pattern-f-optuna-0.csv", "pattern-h-optuna-0.csv",
                      "sidewinding-f-optuna-0.csv", "sidewinding-h-optuna-0.csv"]
     assert all(len(read_table(out / n)) == 6 for n in names)

@@ -9,7 +9,7 @@ from _fake_opt import fake_evaluate
 from snake_gait_controller import optimize_report as rep
 from snake_gait_controller.hypervolume import hypervolume, log_points
 from snake_gait_controller.optimize import Search, run_optimize
-from snake_gait_controller.pareto import as_front
+from snake_gait_controller.pareto import pareto_front
 from snake_gait_controller.sweep import read_table
 
 
@@ -32,9 +32,10 @@ def tables(tmp_path_factory):
 def _front(path, n=None):
     rows = sorted(read_table(path), key=lambda r: int(r["trial"]))[:n]
     ok = [r for r in rows if r["status"] == "ok"]
-    s, e = as_front(np.array([float(r["speed"]) for r in ok]),
-                    np.array([float(r["efficiency"]) for r in ok]))
-    return log_points(s, e)
+    s = np.array([float(r["speed"]) for r in ok])
+    e = np.array([float(r["efficiency"]) for r in ok])
+    i = pareto_front(s, e)
+    return log_points(s[i], e[i])
 
 
 def test_reference_point_is_below_the_random_fronts(tables):

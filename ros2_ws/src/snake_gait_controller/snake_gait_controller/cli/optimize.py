@@ -12,7 +12,7 @@ import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from snake_gait_controller.cli.common import Parser
+from snake_gait_controller.cli.common import Parser, add_energy_reading
 from snake_gait_controller.optimize import (
     ALPHA_RANGE,
     BATCH,
@@ -61,6 +61,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="simulated gait periods (2.1)")
     p.add_argument("--end-links", default=DEFAULTS["end_links"],
                    help=f"end-link rule: {'|'.join(END_LINKS)} (serpenoid)")
+    add_energy_reading(p)
     p.add_argument("--no-progress", action="store_true", help="no progress output")
     p.add_argument("--run", metavar="MODULE:FUNC",
                    help="evaluate function to call instead of the physics (testing)")
@@ -136,7 +137,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     if len(searches) > 1 and out.suffix == ".csv":
         p.error(f"--out must be a folder when several gaits or environments are given; "
                 f"got {a.out!r}")
-    fixed = {"links": a.links, "periods": a.periods, "end_links": a.end_links}
+    fixed = {"links": a.links, "periods": a.periods, "end_links": a.end_links,
+             "energy_reading": a.energy_reading}
     plans = []
     for gait, env in searches:
         path = out / f"{gait}-{env}-{a.method}-{a.seed}.csv" if len(searches) > 1 else out
