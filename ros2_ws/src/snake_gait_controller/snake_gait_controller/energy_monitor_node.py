@@ -48,7 +48,7 @@ class EnergyMonitorNode(Node):
                 raise ParameterError(f"parameter 'bag_path': {exc}") from None
         path = v['summary_path'] or (v['bag_path'] and
                                      str(Path(v['bag_path']).resolve().parent / 'summary.json'))
-        self.summary_path = Path(path) if path else None
+        self.summary_path, self.drain_on_stop = Path(path) if path else None, v['drain_time']
         self.wall, self.msg, self.logs = [None, None], EnergyState(), topic_loggers(self, TOPICS)
         self.write_summary(complete=False)  # a run cut short, however, never reads as complete
         self.events_executor_safe = True  # one wall (steady) timer, no sim-time timer
@@ -107,7 +107,7 @@ class EnergyMonitorNode(Node):
         self._check_end()
 
     def _check_end(self) -> None:
-        if not self.finishing and self.run.ended:
+        if not (self.finishing or self.interrupted) and self.run.ended:
             self.finishing = True
             self._drain = self.create_timer(max(self.values['drain_time'], 1e-3), self._finish,
                                             clock=Clock(clock_type=ClockType.STEADY_TIME))

@@ -55,7 +55,8 @@ def monitor_params() -> list[Param]:
               read_only=True),
         Param('summary_path', '', "summary JSON file; '': summary.json beside the bag",
               read_only=True),
-        Param('drain_time', 0.3, 'wall seconds to collect in-flight messages at the end',
+        Param('drain_time', 0.3, 'wall seconds to collect in-flight messages at the end '
+              '(and after SIGINT or SIGTERM, before the bag closes)',
               0.0, 60.0),
         counts_param(),
     ]

@@ -101,6 +101,8 @@ def run_node(node_factory, args=None) -> int:
     else a SingleThreadedExecutor. A ParameterError while building the node is printed as one
     line and gives exit code 2. The node may set ``node.exit_code`` and ``node.stop_requested``
     (raise SystemExit is avoided inside callbacks); returns the node's exit code (default 0).
+    A node that sets ``node.interrupted`` (its own signal handler) is spun ``node.drain_on_stop``
+    seconds more, to take the messages delivered before the signal (a recorder keeps them).
     On the way out (end of run, SIGINT, SIGTERM) the publish counts go to ``counts_path``.
     """
     rclpy.init(args=args)
@@ -138,6 +140,10 @@ def run_node(node_factory, args=None) -> int:
             while (rclpy.ok() and stop['signal'] is None
                    and not getattr(node, 'stop_requested', False)):
                 executor.spin_once(timeout_sec=0.1)
+            if getattr(node, 'interrupted', False):  # take what was delivered before the signal
+                deadline = time.monotonic() + getattr(node, 'drain_on_stop', 0.0)
+                while rclpy.ok() and time.monotonic() < deadline:
+                    executor.spin_once(timeout_sec=0.01)
         finally:
             if profiler is not None:
                 profiler.disable()
