@@ -19,9 +19,10 @@ pytest.importorskip("rosbags")
 from rosbags.interfaces import Nodetype  # noqa: E402
 from rosbags.rosbag2 import StoragePlugin, Writer  # noqa: E402
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore  # noqa: E402
-from snake_gait_controller.bag_analysis import BagError, read_run, run_figures  # noqa: E402
+from snake_gait_controller.bag_analysis import BagError, read_run  # noqa: E402
 from snake_gait_controller.cli.analyze import main  # noqa: E402
 from snake_gait_controller.plots import plot_run, plot_runs_scatter  # noqa: E402
+from snake_gait_controller.run_figures import run_figures  # noqa: E402
 
 MSG_DIR = Path(__file__).resolve().parents[2] / "snake_msgs" / "msg"
 N = 16
@@ -343,3 +344,25 @@ def test_a_bag_without_settings_is_not_complete(bag: Path, capsys) -> None:
     assert main([str(bag), "--json"]) == 0
     out, err = capsys.readouterr()
     assert json.loads(out)["complete"] is False and "incomplete run" in err
+
+
+def test_faults_are_the_distinct_status_errors() -> None:
+    """Issue 10 item 1: the simulator's ERROR on /sim/status (conflicting commands refused)
+    reaches the figures; rosbags gives the level byte as int or as bytes."""
+    from types import SimpleNamespace as M
+
+    from snake_gait_controller.bag_analysis import _faults
+    status = [M(level=0, message="ok"), M(level=2, message="conflicting commands refused"),
+              M(level=b"\x02", message="conflicting commands refused"),
+              M(level=b"\x01", message="pitch torques missing"), M(level=2, message="other")]
+    assert _faults(status) == ["conflicting commands refused", "other"]
+
+
+def test_a_run_with_faults_is_not_clean(bag: Path, capsys) -> None:
+    from dataclasses import replace
+    run = read_run(bag)
+    assert run.faults == [] and run_figures(run)["faults"] == []
+    f = run_figures(replace(run, faults=["conflicting commands refused"],
+                            settings={**run.settings, "complete": True}))
+    assert f["complete"] is True and f["clean"] is False
+    assert f["faults"] == ["conflicting commands refused"]

@@ -22,7 +22,7 @@ COLUMNS = (  # (heading, key, format)
     ("distance[m]", "distance", ".4g"), ("speed[m/s]", "speed", ".4g"),
     ("efficiency[m/J]", "efficiency", ".4g"), ("E_yaw[J]", "E_yaw", ".4g"),
     ("E_pitch[J]", "E_pitch", ".4g"), ("E_pitch_ratio", "E_pitch_ratio", ".3f"),
-    ("reading", "energy_reading", "s"), ("complete", "complete", "s"),
+    ("reading", "energy_reading", "s"), ("complete", "complete", "cut"), ("clean", "clean", "b"),
 )
 
 
@@ -44,7 +44,7 @@ def _cell(v: Any, fmt: str) -> str:
     if v is None:
         return "unknown"
     if isinstance(v, bool):
-        return "yes" if v else "NO (cut short)"
+        return "yes" if v else ("NO (cut short)" if fmt == "cut" else "NO")
     if isinstance(v, float) and not math.isfinite(v):
         return "nan"
     return format(v, fmt)
@@ -67,7 +67,8 @@ def _run_names(paths: Sequence[Path]) -> list[str]:
 
 
 def _analyze(a: Any, p: Parser) -> int:
-    from snake_gait_controller.bag_analysis import BagError, read_run, resolve_bag, run_figures
+    from snake_gait_controller.bag_analysis import BagError, read_run, resolve_bag
+    from snake_gait_controller.run_figures import run_figures
 
     runs, rows, paths = [], [], []
     for bag in a.bags:
@@ -88,6 +89,10 @@ def _analyze(a: Any, p: Parser) -> int:
     if cut:
         print(f"analyze: warning: incomplete run (cut short, or recorded without its settings): "
               f"{', '.join(cut)}", file=sys.stderr)
+    for r in rows:
+        if r["faults"]:  # the last report of the simulator says how many, and since when
+            print(f"analyze: warning: run {r['run']} not clean: {r['faults'][-1]} "
+                  f"({len(r['faults'])} error reports on /sim/status)", file=sys.stderr)
     if a.plot:
         from snake_gait_controller.plots import plot_run, plot_runs_scatter
 
