@@ -15,13 +15,13 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from snake_sim.spec import GAITS
 
 from snake_gait_controller.fronts import load_table
 from snake_gait_controller.hypervolume import REF_MARGIN, hypervolume, log_points
 from snake_gait_controller.pareto import _log_eval, pareto_front
 
 Rows = list[dict[str, Any]]
-GAITS = ("lateral_undulation", "sidewinding", "sinus_lifting")
 LABEL = {"lateral_undulation": "LU", "sidewinding": "SW", "sinus_lifting": "SL",
          "pattern": "patterns"}
 COLOR = {"optuna": "tab:red", "pymoo": "tab:purple", "random": "0.55"}

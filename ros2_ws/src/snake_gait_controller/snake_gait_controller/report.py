@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from snake_sim.spec import PAPER_LU_SW_CRITICAL
+from snake_sim.spec import END_LINKS, PAPER_LU_SW_CRITICAL
 
 from snake_gait_controller.energy_readings import under_reading
 from snake_gait_controller.fronts import (
@@ -207,7 +207,7 @@ def check_case_pitch_energy() -> dict[str, float]:
     from snake_gait_controller.simulation import Case, simulate
 
     return {conv: simulate(Case("sidewinding", 1.0, 5.0, 0.1, 0.5, end_links=conv)).E_pitch
-            for conv in ("serpenoid", "zero", "single")}
+            for conv in END_LINKS}
 
 
 def differences(rows: Rows, dense: Rows | None,

@@ -7,7 +7,7 @@ import os
 import signal
 import sys
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any, NoReturn
 
@@ -33,6 +33,24 @@ def add_energy_reading(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--energy-reading", choices=READINGS, default=DEFAULT_READING,
                         help="eq 41's heat with the joint torque (joint, default) or with the "
                         "motor-side torque tau/r_m (motor: heat / r_m^2)")
+
+
+def add_study_options(parser: argparse.ArgumentParser, defaults: Mapping[str, Any],
+                      run_help: str) -> None:
+    """The options sweep and optimize share: where the cases run, the robot and the run
+    length, the energy reading, the progress output and the test hook ``--run``."""
+    from snake_sim.spec import END_LINKS
+
+    parser.add_argument("--workers", type=int, help="local worker processes (CPU count)")
+    parser.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="Dask scheduler address")
+    parser.add_argument("--links", type=int, default=defaults["links"], help="links (16)")
+    parser.add_argument("--periods", type=float, default=defaults["periods"],
+                        help="simulated gait periods (2.1)")
+    parser.add_argument("--end-links", default=defaults["end_links"],
+                        help=f"end-link rule: {'|'.join(END_LINKS)} (serpenoid)")
+    add_energy_reading(parser)
+    parser.add_argument("--no-progress", action="store_true", help="no progress output")
+    parser.add_argument("--run", metavar="MODULE:FUNC", help=run_help)
 
 
 def run_checked(parser: Parser, action: Callable[[], int]) -> int:

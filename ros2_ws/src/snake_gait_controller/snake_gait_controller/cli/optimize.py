@@ -12,7 +12,9 @@ import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from snake_gait_controller.cli.common import Parser, add_energy_reading
+from snake_sim.spec import END_LINKS, ENV_NAMES
+
+from snake_gait_controller.cli.common import Parser, add_study_options
 from snake_gait_controller.optimize import (
     ALPHA_RANGE,
     BATCH,
@@ -27,8 +29,6 @@ from snake_gait_controller.optimize import (
 )
 from snake_gait_controller.sweep import DEFAULTS, dask_executor
 
-ENV_NAMES = tuple("abcdefgh")
-END_LINKS = ("serpenoid", "zero", "single")
 MAX_WINDOWS = 4
 
 
@@ -54,17 +54,7 @@ def build_parser() -> argparse.ArgumentParser:
                    metavar=("LO", "HI"), help="k_phi range of the patterns (0.5 1)")
     p.add_argument("--windows-max", type=int, default=WINDOWS_MAX,
                    help=f"most lifting windows per wave searched ({WINDOWS_MAX})")
-    p.add_argument("--workers", type=int, help="local worker processes (CPU count)")
-    p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="Dask scheduler address")
-    p.add_argument("--links", type=int, default=DEFAULTS["links"], help="links (16)")
-    p.add_argument("--periods", type=float, default=DEFAULTS["periods"],
-                   help="simulated gait periods (2.1)")
-    p.add_argument("--end-links", default=DEFAULTS["end_links"],
-                   help=f"end-link rule: {'|'.join(END_LINKS)} (serpenoid)")
-    add_energy_reading(p)
-    p.add_argument("--no-progress", action="store_true", help="no progress output")
-    p.add_argument("--run", metavar="MODULE:FUNC",
-                   help="evaluate function to call instead of the physics (testing)")
+    add_study_options(p, DEFAULTS, "evaluate function to call instead of the physics (testing)")
     return p
 
 

@@ -11,7 +11,7 @@ from collections.abc import Sequence
 
 from snake_sim.spec import END_LINKS, ENV_NAMES, GAITS, LINKS_RANGE, RANGES, alpha_max
 
-from snake_gait_controller.cli.common import Parser, add_energy_reading, writable_file
+from snake_gait_controller.cli.common import Parser, add_study_options, writable_file
 from snake_gait_controller.sweep import (
     DEFAULTS,
     TableError,
@@ -43,18 +43,8 @@ def build_parser() -> argparse.ArgumentParser:
                    metavar=("LO", "HI"), help="alpha range in rad (0.01 1.4)")
     p.add_argument("--omega-log", action="store_true", help="sample omega log-uniformly")
     p.add_argument("--grid", action="store_true", help="regular grid of ~SAMPLES points")
-    p.add_argument("--workers", type=int, help="local worker processes (CPU count)")
-    p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="Dask scheduler address")
     p.add_argument("--chunk-size", type=int, help="cases per task (auto)")
-    p.add_argument("--links", type=int, default=DEFAULTS["links"], help="links (16)")
-    p.add_argument("--periods", type=float, default=DEFAULTS["periods"],
-                   help="simulated gait periods (2.1)")
-    p.add_argument("--end-links", default=DEFAULTS["end_links"],
-                   help=f"end-link rule: {'|'.join(END_LINKS)} (serpenoid)")
-    add_energy_reading(p)
-    p.add_argument("--no-progress", action="store_true", help="no progress output")
-    p.add_argument("--run", metavar="MODULE:FUNC",
-                   help="simulate function to call instead of the physics (testing)")
+    add_study_options(p, DEFAULTS, "simulate function to call instead of the physics (testing)")
     return p
 
 
