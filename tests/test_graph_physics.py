@@ -123,7 +123,8 @@ def test_energy_never_decreases(check_run) -> None:
 @pytest.mark.timeout(400)
 def test_monitor_energy_matches_joint_states(check_run) -> None:
     """The monitor's running totals = eq 41 integrated over the recorded joint states."""
-    from snake_gait_controller.bag_analysis import joint_state_energy, read_run
+    from snake_gait_controller.bag_analysis import read_run
+    from snake_gait_controller.run_figures import joint_state_energy
     s = check_run['summary']
     run = read_run(s['bag'])
     jy, jp = joint_state_energy(run)
