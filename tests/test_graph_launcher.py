@@ -144,12 +144,19 @@ def test_a_second_publisher_is_refused_and_the_run_is_not_clean(tmp_path, domain
 
     progress = probe.node.create_publisher(NormalForces, '/sim/normal_forces', 10)
 
+    bogus = []
+
     def corrupt(msg) -> None:
-        if msg.step == 20:  # progress that never was: the gait must not run ahead on it
+        # progress that never was, once the gait and the monitor take it: the gait must not run
+        # ahead on it. Sent 20 times: the gait keeps only the latest progress (depth 1), so a
+        # single one can be overwritten by the simulator's before the gait takes it
+        if len(bogus) < 20 and msg.step >= 20 and progress.get_subscription_count() >= 2:
             progress.publish(NormalForces(step=10**12))
+            bogus.append(msg.step)
         # once the simulator, the torque node and the monitor all take this publisher's
-        # messages (discovery may lag under load), 30 consecutive steps are corrupted
-        if len(sent) < 30 and msg.step not in sent and pub.get_subscription_count() >= 3:
+        # messages (discovery may lag under load), 30 consecutive steps are corrupted; the
+        # count includes this node's own subscription: 4
+        if len(sent) < 30 and msg.step not in sent and pub.get_subscription_count() >= 4:
             msg.phi = (np.asarray(msg.phi) + 0.05).tolist()
             pub.publish(msg)
             sent.append(msg.step)
