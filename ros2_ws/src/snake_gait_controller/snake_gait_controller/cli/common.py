@@ -53,6 +53,19 @@ def add_study_options(parser: argparse.ArgumentParser, defaults: Mapping[str, An
     parser.add_argument("--run", metavar="MODULE:FUNC", help=run_help)
 
 
+def run_hook(parser: argparse.ArgumentParser, spec: str | None) -> Callable[..., Any] | None:
+    """The function ``--run MODULE:FUNC`` names (None without it); one error line if absent."""
+    if not spec:
+        return None
+    import importlib
+
+    mod, _, fn = spec.partition(":")
+    try:
+        return getattr(importlib.import_module(mod), fn)
+    except (ImportError, AttributeError, ValueError) as exc:
+        parser.error(f"--run must name an importable MODULE:FUNC; got {spec!r} ({exc})")
+
+
 def run_checked(parser: Parser, action: Callable[[], int]) -> int:
     """Run ``action``; a ValueError from the model becomes the parser's one-line error;
     Ctrl-C exits 130 and a closed stdout (``| head``) exits quietly."""

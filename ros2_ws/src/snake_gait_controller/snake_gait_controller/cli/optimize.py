@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import argparse
 import concurrent.futures as cf
-import importlib
 import math
 import os
 import sys
@@ -14,7 +13,7 @@ from pathlib import Path
 
 from snake_sim.spec import END_LINKS, ENV_NAMES
 
-from snake_gait_controller.cli.common import Parser, add_study_options
+from snake_gait_controller.cli.common import Parser, add_study_options, run_hook
 from snake_gait_controller.optimize import (
     ALPHA_RANGE,
     BATCH,
@@ -115,13 +114,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     _validate(p, a)
     from snake_sim.environments import environment
 
-    run = None
-    if a.run:
-        mod, _, fn = a.run.partition(":")
-        try:
-            run = getattr(importlib.import_module(mod), fn)
-        except (ImportError, AttributeError, ValueError) as exc:
-            p.error(f"--run must name an importable MODULE:FUNC; got {a.run!r} ({exc})")
+    run = run_hook(p, a.run)
     searches = [(g, e) for g in _names(a.gait) for e in _names(a.env)]
     out = Path(a.out)
     if len(searches) > 1 and out.suffix == ".csv":

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import importlib
 import os
 import signal
 import sys
@@ -11,7 +10,7 @@ from collections.abc import Sequence
 
 from snake_sim.spec import END_LINKS, ENV_NAMES, GAITS, LINKS_RANGE, RANGES, alpha_max
 
-from snake_gait_controller.cli.common import Parser, add_study_options, writable_file
+from snake_gait_controller.cli.common import Parser, add_study_options, run_hook, writable_file
 from snake_gait_controller.sweep import (
     DEFAULTS,
     TableError,
@@ -108,14 +107,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                            omega_log=a.omega_log, grid=a.grid)
     cases = plan(gaits, envs, samples, links=a.links, periods=a.periods,
                  end_links=a.end_links, energy_reading=a.energy_reading)
-    run = None  # the real engine, batched over environments
-    if a.run:
-        mod, _, fn = a.run.partition(":")
-        try:
-            run = getattr(importlib.import_module(mod), fn)
-        except (ImportError, AttributeError, ValueError) as exc:
-            p.error(f"--run must name an importable MODULE:FUNC; got {a.run!r} ({exc})")
-    else:
+    run = run_hook(p, a.run)  # None: the real engine, batched over environments
+    if run is None:
         _check_cases(p, cases)
     try:
         stats = run_sweep(cases, a.out, workers=a.workers, scheduler=a.scheduler, run=run,
