@@ -24,7 +24,7 @@ from functools import lru_cache
 import numpy as np
 
 from snake_sim.dynamics import as_buffer
-from snake_sim.statics_kkt import ReducedEquilibrium, residual
+from snake_sim.statics_kkt import ReducedEquilibrium, active_step, residual
 from snake_sim.statics_osqp import CM_REASON, OsqpEquilibrium
 
 # The common case (KKT from the last active set, or active-set steps) runs compiled in
@@ -52,13 +52,18 @@ class Equilibrium:
         return self.status == "solved"
 
 
+def _check_range(phi: np.ndarray) -> None:
+    """Every joint angle (of one shape or of many) finite and in (-pi/2, pi/2)."""
+    if not np.all(np.isfinite(phi)) or np.any(np.abs(phi) >= _HALF_PI):
+        raise ValueError("phi must be finite with every |phi_i| < pi/2 (range (-pi/2, pi/2))")
+
+
 def _check_inputs(phi, grounded, n: int | None = None) -> tuple[np.ndarray, np.ndarray]:
     phi = np.asarray(phi, dtype=float)
     if phi.ndim != 1 or phi.size < 3 or (n is not None and phi.shape != (n - 1,)):
         want = f"({n - 1},)" if n is not None else "(n-1,) with n >= 4"
         raise ValueError(f"phi must have shape {want}, got {phi.shape}")
-    if not np.all(np.isfinite(phi)) or np.any(np.abs(phi) >= _HALF_PI):
-        raise ValueError("phi must be finite with every |phi_i| < pi/2 (range (-pi/2, pi/2))")
+    _check_range(phi)
     grounded = np.asarray(grounded)
     if grounded.dtype != np.bool_ or grounded.shape != (phi.size + 1,):
         raise ValueError(
@@ -201,11 +206,7 @@ class EquilibriumSolver:
             if ok_r and ok_p and ok_d:
                 self._active = active
                 return out
-            if not ok_p:
-                active[wp] = True
-            elif wd >= 0 and (not ok_d or not ok_r):
-                active[wd] = False
-            else:
+            if not active_step(active.view(np.uint8), ok_r, ok_p, ok_d, wp, wd):
                 return None
         return None
 
@@ -242,10 +243,8 @@ class EquilibriumSolver:
         p, tau_hat = np.full((S, self.n), np.nan), np.full((S, self.n - 1), np.nan)
         solved = np.zeros(S, dtype=bool)
         if S:
-            _check_inputs(phi[0], grounded, self.n)
-            if not (np.all(np.isfinite(phi)) and np.all(np.abs(phi) < _HALF_PI)):
-                raise ValueError("phi must be finite with every |phi_i| < pi/2 "
-                                 "(range (-pi/2, pi/2))")
+            _check_inputs(phi[0], grounded, self.n)  # shapes and mask
+            _check_range(phi)
         grounded = as_buffer(grounded, bool)
         g8 = grounded.view(np.uint8)
         enough = np.count_nonzero(grounded) >= 3

@@ -55,6 +55,26 @@ def residual(c: cython.double[:], s: cython.double[:], grounded: cython.uchar[:]
     return worst
 
 
+@cython.ccall
+@cython.boundscheck(False)
+@cython.wraparound(False)
+def active_step(active: cython.uchar[:], ok_r: cython.bint, ok_p: cython.bint,
+                ok_d: cython.bint, worst_p: cython.Py_ssize_t,
+                worst_d: cython.Py_ssize_t) -> cython.bint:
+    """One primal active-set step on a KKT point that fails: free the zero-force link whose
+    multiplier has the wrong sign, else hold the most negative normal force at zero, else
+    free the worst link if the residual failed. False when no step applies."""
+    if not ok_d and worst_d >= 0:  # a link held at zero wants to pull
+        active[worst_d] = 0
+    elif not ok_p:
+        active[worst_p] = 1
+    elif worst_d >= 0 and not ok_r:
+        active[worst_d] = 0
+    else:
+        return False
+    return True
+
+
 @cython.cclass
 class ReducedEquilibrium:
     """The reduced problem of one shape (tau_hat the only unknowns) and its exact KKT solve by
@@ -293,13 +313,8 @@ class ReducedEquilibrium:
                 return -1
             if self.ok_r and self.ok_p and self.ok_d:
                 return 1
-            if not self.ok_d and self.worst_d >= 0:  # a link held at zero wants to pull
-                active[self.worst_d] = 0
-            elif not self.ok_p:
-                active[self.worst_p] = 1
-            elif self.worst_d >= 0 and not self.ok_r:
-                active[self.worst_d] = 0
-            else:
+            if not active_step(active, self.ok_r, self.ok_p, self.ok_d, self.worst_p,
+                               self.worst_d):
                 return 0
         return 0
 
