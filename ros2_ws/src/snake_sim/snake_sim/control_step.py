@@ -48,13 +48,12 @@ class Physics:
         return n_sub, dt / n_sub
 
     def integrate(self, y: np.ndarray, start, end, dt: float, contact: Contact,
-                  on_substep=None, dy0: np.ndarray | None = None) -> np.ndarray:
+                  on_substep=None) -> np.ndarray:
         """y at the end of a step of length dt on the Hermite reference from start to end
         (end None: Taylor extrapolation of start), by the engine's one RK4 loop
         (integrator.rk4_steps) with the contact held. ``on_substep(s)`` is called for every
         RK4 sub-step but the last, with s the time since the step's start, once the step is
-        integrated. ``dy0`` (dy/dt at the start) is accepted for callers that have it; the loop
-        evaluates it again, which costs a few microseconds."""
+        integrated."""
         n_sub, h = self._substeps(dt, contact)
         times = np.empty(2 * n_sub + 1)  # 0, h/2, h, 3h/2, ...: the RK4 stage times
         times[0::2] = np.arange(n_sub + 1) * h

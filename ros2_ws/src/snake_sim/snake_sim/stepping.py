@@ -129,10 +129,10 @@ class Stepper:
         """Publish the state at t0, then integrate over dt on the reference from start to end
         (end None: Taylor extrapolation of start)."""
         self.t = t0
-        dy0, tau = self.physics.torques(self.y, start, self.contact)
+        _, tau = self.physics.torques(self.y, start, self.contact)
         self.out.publish(self.k, t0, self.y, tau, self.contact, self.step_contact)
         self.y = self.physics.integrate(self.y, start, end, dt, self.contact,
-                                        lambda s: self.out.publish_clock(t0 + s), dy0)
+                                        lambda s: self.out.publish_clock(t0 + s))
         self.cmd.done(self.k)
         self.k, self.t = self.k + 1, t0 + dt
         self.wait_since = self.last_wait_log = time.monotonic()
