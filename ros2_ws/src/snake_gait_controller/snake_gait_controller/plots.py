@@ -14,9 +14,9 @@ import numpy as np
 from snake_sim.kinematics import joint_positions, link_angles
 
 from snake_gait_controller.bag_analysis import Run
-from snake_gait_controller.fronts import NAME, Rows, analyse, environments_of, points
-from snake_gait_controller.pareto import pareto_front
 from snake_gait_controller.run_figures import joint_state_energy
+from snake_gait_controller.study.fronts import NAME, Rows, analyse, environments_of, points
+from snake_gait_controller.study.pareto import pareto_front
 
 GAIT_COLOR = {"lateral_undulation": "tab:blue", "sinus_lifting": "tab:green",
               "sidewinding": "tab:red"}

@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 from snake_gait_controller.cli import fronts, simulate, statics
 from snake_gait_controller.cli import sweep as sweep_cli
-from snake_gait_controller.sweep import table_lock
+from snake_gait_controller.study.sweep import table_lock
 
 HERE = Path(__file__).resolve().parent
 BASE = ["--gait", "sidewinding", "--alpha", "1.0", "--omega", "5", "--env", "f"]

@@ -3,8 +3,8 @@
 import math
 
 import pytest
-from snake_gait_controller.energy_readings import scale_pitch_energy
-from snake_gait_controller.where_we_differ import _largest_shift
+from snake_gait_controller.study.energy_readings import scale_pitch_energy
+from snake_gait_controller.study.where_we_differ import _largest_shift
 
 
 def test_scale_pitch_energy_by_hand():
@@ -32,9 +32,9 @@ def test_largest_shift():
 def test_motor_reading_from_a_joint_table_equals_rerunning_with_motor(tmp_path):
     """The report's motor reading (from the separate columns of a joint sweep) is what a sweep
     run with --energy-reading motor writes, number for number."""
-    from snake_gait_controller import sweep as sw
-    from snake_gait_controller.energy_readings import under_reading
-    from snake_gait_controller.fronts import load_table
+    from snake_gait_controller.study import sweep as sw
+    from snake_gait_controller.study.energy_readings import under_reading
+    from snake_gait_controller.study.fronts import load_table
 
     samples = sw.sample_cases(2, seed=5, omega_range=(0.5, 20.0), alpha_range=(0.3, 1.2))
     tables = {}

@@ -5,8 +5,8 @@ import json
 
 import numpy as np
 import pytest
-from snake_gait_controller import fronts, report
 from snake_gait_controller.cli import fronts as cli
+from snake_gait_controller.study import fronts, report
 
 ENVS = {"a": (0.01, 0.03), "e": (0.01, 0.05), "g": (0.01, 0.1), "h": (0.1, 1.0)}
 GAIT = {"LU": "lateral_undulation", "SW": "sidewinding", "SL": "sinus_lifting"}
@@ -116,7 +116,7 @@ def test_spearman_ties_and_constant():
 
 
 def test_merge_bands_absorbs_interleaving_noise():
-    from snake_gait_controller.fronts import merge_bands
+    from snake_gait_controller.study.fronts import merge_bands
 
     assert merge_bands([(0.1, 0.5, "A"), (0.5, 0.502, "B"), (0.502, 0.9, "A")]) == [
         (0.1, 0.9, "A")]

@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from snake_gait_controller.hypervolume import hypervolume, log_points, reference_point
+from snake_gait_controller.study.hypervolume import hypervolume, log_points, reference_point
 
 
 def test_single_point_is_its_rectangle():

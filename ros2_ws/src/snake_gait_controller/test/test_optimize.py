@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 from _fake_opt import fake_evaluate
 from snake_gait_controller.cli import optimize as cli
-from snake_gait_controller.optimize import (
+from snake_gait_controller.study.optimize import (
     METHODS,
     Search,
     Variable,
@@ -22,7 +22,7 @@ from snake_gait_controller.optimize import (
     objectives,
     run_optimize,
 )
-from snake_gait_controller.sweep import INPUT_COLUMNS, OUTPUT_COLUMNS, read_table
+from snake_gait_controller.study.sweep import INPUT_COLUMNS, OUTPUT_COLUMNS, read_table
 
 HERE = Path(__file__).resolve().parent
 PKG = HERE.parent

@@ -6,11 +6,11 @@ import math
 import numpy as np
 import pytest
 from _fake_opt import fake_evaluate
-from snake_gait_controller import optimize_report as rep
-from snake_gait_controller.hypervolume import hypervolume, log_points
-from snake_gait_controller.optimize import Search, run_optimize
-from snake_gait_controller.pareto import pareto_front
-from snake_gait_controller.sweep import read_table
+from snake_gait_controller.study import optimize_report as rep
+from snake_gait_controller.study.hypervolume import hypervolume, log_points
+from snake_gait_controller.study.optimize import Search, run_optimize
+from snake_gait_controller.study.pareto import pareto_front
+from snake_gait_controller.study.sweep import read_table
 
 
 @pytest.fixture(scope="module")

@@ -4,7 +4,7 @@ import itertools
 
 import numpy as np
 import pytest
-from snake_gait_controller.pareto import (
+from snake_gait_controller.study.pareto import (
     efficiency_gain,
     front_crossings,
     front_winners,

@@ -13,8 +13,8 @@ import time
 from pathlib import Path
 
 import pytest
-from snake_gait_controller import sweep as sw
 from snake_gait_controller.cli import sweep as cli
+from snake_gait_controller.study import sweep as sw
 
 HERE = Path(__file__).resolve().parent
 PKG = HERE.parent
@@ -143,7 +143,8 @@ def test_kill_midway_then_resume(tmp_path):
     cases = small_plan(40, gaits=["sidewinding"], envs=["a", "b"])
     out = tmp_path / "t.csv"
     code = (
-        "import sys; from _fake_sim import slow_run; from snake_gait_controller import sweep\n"
+        "import sys; from _fake_sim import slow_run\n"
+        "from snake_gait_controller.study import sweep\n"
         "cases = sweep.plan(['sidewinding'], ['a', 'b'], sweep.sample_cases(40, 1))\n"
         f"sweep.run_sweep(cases, {str(out)!r}, workers=2, run=slow_run, chunk_size=1,"
         " progress=False)\n"

@@ -9,8 +9,8 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from snake_gait_controller.cli.common import Parser, run_checked, strict_json, writable_folder
-from snake_gait_controller.fronts import analyse, load_table, summary_lines
 from snake_gait_controller.plots import plot_all
+from snake_gait_controller.study.fronts import analyse, load_table, summary_lines
 
 
 def build_parser() -> argparse.ArgumentParser:

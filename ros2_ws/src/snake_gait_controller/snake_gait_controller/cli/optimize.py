@@ -14,7 +14,7 @@ from pathlib import Path
 from snake_sim.spec import END_LINKS, ENV_NAMES
 
 from snake_gait_controller.cli.common import Parser, add_study_options, run_hook
-from snake_gait_controller.optimize import (
+from snake_gait_controller.study.optimize import (
     ALPHA_RANGE,
     BATCH,
     K_PHI_RANGE,
@@ -26,7 +26,7 @@ from snake_gait_controller.optimize import (
     check_table,
     run_optimize,
 )
-from snake_gait_controller.sweep import DEFAULTS, dask_executor
+from snake_gait_controller.study.sweep import DEFAULTS, dask_executor
 
 MAX_WINDOWS = 4
 

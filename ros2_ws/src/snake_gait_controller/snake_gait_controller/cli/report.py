@@ -28,7 +28,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         variants[name] = path
 
     def run() -> int:
-        from snake_gait_controller.report import write_results_report
+        from snake_gait_controller.study.report import write_results_report
 
         for path in (a.table, a.dense, *variants.values()):
             if path is not None and not Path(path).is_file():

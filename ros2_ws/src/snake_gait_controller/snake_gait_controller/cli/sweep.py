@@ -11,7 +11,7 @@ from collections.abc import Sequence
 from snake_sim.spec import END_LINKS, ENV_NAMES, GAITS, LINKS_RANGE, RANGES, alpha_max
 
 from snake_gait_controller.cli.common import Parser, add_study_options, run_hook, writable_file
-from snake_gait_controller.sweep import (
+from snake_gait_controller.study.sweep import (
     DEFAULTS,
     TableError,
     TableLockedError,

@@ -14,7 +14,7 @@ from typing import Any
 from snake_sim.spec import PAPER_LU_SW_CRITICAL
 
 from snake_gait_controller.energy import GAMMA_PITCH, GAMMA_YAW, R_PITCH, R_YAW
-from snake_gait_controller.fronts import Rows
+from snake_gait_controller.study.fronts import Rows
 
 LOW_OMEGA = 1.0  # rad/s: "slow" for the share of samples below it
 

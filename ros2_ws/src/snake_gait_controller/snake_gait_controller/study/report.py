@@ -15,17 +15,17 @@ from typing import Any
 import numpy as np
 from snake_sim.spec import END_LINKS, PAPER_LU_SW_CRITICAL
 
-from snake_gait_controller.energy_readings import under_reading
-from snake_gait_controller.fronts import (
+from snake_gait_controller.plots import plot_all
+from snake_gait_controller.study.energy_readings import under_reading
+from snake_gait_controller.study.fronts import (
     MIN_BAND_DECADES,
     Rows,
     analyse,
     load_table,
     summary_lines,
 )
-from snake_gait_controller.plots import plot_all
-from snake_gait_controller.reading_report import has_energy_terms, reading_section
-from snake_gait_controller.where_we_differ import (
+from snake_gait_controller.study.reading_report import has_energy_terms, reading_section
+from snake_gait_controller.study.where_we_differ import (
     density_section,
     end_links_section,
     pitch_reading_section,

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from snake_gait_controller.pareto import pareto_front
+from snake_gait_controller.study.pareto import pareto_front
 
 REF_MARGIN = 0.1  # decades below the worst front point, so every front point counts
 

@@ -13,8 +13,8 @@ from typing import Any
 
 import numpy as np
 
-from snake_gait_controller.pareto import efficiency_gain, front_crossings, front_winners
-from snake_gait_controller.pareto import pareto_front as _pareto_front
+from snake_gait_controller.study.pareto import efficiency_gain, front_crossings, front_winners
+from snake_gait_controller.study.pareto import pareto_front as _pareto_front
 
 LABEL = {"lateral_undulation": "LU", "sidewinding": "SW", "sinus_lifting": "SL"}
 GAIT_OF = {v: k for k, v in LABEL.items()}
@@ -37,7 +37,7 @@ REQUIRED = ("gait", "env", "c_xo", "c_yo", "status", *FIELDS)
 
 def load_table(path: str | os.PathLike[str]) -> Rows:
     """Sweep rows (sweep.read_table) with numeric columns as floats (empty cells NaN)."""
-    from snake_gait_controller.sweep_table import TableError, read_table
+    from snake_gait_controller.study.sweep_table import TableError, read_table
 
     rows = [{k: (math.nan if v == "" else _num(v)) for k, v in r.items()}
             for r in read_table(path, REQUIRED)]

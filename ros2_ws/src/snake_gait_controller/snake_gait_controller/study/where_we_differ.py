@@ -15,8 +15,8 @@ from typing import Any
 
 import numpy as np
 
-from snake_gait_controller.energy_readings import PAPER_LU_SW, pitch_scale_scan
-from snake_gait_controller.fronts import Rows, analyse
+from snake_gait_controller.study.energy_readings import PAPER_LU_SW, pitch_scale_scan
+from snake_gait_controller.study.fronts import Rows, analyse
 
 PAIRS_SHOWN = ("LU-SW", "SL-SW", "LU-SL")
 

@@ -22,7 +22,7 @@ from typing import Any
 from snake_sim.spec import PAPER_LU_SW_CRITICAL as PAPER_LU_SW
 
 from snake_gait_controller.energy import EnergyFigures, RunFigures, check_reading
-from snake_gait_controller.fronts import Rows, analyse
+from snake_gait_controller.study.fronts import Rows, analyse
 
 
 def under_reading(rows: Rows, reading: str) -> Rows:

@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 from snake_sim.spec import GAITS
 
-from snake_gait_controller.sweep_table import (  # noqa: F401 - the table API, re-exported
+from snake_gait_controller.study.sweep_table import (  # noqa: F401 - the table API, re-exported
     INPUT_COLUMNS,
     OUTPUT_COLUMNS,
     CsvTable,

@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from snake_gait_controller.grounding import K_PHI
-from snake_gait_controller.sweep import (
+from snake_gait_controller.study.sweep import (
     DEFAULTS,
     PROGRESS_INTERVAL_S,
     CsvTable,
