@@ -57,7 +57,7 @@ def save(fig: Any, path: str | os.PathLike[str], fmt: str = "png") -> str:
 # --------------------------------------------------------------------------- study (Figs 12-17)
 
 
-def _grid(n: int, ncols: int, **kw: Any) -> tuple[Any, np.ndarray]:
+def grid(n: int, ncols: int, **kw: Any) -> tuple[Any, np.ndarray]:
     plt = pyplot()
     nrows = max(1, math.ceil(n / ncols))
     fig, ax = plt.subplots(nrows, ncols, squeeze=False, figsize=(4.2 * ncols, 3.2 * nrows), **kw)
@@ -90,7 +90,7 @@ def plot_all(rows: Rows, out_dir: str | os.PathLike[str], fmt: str = "png",
     paths = {}
     names = list(envs)
     for key, line in (("fig12_scatter", False), ("fig13_fronts", True)):
-        fig, ax = _grid(len(names), 2)
+        fig, ax = grid(len(names), 2)
         for a, env in zip(ax.flat, names, strict=False):
             data = an["envs"][env]["fronts"] if line else pts.get(env, {})
             for g in ("LU", "SL", "SW"):
@@ -105,7 +105,7 @@ def plot_all(rows: Rows, out_dir: str | os.PathLike[str], fmt: str = "png",
             if a.has_data():
                 a.legend(fontsize=7)
         paths[key] = save(fig, out / f"{key}{suffix}.{fmt}", fmt)
-    fig, ax = _grid(len(names), 2)
+    fig, ax = grid(len(names), 2)
     for a, env in zip(ax.flat, names, strict=False):
         fr = an["envs"][env]["fronts"]
         for g in ("SW", "SL"):
@@ -122,7 +122,7 @@ def plot_all(rows: Rows, out_dir: str | os.PathLike[str], fmt: str = "png",
     paths["fig14_pitch_ratio"] = save(fig, out / f"fig14_pitch_ratio{suffix}.{fmt}", fmt)
     cxos = sorted({x for x, _ in envs.values()})
     gaits = ("LU", "SL", "SW")
-    fig, ax = _grid(len(cxos) * len(gaits), len(gaits))
+    fig, ax = grid(len(cxos) * len(gaits), len(gaits))
     for i, cx in enumerate(cxos):
         for j, g in enumerate(gaits):
             a = ax[i, j]

@@ -6,7 +6,9 @@ import math
 import numpy as np
 import pytest
 from _fake_opt import fake_evaluate
+from snake_gait_controller.study import optimize_plots as plots
 from snake_gait_controller.study import optimize_report as rep
+from snake_gait_controller.study import optimize_tables as tab
 from snake_gait_controller.study.hypervolume import hypervolume, log_points
 from snake_gait_controller.study.optimize import Search, run_optimize
 from snake_gait_controller.study.pareto import pareto_front
@@ -40,8 +42,8 @@ def _front(path, n=None):
 
 def test_reference_point_is_below_the_random_fronts(tables):
     _, paths = tables
-    rows = rep.load(paths)
-    (ref, src), = rep.reference_points(rows).values()
+    rows = tab.load(paths)
+    (ref, src), = tab.reference_points(rows).values()
     pts = np.concatenate([_front(paths[0]), _front(paths[3])])
     assert src == "random fronts"
     assert ref == pytest.approx(tuple(pts.min(axis=0) - 0.1))
@@ -49,10 +51,10 @@ def test_reference_point_is_below_the_random_fronts(tables):
 
 def test_hypervolume_table_from_the_rows(tables):
     _, paths = tables
-    rows = rep.load(paths)
-    refs = rep.reference_points(rows)
+    rows = tab.load(paths)
+    refs = tab.reference_points(rows)
     ref = refs["f"][0]
-    sw = next(h for h in rep.hv_table(rows, refs) if h["gait"] == "sidewinding")
+    sw = next(h for h in tab.hv_table(rows, refs) if h["gait"] == "sidewinding")
     assert sw["n_random"] == 60 and sw["budget"] == 20
     assert sw["hv_random"] == pytest.approx(hypervolume(_front(paths[0]), ref))
     assert sw["hv_random_budget"][0] == pytest.approx(hypervolume(_front(paths[0], 20), ref))
@@ -68,7 +70,7 @@ def test_report_written(tables, tmp_path):
     assert "## Lifting patterns against the paper's criteria" in text
     assert (tmp_path / "fig" / "opt_fronts.png").stat().st_size > 1000
     assert (tmp_path / "fig" / "opt_patterns.png").stat().st_size > 1000
-    pt, = rep.pattern_table(rep.load(paths), rep.reference_points(rep.load(paths)))
+    pt, = tab.pattern_table(tab.load(paths), tab.reference_points(tab.load(paths)))
     assert pt["n"] == 30 and len(pt["gains"]) == 3
     assert all(math.isfinite(g) and g > 0 for _, g in pt["gains"])
 
@@ -77,5 +79,5 @@ def test_best_pattern_picture(tmp_path):
     row = {"gait": "sinus_lifting", "k_phi": 0.92, "phase": 0.5, "windows": 1, "alpha": 1.0,
            "omega": 5.0, "c_xo": 0.1, "c_yo": 0.5, "T": 2.0, "links": 16,
            "end_links": "serpenoid", "env": "f"}
-    png = rep.plot_best_pattern(row, tmp_path / "p.png")
+    png = plots.plot_best_pattern(row, tmp_path / "p.png")
     assert (tmp_path / "p.png").stat().st_size > 1000 and png.endswith("p.png")

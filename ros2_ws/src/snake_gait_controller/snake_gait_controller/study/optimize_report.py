@@ -1,6 +1,7 @@
 """The optimisation report (docs/optimization.md and its figures), generated from the tables:
 hypervolumes of optimised and random fronts per gait and environment, and the lifting
-patterns found against the paper's criteria. Every number is computed here from the rows.
+patterns found against the paper's criteria. Every number is computed from the rows
+(optimize_tables); the figures come from optimize_plots.
 
 Usage: python -m snake_gait_controller.study.optimize_report OUT.md FIGDIR TABLE.csv [...]
 """
@@ -8,123 +9,26 @@ Usage: python -m snake_gait_controller.study.optimize_report OUT.md FIGDIR TABLE
 from __future__ import annotations
 
 import argparse
-import math
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
 
 import numpy as np
-from snake_sim.spec import GAITS
 
-from snake_gait_controller.study.fronts import load_table
-from snake_gait_controller.study.hypervolume import REF_MARGIN, hypervolume, log_points
-from snake_gait_controller.study.pareto import _log_eval, pareto_front
-
-Rows = list[dict[str, Any]]
-LABEL = {"lateral_undulation": "LU", "sidewinding": "SW", "sinus_lifting": "SL",
-         "pattern": "patterns"}
-COLOR = {"optuna": "tab:red", "pymoo": "tab:purple", "random": "0.55"}
-GAIN_QUANTILES = (0.25, 0.5, 0.75)  # of the common log-speed range: the three fixed speeds
-
-
-def _text(v: Any) -> str:
-    if isinstance(v, float):
-        return "" if math.isnan(v) else (str(int(v)) if v.is_integer() else str(v))
-    return str(v)
-
-
-def normalise(rows: Rows) -> Rows:
-    """Rows of sweep or optimize tables with the optimize columns filled in: a sweep table is
-    random sampling of the paper's criteria."""
-    out = []
-    for r in rows:
-        r = dict(r)
-        r["search"] = _text(r.get("search", "")) or r["gait"]
-        r["method"] = _text(r.get("method", "")) or "random"
-        r["pattern"] = _text(r.get("pattern", "")) or "paper"
-        r["seed"] = _text(r.get("seed", "")) or "sweep"
-        r["env"] = str(r["env"])
-        out.append(r)
-    return out
-
-
-def load(paths: Sequence[str | os.PathLike[str]]) -> Rows:
-    return normalise([r for p in paths for r in load_table(p)])
-
-
-def _ok(rows: Rows) -> Rows:
-    return [r for r in rows if r.get("status") == "ok"
-            and float(r["speed"]) > 0 and float(r["efficiency"]) > 0]
-
-
-def log_front(rows: Rows) -> np.ndarray:
-    """(k, 2) log10 (speed, efficiency) of the Pareto front of the rows that ran ok."""
-    ok = _ok(rows)
-    if not ok:
-        return np.empty((0, 2))
-    s, e = np.array([r["speed"] for r in ok]), np.array([r["efficiency"] for r in ok])
-    i = pareto_front(s, e)
-    return log_points(s[i], e[i])
-
-
-def _trial_order(rows: Rows) -> Rows:
-    """By trial; a sweep table (no trials, rows in completion order) by case_id, a hash: a
-    random order that does not depend on which worker finished first."""
-    if all(isinstance(r.get("trial"), float) and math.isfinite(r["trial"]) for r in rows):
-        return sorted(rows, key=lambda r: r["trial"])
-    return sorted(rows, key=lambda r: str(r["case_id"]))
-
-
-def groups(rows: Rows) -> dict[tuple[str, str, str, str], Rows]:
-    """(env, search, method, seed) -> rows in trial order."""
-    out: dict[tuple[str, str, str, str], Rows] = {}
-    for r in rows:
-        out.setdefault((r["env"], r["search"], r["method"], r["seed"]), []).append(r)
-    return {k: _trial_order(v) for k, v in sorted(out.items())}
-
-
-def reference_points(rows: Rows) -> dict[str, tuple[tuple[float, float], str]]:
-    """Per environment, REF_MARGIN decades below the worst point of the random fronts of the
-    three gaits (paper criteria), or of every paper-criteria front where no random rows are."""
-    out = {}
-    for env in sorted({r["env"] for r in rows}):
-        paper = [r for r in rows if r["env"] == env and r["pattern"] == "paper"
-                 and r["search"] in GAITS]
-        rnd = [r for r in paper if r["method"] == "random"]
-        base, src = (rnd, "random fronts") if _ok(rnd) else (paper, "paper-criteria fronts")
-        fr = [log_front([r for r in base if r["gait"] == g]) for g in GAITS]
-        pts = np.concatenate(fr)
-        if pts.size == 0:
-            continue
-        lo = pts.min(axis=0)
-        out[env] = ((float(lo[0] - REF_MARGIN), float(lo[1] - REF_MARGIN)), src)
-    return out
-
-
-def hv_table(rows: Rows, refs: Mapping[str, tuple[tuple[float, float], str]]) -> list[dict]:
-    """Per (env, gait): the random baseline's HV at its full size and at the optimisers'
-    budget (disjoint blocks), and each optimiser's HV per seed."""
-    g = groups(rows)
-    out = []
-    for env, (ref, _) in refs.items():
-        for gait in GAITS:
-            rnd = [v for (e, s, m, _), v in g.items() if (e, s, m) == (env, gait, "random")]
-            opt = {(m, seed): v for (e, s, m, seed), v in g.items()
-                   if (e, s) == (env, gait) and m != "random"}
-            if not rnd and not opt:
-                continue
-            budget = max((len(v) for v in opt.values()), default=150)
-            base = max(rnd, key=len) if rnd else []
-            blocks = [base[k:k + budget] for k in range(0, len(base) - budget + 1, budget)]
-            hb = [hypervolume(log_front(b), ref) for b in blocks]
-            methods: dict[str, list[float]] = {}
-            for (m, _seed), v in sorted(opt.items()):
-                methods.setdefault(m, []).append(hypervolume(log_front(v), ref))
-            out.append({"env": env, "gait": gait, "n_random": len(base), "budget": budget,
-                        "hv_random": hypervolume(log_front(base), ref) if base else math.nan,
-                        "hv_random_budget": hb, "methods": methods})
-    return out
+from snake_gait_controller.study.hypervolume import REF_MARGIN
+from snake_gait_controller.study.optimize_plots import (
+    plot_best_pattern,
+    plot_fronts,
+    plot_patterns,
+)
+from snake_gait_controller.study.optimize_tables import (
+    LABEL,
+    describe,
+    hv_table,
+    load,
+    pattern_table,
+    reference_points,
+)
 
 
 def _fmt_hv(values: Sequence[float]) -> str:
@@ -133,205 +37,6 @@ def _fmt_hv(values: Sequence[float]) -> str:
     if len(values) == 1:
         return f"{values[0]:.3f}"
     return f"{np.median(values):.3f} [{min(values):.3f}, {max(values):.3f}]"
-
-
-def pattern_table(rows: Rows, refs: Mapping[str, tuple[tuple[float, float], str]]) -> list[dict]:
-    """Per environment with a pattern search: HV of the patterns' front, of the paper's
-    sidewinding and sinus-lifting fronts (every paper-criteria row of the env) and their
-    union; efficiency gains of the patterns over the better paper front at three speeds."""
-    out = []
-    for env, (ref, _) in refs.items():
-        pat = [r for r in rows if r["env"] == env and r["search"] == "pattern"]
-        if not pat:
-            continue
-        paper = {g: [r for r in rows if r["env"] == env and r["pattern"] == "paper"
-                     and r["gait"] == g] for g in GAITS}
-        lifting = [r for r in _ok(pat) if _lifts(r)]
-        pf = log_front(lifting)
-        best = log_front(paper["sidewinding"] + paper["sinus_lifting"])
-        row = {"env": env, "n": len(pat),
-               "infeasible": sum(r.get("status") == "infeasible" for r in pat),
-               "hv_patterns": hypervolume(pf, ref),
-               "hv_patterns_all": hypervolume(log_front(pat), ref),
-               "hv_sw": hypervolume(log_front(paper["sidewinding"]), ref),
-               "hv_sl": hypervolume(log_front(paper["sinus_lifting"]), ref),
-               "hv_paper": hypervolume(best, ref),
-               "hv_lu": hypervolume(log_front(paper["lateral_undulation"]), ref),
-               "hv_all": hypervolume(log_front([r for g in GAITS for r in paper[g]]), ref),
-               "lifting": len(lifting), "gains": [], "best": []}
-        ok = lifting
-        if pf.size and best.size:
-            lo, hi = max(pf[0, 0], best[0, 0]), min(pf[-1, 0], best[-1, 0])
-            for q in GAIN_QUANTILES if lo <= hi else ():
-                lv = lo + q * (hi - lo)
-                v = np.array([10 ** lv])
-                gain = 10 ** (_log_eval((10 ** pf[:, 0], 10 ** pf[:, 1]), v, "loglinear")[0]
-                              - _log_eval((10 ** best[:, 0], 10 ** best[:, 1]), v,
-                                          "loglinear")[0])
-                near = min(ok, key=lambda r: abs(math.log10(r["speed"]) - lv)
-                           if _on_front(r, pf) else math.inf)
-                row["gains"].append((float(10 ** lv), float(gain)))
-                row["best"].append(near)
-        out.append(row)
-    return out
-
-
-def _lifts(r: Mapping[str, Any]) -> bool:
-    return bool(_pattern_of(r).lifts_any(float(r["T"]), int(r["links"]), str(r["end_links"])))
-
-
-def _on_front(r: Mapping[str, Any], front: np.ndarray) -> bool:
-    p = (math.log10(r["speed"]), math.log10(r["efficiency"]))
-    return bool(np.any(np.all(np.isclose(front, p, rtol=0, atol=1e-12), axis=1)))
-
-
-# --------------------------------------------------------------------------- figures
-
-
-def _pyplot() -> Any:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def _step(ax: Any, f: np.ndarray, **kw: Any) -> None:
-    if f.size:
-        ax.plot(10 ** f[:, 0], 10 ** f[:, 1], marker=".", **kw)
-
-
-def plot_fronts(rows: Rows, hv: list[dict], out: Path) -> str:
-    """One panel per (env, gait): random fronts (full and at the budget) and optimised ones."""
-    plt = _pyplot()
-    g = groups(rows)
-    n = max(1, len(hv))
-    ncols = min(3, n)
-    nrows = math.ceil(n / ncols)
-    fig, axes = plt.subplots(nrows, ncols, figsize=(4.2 * ncols, 3.4 * nrows), squeeze=False)
-    for ax, h in zip(axes.ravel(), hv, strict=False):
-        env, gait = h["env"], h["gait"]
-        for (e, s, m, seed), v in g.items():
-            if (e, s) != (env, gait):
-                continue
-            if m == "random":
-                _step(ax, log_front(v), color="0.7", ls="-", lw=1.2,
-                      label=f"random {len(v)}")
-                _step(ax, log_front(v[:h["budget"]]), color="0.35", ls=":", lw=1,
-                      label=f"random {min(len(v), h['budget'])}")
-            else:
-                _step(ax, log_front(v), color=COLOR.get(m, "k"), lw=1,
-                      label=f"{m} {len(v)} (seed {seed})")
-        ax.set(xscale="log", yscale="log", xlabel="speed [m/s]", ylabel="efficiency [m/J]",
-               title=f"({env}) {LABEL[gait]}")
-        ax.grid(True, lw=0.3)
-        ax.legend(fontsize=6)
-    for ax in axes.ravel()[len(hv):]:
-        ax.axis("off")
-    return _save(fig, out / "opt_fronts.png")
-
-
-def plot_patterns(rows: Rows, pt: list[dict], out: Path) -> str:
-    """Per environment: the patterns' front against the paper's SW and SL fronts."""
-    plt = _pyplot()
-    n = max(1, len(pt))
-    ncols = min(4, n)
-    fig, axes = plt.subplots(math.ceil(n / ncols), ncols, figsize=(4.0 * ncols, 3.3 *
-                             math.ceil(n / ncols)), squeeze=False)
-    for ax, p in zip(axes.ravel(), pt, strict=False):
-        env = p["env"]
-        for gait, col in (("sidewinding", "tab:red"), ("sinus_lifting", "tab:green")):
-            _step(ax, log_front([r for r in rows if r["env"] == env and r["gait"] == gait
-                                 and r["pattern"] == "paper"]), color=col, lw=1,
-                  label=f"paper {LABEL[gait]}")
-        _step(ax, log_front([r for r in _ok(rows) if r["env"] == env
-                             and r["search"] == "pattern" and _lifts(r)]),
-              color="k", lw=1.5, label="lifting patterns")
-        for v, _ in p["gains"]:
-            ax.axvline(v, color="0.6", lw=0.6, ls="--")
-        ax.set(xscale="log", yscale="log", xlabel="speed [m/s]", ylabel="efficiency [m/J]",
-               title=f"({env})")
-        ax.grid(True, lw=0.3)
-        ax.legend(fontsize=6)
-    for ax in axes.ravel()[len(pt):]:
-        ax.axis("off")
-    return _save(fig, out / "opt_patterns.png")
-
-
-def _pattern_of(r: Mapping[str, Any]) -> Any:
-    from snake_gait_controller.lifting_patterns import LiftingPattern
-
-    return LiftingPattern(float(r["k_phi"]), r["gait"] == "sidewinding", float(r["phase"]),
-                          int(r["windows"]))
-
-
-def plot_best_pattern(r: Mapping[str, Any], out_png: Path) -> str:
-    """Grounded (dark) and lifted links over one period, and a Fig. 11-style snapshot of
-    one simulated period (grounded links solid, lifted dashed, CM path 'x')."""
-    from snake_sim.kinematics import joint_positions, link_angles
-
-    from snake_gait_controller.lifting_patterns import PatternCase
-    from snake_gait_controller.result import center_of_mass_of_state
-    from snake_gait_controller.simulation import simulate
-
-    plt = _pyplot()
-    pattern, n = _pattern_of(r), int(r["links"])
-    psi = np.linspace(0.0, 2 * math.pi, 361)
-    img = np.array([pattern.mask(p, float(r["alpha"]), float(r["T"]), n, r["end_links"])
-                    for p in psi])
-    case = PatternCase(r["gait"], float(r["alpha"]), float(r["omega"]), float(r["c_xo"]),
-                       float(r["c_yo"]), T=float(r["T"]), links=n, periods=1.0,
-                       end_links=r["end_links"], k_phi=float(r["k_phi"]),
-                       phase=float(r["phase"]), windows=int(r["windows"]))
-    res = simulate(case, record=True)
-    fig, (am, ax) = plt.subplots(1, 2, figsize=(10.5, 3.8),
-                                 gridspec_kw={"width_ratios": [1.0, 1.5]})
-    am.imshow(img.T, aspect="auto", origin="lower", cmap="Greys", interpolation="nearest",
-              extent=(0.0, 2 * math.pi, 0.5, n + 0.5))
-    am.set(xlabel="bending phase psi [rad]", ylabel="link (1 = head)",
-           title="grounded (dark) / lifted, one period")
-    t, q, masks = res.series["t"], res.series["q"], res.series["mask"]
-    cmap = plt.get_cmap("viridis")
-    for j, k in enumerate(np.linspace(0, t.size - 1, 5).astype(int)):
-        theta = link_angles(q[k, 2], q[k, 3:])
-        x, y = joint_positions(q[k, 0], q[k, 1], theta, case.robot.l)
-        c = cmap(0.85 * j / 4)
-        for i in range(n):
-            ax.plot(x[i:i + 2], y[i:i + 2], "-" if masks[k][i] else "--", color=c, lw=2)
-        ax.plot(x[0], y[0], "o", color=c, ms=4)
-    cm = np.array([center_of_mass_of_state(qk, case.robot)
-                   for qk in q[::max(1, t.size // 40)]])
-    ax.plot(cm[:, 0], cm[:, 1], "x", color="k", ms=4)
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.set(xlabel="x [m]", ylabel="y [m]", title=f"{_describe(r)}, env ({r['env']})")
-    ax.title.set_fontsize(7)
-    ax.grid(True, lw=0.3)
-    return _save(fig, out_png)
-
-
-def _describe(r: Mapping[str, Any]) -> str:
-    direction = "on" if r["gait"] == "sidewinding" else "off"
-    none = "" if _lifts(r) else " (lifts no link: lateral undulation)"
-    phase = float(r["phase"])
-    if direction == "off":  # |w| is the same at delta and delta + pi: one rule
-        phase = (phase + 0.5 * math.pi) % math.pi - 0.5 * math.pi
-    return (f"k_phi {float(r['k_phi']):.3f}, direction {direction}, "
-            f"phase {phase:.3f} rad, "
-            f"windows {int(r['windows'])}, "
-            f"alpha {float(r['alpha']):.3f} rad, omega {float(r['omega']):.3g} rad/s{none}")
-
-
-def _save(fig: Any, path: Path) -> str:
-    plt = _pyplot()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.tight_layout()
-    fig.savefig(path, format="png", dpi=110)
-    plt.close(fig)
-    return str(path)
-
-
-# --------------------------------------------------------------------------- markdown
 
 
 def _list_tables(tables: Sequence[str | os.PathLike[str]]) -> str:
@@ -425,7 +130,7 @@ def write_report(tables: Sequence[str | os.PathLike[str]], out_md: str | os.Path
               "| env | speed [m/s] | gain | nearest pattern on the front |", "|---|---|---|---|"]
         for p in pt:
             for (v, gain), r in zip(p["gains"], p["best"], strict=True):
-                L.append(f"| ({p['env']}) | {v:.3g} | {gain:.3f} | {_describe(r)} |")
+                L.append(f"| ({p['env']}) | {v:.3g} | {gain:.3f} | {describe(r)} |")
         L += ["", f"![patterns]({rel}/{Path(plot_patterns(rows, pt, figs)).name})"]
         if pictures:
             L += ["", "### The best patterns", "",
