@@ -1,5 +1,8 @@
 """The sweep table: an append-only CSV, fsync'd row by row, one writer at a time (an exclusive
-lock), and the one loader of sweep tables (``read_table``) with errors that name the path."""
+lock), and the one loader of sweep tables (``read_table``) with errors that name the path.
+
+One row per line: a torn row can only be the last line. A line break inside a value (a
+multi-line error message) is written as LINE_BREAK."""
 
 from __future__ import annotations
 
@@ -22,6 +25,9 @@ OUTPUT_COLUMNS: tuple[str, ...] = (
     "cm_end_x", "cm_end_y", "t_end", "steps", "infeasible_steps", "error",
 )
 
+LINE_BREAK = " | "  # what a line break inside a value is written as
+
+
 class TableError(ValueError):
     """A path that cannot hold a sweep table (a folder, foreign or corrupt content)."""
 
@@ -30,6 +36,7 @@ class TableLockedError(RuntimeError):
     """Another process is writing the table."""
 
 
+_BASE_HEADER = ",".join((*INPUT_COLUMNS, *OUTPUT_COLUMNS))  # a torn header is a prefix of it
 _HELD_LOCKS: set[int] = set()  # lock fds a forked worker must not keep open
 
 
@@ -87,9 +94,12 @@ class CsvTable:
         cut = data.rfind(b"\n") + 1
         try:
             lines = data[:cut].decode("utf-8").split("\n")[:-1]
+            torn = data[cut:].decode("utf-8")
         except UnicodeDecodeError as exc:
             raise TableError(f"{self.path}: not a sweep table (not UTF-8 text at byte "
                              f"{exc.start})") from None
+        if not lines and torn and not _BASE_HEADER.startswith(torn[:len(_BASE_HEADER)]):
+            raise TableError(f"{self.path}: not a sweep table (no header line)")
         if lines:
             self.columns = next(csv.reader([lines[0]]), [])
             if "case_id" not in self.columns:
@@ -117,7 +127,9 @@ class CsvTable:
 
     def _line(self, values: Sequence[str]) -> str:
         buf = io.StringIO()
-        csv.writer(buf, lineterminator="\n").writerow(values)
+        one_line = [str(v).replace("\r\n", LINE_BREAK).replace("\n", LINE_BREAK)
+                    .replace("\r", LINE_BREAK) for v in values]
+        csv.writer(buf, lineterminator="\n").writerow(one_line)
         return buf.getvalue()
 
     def _sync(self, text: str) -> None:
