@@ -14,6 +14,8 @@ from snake_sim.spec import (
     check_alpha,
     check_choice,
     check_range,
+    gait_period,
+    run_time,
 )
 from snake_sim.tracking import STABILITY
 
@@ -78,7 +80,12 @@ class Case:
 
     @property
     def t_end(self) -> float:
-        return self.periods * 2.0 * np.pi / self.omega
+        return run_time(self.periods, self.omega)
+
+    @property
+    def h_max(self) -> float:
+        """The longest RK4 step: a gait period over steps_per_period."""
+        return gait_period(self.omega) / self.steps_per_period
 
     def max_steps(self) -> float:
         """An upper bound on the RK4 steps of the engine's rule: steps no longer than a period
@@ -87,7 +94,7 @@ class Case:
         equilibrium jumps)."""
         r = self.robot
         h_cap = STABILITY * r.m / (self.c_yo * r.weight) if self.c_yo > 0 else math.inf
-        h = min(2.0 * np.pi / self.omega / self.steps_per_period, h_cap)
+        h = min(self.h_max, h_cap)
         pieces = PIECES_PER_PERIOD_PER_LINK * self.links * math.ceil(self.periods) + 1
         return self.t_end / h + pieces
 

@@ -12,6 +12,7 @@ from pathlib import Path
 
 from snake_sim.parameters import Param, ParameterError
 from snake_sim.simulator_params import simulator_params
+from snake_sim.spec import run_time
 
 from snake_gait_controller.gait_params import check_gait_values, gait_params
 
@@ -26,7 +27,7 @@ MAX_STEPS = 1_000_000  # control steps of one run at most (100 min of sim time a
 
 def run_steps(periods: float, omega: float, control_period: float) -> float:
     """Control steps of a run of ``periods`` gait periods (t_end = periods 2 pi / omega)."""
-    return periods * 2.0 * math.pi / omega / control_period if omega > 0 else math.inf
+    return run_time(periods, omega) / control_period if omega > 0 else math.inf
 
 
 def check_run(periods: float, omega: float, control_period: float) -> None:
@@ -47,7 +48,7 @@ def graph_params(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float
                  bag_path: Path | str, summary_path: Path | str, storage: str) -> dict[str, dict]:
     """Parameters of each node for one run (bag_path '': no bag, nobody waits for the
     monitor)."""
-    duration = periods * 2.0 * math.pi / omega if omega > 0 else math.nan  # checked later
+    duration = run_time(periods, omega) if omega > 0 else math.nan  # checked later
     common = {'links': int(links), 'control_period': float(control_period), 'mode': mode}
     recording = bool(str(bag_path))
     monitor = ',energy_monitor' if recording else ''

@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from snake_sim.spec import run_time
 
 from snake_gait_controller.energy import (
     DEFAULT_READING,
@@ -85,7 +86,7 @@ class RunMonitor:
             return
         self.segments.append(seg)
         if self.t_end is None and self.periods > 0:
-            self.t_end = self.periods * 2.0 * math.pi / seg.omega
+            self.t_end = run_time(self.periods, seg.omega)
 
     def on_normal_forces(self, fallback: bool, c_xo: float, c_yo: float) -> None:
         if self.friction is None:

@@ -130,7 +130,7 @@ def simulate_batch(cases: Sequence[Case], record: bool = False,
     # eq 41, integrated per joint and per term: yaw work, yaw heat, pitch heat
     e_work, e_heat, e_pitch = (np.tile(full[2 * n2 + j * k:2 * n2 + (j + 1) * k],
                                        (len(cases), 1)) for j in range(3))
-    h_max = 2.0 * np.pi / case.omega / case.steps_per_period
+    h_max = case.h_max
     series: dict[str, list] = {key: [] for key in ("t", "q", "q_dot", "tau", "tau_hat", "p",
                                                    "mask")}
     steps = 0

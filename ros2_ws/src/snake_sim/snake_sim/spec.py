@@ -45,6 +45,17 @@ PIECES_PER_PERIOD_PER_LINK = 6
 PAPER_LU_SW_CRITICAL: dict[str, float] = {"a": 6.5e-3, "c": 1.1e-2, "e": 1.5e-2, "g": 5.0e-2}
 
 
+def gait_period(omega: float) -> float:
+    """One gait period [s]: the bending phase psi = omega t (eq 54) advances by 2 pi."""
+    return 2.0 * math.pi / omega
+
+
+def run_time(periods: float, omega: float) -> float:
+    """Sim time [s] of a run of ``periods`` gait periods, periods 2 pi / omega: the one
+    definition of a run's end (offline case, graph parameters, energy monitor)."""
+    return periods * 2.0 * math.pi / omega
+
+
 def alpha_max(links: int, T: float) -> float:
     """Upper bound of the winding angle: n / (4 T), so that every |phi| < pi/2 (eq 54)."""
     return links / (4.0 * T)

@@ -65,3 +65,10 @@ def test_k_phi_per_gait_as_in_table_i():
     assert set(spec.K_PHI) == set(spec.GAITS)
     assert spec.K_PHI["sinus_lifting"] == 0.92  # Table I: k_phi for sinus-lifting 0.92
     assert all(0 < k <= 1 for k in spec.K_PHI.values())
+
+
+def test_run_time_is_periods_of_two_pi_over_omega():
+    # the check case: 2.1 periods at omega = 5 rad/s
+    assert spec.gait_period(5.0) == pytest.approx(1.2566370614359172)
+    assert spec.run_time(2.1, 5.0) == pytest.approx(2.6389378290154264, rel=1e-15)
+    assert spec.run_time(1.0, 2 * math.pi) == pytest.approx(1.0)
