@@ -274,30 +274,16 @@ def _as_float(v: Any) -> float | None:
     return f if math.isfinite(f) else None
 
 
-def _config(out: dict[str, list[Any]], bag: Path,
-            settings: dict[str, Any]) -> tuple[float | None, float | None, float]:
-    """c_xo, c_yo and the half link length: the run settings, else (bags recorded before the
-    recorder wrote settings) the NormalForces fields, the /sim/status key/values, the summary
-    beside the bag; None (unknown) where nothing says. Non-positive values count as unknown."""
+def _config(out: dict[str, list[Any]], settings: dict[str, Any]
+            ) -> tuple[float | None, float | None, float]:
+    """c_xo, c_yo and the half link length: the run settings the recorder wrote, else (bags
+    recorded before it wrote settings) the friction echoed in the recorded NormalForces; None
+    (unknown) where neither says. Non-positive values count as unknown."""
     found = {k: settings[k] for k in ("c_xo", "c_yo", "l") if (_as_float(settings.get(k)) or 0) > 0}
-    sources: list[dict[str, Any]] = [
-        {k: getattr(m, k) for k in ("c_xo", "c_yo") if hasattr(m, k)}
-        for m in out["normal_forces"][:1]]
-    sources += [{str(kv.key): kv.value for kv in getattr(m, "values", None) or []
-                 if hasattr(kv, "key")} for m in out["status"]]
-    for s in (bag / "summary.json", bag.parent / "summary.json"):
-        if s.is_file():
-            try:
-                obj = json.loads(s.read_text().strip().splitlines()[0])
-            except (ValueError, IndexError, OSError):
-                continue
-            if isinstance(obj, dict):
-                sources.append(obj)
-            break
-    for src in sources:
+    for m in out["normal_forces"][:1]:
         for k in ("c_xo", "c_yo"):
-            if (_as_float(src.get(k)) or 0.0) > 0:
-                found.setdefault(k, src[k])
+            if (_as_float(getattr(m, k, None)) or 0.0) > 0:
+                found.setdefault(k, getattr(m, k))
     l = _as_float(found.get("l"))
     return (_as_float(found.get("c_xo")), _as_float(found.get("c_yo")),
             l if l is not None and l > 0 else DEFAULT_HALF_LINK)
@@ -330,7 +316,7 @@ def read_run(bag_path: str | os.PathLike[str]) -> Run:
         y0 = yts[0]
         gait = str(y0.gait) or "unknown"
         params = {k: float(getattr(y0, k)) for k in ("alpha", "omega", "t_shape", "k_phi")}
-    c_xo, c_yo, l = _config(out, bag, settings)
+    c_xo, c_yo, l = _config(out, settings)
     return Run(
         path=str(bag), n=n, t=t, phi=js["phi"], phi_dot=js["phi_dot"], tau=js["tau"],
         tau_hat=tau_hat, x_h=_interp(t, bt, bxy[:, 0]), y_h=_interp(t, bt, bxy[:, 1]),

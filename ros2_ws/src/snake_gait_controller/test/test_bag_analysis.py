@@ -228,14 +228,16 @@ def test_friction_unknown_and_run_folder(tmp_path: Path) -> None:
     write_bag(tmp_path / "run" / "bag", StoragePlugin.MCAP, friction=None)
     f = run_figures(read_run(tmp_path / "run"))  # a run folder holding one bag
     assert f["c_xo"] is None and f["c_yo"] is None
+    # not guessed from a file beside the bag, which may belong to another run
     (tmp_path / "run" / "summary.json").write_text('{"c_xo": 0.5, "c_yo": 1.0}\n')
     f = run_figures(read_run(tmp_path / "run" / "bag"))
-    assert (f["c_xo"], f["c_yo"]) == (0.5, 1.0)
+    assert f["c_xo"] is None and f["c_yo"] is None
 
 
-def test_friction_from_status(tmp_path: Path) -> None:
+def test_friction_not_guessed_from_status(tmp_path: Path) -> None:
+    # no node publishes the friction in /sim/status: key/values there are not settings
     run = read_run(write_bag(tmp_path / "bag", StoragePlugin.SQLITE3, friction="status"))
-    assert (run.c_xo, run.c_yo) == (0.01, 0.02)
+    assert (run.c_xo, run.c_yo) == (None, None)
 
 
 def test_read_run_errors(tmp_path: Path) -> None:
