@@ -11,7 +11,7 @@ import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from snake_sim.spec import END_LINKS, ENV_NAMES
+from snake_sim.spec import END_LINKS, ENV_NAMES, alpha_max
 
 from snake_gait_controller.cli.common import Parser, add_study_options, run_hook
 from snake_gait_controller.study.optimize import (
@@ -81,8 +81,8 @@ def _validate(p: argparse.ArgumentParser, a: argparse.Namespace) -> None:
         (0 < a.omega_range[0] < a.omega_range[1] < math.inf,
          "--omega-range must satisfy 0 < LO < HI (rad/s); got "
          f"{a.omega_range[0]:g} {a.omega_range[1]:g}"),
-        (0 < a.alpha_range[0] < a.alpha_range[1] < a.links / (4 * T),
-         f"--alpha-range must satisfy 0 < LO < HI < links/(4T) = {a.links / (4 * T):g} (rad); "
+        (0 < a.alpha_range[0] < a.alpha_range[1] < alpha_max(a.links, T),
+         f"--alpha-range must satisfy 0 < LO < HI < links/(4T) = {alpha_max(a.links, T):g} (rad); "
          f"got {a.alpha_range[0]:g} {a.alpha_range[1]:g}"),
         (0 < a.k_phi_range[0] < a.k_phi_range[1] <= 1,
          f"--k-phi-range must satisfy 0 < LO < HI <= 1; got "
