@@ -82,6 +82,8 @@ class Run:
     energy: EnergySeries
     gait: str = "unknown"
     params: dict[str, float] = field(default_factory=dict)  # alpha, omega, t_shape, k_phi
+    lift_phase: float | None = None  # the lifting pattern of the first YawTargets (None: none)
+    lift_windows: int | None = None
     c_xo: float | None = None
     c_yo: float | None = None
     l: float = DEFAULT_HALF_LINK  # half link length [m]
@@ -310,18 +312,21 @@ def read_run(bag_path: str | os.PathLike[str]) -> Run:
     if np.isnan(tau_hat).all() and pts:  # no pitch efforts in the joint states
         src = np.array([np.asarray(m.tau_hat, dtype=float) for m in pts])
         tau_hat = src[_held(np.array([_stamp(m) for m in pts]), t)]
-    gait, params = "unknown", {}
+    gait, params, lift = "unknown", {}, (None, None)
     yts = _sorted(out["yaw_targets"])
     if yts:
         y0 = yts[0]
         gait = str(y0.gait) or "unknown"
         params = {k: float(getattr(y0, k)) for k in ("alpha", "omega", "t_shape", "k_phi")}
+        # the lifting pattern (bags recorded before YawTargets carried it: the paper's rule)
+        lift = float(getattr(y0, "lift_phase", 0.0)), int(getattr(y0, "lift_windows", 1))
     c_xo, c_yo, l = _config(out, settings)
     return Run(
         path=str(bag), n=n, t=t, phi=js["phi"], phi_dot=js["phi_dot"], tau=js["tau"],
         tau_hat=tau_hat, x_h=_interp(t, bt, bxy[:, 0]), y_h=_interp(t, bt, bxy[:, 1]),
         theta_1=_interp(t, bt, byaw), cm=cm, masks=_masks(out, t, n), cm_t=ct, cm_xy=cxy,
         energy=_energy(_sorted(out["energy"]), nj), gait=gait, params=params,
+        lift_phase=lift[0], lift_windows=lift[1],
         c_xo=c_xo, c_yo=c_yo, l=l, counts=counts, storage=storage, settings=settings,
         faults=_faults(out["status"]))
 

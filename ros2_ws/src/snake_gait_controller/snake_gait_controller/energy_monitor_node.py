@@ -75,7 +75,7 @@ class EnergyMonitorNode(Node):
 
     def on_targets(self, data: bytes) -> None:
         m = deserialize_message(data, YawTargets)
-        seg = GaitSegment(m.step, m.gait, m.alpha, m.omega, m.t_shape, m.k_phi)
+        seg = GaitSegment.of_targets(m)
         if self.run.changes_gait(seg):  # a run-time change counts only from a valid message
             Target(m, self.run.links, GAITS)
         self.run.on_targets(seg)

@@ -5,7 +5,8 @@ Topics (out): /gait/yaw_targets (snake_msgs/YawTargets), /gait/grounding_mask
 simulator got.
 
 The targets of each step come from gait_generator.GaitGenerator (steps, the last one shortened
-to end on ``duration``; run-time changes take effect on the next unpublished step, blended).
+to end on ``duration``; run-time changes take effect on the next unpublished step: alpha and T
+blended, the grounding rule -- gait, k_phi, lift_phase, lift_windows -- from that step whole).
 
 Lockstep: once the simulator, torque and energy-monitor nodes subscribe (``wait_for``), steps
 0..lookahead go out at once, then step k+lookahead+1 when /sim/normal_forces reports step k
@@ -48,9 +49,7 @@ class GaitNode(Node):
         super().__init__('gait')
         self.values = declare_parameters(self, gait_params(), check_gait_values)
         v = self.values
-        self.gen = GaitGenerator(v['gait'], v['alpha'], v['omega'], v['T'], v['links'],
-                                 v['control_period'], v['k_phi'], v['end_links'],
-                                 v['duration'], v['ramp_time'])
+        self.gen = GaitGenerator.from_params(v)
         # lockstep: a wall timer only, the EventsExecutor is safe; free-run: a sim-time timer,
         # which the EventsExecutor was seen to fire at the wrong rate
         self.events_executor_safe = v['mode'] == 'lockstep'
@@ -75,17 +74,15 @@ class GaitNode(Node):
         self.add_post_set_parameters_callback(self.on_params_set)
         self.get_logger().info(
             f"gait {v['gait']} alpha={v['alpha']} omega={v['omega']} T={v['T']} "
-            f"links={v['links']} dt={v['control_period']} mode={v['mode']}")
+            f"k_phi={self.gen.k_phi} lift_phase={v['lift_phase']} "
+            f"lift_windows={v['lift_windows']} links={v['links']} dt={v['control_period']} "
+            f"mode={v['mode']}")
 
     # --- run-time parameter changes take effect on the next unpublished step ---
     def on_params_set(self, params) -> None:
-        v, g = self.values, self.gen
-        g.gait, g.omega, g.k_phi_param, g.end_links = (v['gait'], v['omega'], v['k_phi'],
-                                                       v['end_links'])
-        g.ramp_time = v['ramp_time']
-        g.set_shape(v['alpha'], v['T'])
+        self.gen.update(self.values)
         names = ', '.join(f'{p.name}={p.value}' for p in params)
-        self.get_logger().info(f'from step {g.next_step} on: {names}')
+        self.get_logger().info(f'from step {self.gen.next_step} on: {names}')
 
     def try_start(self) -> None:
         names = node_names(self.values['wait_for'])
@@ -134,6 +131,7 @@ class GaitNode(Node):
         set_stamp(y.header.stamp, s.t)
         y.step, y.gait, y.alpha, y.omega, y.t_shape = s.step, s.gait, s.alpha, s.omega, s.T
         y.k_phi, y.phase, y.time, y.dt, y.last = s.k_phi, s.psi, s.t, s.dt, s.last
+        y.lift_phase, y.lift_windows = s.lift_phase, s.lift_windows
         y.phi, y.phi_dot = to_float_seq(s.phi), to_float_seq(s.phi_dot)
         y.phi_ddot, y.phi_hold = to_float_seq(s.phi_ddot), to_float_seq(s.phi_hold)
         m.header.stamp = y.header.stamp

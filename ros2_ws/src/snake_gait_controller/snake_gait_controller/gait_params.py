@@ -1,11 +1,21 @@
-"""The gait node's parameters: one table with ranges, and the check across them (alpha < n/(4T))."""
+"""The gait node's parameters: one table with ranges, and the check across them (alpha < n/(4T)).
+
+The grounding rule is a member of the lifting-pattern family (lifting_patterns.LiftingPattern):
+``gait`` sets the direction test (sidewinding: on, sinus_lifting: off), ``k_phi`` the threshold,
+``lift_phase`` the phase offset delta and ``lift_windows`` the windows per wave m. The defaults
+(k_phi <= 0: the gait's own, delta 0, m 1) are the paper's criteria; lateral undulation grounds
+every link whatever they are.
+"""
 
 from __future__ import annotations
+
+import math
 
 from snake_sim.parameters import Param, ParameterError, counts_param
 from snake_sim.robot import N_LINKS_RANGE
 
 from snake_gait_controller.grounding import END_LINKS, GAITS
+from snake_gait_controller.lifting_patterns import MAX_WINDOWS
 
 
 def gait_params() -> list[Param]:
@@ -18,6 +28,10 @@ def gait_params() -> list[Param]:
         Param('omega', 5.0, 'bending angular frequency [rad/s]', 0.0, 100.0, lo_open=True),
         Param('T', 2.0, 'spatial frequency: waves per body length', 0.0, 8.0, lo_open=True),
         Param('k_phi', 0.0, 'grounding threshold factor; <= 0: the gait default', -1.0, 1.0),
+        Param('lift_phase', 0.0, 'lifting pattern: phase offset delta of the lifting wave '
+              '[rad]; 0: the paper\'s criteria', 0.0, 2.0 * math.pi, hi_open=True),
+        Param('lift_windows', 1, 'lifting pattern: lifting windows per curvature wave m; 1: '
+              'the paper\'s criteria', 1, MAX_WINDOWS),
         Param('links', 16, 'number of links n', lo, hi, read_only=True),
         Param('end_links', 'serpenoid', 'end-link convention of the grounding criteria',
               choices=END_LINKS),

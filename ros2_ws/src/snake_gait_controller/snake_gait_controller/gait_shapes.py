@@ -38,6 +38,10 @@ class Serpenoid:
     def eval(self, psi: float, omega: float, t: float):
         return serpenoid(psi, omega, self.alpha, self.T, self.n, self._joints)
 
+    def lifting_wave(self, pattern, psi: float, t: float) -> np.ndarray:
+        """A lifting pattern's wave w at joints 0..n (lifting_patterns.LiftingPattern)."""
+        return pattern.lifting_wave(psi, self.alpha, self.T, self.n, self._joints)
+
 
 class Blend:
     """(1-w) old + w new, w a smoothstep from t0 over ``ramp`` seconds (shapes may nest)."""
@@ -58,6 +62,12 @@ class Blend:
     def amplitude(self, t: float) -> float:
         w = self._w(t)[0]
         return (1.0 - w) * self.old.amplitude(t) + w * self.new.amplitude(t)
+
+    def lifting_wave(self, pattern, psi: float, t: float) -> np.ndarray:
+        """(1-w) old + w new lifting waves of a pattern, as the shapes are blended."""
+        w = self._w(t)[0]
+        return ((1.0 - w) * self.old.lifting_wave(pattern, psi, t)
+                + w * self.new.lifting_wave(pattern, psi, t))
 
     def eval(self, psi: float, omega: float, t: float):
         w, w1, w2 = self._w(t)

@@ -45,9 +45,13 @@ def check_run(periods: float, omega: float, control_period: float) -> None:
 
 def graph_params(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T: float,
                  links: int, periods: float, control_period: float, mode: str,
-                 bag_path: Path | str, summary_path: Path | str, storage: str) -> dict[str, dict]:
+                 bag_path: Path | str, summary_path: Path | str, storage: str,
+                 k_phi: float = 0.0, lift_phase: float = 0.0,
+                 lift_windows: int = 1) -> dict[str, dict]:
     """Parameters of each node for one run (bag_path '': no bag, nobody waits for the
-    monitor)."""
+    monitor). The grounding rule: the gait's criterion (direction test on for sidewinding),
+    threshold k_phi (<= 0: the gait's), lifting-wave phase offset and windows per wave
+    (lifting_patterns; 0 and 1: the paper's)."""
     duration = run_time(periods, omega) if omega > 0 else math.nan  # checked later
     common = {'links': int(links), 'control_period': float(control_period), 'mode': mode}
     recording = bool(str(bag_path))
@@ -62,7 +66,9 @@ def graph_params(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float
         'gait': {**common, 'use_sim_time': mode == 'free_run',
                  'wait_for': 'simulator,torque' + monitor,
                  'gait': gait, 'alpha': float(alpha),
-                 'omega': float(omega), 'T': float(T), 'duration': duration},
+                 'omega': float(omega), 'T': float(T), 'duration': duration,
+                 'k_phi': _number(k_phi, float), 'lift_phase': _number(lift_phase, float),
+                 'lift_windows': _number(lift_windows, int)},
         'torque': {'links': int(links), 'use_sim_time': False,
                    'wait_for': 'simulator' + monitor},
         'energy_monitor': {'links': int(links), 'use_sim_time': True,
@@ -70,6 +76,16 @@ def graph_params(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float
                            'duration': duration,
                            **({'summary_path': str(summary_path)} if summary_path else {})},
     }
+
+
+def _number(value, kind: type):
+    """value as a float or int where it is one (bools, strings, 1.5 windows left for the
+    table's check to refuse, naming the parameter)."""
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        return value
+    if kind is int:
+        return int(value) if float(value).is_integer() else value
+    return float(value)
 
 
 def _check_table(values: dict, table: list[Param]) -> None:

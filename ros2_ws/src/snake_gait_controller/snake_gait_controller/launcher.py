@@ -100,8 +100,12 @@ def run_graph(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T
               links: int = 16, periods: float = 2.1, control_period: float = 0.01,
               mode: str = 'lockstep', run_dir: str | Path | None = None,
               domain_id: int | None = None, storage: str = 'mcap', timeout: float = 180.0,
-              stop_timeout: float = 5.0, extra_params: dict[str, dict] | None = None) -> dict:
+              stop_timeout: float = 5.0, extra_params: dict[str, dict] | None = None,
+              k_phi: float = 0.0, lift_phase: float = 0.0, lift_windows: int = 1) -> dict:
     """Run one case through the graph; return the energy monitor's summary.
+
+    ``k_phi``, ``lift_phase``, ``lift_windows``: the grounding rule, a lifting pattern of the
+    family (lifting_patterns; graph_params.graph_params); the defaults are the paper's.
 
     ``extra_params`` adds or overrides node parameters: {'simulator': {'k_p': 100.0}, ...}.
     The returned dict is summary.json plus: run_dir, bag, summary_path, logs (node -> path),
@@ -114,8 +118,9 @@ def run_graph(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T
     """
     if not (timeout > 0 and stop_timeout > 0):
         raise ParameterError(f"parameter 'timeout' must be in (0, inf) s; got {timeout!r}")
+    rule = dict(k_phi=k_phi, lift_phase=lift_phase, lift_windows=lift_windows)
     params = graph_params(gait, alpha, omega, c_xo, c_yo, T, links, periods, control_period,
-                          mode, 'bag', 'summary.json', storage)
+                          mode, 'bag', 'summary.json', storage, **rule)
     check_graph_params(params, periods)
     try:
         run_dir = (new_run_dir() if run_dir is None else Path(run_dir)).resolve()
@@ -129,7 +134,7 @@ def run_graph(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T
         raise ParameterError(f"parameter 'run_dir' must be a folder this user can create and "
                              f"write: {exc.filename}: {exc.strerror}") from None
     params = graph_params(gait, alpha, omega, c_xo, c_yo, T, links, periods, control_period,
-                          mode, bag_path, summary_path, storage)
+                          mode, bag_path, summary_path, storage, **rule)
     counts = {name: log_dir / f'{name}.counts.json' for name, _, _ in NODES}
     for name, path in counts.items():
         params[name]['counts_path'] = str(path)

@@ -12,6 +12,7 @@ import numpy as np
 
 from snake_gait_controller.bag_analysis import Run
 from snake_gait_controller.energy import DEFAULT_READING, EnergyAccumulator, energy_efficiency
+from snake_gait_controller.run_monitor import GaitSegment
 
 
 def joint_state_energy(run: Run) -> tuple[np.ndarray, np.ndarray]:
@@ -29,6 +30,18 @@ def joint_state_energy(run: Run) -> tuple[np.ndarray, np.ndarray]:
         ledger = acc.ledger().per_joint(reading)
         e_yaw[k], e_pitch[k] = float(ledger[0].sum()), float(ledger[1].sum())
     return e_yaw, e_pitch
+
+
+def _pattern(run: Run) -> dict[str, Any]:
+    """The grounding rule the run started with (lift_phase, lift_windows, and 'paper' or
+    'family' as run_monitor.GaitSegment labels it); None where the bag has no YawTargets."""
+    p = run.params
+    if run.lift_phase is None or run.lift_windows is None or "k_phi" not in p:
+        return {"lift_phase": None, "lift_windows": None, "pattern": None}
+    seg = GaitSegment(0, run.gait, p["alpha"], p["omega"], p["t_shape"], p["k_phi"],
+                      run.lift_phase, run.lift_windows)
+    return {"lift_phase": seg.lift_phase, "lift_windows": seg.lift_windows,
+            "pattern": seg.pattern}
 
 
 def run_figures(run: Run) -> dict[str, Any]:
@@ -55,6 +68,7 @@ def run_figures(run: Run) -> dict[str, Any]:
         "bag": run.path, "gait": run.gait,
         "alpha": run.params.get("alpha", nan), "omega": run.params.get("omega", nan),
         "T": run.params.get("t_shape", nan), "k_phi": run.params.get("k_phi", nan),
+        **_pattern(run),
         "links": run.n, "c_xo": run.c_xo, "c_yo": run.c_yo,
         "t_end": t_end, "duration": duration, "distance": distance,
         "speed": distance / duration if duration > 0 else nan,

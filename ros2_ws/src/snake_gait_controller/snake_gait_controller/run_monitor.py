@@ -21,6 +21,7 @@ from snake_gait_controller.energy import (
     RunFigures,
     check_reading,
 )
+from snake_gait_controller.grounding import K_PHI
 
 
 def write_json(path: Path, obj: dict[str, Any]) -> None:
@@ -41,6 +42,36 @@ class GaitSegment:
     omega: float
     T: float
     k_phi: float
+    lift_phase: float = 0.0  # lifting pattern (lifting_patterns): 0 and 1, the paper's rule
+    lift_windows: int = 1
+
+    @classmethod
+    def of_targets(cls, m: Any) -> GaitSegment:
+        """The labels of a YawTargets message (or anything with its fields)."""
+        return cls(int(m.step), m.gait, m.alpha, m.omega, m.t_shape, m.k_phi, m.lift_phase,
+                   int(m.lift_windows))
+
+    @property
+    def labels(self) -> tuple:
+        return (self.gait, self.alpha, self.omega, self.T, self.k_phi, self.lift_phase,
+                self.lift_windows)
+
+    def record(self) -> dict[str, Any]:
+        """The segment as a run-time change lists it: the lifting pattern's fields only where
+        it is not the paper's rule."""
+        out = vars(self).copy()
+        if self.pattern == 'paper':
+            del out['lift_phase'], out['lift_windows']
+        else:
+            out['pattern'] = self.pattern
+        return out
+
+    @property
+    def pattern(self) -> str:
+        """'paper' for the paper's criterion of the gait, else 'family' (as optimize's table)."""
+        paper = (self.lift_phase == 0.0 and self.lift_windows == 1
+                 and self.k_phi == K_PHI.get(self.gait, self.k_phi))
+        return 'paper' if paper or self.gait == 'lateral_undulation' else 'family'
 
 
 class RunMonitor:
@@ -70,19 +101,20 @@ class RunMonitor:
         """True when a YawTargets after the first carries other gait labels than the current
         segment (only those are validated whole: changes are rare)."""
         last = self.segments[-1] if self.segments else None
-        return last is not None and (last.gait, last.alpha, last.omega, last.T, last.k_phi) != (
-            seg.gait, seg.alpha, seg.omega, seg.T, seg.k_phi)
+        return last is not None and last.labels != seg.labels
 
     def on_targets(self, seg: GaitSegment) -> None:
         """A YawTargets: opens a segment at step 0 or when the gait or its parameters change."""
         if not (math.isfinite(seg.omega) and seg.omega > 0):
             return
+        if not (math.isfinite(seg.lift_phase) and seg.lift_windows >= 1):
+            raise ValueError(f'lift_phase, lift_windows: {seg.lift_phase!r}, '
+                             f'{seg.lift_windows!r} (a finite phase, at least 1 window)')
         last = self.segments[-1] if self.segments else None
         if last is None:
             if seg.step != 0:
                 return
-        elif (last.gait, last.alpha, last.omega, last.T, last.k_phi) == (
-                seg.gait, seg.alpha, seg.omega, seg.T, seg.k_phi) or seg.step <= last.step:
+        elif last.labels == seg.labels or seg.step <= last.step:
             return
         self.segments.append(seg)
         if self.t_end is None and self.periods > 0:
@@ -146,9 +178,11 @@ class RunMonitor:
         e_yaw, e_pitch = self.energy.ledger().per_joint(self.reading)
         first = self.segments[0] if self.segments else None
         info = ({'gait': first.gait, 'alpha': first.alpha, 'omega': first.omega, 'T': first.T,
-                 'k_phi': first.k_phi} if first else {})
+                 'k_phi': first.k_phi, 'lift_phase': first.lift_phase,
+                 'lift_windows': first.lift_windows, 'pattern': first.pattern}
+                if first else {})
         if len(self.segments) > 1:  # run-time changes, each from its step on
-            info['changes'] = [vars(s) for s in self.segments[1:]]
+            info['changes'] = [s.record() for s in self.segments[1:]]
         c_xo, c_yo = self.friction or (None, None)
         return {
             **info, 'c_xo': c_xo, 'c_yo': c_yo,
@@ -163,6 +197,7 @@ class RunMonitor:
     def settings(self, complete: bool, **params: Any) -> dict[str, Any]:
         """The run settings a bag carries (recorder.BagRecorder.set_settings)."""
         s = self.summary(complete)
-        keep = ('gait', 'alpha', 'omega', 'T', 'k_phi', 'c_xo', 'c_yo', 'changes', 'links')
+        keep = ('gait', 'alpha', 'omega', 'T', 'k_phi', 'lift_phase', 'lift_windows', 'pattern',
+                'c_xo', 'c_yo', 'changes', 'links')
         return {**{k: s[k] for k in keep if k in s}, 'complete': complete,
                 'energy_reading': self.reading, **params}

@@ -6,6 +6,10 @@ float64 alpha            # winding angle [rad]
 float64 omega            # bending angular frequency v [rad/s]
 float64 t_shape          # spatial frequency T (waves per body length)
 float64 k_phi            # grounding threshold factor
+float64 lift_phase       # lifting pattern: phase offset delta of the lifting wave [rad]
+uint8 lift_windows 1     # lifting pattern: lifting windows per curvature wave m
+                         # (lift_phase 0, lift_windows 1: the paper's criterion of the gait;
+                         # snake_gait_controller.lifting_patterns)
 float64 phase            # v t + phase offset of this step [rad]
 float64[] phi            # n-1 joint angles [rad], joint 1 first
 float64[] phi_dot        # n-1 joint rates [rad/s]

@@ -16,7 +16,9 @@ from typing import Any
 from snake_gait_controller.cli.common import Parser, quiet_broken_pipe, strict_json
 
 COLUMNS = (  # (heading, key, format)
-    ("run", "run", "s"), ("gait", "gait", "s"), ("alpha[rad]", "alpha", ".4g"),
+    ("run", "run", "s"), ("gait", "gait", "s"), ("pattern", "pattern", "s"),
+    ("k_phi", "k_phi", ".4g"), ("lift_phase", "lift_phase", ".4g"),
+    ("lift_windows", "lift_windows", "d"), ("alpha[rad]", "alpha", ".4g"),
     ("omega[rad/s]", "omega", ".4g"), ("T", "T", ".4g"), ("links", "links", "d"),
     ("c_xo", "c_xo", ".4g"), ("c_yo", "c_yo", ".4g"), ("t_end[s]", "t_end", ".4g"),
     ("distance[m]", "distance", ".4g"), ("speed[m/s]", "speed", ".4g"),
@@ -55,7 +57,7 @@ def table_lines(rows: Sequence[dict[str, Any]]) -> list[str]:
     cells = [[h for h, _, _ in COLUMNS]]
     cells += [[_cell(r.get(k), f) for _, k, f in COLUMNS] for r in rows]
     width = [max(len(row[j]) for row in cells) for j in range(len(COLUMNS))]
-    return ["  ".join(c.rjust(w) if j > 1 else c.ljust(w) for j, (c, w) in
+    return ["  ".join(c.rjust(w) if j > 2 else c.ljust(w) for j, (c, w) in
                       enumerate(zip(row, width, strict=True))).rstrip() for row in cells]
 
 
