@@ -287,12 +287,19 @@ def read_bag(bag: str | Path) -> tuple[dict[str, list], dict[str, int]]:
 
 def expected_mask(yt, end_links: str = 'serpenoid'):
     """The grounding mask of step k from its YawTargets: the criteria at the phase of the
-    posture held over the step (its midpoint, YawTargets.phi_hold)."""
+    posture held over the step (its midpoint, YawTargets.phi_hold); the lifting pattern's
+    (lifting_patterns) where the message names one other than the paper's (phase 0, 1 window).
+    """
     from snake_gait_controller.grounding import serpenoid_mask
+    from snake_gait_controller.lifting_patterns import LiftingPattern
 
     psi_mid = yt.phase + 0.5 * yt.omega * yt.dt
-    return serpenoid_mask(psi_mid, yt.alpha, yt.t_shape, len(yt.phi) + 1, yt.gait, yt.k_phi,
-                          end_links)
+    n = len(yt.phi) + 1
+    if (yt.lift_phase, yt.lift_windows) != (0.0, 1) and yt.gait != 'lateral_undulation':
+        pattern = LiftingPattern(yt.k_phi, yt.gait == 'sidewinding', yt.lift_phase,
+                                 int(yt.lift_windows))
+        return pattern.mask(psi_mid, yt.alpha, yt.t_shape, n, end_links)
+    return serpenoid_mask(psi_mid, yt.alpha, yt.t_shape, n, yt.gait, yt.k_phi, end_links)
 
 
 # ---------------------------------------------------------------- load
