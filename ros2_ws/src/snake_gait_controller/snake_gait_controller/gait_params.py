@@ -13,6 +13,7 @@ import math
 
 from snake_sim.parameters import Param, ParameterError, counts_param
 from snake_sim.robot import N_LINKS_RANGE
+from snake_sim.spec import alpha_max
 
 from snake_gait_controller.grounding import END_LINKS, GAITS
 from snake_gait_controller.lifting_patterns import MAX_WINDOWS
@@ -53,7 +54,7 @@ def gait_params() -> list[Param]:
 
 
 def check_gait_values(v: dict) -> None:
-    a_hi = v['links'] / (4.0 * v['T'])
+    a_hi = alpha_max(v['links'], v['T'])
     if not 0.0 < v['alpha'] < a_hi:
         raise ParameterError(f"parameter 'alpha' must be in (0, {a_hi:g}) rad "
                              f"(links/(4T), so that |phi| < pi/2); got {v['alpha']!r}")
