@@ -54,8 +54,8 @@ def graph_params(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float
     return {
         'simulator': {**common, 'c_xo': float(c_xo), 'c_yo': float(c_yo),
                       'wait_for': monitor.lstrip(',')},
-        # sim time only where a node reads its clock: the free-run gait (a sim-time timer) and
-        # the energy monitor (which records /clock anyway). In lockstep the gait is paced by
+        # sim time only where a node reads its clock: the free-run gait (a sim-time timer); the
+        # energy monitor records /clock (raw) and reads no clock. In lockstep the gait is paced by
         # /sim/normal_forces and the torque node never reads a clock: every /clock subscriber
         # is one more delivery (and wake-up) per integration sub-step on the simulator's path.
         'gait': {**common, 'use_sim_time': mode == 'free_run',
@@ -64,7 +64,7 @@ def graph_params(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float
                  'omega': float(omega), 'T': float(T), 'duration': duration},
         'torque': {'links': int(links), 'use_sim_time': False,
                    'wait_for': 'simulator' + monitor},
-        'energy_monitor': {'links': int(links), 'use_sim_time': True,
+        'energy_monitor': {'links': int(links), 'use_sim_time': False,
                            'bag_path': str(bag_path), 'storage': storage,
                            'duration': duration,
                            **({'summary_path': str(summary_path)} if summary_path else {})},

@@ -97,9 +97,10 @@ class TorqueNode(Node):
         if not self.ready or target is None or mask is None or step in self.solved_steps:
             return
         self.solved_steps.add(step)
-        for d in (self.targets, self.masks):  # kept a while: later conflicts are spotted
-            d.prune_below(step - KEEP)
-        self.solved_steps = {s for s in self.solved_steps if s >= step - KEEP}
+        if step % 100 == 0:  # kept KEEP steps at least: later conflicts are spotted
+            for d in (self.targets, self.masks):
+                d.prune_below(step - KEEP)
+            self.solved_steps = {s for s in self.solved_steps if s >= step - KEEP}
         t0 = time.perf_counter()
         eq = self.solver.solve(target.phi_hold, mask.grounded, target.ref[1])
         out = PitchTorques(step=step)

@@ -15,8 +15,13 @@ import numpy as np
 
 from snake_sim.dynamics import as_buffer, base_velocity_at_rest, dynamics_of
 from snake_sim.integrator import rk4_steps
-from snake_sim.kinematics import center_of_mass, link_angles
-from snake_sim.reference import hermite5, taylor
+from snake_sim.kinematics import (
+    center_of_mass,
+    center_of_mass_velocity,
+    link_angles,
+    link_rates,
+)
+from snake_sim.reference import hermite5_stages, taylor
 from snake_sim.robot import Robot
 from snake_sim.tracking import Contact, closed_loop, max_stable_step
 
@@ -59,10 +64,9 @@ class Physics:
         times[0::2] = np.arange(n_sub + 1) * h
         times[1::2] = (np.arange(n_sub) + 0.5) * h
         if end is None:
-            refs = [taylor(start, s) for s in times]
+            refs = np.array([taylor(start, s) for s in times], dtype=float)
         else:
-            refs = [hermite5(start, end, dt, s) for s in times]
-        refs = np.array(refs, dtype=float)  # (stages, 3, n-1)
+            refs = hermite5_stages(start, end, dt, times)  # (stages, 3, n-1)
         index = (2 * np.arange(n_sub)[:, None] + np.array([0, 1, 1, 2])).astype(np.intp)
         k = self.robot.n - 1
         taus = np.empty((n_sub, 4, 1, k))
@@ -81,10 +85,8 @@ class Physics:
         return center_of_mass(y[0], y[1], link_angles(y[2], y[3:n + 2]), self.robot.l)
 
     def cm_velocity(self, y: np.ndarray) -> np.ndarray:
-        """d CM/dt (CM is smooth in q: central difference along q_dot)."""
+        """d CM/dt at y."""
         n2 = self.robot.n + 2
-        q, qd = y[:n2], y[n2:2 * n2]
-        eps = 1e-6 / max(1.0, float(np.max(np.abs(qd))))
-        a = np.concatenate((q + eps * qd, qd))
-        b = np.concatenate((q - eps * qd, qd))
-        return (self.cm(a) - self.cm(b)) / (2 * eps)
+        theta = link_angles(y[2], y[3:n2])
+        theta_dot = link_rates(y[n2 + 2], y[n2 + 3:2 * n2])
+        return center_of_mass_velocity(y[n2], y[n2 + 1], theta, theta_dot, self.robot.l)

@@ -77,7 +77,24 @@ def link_jacobians(theta: np.ndarray, l: float) -> tuple[np.ndarray, np.ndarray]
     return J_x, J_y
 
 
+@lru_cache(maxsize=64)
+def K_mean(n: int) -> np.ndarray:
+    """The column means of K (eq 6): the mean of the link centres of eq 5 is
+    x_h + l K_mean . cos(theta)."""
+    k = K_matrix(n).mean(axis=0)
+    k.setflags(write=False)
+    return k
+
+
 def center_of_mass(x_h: float, y_h: float, theta: np.ndarray, l: float) -> np.ndarray:
-    """CM of the robot: the mean of the link centres (equal link masses)."""
-    x, y = link_positions(x_h, y_h, theta, l)
-    return np.array([x.mean(), y.mean()])
+    """CM of the robot: the mean of the link centres of eq 5 (equal link masses)."""
+    k = K_mean(theta.size)
+    return np.array([x_h + l * (k @ np.cos(theta)), y_h + l * (k @ np.sin(theta))])  # eq 5
+
+
+def center_of_mass_velocity(x_h_dot: float, y_h_dot: float, theta: np.ndarray,
+                            theta_dot: np.ndarray, l: float) -> np.ndarray:
+    """d CM/dt: eq 5 differentiated in time, averaged over the links."""
+    k = K_mean(theta.size)
+    return np.array([x_h_dot - l * (k @ (np.sin(theta) * theta_dot)),
+                     y_h_dot + l * (k @ (np.cos(theta) * theta_dot))])  # eq 5, d/dt

@@ -23,17 +23,27 @@ BASIS = np.array([
 _K = np.arange(6)
 
 
-def hermite5(start: Reference, end: Reference, dt: float, s: float) -> Reference:
-    """(phi, phi_dot, phi_ddot) at time s in [0, dt] on the curve from ``start`` to ``end``."""
-    x = s / dt
-    powers = x ** _K  # 1, x, ..., x^5
-    d1 = np.concatenate(([0.0], _K[1:] * powers[:-1]))  # d/dx
-    d2 = np.concatenate(([0.0, 0.0], _K[2:] * (_K[2:] - 1) * powers[:-2]))  # d2/dx2
+def hermite5_stages(start: Reference, end: Reference, dt: float, s: np.ndarray) -> np.ndarray:
+    """(phi, phi_dot, phi_ddot) at the times s (m,) in [0, dt] on the curve from ``start`` to
+    ``end``: an array (m, 3, n-1)."""
+    x = np.asarray(s, dtype=float)[:, None] / dt
+    powers = x ** _K  # (m, 6): 1, x, ..., x^5
+    zeros = np.zeros_like(x)
+    d1 = np.concatenate((zeros, _K[1:] * powers[:, :-1]), axis=1)  # d/dx
+    d2 = np.concatenate((zeros, zeros, _K[2:] * (_K[2:] - 1) * powers[:, :-2]), axis=1)
     (p0, v0, a0), (p1, v1, a1) = start, end
     coeff = np.stack((p0, dt * v0, dt * dt * a0, p1, dt * v1, dt * dt * a1))
-    h = BASIS @ np.stack((powers, d1, d2), axis=1)  # (6 basis, 3 derivative orders)
-    phi, phi_dot, phi_ddot = h.T @ coeff
-    return phi, phi_dot / dt, phi_ddot / dt**2
+    h = np.stack((powers, d1, d2), axis=1) @ BASIS.T  # (m, 3 derivative orders, 6 basis)
+    out = h @ coeff  # (m, 3, n-1)
+    out[:, 1] /= dt
+    out[:, 2] /= dt * dt
+    return out
+
+
+def hermite5(start: Reference, end: Reference, dt: float, s: float) -> Reference:
+    """(phi, phi_dot, phi_ddot) at time s in [0, dt] on the curve from ``start`` to ``end``."""
+    phi, phi_dot, phi_ddot = hermite5_stages(start, end, dt, np.array([s]))[0]
+    return phi, phi_dot, phi_ddot
 
 
 def taylor(start: Reference, s: float) -> Reference:
