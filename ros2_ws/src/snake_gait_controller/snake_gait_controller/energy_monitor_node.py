@@ -1,7 +1,8 @@
 """Energy monitor: feeds a run_monitor.RunMonitor (eqs 41-42, 56), publishes /energy/state per
-joint state, records every topic, raw, with the run settings to ``bag_path``. At the run's end
-(``duration`` or ``periods``) it waits ``drain_time`` wall s, writes the summary (default
-summary.json beside the bag), closes the bag, exits 0; SIGINT/SIGTERM: "complete": false."""
+joint state and records every topic, raw, with the run settings to ``bag_path``. At the end of
+the run (``duration`` or ``periods``) it waits ``drain_time`` wall seconds, writes the summary
+(default summary.json beside the bag), closes the bag and exits 0. SIGINT/SIGTERM close the bag
+with "complete": false."""
 
 from __future__ import annotations
 
@@ -34,7 +35,7 @@ from snake_gait_controller.run_monitor import GaitSegment, RunMonitor, write_jso
 
 
 class EnergyMonitorNode(Node):
-    """Feeds a RunMonitor, publishes /energy/state, records the bag; spun in 5 ms batches."""
+    """Feeds a RunMonitor, publishes /energy/state, records the bag."""
     def __init__(self) -> None:
         super().__init__('energy_monitor')
         v = self.values = declare_parameters(self, monitor_params())
@@ -50,7 +51,7 @@ class EnergyMonitorNode(Node):
         self.summary_path, self.drain_on_stop = Path(path) if path else None, v['drain_time']
         self.wall, self.msg, self.logs = [None, None], EnergyState(), topic_loggers(self, TOPICS)
         self.write_summary(complete=False)  # a run cut short, however, never reads as complete
-        self.events_executor_safe, self.poll_period, self.callbacks = True, 0.005, 0  # runner
+        self.events_executor_safe = True  # one wall (steady) timer, no sim-time timer
         self.pub = counted_publisher(self, EnergyState, ENERGY_TOPIC, RELIABLE)
         handlers = {'/sim/joint_states': self.on_joint_states, '/sim/cm_odom': self.on_cm,
                     '/gait/yaw_targets': self.on_targets, '/sim/normal_forces': self.on_forces}
@@ -63,7 +64,6 @@ class EnergyMonitorNode(Node):
 
     def _recorder(self, topic: str, type_name: str, handler):
         def callback(data: bytes) -> None:
-            self.callbacks += 1
             if self.bag is not None:
                 self.bag.write(topic, type_name, data, time.time_ns())
             if handler is not None:

@@ -94,17 +94,6 @@ def use_events_executor(node) -> bool:
     return bool(getattr(node, 'events_executor_safe', False))
 
 
-def _spin_batch(executor, node) -> None:
-    """Sleep ``node.poll_period`` s, then run every callback queued meanwhile (until a pass of
-    the executor runs none of the node's counted callbacks, ``node.callbacks``)."""
-    time.sleep(node.poll_period)
-    while True:
-        before = node.callbacks
-        executor.spin_once(timeout_sec=0)
-        if node.callbacks == before:
-            return
-
-
 def run_node(node_factory, args=None) -> int:
     """Jazzy main(): init, build the node, spin an executor, clean up.
 
@@ -114,9 +103,6 @@ def run_node(node_factory, args=None) -> int:
     (raise SystemExit is avoided inside callbacks); returns the node's exit code (default 0).
     A node that sets ``node.interrupted`` (its own signal handler) is spun ``node.drain_on_stop``
     seconds more, to take the messages delivered before the signal (a recorder keeps them).
-    A node off the command path that sets ``poll_period`` (and counts its callbacks in
-    ``node.callbacks``; the energy monitor) is spun in batches (:func:`_spin_batch`): one wake-up
-    of its thread per batch instead of one per message, about half the CPU per message taken.
     On the way out (end of run, SIGINT, SIGTERM) the publish counts go to ``counts_path``.
     """
     rclpy.init(args=args)
@@ -151,13 +137,9 @@ def run_node(node_factory, args=None) -> int:
             profiler = cProfile.Profile()
             profiler.enable()
         try:
-            batched = getattr(node, 'poll_period', 0.0) > 0.0
             while (rclpy.ok() and stop['signal'] is None
                    and not getattr(node, 'stop_requested', False)):
-                if batched:
-                    _spin_batch(executor, node)
-                else:
-                    executor.spin_once(timeout_sec=0.1)
+                executor.spin_once(timeout_sec=0.1)
             if getattr(node, 'interrupted', False):  # take what was delivered before the signal
                 deadline = time.monotonic() + getattr(node, 'drain_on_stop', 0.0)
                 while rclpy.ok() and time.monotonic() < deadline:
