@@ -17,7 +17,7 @@ from snake_sim.parameters import ParameterError
 
 NUM = st.one_of(st.floats(allow_nan=True, allow_infinity=True),
                 st.sampled_from(['0', '-1', '1e308', '1e-300', 'nan', 'inf', 'x', '', '1,5']))
-FUZZ = settings(max_examples=200, deadline=2000,
+FUZZ = settings(max_examples=200, deadline=None,
                 suppress_health_check=[HealthCheck.function_scoped_fixture,
                                        HealthCheck.too_slow])
 

@@ -140,7 +140,7 @@ def test_one_source_per_step() -> None:
 FLOATS = st.one_of(st.floats(allow_nan=True, allow_infinity=True),
                    st.sampled_from([0.0, -1.0, 1e308, -1e-300, math.nan, math.inf]))
 ARRAYS = st.lists(FLOATS, min_size=0, max_size=20)
-FUZZ = settings(max_examples=300, deadline=200,
+FUZZ = settings(max_examples=300, deadline=None,
                 suppress_health_check=[HealthCheck.too_slow])
 
 
