@@ -6,6 +6,7 @@ Every verdict is computed from the table through ``fronts.analyse``; only the pa
 
 from __future__ import annotations
 
+import concurrent.futures as cf
 import math
 import os
 from collections.abc import Mapping, Sequence
@@ -25,6 +26,7 @@ from snake_gait_controller.study.fronts import (
     summary_lines,
 )
 from snake_gait_controller.study.reading_report import has_energy_terms, reading_section
+from snake_gait_controller.study.sweep import worker_init
 from snake_gait_controller.study.where_we_differ import (
     density_section,
     end_links_section,
@@ -242,11 +244,23 @@ def write_results_report(table: str | os.PathLike[str] | Rows, out_md: str | os.
     conventions); returns the claims, each with its verdict under the ``joint`` reading and,
     computed from the same rows, under ``motor`` (``ours_motor``, ``verdict_motor``)."""
     rows = load_table(table) if isinstance(table, (str, os.PathLike)) else table
+    with cf.ProcessPoolExecutor(max_workers=2, initializer=worker_init,
+                                initargs=(os.getpid(),)) as pool:  # the figures, meanwhile
+        return _write(rows, table, pool, out_md, fig_dir, fmt, dense, end_links)
+
+
+def _write(rows: Rows, table: str | os.PathLike[str] | Rows, pool: cf.Executor,
+           out_md: str | os.PathLike[str], fig_dir: str | os.PathLike[str], fmt: str,
+           dense: str | os.PathLike[str] | None,
+           end_links: Mapping[str, str | os.PathLike[str]] | None) -> list[Claim]:
+    """write_results_report's work, the two readings' figures drawn in ``pool``."""
     an = analyse(rows)
-    figs = plot_all(rows, fig_dir, fmt, analysis=an)
+    figs_job = pool.submit(plot_all, rows, fig_dir, fmt, analysis=an)
     claims = evaluate_claims(an)
     motor_rows = under_reading(rows, "motor") if has_energy_terms(rows) else None
     an_m = analyse(motor_rows) if motor_rows else None
+    motor_job = (pool.submit(plot_all, motor_rows, fig_dir, fmt, analysis=an_m,
+                             suffix="_motor") if an_m is not None else None)
     for c, m in zip(claims, evaluate_claims(an_m) if an_m else [None] * len(claims),
                     strict=True):
         c["ours_motor"] = m["ours"] if m else "-"
@@ -287,17 +301,16 @@ def write_results_report(table: str | os.PathLike[str] | Rows, out_md: str | os.
               f"{MIN_BAND_DECADES:g} decades, where fronts interleave at the samples' "
               "resolution, go to their neighbours); *crossings in the overlap* are where the "
               "two curves intersect inside their common speed range.", ""]
-    if an_m is not None:
-        motor_figs = plot_all(motor_rows, fig_dir, fmt, analysis=an_m, suffix="_motor")
+    diff = differences(rows, dense_rows, {k: load_table(v) for k, v in (end_links or {}).items()})
+    if motor_job is not None:
         an_md = (analyse(motor_rows + under_reading(dense_rows, "motor"))
                  if dense_rows and has_energy_terms(dense_rows) else None)
         lines += reading_section(an, an_m, claims, rows, an_md,
                                  {k: os.path.relpath(v, md.parent) for k, v in
-                                  motor_figs.items()})
-    lines += differences(rows, dense_rows,
-                         {k: load_table(v) for k, v in (end_links or {}).items()})
+                                  motor_job.result().items()})
+    lines += diff
     lines += ["## Figures", ""]
-    for name, path in figs.items():
+    for name, path in figs_job.result().items():
         rel = os.path.relpath(path, md.parent)
         lines += [f"![{name}]({rel})", ""]
     lines += ["## Per-environment summary", "", "```", *summary_lines(an), "```", ""]

@@ -244,7 +244,7 @@ def _chunks(cases: list[dict[str, Any]], size: int) -> list[list[dict[str, Any]]
 PR_SET_PDEATHSIG = 1
 
 
-def _worker_init(parent: int) -> None:
+def worker_init(parent: int) -> None:
     """A local worker dies with its sweep, however the sweep ends, and leaves Ctrl-C to it."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     with contextlib.suppress(OSError, AttributeError):
@@ -308,7 +308,7 @@ def _run_locked(cases: Sequence[Mapping[str, Any]], table: CsvTable,
         if scheduler is not None:
             executor, closer = dask_executor(scheduler)
         else:
-            pool = cf.ProcessPoolExecutor(max_workers=nw, initializer=_worker_init,
+            pool = cf.ProcessPoolExecutor(max_workers=nw, initializer=worker_init,
                                           initargs=(os.getpid(),))
             executor, closer = pool, pool.shutdown
     from tqdm import tqdm
