@@ -37,10 +37,9 @@ class TorqueNode(Node):
 
     def __init__(self) -> None:
         super().__init__('torque')
-        v = declare_parameters(self, [*robot_params(), counts_param(), Param(
+        v = self.values = declare_parameters(self, [*robot_params(), counts_param(), Param(
             'wait_for', '', 'comma-separated nodes that must subscribe to (and match) '
             '/torque/pitch_torques before any goes out (then all waiting ones go out)')])
-        self.wait_for = node_names(v['wait_for'])
         self.robot = r = Robot(n=v['links'], m=v['mass'], l=v['half_length'])
         self.solver = EquilibriumSolver(r.n, r.m, r.l, r.g)
         self.events_executor_safe = True  # no timers
@@ -51,14 +50,16 @@ class TorqueNode(Node):
         self.targets = StepCommands('/gait/yaw_targets')
         self.masks = StepCommands('/gait/grounding_mask')
         self.solved_steps: set[int] = set()
-        self.exit_code, self.ready = 0, not self.wait_for
+        self.exit_code, self.ready = 0, not node_names(v['wait_for'])
         if not self.ready:
             self._discovery = self.create_timer(0.02, self.try_start, clock=Clock(
                 clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f'torque solver n={r.n} m={r.m} l={r.l}')
 
     def try_start(self) -> None:
-        if missing_subscribers(self, {'/torque/pitch_torques': self.pub}, self.wait_for):
+        # read here, so a run-time change counts until the gate opens (as in the gait node)
+        if missing_subscribers(self, {'/torque/pitch_torques': self.pub},
+                               node_names(self.values['wait_for'])):
             return
         self._discovery.cancel()
         self.ready = True
