@@ -38,7 +38,6 @@ class SimulatorNode(Node):
         self.robot = Robot(n=v['links'], m=v['mass'], l=v['half_length'])
         self.physics = Physics(self.robot, 0.0, 0.0, v['k_p'], v['k_d'], v['integration_step'])
         self._apply_env()
-        self.add_post_set_parameters_callback(lambda params: self._apply_env())
         self.events_executor_safe = True  # wall timers only
         self.out = StatePublisher(self, self.physics)
         self.sim = Stepper(self.physics, v, self.out, self.get_logger(), topic_loggers(
@@ -49,12 +48,12 @@ class SimulatorNode(Node):
                                  COMMAND_QOS)
         self.create_service(Trigger, '/sim/reset', self.on_reset)
         self.state_matched, self.started = False, time.monotonic()
-        wall = Clock(clock_type=ClockType.STEADY_TIME)
+        wall, self._tick = Clock(clock_type=ClockType.STEADY_TIME), None
         if v['mode'] == 'lockstep':
             self._watchdog = self.create_timer(0.02, self.on_watchdog, clock=wall)
         else:
-            self.create_timer(v['control_period'] / v['real_time_factor'], self.on_tick,
-                              clock=wall)
+            self._tick = self.create_timer(self._tick_period(), self.on_tick, clock=wall)
+        self.add_post_set_parameters_callback(self._on_params_set)
         self.sim.status('ok', 'waiting for the first yaw targets')
         self.get_logger().info(
             f"simulator n={self.robot.n} c_xo={self.physics.c_xo} c_yo={self.physics.c_yo} "
@@ -68,6 +67,17 @@ class SimulatorNode(Node):
         v, p = self.values, self.physics
         p.c_xo, p.c_yo = ENVIRONMENTS[v['env']] if v['env'] else (v['c_xo'], v['c_yo'])
         p.k_p, p.k_d, p.h_max = v['k_p'], v['k_d'], v['integration_step']
+
+    def _tick_period(self) -> float:
+        """Free-run: wall seconds per control step."""
+        return self.values['control_period'] / self.values['real_time_factor']
+
+    def _on_params_set(self, params) -> None:
+        """A run-time change into the copies: physics, the stepper's max_ahead, the tick."""
+        self._apply_env()
+        self.sim.cmd.max_ahead = self.values['max_ahead']
+        if self._tick is not None:
+            self._tick.timer_period_ns = int(self._tick_period() * 1e9)  # as create_timer
 
     def _ready(self) -> bool:
         """True once every node of ``wait_for`` subscribes to (and matched) every state topic."""

@@ -1,0 +1,118 @@
+"""The gait node in this process (rclpy, a private domain): its parameter table, the messages of
+each step (the generator's, field by field), the wait_for gate, the pacing on
+/sim/normal_forces (a step never published is dropped), run-time changes (refused across
+parameters, or taken from the next unpublished step on) and a bad start-up parameter."""
+
+from __future__ import annotations
+
+import pytest
+from _gait_messages import gait_values, generator, step_messages
+from _node_harness import Harness, check_table, counting, private_domain, run_main
+from snake_gait_controller import gait_node
+from snake_gait_controller.gait_node import PROGRESS_QOS, GaitNode
+from snake_gait_controller.gait_params import gait_params
+from snake_msgs.msg import GroundingMask, NormalForces, YawTargets
+from snake_sim.qos import COMMAND_QOS
+
+pytestmark = pytest.mark.ros
+LOOKAHEAD = 2
+FREE = {'wait_for': '', 'lookahead': LOOKAHEAD}  # starts at once
+
+
+@pytest.fixture(scope='module', autouse=True)
+def domain():
+    with private_domain() as d:
+        yield d
+
+
+def _listen(h: Harness) -> tuple[list, list]:
+    return (h.listen('/gait/yaw_targets', YawTargets, COMMAND_QOS),
+            h.listen('/gait/grounding_mask', GroundingMask, COMMAND_QOS))
+
+
+def _wait_steps(h: Harness, yts: list, masks: list, count: int) -> None:
+    h.spin_until(lambda: len(yts) >= count and len(masks) >= count, f'{count} steps')
+
+
+def test_declares_its_parameter_table() -> None:
+    with Harness(GaitNode, FREE) as h:
+        check_table(h.node, gait_params())
+
+
+def test_each_step_is_the_generator_step_and_paced_by_the_simulator() -> None:
+    gen = generator(**FREE)
+    with Harness(counting(GaitNode, 'on_progress'), FREE) as h:
+        yts, masks = _listen(h)
+        _wait_steps(h, yts, masks, LOOKAHEAD + 1)  # steps 0..lookahead at once
+        expected = [step_messages(gen.next()) for _ in range(LOOKAHEAD + 2)]
+        assert yts == [y for y, _ in expected[:LOOKAHEAD + 1]]
+        assert masks == [m for _, m in expected[:LOOKAHEAD + 1]]
+        progress = h.publisher('/sim/normal_forces', NormalForces, PROGRESS_QOS)
+        progress.publish(NormalForces(step=LOOKAHEAD + 3))  # never published: not the simulator's
+        h.spin_for_calls('on_progress', 1)
+        assert h.node.progress == -1 and len(yts) == LOOKAHEAD + 1
+        assert h.node.publish_counts == {'/gait/yaw_targets': LOOKAHEAD + 1,
+                                         '/gait/grounding_mask': LOOKAHEAD + 1}
+        progress.publish(NormalForces(step=0))  # the simulator did step 0: one more goes out
+        _wait_steps(h, yts, masks, LOOKAHEAD + 2)
+        h.spin_for_calls('on_progress', 2)
+        assert h.node.progress == 0
+        assert (yts[-1], masks[-1]) == expected[-1] and len(yts) == LOOKAHEAD + 2
+
+
+def test_a_batch_goes_out_once_due() -> None:
+    params = {**FREE, 'publish_batch': 2}
+    with Harness(counting(GaitNode, 'on_progress'), params) as h:
+        yts, masks = _listen(h)
+        _wait_steps(h, yts, masks, LOOKAHEAD + 1)
+        progress = h.publisher('/sim/normal_forces', NormalForces, PROGRESS_QOS)
+        progress.publish(NormalForces(step=0))  # step 3 due: one, less than the batch
+        h.spin_for_calls('on_progress', 1)
+        assert len(yts) == LOOKAHEAD + 1
+        progress.publish(NormalForces(step=1))  # steps 3 and 4 due: out together
+        _wait_steps(h, yts, masks, LOOKAHEAD + 3)
+        assert [y.step for y in yts] == list(range(LOOKAHEAD + 3))
+
+
+def test_run_time_changes_count_from_the_next_unpublished_step() -> None:
+    gen = generator(**FREE)
+    with Harness(GaitNode, FREE) as h:
+        yts, masks = _listen(h)
+        _wait_steps(h, yts, masks, LOOKAHEAD + 1)
+        # T 4 makes links/(4T) = 1: alpha 1.0 breaks the cross-parameter bound
+        (res,) = h.set(T=4.0)
+        assert not res.successful and "'alpha'" in res.reason and '(0, 1)' in res.reason
+        assert h.value('T') == 2.0 and h.node.values['T'] == 2.0
+        assert all(r.successful for r in h.set(omega=3.0, gait='sinus_lifting', lookahead=4))
+        for _ in range(LOOKAHEAD + 1):
+            gen.next()
+        gen.update(gait_values(**FREE, omega=3.0, gait='sinus_lifting'))
+        expected = [step_messages(gen.next()) for _ in range(4)]
+        progress = h.publisher('/sim/normal_forces', NormalForces, PROGRESS_QOS)
+        progress.publish(NormalForces(step=0))  # lookahead 4 now: steps 3..5 go out
+        _wait_steps(h, yts, masks, 6)
+        assert [y.step for y in yts] == list(range(6))
+        assert {y.omega for y in yts[:3]} == {5.0} and {y.t_shape for y in yts} == {2.0}
+        assert [(y, m) for y, m in zip(yts[3:], masks[3:], strict=True)] == expected[:3]
+        assert {m.gait for m in masks[3:]} == {'sinus_lifting'}
+
+
+def test_the_first_step_waits_for_the_wait_for_nodes() -> None:
+    node = counting(GaitNode, 'try_start')
+    with Harness(node, {'wait_for': 'simulator,torque'}, peer='torque') as h:
+        yts, masks = _listen(h)  # the torque node is there, the simulator is not
+        h.spin_for_calls('try_start', h.node.calls['try_start'] + 2)
+        assert not h.node.started and not yts and not masks
+        (res,) = h.set(wait_for='torque')
+        assert res.successful
+        _wait_steps(h, yts, masks, 1)
+        assert h.node.started and yts[0].step == 0
+
+
+def test_bad_start_parameter_is_one_line_and_exit_2(capfd) -> None:
+    # each value in its own range; together past alpha < links/(4T) = 16/(4*4)
+    assert run_main(gait_node.main, {'T': 4.0}) == 2
+    err = capfd.readouterr().err
+    lines = [ln for ln in err.splitlines() if 'alpha' in ln]
+    assert len(lines) == 1 and lines[0].startswith('error: ') and '(0, 1)' in lines[0], err
+    assert 'Traceback' not in err
