@@ -39,16 +39,14 @@ class EnergyMonitorNode(Node):
     def __init__(self) -> None:
         super().__init__('energy_monitor')
         v = self.values = declare_parameters(self, monitor_params())
-        self.run, self.bag = RunMonitor(v['links'], v['energy_reading'], v['duration'],
-                                        v['periods']), None
-        if v['bag_path']:
-            try:
-                self.bag = BagRecorder(v['bag_path'], v['storage'])
-            except (FileExistsError, FileNotFoundError, ValueError) as exc:
-                raise ParameterError(f"parameter 'bag_path': {exc}") from None
+        self.run = RunMonitor(v['links'], v['energy_reading'], v['duration'], v['periods'])
+        try:
+            self.bag = BagRecorder(v['bag_path'], v['storage']) if v['bag_path'] else None
+        except (FileExistsError, FileNotFoundError, ValueError) as exc:
+            raise ParameterError(f"parameter 'bag_path': {exc}") from None
         path = v['summary_path'] or (v['bag_path'] and
                                      str(Path(v['bag_path']).resolve().parent / 'summary.json'))
-        self.summary_path, self.drain_on_stop = Path(path) if path else None, v['drain_time']
+        self.summary_path = Path(path) if path else None
         self.wall, self.msg, self.logs = [None, None], EnergyState(), topic_loggers(self, TOPICS)
         self.write_summary(complete=False)  # a run cut short, however, never reads as complete
         self.events_executor_safe = True  # one wall (steady) timer, no sim-time timer
@@ -133,6 +131,7 @@ class EnergyMonitorNode(Node):
 
     def _on_signal(self, signum, frame) -> None:  # flags only: close() closes the bag
         self.interrupted = self.stop_requested = True
+        self.drain_on_stop = self.values['drain_time']  # run_node's drain: drain_time as set now
 
     def close(self) -> None:
         """Close the bag (idempotent); after a signal also write the partial summary."""
