@@ -19,7 +19,7 @@ from collections.abc import Callable, Iterator
 from typing import Any
 
 LIMIT = 30.0  # [s] generous bound of every wait (discovery on a loaded machine)
-RCLPY_PARAMS = {'use_sim_time', 'start_type_description_service'}  # declared by rclpy itself
+RCLPY_PARAMS = {'use_sim_time', 'start_type_description_service'}  # rclpy's own (Jazzy)
 _ENV = ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE', 'ROS_LOCALHOST_ONLY')
 
 
@@ -89,8 +89,13 @@ def counting(cls: type, *methods: str) -> type:
 
 def run_main(main: Callable, params: dict[str, Any]) -> int:
     """A node's ``main()`` in this process with ``params`` as --ros-args overrides."""
+    from rclpy.signals import uninstall_signal_handlers
+
     with kept_signal_handlers():
-        return main(ros_args(params))
+        try:
+            return main(ros_args(params))
+        finally:  # run_node's rclpy.init installed rclpy's handlers; try_shutdown leaves them
+            uninstall_signal_handlers()
 
 
 class Harness:
@@ -192,9 +197,10 @@ def check_table(node, table: list, extra: tuple = ()) -> None:
     from rcl_interfaces.msg import ParameterType
     from rclpy.parameter import Parameter
 
-    declared = set(node._parameters)
-    want = {p.name for p in table} | RCLPY_PARAMS | set(extra)
-    assert declared == want, (sorted(declared - want), sorted(want - declared))
+    declared = set(node.list_parameters([], 0).names)  # depth 0: every name
+    want = {p.name for p in table} | set(extra)
+    assert want <= declared and declared - want <= RCLPY_PARAMS, (
+        sorted(declared - want - RCLPY_PARAMS), sorted(want - declared))
     for p in table:
         d = node.describe_parameter(p.name)
         assert d.description.startswith(p.description) and p.allowed() in d.description, \
