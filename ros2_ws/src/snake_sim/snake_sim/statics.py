@@ -24,11 +24,12 @@ from functools import lru_cache
 import numpy as np
 
 from snake_sim.dynamics import as_buffer
-from snake_sim.statics_kkt import ReducedEquilibrium, active_step, residual
+from snake_sim.statics_kkt import ChainEquilibrium, active_step, residual, walk
 from snake_sim.statics_osqp import CM_REASON, OsqpEquilibrium
 
 # The common case (KKT from the last active set, or active-set steps) runs compiled in
-# statics_kkt.py; scipy and OSQP serve the rare robust paths and are imported only there.
+# statics_kkt.py, O(n) per solve; the rare robust paths (SVD, LDP, OSQP) form the reduced
+# matrices, O(n^2), and import scipy and OSQP only there.
 
 _HALF_PI = 0.5 * np.pi
 DEGENERATE_STEP = 1e-7  # relative shape step off an isolated degenerate shape
@@ -128,9 +129,8 @@ class EquilibriumSolver:
         self._tol_p = 1e-12 * max(1.0, n * self.mg)
         self._tol_res = 1e-9 * max(1.0, n * self.mg / 1e3)
         self._active = np.zeros(n, dtype=bool)  # grounded links with p = 0 last time
-        self._fast = ReducedEquilibrium(n, self.l, self.mg, self._tol_p, self._tol_res)
-        arrays = self._fast.arrays
-        self._N, self._F, self._K, self._tail = (arrays[k] for k in ("N", "F", "K", "tail"))
+        self._fast = ChainEquilibrium(n, self.l, self.mg, self._tol_p, self._tol_res)
+        self._mats: tuple[np.ndarray, ...] | None = None  # N, F, K, tail of the last _reduce
         self._qp: OsqpEquilibrium | None = None  # the OSQP fallback, set up on first use
 
     def _fast_result(self) -> Equilibrium:
@@ -139,12 +139,29 @@ class EquilibriumSolver:
                            a["n_roll"].copy(), a["f"].copy())
 
     def _reduce(self, phi: np.ndarray) -> None:
-        """n_roll = N tau, f = F tau, p = m g e - K tau, and the two tail rows (in _fast)."""
+        """The shape's cos, sin and row norms (in _fast); the matrices on demand."""
         self._fast.reduce(phi)
+        self._mats = None
+
+    def _matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """N, F, K and the two tail rows of the shape of the last _reduce: n_roll = N tau,
+        f = F tau, p = m g e - K tau, the tail link's rows c and b (eqs 34-40 reduced), as
+        eq 33 walked for each unit tau. O(n^2): only the rare paths use them."""
+        if self._mats is None:
+            a, k = self._fast.arrays, self.n - 1
+            N, F, K, tail = (np.empty(shape) for shape in ((k, k), (k, k), (self.n, k), (2, k)))
+            unit, p = np.zeros(k), np.empty(self.n)
+            for j in range(k):
+                unit[:] = 0.0
+                unit[j] = 1.0
+                walk(a["c"], a["s"], unit, 0.0, self.l, N[:, j], F[:, j], p, tail[:, j])
+                K[:, j] = -p
+            self._mats = N, F, K, tail
+        return self._mats
 
     def _min_norm(self, C: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Minimum-norm tau with C tau = d, and nu with tau = C^T nu, by SVD: for the systems
-        ReducedEquilibrium.kkt hands back, rank-deficient (a degenerate shape) or with more
+        ChainEquilibrium.kkt hands back, rank-deficient (a degenerate shape) or with more
         rows than columns (least squares)."""
         self._rank_deficient = C.shape[0] <= C.shape[1]
         U, sv, Vt = np.linalg.svd(C, full_matrices=False)
@@ -160,17 +177,18 @@ class EquilibriumSolver:
                     fast.worst_d)
         zero = ~grounded | active
         E = np.flatnonzero(zero)
-        tail = self._tail[np.abs(self._tail).max(axis=1) > 0]  # roll row vanishes at phi = 0
-        C = np.vstack((tail, self._K[E]))
+        N, F, K, tail = self._matrices()
+        tail = tail[np.abs(tail).max(axis=1) > 0]  # roll row vanishes at phi = 0
+        C = np.vstack((tail, K[E]))
         d = np.concatenate((np.zeros(tail.shape[0]), np.full(E.size, self.mg)))
         norms = np.linalg.norm(C, axis=1)
         norms[norms == 0] = 1.0
         C, d = C / norms[:, None], d / norms
         tau, nu = self._min_norm(C, d)
-        p = self.mg - self._K @ tau
+        p = self.mg - K @ tau
         p_free = np.where(zero, np.inf, p)
         p[zero] = 0.0
-        n_roll, f = self._N @ tau, self._F @ tau
+        n_roll, f = N @ tau, F @ tau
         res = _residual(c, s, grounded, n_roll, tau, f, p, self.mg, self.l)
         ok_r = res <= self._tol_res
         # multiplier of p_k >= 0 (active grounded k) is -nu_k / norm_k: must be >= 0
@@ -192,7 +210,7 @@ class EquilibriumSolver:
     def _refine(self, c, s, grounded, active) -> Equilibrium | None:
         """Active-set steps from a guess; None when KKT cannot be met in a few steps. The first
         step keeps the guess: the last active set usually still holds along a motion. The
-        steps run compiled (ReducedEquilibrium.refine) until one needs the SVD; then here."""
+        steps run compiled (ChainEquilibrium.refine) until one needs the SVD; then here."""
         active = active & grounded
         steps = max(8, self.n)  # each step changes one link; KKT stops it
         code = self._fast.refine(grounded.view(np.uint8), active.view(np.uint8), steps)
@@ -247,6 +265,7 @@ class EquilibriumSolver:
             _check_range(phi)
         grounded = as_buffer(grounded, bool)
         g8 = grounded.view(np.uint8)
+        self._mats = None  # the compiled rows reduce shapes of their own
         enough = np.count_nonzero(grounded) >= 3
         steps = max(8, self.n)  # each step changes one link; KKT stops it
         i = 0
@@ -289,7 +308,8 @@ class EquilibriumSolver:
         solved as NNLS (Lawson & Hanson, ch. 23); a zero NNLS residual is a Farkas certificate.
         """
         lifted = np.flatnonzero(~grounded)
-        C = np.vstack((self._tail, self._K[lifted]))
+        _, _, K, tail = self._matrices()
+        C = np.vstack((tail, K[lifted]))
         d = np.concatenate((np.zeros(2), np.full(lifted.size, self.mg)))
         norms = np.linalg.norm(C, axis=1)
         norms[norms < 1e-300] = 1.0
@@ -299,7 +319,7 @@ class EquilibriumSolver:
         tau0 = Vt[:r].T @ ((U[:, :r].T @ d) / sv[:r])
         if np.abs(C @ tau0 - d).max() > 1e-9 * max(1.0, np.abs(d).max()):
             return "equations (34)-(36) have no solution for this shape and lifted set"
-        KG = self._K[grounded]
+        KG = K[grounded]
         G = -KG @ Vt[r:].T  # p >= 0  <=>  G y >= h
         h = KG @ tau0 - self.mg
         scale = np.linalg.norm(KG, axis=1) * self.mg * self.l
@@ -354,13 +374,7 @@ def normal_forces_from_pitch_torques(
     if tau.shape != phi.shape or not np.all(np.isfinite(tau)):
         raise ValueError(f"tau_hat must be finite with shape {phi.shape}, got {tau.shape}")
     c, s = np.cos(phi), np.sin(phi)
-    k = phi.size
-    n_roll, f = np.empty(k), np.empty(k)
-    n_prev = f_prev = tau_prev = s_prev = c_prev = 0.0
-    for i in range(k):  # link i + 1
-        n_roll[i] = c_prev * n_prev + s[i] * tau[i]  # eq 33c
-        f[i] = (s_prev * n_prev + c[i] * tau[i] - tau_prev) / l - f_prev  # eq 33b
-        n_prev, f_prev, tau_prev, s_prev, c_prev = n_roll[i], f[i], tau[i], s[i], c[i]
-    p = m * g - np.diff(np.concatenate(([0.0], f, [0.0])))  # eq 33a: p_i = m g - f_i + f_{i-1}
+    n_roll, f, p = np.empty(phi.size), np.empty(phi.size), np.empty(phi.size + 1)
+    walk(c, s, as_buffer(tau), float(m * g), float(l), n_roll, f, p, np.empty(2))  # eq 33
     residual = _residual(c, s, grounded, n_roll, tau, f, p, m * g, l)  # lifted p count here
     return np.where(grounded, p, 0.0), residual
