@@ -131,6 +131,7 @@ class EquilibriumSolver:
         self._active = np.zeros(n, dtype=bool)  # grounded links with p = 0 last time
         self._fast = ChainEquilibrium(n, self.l, self.mg, self._tol_p, self._tol_res)
         self._mats: tuple[np.ndarray, ...] | None = None  # N, F, K, tail of the last _reduce
+        self._mask: np.ndarray | None = None  # the mask of the last solve_path
         self._qp: OsqpEquilibrium | None = None  # the OSQP fallback, set up on first use
 
     def _fast_result(self) -> Equilibrium:
@@ -266,6 +267,9 @@ class EquilibriumSolver:
         grounded = as_buffer(grounded, bool)
         g8 = grounded.view(np.uint8)
         self._mats = None  # the compiled rows reduce shapes of their own
+        if self._mask is not None and not np.array_equal(grounded, self._mask):
+            self._active = _shifted(self._active, self._mask, grounded)
+        self._mask = grounded.copy()
         enough = np.count_nonzero(grounded) >= 3
         steps = max(8, self.n)  # each step changes one link; KKT stops it
         i = 0
@@ -346,6 +350,23 @@ class EquilibriumSolver:
             if out is not None:
                 return out
         raise AssertionError("OsqpEquilibrium.guesses ends with a reason")  # pragma: no cover
+
+
+def _shift(a: np.ndarray, s: int) -> np.ndarray:
+    """a moved s links towards the tail (False where nothing moves in)."""
+    out = np.zeros_like(a)
+    if s >= 0:
+        out[s:] = a[:a.size - s]
+    else:
+        out[:s] = a[-s:]
+    return out
+
+
+def _shifted(active: np.ndarray, old: np.ndarray, new: np.ndarray) -> np.ndarray:
+    """A guess of the active set under a new mask: the serpenoid's pattern travels along the
+    body, so where the new mask is the old one moved by a link, the active set moves too."""
+    best = min((-1, 0, 1), key=lambda s: (np.count_nonzero(_shift(old, s) != new), abs(s)))
+    return _shift(active, best) & new
 
 
 @lru_cache(maxsize=64)

@@ -10,7 +10,8 @@ import numpy as np
 from cython.cimports.libc.math import cos, fabs, sin, sqrt
 
 COMPILED: bool = cython.compiled
-RANK_TOL = 1e-10  # relative distance of a unit row from the rows before it: rank-deficient
+RANK_TOL = cython.declare(cython.double, 1e-10)  # relative distance of a unit row from the rows before it: rank-deficient
+BATCH_STEPS = cython.declare(cython.int, 4)  # active-set steps of refine that may change every violation at once
 
 
 @cython.cfunc
@@ -89,107 +90,118 @@ def active_step(active: cython.uchar[:], ok_r: cython.bint, ok_p: cython.bint,
 @cython.cclass
 class ChainEquilibrium:
     """The equilibrium of one shape and its exact minimum-norm KKT solve by the recursion of
-    the module docstring: the compiled common case of EquilibriumSolver. Row j of the system
-    (E rows from the head, then link n's, then the tail rows) is w[j] . [Z_{g-1}; e_g] at
-    group g = group[j] (group n-1: [Z_{n-2}; 0]); eta[j] its norm. C declarations: the .pxd."""
+    docs/model.md: the compiled common case of EquilibriumSolver. Row j of C (the zero-force
+    rows from the head, then the tail rows) is w[j] . [Z_{g-1}; e_g] at group g = group[j]
+    (group n-1: [Z_{n-2}; 0]), eta[j] its norm. C declarations: statics_kkt.pxd."""
 
     def __init__(self, n: int, l: float, mg: float, tol_p: float, tol_res: float) -> None:
         k = n - 1
         self.n, self.k, self.l, self.mg = n, k, l, mg
         self.tol_p, self.tol_res = tol_p, tol_res
         a = {"c": np.zeros(k), "s": np.zeros(k), "eta_e": np.zeros(n), "eta_t": np.zeros(2),
-             "G": np.zeros((4, 4)), "Y": np.zeros((4, 4)), "A": np.zeros((3, 4)),
-             "x": np.zeros(4), "w": np.zeros((n + 2, 4)), "yq": np.zeros((n + 2, 4)),
+             "w": np.zeros((n + 2, 4)), "yq": np.zeros((n + 2, 4)), "rho": np.zeros((n + 2, 4)),
              "d": np.zeros(n + 2), "om": np.zeros(n + 2), "eta": np.zeros(n + 2),
              "nu": np.zeros(n + 2), "group": np.zeros(n + 2, dtype=np.intp),
-             "rho": np.zeros((n + 2, 4)), "hv": np.zeros((n, 3, 4)), "hb": np.zeros((n, 3)),
-             "tau": np.zeros(k), "p": np.zeros(n), "p_free": np.zeros(n),
-             "n_roll": np.zeros(k), "f": np.zeros(k), "ends": np.zeros(2)}
+             "hv": np.zeros((n, 12)), "hb": np.zeros((n, 3)), "tau": np.zeros(k),
+             "p": np.zeros(n), "p_free": np.zeros(n), "n_roll": np.zeros(k), "f": np.zeros(k),
+             "ends": np.zeros(2)}
         self.arrays = a
         self.c, self.s, self.eta_e, self.eta_t = a["c"], a["s"], a["eta_e"], a["eta_t"]
-        self.G, self.Y, self.A, self.x = a["G"], a["Y"], a["A"], a["x"]
-        self.w, self.yq, self.d, self.om = a["w"], a["yq"], a["d"], a["om"]
-        self.eta, self.nu, self.group = a["eta"], a["nu"], a["group"]
-        self.rho, self.hv, self.hb = a["rho"], a["hv"], a["hb"]
+        self.w, self.yq, self.rho, self.d, self.om = a["w"], a["yq"], a["rho"], a["d"], a["om"]
+        self.eta, self.nu, self.group, self.hv, self.hb = (a[key] for key in
+                                                           ("eta", "nu", "group", "hv", "hb"))
         self.tau, self.p, self.p_free = a["tau"], a["p"], a["p_free"]
         self.n_roll, self.f, self.ends = a["n_roll"], a["f"], a["ends"]
 
     @cython.cfunc
-    def _row(self, g: cython.Py_ssize_t, w: cython.double[:]) -> cython.void:
-        """The coefficients w of link g's zero-force row K_g (g = n-1: the tail link's)."""
-        if g < self.k:  # K_g = f_g - f_{g-1} (eq 34) with f_g from eq 33b
+    def _row(self, g: cython.Py_ssize_t, j: cython.Py_ssize_t, kind: cython.int) -> cython.void:
+        """Row j of C, at group g: kind 0 the zero-force row K_g (p_g = 0: f_g - f_{g-1}, eqs
+        34 and 33b), 1 n_{n-1} = 0 (eq 36's last row), 2 eq 35's last row."""
+        w = cython.declare(cython.double[4])
+        w[0] = w[1] = w[2] = w[3] = 0.0
+        if kind == 0 and g < self.k:
             w[0], w[1] = self.s[g - 1] / self.l if g > 0 else 0.0, -2.0
             w[2], w[3] = -1.0 / self.l, self.c[g] / self.l
-        else:
-            w[0], w[1], w[2], w[3] = 0.0, -1.0, 0.0, 0.0
+        elif kind == 0:  # the tail link: -f_{n-1}
+            w[1] = -1.0
+        elif kind == 1:
+            w[0] = 1.0
+        else:  # s n_{n-1} - tau_{n-1} - l f_{n-1}
+            w[0], w[1], w[2] = self.s[g - 1], -self.l, -1.0
+        self.w[j, 0], self.w[j, 1], self.w[j, 2], self.w[j, 3] = w[0], w[1], w[2], w[3]
+        self.group[j] = g
+        self.eta[j] = self.eta_e[g] if kind == 0 else self.eta_t[kind - 1]
 
     @cython.cfunc
-    def _advance(self, M: cython.double[:, :], g: cython.Py_ssize_t, m: cython.Py_ssize_t,
-                 out: cython.double[:, :]) -> cython.void:
-        """out[:, j] = T_g M[:, j] for the m columns of M (rows [Z_{g-1}; e_g] -> Z_g)."""
+    def _carry(self, g: cython.Py_ssize_t, M: cython.p_double, m: cython.Py_ssize_t,
+               out: cython.p_double) -> cython.void:
+        """out[:, j] = T_g M[:, j] for the first m columns of M (4 x 4, out 3 x 4, by rows):
+        rows [Z_{g-1}; e_g] of a factor or a Gram carried to Z_g by eqs 33b-c."""
         j: cython.Py_ssize_t
         c_lo: cython.double = self.c[g - 1] if g > 0 else 0.0
         s_lo: cython.double = self.s[g - 1] if g > 0 else 0.0
         for j in range(m):
-            out[0, j], out[1, j] = _step(c_lo, s_lo, self.c[g], self.s[g], self.l, M[0, j],
-                                         M[1, j], M[2, j], M[3, j])
-            out[2, j] = M[3, j]
+            out[j], out[4 + j] = _step(c_lo, s_lo, self.c[g], self.s[g], self.l, M[j], M[4 + j],
+                                       M[8 + j], M[12 + j])
+            out[8 + j] = M[12 + j]
 
     @cython.ccall
     def reduce(self, phi: cython.double[:]) -> cython.void:
-        """c, s of the shape and the norms of its rows (the Gram of Z_i carried forward)."""
+        """c, s of the shape and the norms eta_e, eta_t of its rows, from the Gram G of
+        [Z_{g-1}; e_g] carried from the head (G <- T_g G T_g^T)."""
         k: cython.Py_ssize_t = self.k
-        cython.declare(i=cython.Py_ssize_t, a=cython.Py_ssize_t, b=cython.Py_ssize_t,
-                       acc=cython.double)
-        w: cython.double[:] = self.w[0]
-        G: cython.double[:, :] = self.G
-        A: cython.double[:, :] = self.A
+        j: cython.Py_ssize_t = self.n + 1  # a spare row
+        cython.declare(g=cython.Py_ssize_t, a=cython.Py_ssize_t, b=cython.Py_ssize_t,
+                       kind=cython.int, acc=cython.double)
+        G = cython.declare(cython.double[16])
+        A = cython.declare(cython.double[12])
         self.roll = False
-        for i in range(k):
-            self.c[i] = cos(phi[i])
-            self.s[i] = sin(phi[i])
-            self.roll = self.roll or self.s[i] != 0.0  # else the roll row vanishes
-        G[:, :] = 0.0
-        for i in range(k + 1):
-            G[3, 3] = 1.0 if i < k else 0.0  # e_i, orthogonal to Z_{i-1}
-            self._row(i, w)
-            acc = 0.0
-            for a in range(4):
-                for b in range(4):
-                    acc += w[a] * G[a, b] * w[b]
-            self.eta_e[i] = sqrt(acc)
-            if i < k:  # G <- T G T^T
-                self._advance(G, i, 4, A)
+        for g in range(k):
+            self.c[g] = cos(phi[g])
+            self.s[g] = sin(phi[g])
+            self.roll = self.roll or self.s[g] != 0.0  # else the roll row vanishes
+        for a in range(16):
+            G[a] = 0.0
+        for g in range(k + 1):
+            G[15] = 1.0 if g < k else 0.0  # e_g, orthogonal to Z_{g-1}
+            for kind in range(1 if g < k else 3):
+                self._row(g, j, kind)
+                acc = 0.0
+                for a in range(4):
+                    for b in range(4):
+                        acc += self.w[j, a] * G[4 * a + b] * self.w[j, b]
+                if kind == 0:
+                    self.eta_e[g] = sqrt(acc)
+                else:
+                    self.eta_t[kind - 1] = sqrt(acc)
+            if g < k:
+                self._carry(g, G, 4, A)  # A = T G
                 for a in range(3):
                     for b in range(4):
-                        G[b, a] = A[a, b]
-                self._advance(G, i, 3, A)
+                        G[4 * b + a] = A[4 * a + b]
+                self._carry(g, G, 3, A)  # T G T^T
                 for a in range(3):
                     for b in range(3):
-                        G[a, b] = A[a, b]
-                    G[a, 3] = 0.0
-                    G[3, a] = 0.0
-        self.eta_t[0] = sqrt(G[0, 0])  # n_{n-1}
-        w[0], w[1], w[2], w[3] = self.s[k - 1], -self.l, -1.0, 0.0  # s n - tau - l f
-        acc = 0.0
-        for a in range(3):
-            for b in range(3):
-                acc += w[a] * G[a, b] * w[b]
-        self.eta_t[1] = sqrt(acc)
+                        G[4 * a + b] = A[4 * a + b]
+                    G[4 * a + 3] = G[12 + a] = 0.0
 
     @cython.cfunc
-    def _orthogonalise(self, j: cython.Py_ssize_t, rhs: cython.double) -> cython.double:
-        """Row j against the rows before it: its distance from them d[j] (returned), its new
-        direction q_j (coordinates rho[j], and yq[j] = [Z; e] q_j), the component om[j] of the
-        solution along it, and the state x of the partial solution and the factor Y updated."""
-        cython.declare(a=cython.Py_ssize_t, b=cython.Py_ssize_t)
+    def _orthogonalise(self, j: cython.Py_ssize_t, rhs: cython.double, Y: cython.p_double,
+                       x: cython.p_double) -> cython.double:
+        """Row j against the rows before it (the factor Y of what is left of [Z; e] beside
+        them): its distance d[j] from them (returned), its new direction q_j (coordinates
+        rho[j]; yq[j] = [Z; e] q_j), the solution's component om[j] along it; x (the state
+        [Z; e] tau of the partial solution) and Y updated."""
+        cython.declare(a=cython.Py_ssize_t, b=cython.Py_ssize_t, dist=cython.double)
         rho = cython.declare(cython.double[4])
-        dist: cython.double = 0.0
+        yq = cython.declare(cython.double[4])
+        w = cython.declare(cython.double[4])
         acc: cython.double = rhs
+        dist = 0.0
         for b in range(4):
-            rho[b] = 0.0
-            for a in range(4):
-                rho[b] += self.w[j, a] * self.Y[a, b]
+            w[b] = self.w[j, b]
+        for b in range(4):
+            rho[b] = w[0] * Y[b] + w[1] * Y[4 + b] + w[2] * Y[8 + b] + w[3] * Y[12 + b]
             dist += rho[b] * rho[b]
         dist = sqrt(dist)
         self.d[j] = dist
@@ -199,53 +211,51 @@ class ChainEquilibrium:
             rho[a] /= dist
             self.rho[j, a] = rho[a]
         for a in range(4):
-            self.yq[j, a] = 0.0
-            for b in range(4):
-                self.yq[j, a] += self.Y[a, b] * rho[b]
-            acc -= self.w[j, a] * self.x[a]
-        self.om[j] = acc / dist
+            yq[a] = Y[4 * a] * rho[0] + Y[4 * a + 1] * rho[1] + Y[4 * a + 2] * rho[2] \
+                + Y[4 * a + 3] * rho[3]
+            self.yq[j, a] = yq[a]
+            acc -= w[a] * x[a]
+        acc /= dist
+        self.om[j] = acc
         for a in range(4):
-            self.x[a] += self.om[j] * self.yq[j, a]
+            x[a] += acc * yq[a]
             for b in range(4):
-                self.Y[a, b] -= self.yq[j, a] * rho[b]
+                Y[4 * a + b] -= yq[a] * rho[b]
         return dist
 
     @cython.cfunc
-    def _compress(self, g: cython.Py_ssize_t) -> cython.void:
-        """Y[:3, :3] with the Gram of A (3 x 4): LQ, A H = [L 0], by Householder reflections
-        from the right, kept in hv[g], hb[g] (the next basis is the current one times H)."""
-        A: cython.double[:, :] = self.A
+    def _compress(self, g: cython.Py_ssize_t, A: cython.p_double, Y: cython.p_double
+                  ) -> cython.void:
+        """Y[:3, :3] = L of A H = [L 0] (A 3 x 4, the factor carried to Z_g): LQ by Householder
+        reflections from the right, kept in hv[g], hb[g] (the basis of Z_g: the last times H)."""
         cython.declare(r=cython.Py_ssize_t, q=cython.Py_ssize_t, m=cython.Py_ssize_t,
                        norm=cython.double, beta=cython.double, proj=cython.double)
-        v = cython.declare(cython.double[4])
         for r in range(3):
             norm = 0.0
             for m in range(r, 4):
-                norm += A[r, m] * A[r, m]
+                norm += A[4 * r + m] * A[4 * r + m]
             norm = sqrt(norm)
             self.hb[g, r] = 0.0
+            for m in range(4):
+                self.hv[g, 4 * r + m] = A[4 * r + m] if m >= r else 0.0
             if norm == 0.0:
                 continue
-            for m in range(r, 4):
-                v[m] = A[r, m]
-            v[r] += norm if A[r, r] >= 0.0 else -norm
+            self.hv[g, 5 * r] += norm if A[5 * r] >= 0.0 else -norm
             beta = 0.0
             for m in range(r, 4):
-                beta += v[m] * v[m]
+                beta += self.hv[g, 4 * r + m] * self.hv[g, 4 * r + m]
             beta = 2.0 / beta
-            for m in range(4):
-                self.hv[g, r, m] = v[m] if m >= r else 0.0
             self.hb[g, r] = beta
             for q in range(r, 3):
                 proj = 0.0
                 for m in range(r, 4):
-                    proj += A[q, m] * v[m]
+                    proj += A[4 * q + m] * self.hv[g, 4 * r + m]
                 proj *= beta
                 for m in range(r, 4):
-                    A[q, m] -= proj * v[m]
+                    A[4 * q + m] -= proj * self.hv[g, 4 * r + m]
         for r in range(3):
             for m in range(3):
-                self.Y[r, m] = A[r, m] if m <= r else 0.0
+                Y[4 * r + m] = A[4 * r + m] if m <= r else 0.0
 
     @cython.ccall
     def kkt(self, grounded: cython.uchar[:], active: cython.uchar[:]) -> cython.bint:
@@ -258,61 +268,51 @@ class ChainEquilibrium:
         r: cython.Py_ssize_t = 0
         n_e: cython.Py_ssize_t = 0
         cython.declare(g=cython.Py_ssize_t, i=cython.Py_ssize_t, j=cython.Py_ssize_t,
-                       acc=cython.double, big=cython.double, gn=cython.double,
-                       gf=cython.double, c_lo=cython.double, s_lo=cython.double)
-        dmax: cython.double = 0.0
-        dmin: cython.double = 1e300
+                       b=cython.Py_ssize_t, acc=cython.double, big=cython.double,
+                       gn=cython.double, gf=cython.double, c_lo=cython.double,
+                       s_lo=cython.double, dmax=cython.double, dmin=cython.double)
+        Y = cython.declare(cython.double[16])
+        A = cython.declare(cython.double[12])
+        x = cython.declare(cython.double[4])
         gam = cython.declare(cython.double[4])
         bet = cython.declare(cython.double[4])
-        b: cython.Py_ssize_t
-        Y: cython.double[:, :] = self.Y
-        x: cython.double[:] = self.x
         for i in range(n):
             n_e += (not grounded[i]) or active[i]
         if n_e + 1 + self.roll > k:
             return False  # more zero forces than torques: least squares (SVD) decides
-        Y[:, :] = 0.0
-        x[:] = 0.0
-        for g in range(n):  # forward: Gram-Schmidt of the rows of group g, then T_g
-            for i in range(4):
-                Y[3, i] = 0.0
-                Y[i, 3] = 0.0
-            Y[3, 3] = 1.0 if g < k else 0.0
+        for i in range(16):
+            Y[i] = 0.0
+        for i in range(4):
+            x[i] = gam[i] = bet[i] = 0.0
+        for g in range(n):  # forward: Gram-Schmidt of the rows of group g, then carry to Z_g
+            for i in range(3):
+                Y[4 * i + 3] = Y[12 + i] = 0.0
+            Y[15] = 1.0 if g < k else 0.0
             x[3] = 0.0
             if (not grounded[g]) or active[g]:  # p_g = 0: K_g tau = m g
-                self._row(g, self.w[r])
-                self.group[r], self.eta[r] = g, self.eta_e[g]
-                self._orthogonalise(r, self.mg)
+                self._row(g, r, 0)
+                self._orthogonalise(r, self.mg, Y, x)
                 r += 1
-            if g == k:  # the tail rows: n_{n-1} = 0 (when it does not vanish), eq 35's last
-                if self.roll:
-                    self.w[r, 0], self.w[r, 1], self.w[r, 2], self.w[r, 3] = 1.0, 0.0, 0.0, 0.0
-                    self.group[r], self.eta[r] = g, self.eta_t[0]
-                    self._orthogonalise(r, 0.0)
-                    r += 1
-                self.w[r, 0], self.w[r, 1] = self.s[k - 1], -self.l
-                self.w[r, 2], self.w[r, 3] = -1.0, 0.0
-                self.group[r], self.eta[r] = g, self.eta_t[1]
-                self._orthogonalise(r, 0.0)
-                r += 1
-            else:
-                self._advance(Y, g, 4, self.A)
-                self._compress(g)
+            if g < k:
+                self._carry(g, Y, 4, A)
+                self._compress(g, A, Y)
                 x[0], x[1] = _step(self.c[g - 1] if g > 0 else 0.0,
                                    self.s[g - 1] if g > 0 else 0.0, self.c[g], self.s[g],
                                    self.l, x[0], x[1], x[2], x[3])
                 x[2] = x[3]
+        for i in range(2 - self.roll, 3):  # the tail rows (the roll row vanishes at phi = 0)
+            self._row(k, r, i)
+            self._orthogonalise(r, 0.0, Y, x)
+            r += 1
+        dmax, dmin = 0.0, 1e300
         for j in range(r):
             acc = self.d[j] / self.eta[j]  # the distance of unit row j: |R_jj| of unit rows
             dmax = acc if acc > dmax else dmax
             dmin = acc if acc < dmin else dmin
         if not dmin > RANK_TOL * dmax:
             return False  # rank-deficient: the SVD path flags the degenerate shape
-        for i in range(4):
-            gam[i] = 0.0
-            bet[i] = 0.0
         j = r - 1
-        for g in range(n - 1, -1, -1):  # back: tau = Q w by the H_g, R nu = w by T_g^T
+        for g in range(n - 1, -1, -1):  # back: R nu = w by T_g^T; tau = Q w by the H_g
             if g < k:
                 c_lo = self.c[g - 1] if g > 0 else 0.0
                 s_lo = self.s[g - 1] if g > 0 else 0.0
@@ -322,12 +322,12 @@ class ChainEquilibrium:
                 gam[1] = -gf
                 gam[2] = -gf / self.l
                 bet[3] = 0.0
-                for b in range(2, -1, -1):  # [U_g coordinates; 0] -> [U_{g-1}; e_g] ones
+                for b in range(2, -1, -1):  # coordinates in Z_g's basis -> [Z_{g-1}; e_g]'s
                     acc = 0.0
                     for i in range(4):
-                        acc += self.hv[g, b, i] * bet[i]
+                        acc += self.hv[g, 4 * b + i] * bet[i]
                     for i in range(4):
-                        bet[i] -= self.hb[g, b] * acc * self.hv[g, b, i]
+                        bet[i] -= self.hb[g, b] * acc * self.hv[g, 4 * b + i]
             while j >= 0 and self.group[j] == g:
                 acc = self.om[j]
                 big = 0.0  # q_j . tau so far: zero but for rounding, which this corrects
@@ -370,7 +370,26 @@ class ChainEquilibrium:
             elif self.worst_d < 0 and acc == -1e308 * 10.0:
                 self.worst_d = g
         self.ok_d = n_e == 0 or acc <= 1e-9 * big
+        self.n_e, self.big = n_e, big
         return True
+
+    @cython.cfunc
+    def _batch(self, grounded: cython.uchar[:], active: cython.uchar[:]) -> cython.bint:
+        """A guess from a KKT point that fails, every violation at once (the primal-dual
+        active-set update): free each held link whose multiplier has the wrong sign, hold each
+        free grounded link whose normal force is negative. False when that changes nothing."""
+        cython.declare(i=cython.Py_ssize_t, j=cython.Py_ssize_t, changed=cython.bint)
+        changed = False
+        for j in range(self.n_e):
+            i = self.group[j]
+            if grounded[i] and self.nu[j] > 1e-9 * self.big:
+                active[i] = 0
+                changed = True
+        for i in range(self.n):
+            if grounded[i] and self.p_free[i] < -self.tol_p:
+                active[i] = 1
+                changed = True
+        return changed
 
     @cython.ccall
     def refine(self, grounded: cython.uchar[:], active: cython.uchar[:],
@@ -384,6 +403,8 @@ class ChainEquilibrium:
                 return -1
             if self.ok_r and self.ok_p and self.ok_d:
                 return 1
+            if _it < BATCH_STEPS and self._batch(grounded, active):
+                continue
             if not active_step(active, self.ok_r, self.ok_p, self.ok_d, self.worst_p,
                                self.worst_d):
                 return 0
