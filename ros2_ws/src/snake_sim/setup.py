@@ -16,7 +16,7 @@ def _share(subdir, patterns):
 
 # The physics kernels, compiled ahead of time (Cython pure-Python mode: each .py also runs as
 # plain Python, for debugging, when the source folder comes first on sys.path).
-KERNELS = ['dynamics', 'statics_kkt', 'integrator']
+KERNELS = ['dynamics', 'statics_chain', 'statics_kkt', 'integrator']
 ext_modules = cythonize(
     [Extension(f'{package_name}.{name}', [f'{package_name}/{name}.py'],
                extra_compile_args=['-O3']) for name in KERNELS],

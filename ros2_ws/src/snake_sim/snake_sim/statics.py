@@ -24,12 +24,12 @@ from functools import lru_cache
 import numpy as np
 
 from snake_sim.dynamics import as_buffer
-from snake_sim.statics_kkt import ChainEquilibrium, active_step, residual, walk
+from snake_sim.statics_chain import residual, walk
+from snake_sim.statics_kkt import ChainEquilibrium, active_step
 from snake_sim.statics_osqp import CM_REASON, OsqpEquilibrium
 
-# The common case (KKT from the last active set, or active-set steps) runs compiled in
-# statics_kkt.py, O(n) per solve; the rare robust paths (SVD, LDP, OSQP) form the reduced
-# matrices, O(n^2), and import scipy and OSQP only there.
+# The common case runs compiled, O(n) a solve (statics_kkt.py, statics_chain.py); the rare
+# paths (SVD, LDP, OSQP) form the reduced matrices, O(n^2), and import scipy and OSQP there.
 
 _HALF_PI = 0.5 * np.pi
 DEGENERATE_STEP = 1e-7  # relative shape step off an isolated degenerate shape
