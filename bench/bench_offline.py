@@ -3,7 +3,9 @@ BASELINE, unpacked from git into a temporary folder), measured in one run, alter
 
 - in-process: each gait's check case (alpha 1, omega 5, env f) after warm-up, wall and CPU;
 - the equilibrium solve along the check case (what the torque node does per step);
-- cost growth: engine time per simulated second for n = 4, 8, 16, 32, 64 (each gait);
+- cost growth: engine CPU time per simulated second for n = 4, 8, 16, 32, 64 (each gait), with
+  the RK4 steps and mask pieces of each case (more links: more mask switches per period, each
+  a piece boundary, so more steps and more equilibrium rows);
 - the whole `simulate` process from a shell (env.sh sourced), first run and later runs.
 
 Run: `make bench` (or `python bench/bench_offline.py [ROUNDS]` after `source scripts/env.sh`).
@@ -35,7 +37,7 @@ from snake_gait_controller.simulation import Case, simulate
 from snake_sim.statics import EquilibriumSolver
 
 GAITS, LINKS, REPEATS = json.loads(sys.argv[1])
-out = {"check": {}, "cpu": {}, "per_sim_s": {}}
+out = {"check": {}, "cpu": {}, "per_sim_s": {}, "steps": {}}
 for gait in GAITS:
     case = Case(gait, 1.0, 5.0, 0.1, 0.5)
     simulate(case)
@@ -49,13 +51,15 @@ for gait in GAITS:
     out["cpu"][gait] = statistics.median(cpus)
     for n in LINKS:
         case = Case(gait, 0.9 * min(1.0, n / 16), 5.0, 0.1, 0.5, links=n, periods=1.0)
-        simulate(case)
-        walls = []
+        res = simulate(case)
+        pieces = len(case.breakpoints()) - 1 if hasattr(case, "breakpoints") else None
+        out["steps"][f"{gait}/{n}"] = [getattr(res, "steps", None), pieces]
+        cpus = []
         for _ in range(max(1, REPEATS // 2)):
-            w = time.perf_counter()
+            c = time.process_time()
             simulate(case)
-            walls.append(time.perf_counter() - w)
-        out["per_sim_s"][f"{gait}/{n}"] = statistics.median(walls) / case.t_end
+            cpus.append(time.process_time() - c)
+        out["per_sim_s"][f"{gait}/{n}"] = statistics.median(cpus) / case.t_end
 case = Case("sidewinding", 1.0, 5.0, 0.1, 0.5)
 solver = EquilibriumSolver(16, case.robot.m, case.robot.l, case.robot.g)
 times = []
@@ -146,8 +150,8 @@ def main() -> None:
                statistics.median(old_proc) if old_proc else None, "s", 0.3)
     print(f"  first `simulate` process {first:.3f} s, later runs {min(new_proc):.3f}-"
           f"{max(new_proc):.3f} s (kernels compiled at set-up, nothing compiled at start)")
-    print("cost growth: engine time per simulated second [ms/s], sidewinding-style case "
-          "(omega 5, env f, one period)")
+    print("cost growth: engine CPU time per simulated second [ms/s] (alpha 0.9 min(1, n/16), "
+          "omega 5, env f, one period)")
     print(f"  {'gait':20s}" + "".join(f"{'n=' + str(n):>16s}" for n in LINKS)
           + f"{'64 vs 16':>10s}")
     for gait in GAITS:
@@ -161,6 +165,11 @@ def main() -> None:
         print(f"  {gait:20s}{cells}{growth:9.1f}x  (target <= 4x: "
               f"{'meets' if growth <= 4 else 'MISSES'})")
     print("  (in brackets: the numpy engine)")
+    print("  RK4 steps / mask pieces of each case (this tree):")
+    for gait in GAITS:
+        cells = "".join(f"{'%s / %s' % tuple(new_runs[0]['steps'][f'{gait}/{n}']):>16s}"
+                        for n in LINKS)
+        print(f"  {gait:20s}{cells}")
 
 
 if __name__ == "__main__":

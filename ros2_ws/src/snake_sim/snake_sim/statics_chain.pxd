@@ -18,4 +18,5 @@ cdef class ChainQR:
     cpdef void reduce(self, double[:] phi)
     cdef double _orthogonalise(self, Py_ssize_t j, double rhs, double* Y, double* x)
     cdef void _compress(self, Py_ssize_t g, double* A, double* Y)
+    cdef void _rotate(self, Py_ssize_t g, double* Y)
     cpdef bint solve(self, unsigned char[:] grounded, unsigned char[:] active)

@@ -22,6 +22,23 @@ def _step(c_lo: cython.double, s_lo: cython.double, c_hi: cython.double, s_hi: c
     return c_lo * n_lo + s_hi * t_hi, (s_lo * n_lo + c_hi * t_hi - t_lo) / l - f_lo  # eq 33c, b
 
 
+@cython.cfunc
+@cython.inline
+def _givens(a: cython.double, b: cython.double) -> tuple[cython.double, cython.double,
+                                                         cython.double]:
+    """c, s, r of the rotation (c a + s b, -s a + c b) = (r, 0)."""
+    r: cython.double = sqrt(a * a + b * b)
+    return (1.0, 0.0, 0.0) if r == 0.0 else (a / r, b / r, r)
+
+
+@cython.cfunc
+@cython.inline
+def _turn(x: cython.p_double, p: cython.int, q: cython.int, c: cython.double,
+          s: cython.double) -> cython.void:
+    """x <- G x for the rotation G of columns p, q that _givens gave (c, s)."""
+    x[p], x[q] = c * x[p] - s * x[q], s * x[p] + c * x[q]
+
+
 @cython.ccall
 def walk(c: cython.double[:], s: cython.double[:], tau: cython.double[:], mg: cython.double,
          l: cython.double, n_roll: cython.double[:], f: cython.double[:], p: cython.double[:],
@@ -120,9 +137,11 @@ class ChainQR:
         j: cython.Py_ssize_t
         c_lo: cython.double = self.c[g - 1] if g > 0 else 0.0
         s_lo: cython.double = self.s[g - 1] if g > 0 else 0.0
+        c_hi: cython.double = self.c[g]
+        s_hi: cython.double = self.s[g]
         for j in range(m):
-            out[j], out[4 + j] = _step(c_lo, s_lo, self.c[g], self.s[g], self.l, M[j], M[4 + j],
-                                       M[8 + j], M[12 + j])
+            out[j], out[4 + j] = _step(c_lo, s_lo, c_hi, s_hi, self.l, M[j], M[4 + j], M[8 + j],
+                                       M[12 + j])
             out[8 + j] = M[12 + j]
 
     @cython.ccall
@@ -210,32 +229,58 @@ class ChainQR:
         reflections from the right, kept in hv[g], hb[g] (the basis of Z_g: the last times H)."""
         cython.declare(r=cython.Py_ssize_t, q=cython.Py_ssize_t, m=cython.Py_ssize_t,
                        norm=cython.double, beta=cython.double, proj=cython.double)
+        v = cython.declare(cython.double[4])
         for r in range(3):
             norm = 0.0
-            for m in range(r, 4):
-                norm += A[4 * r + m] * A[4 * r + m]
-            norm = sqrt(norm)
-            self.hb[g, r] = 0.0
             for m in range(4):
-                self.hv[g, 4 * r + m] = A[4 * r + m] if m >= r else 0.0
-            if norm == 0.0:
-                continue
-            self.hv[g, 5 * r] += norm if A[5 * r] >= 0.0 else -norm
+                v[m] = A[4 * r + m] if m >= r else 0.0
+                norm += v[m] * v[m]
+            norm = sqrt(norm)
             beta = 0.0
-            for m in range(r, 4):
-                beta += self.hv[g, 4 * r + m] * self.hv[g, 4 * r + m]
-            beta = 2.0 / beta
+            if norm > 0.0:
+                beta = 1.0 / (norm * (norm + fabs(v[r])))  # 2 / |v|^2
+                v[r] += norm if v[r] >= 0.0 else -norm
+                for q in range(r, 3):
+                    proj = 0.0
+                    for m in range(r, 4):
+                        proj += A[4 * q + m] * v[m]
+                    proj *= beta
+                    for m in range(r, 4):
+                        A[4 * q + m] -= proj * v[m]
+            for m in range(4):
+                self.hv[g, 4 * r + m] = v[m]
             self.hb[g, r] = beta
-            for q in range(r, 3):
-                proj = 0.0
-                for m in range(r, 4):
-                    proj += A[4 * q + m] * self.hv[g, 4 * r + m]
-                proj *= beta
-                for m in range(r, 4):
-                    A[4 * q + m] -= proj * self.hv[g, 4 * r + m]
         for r in range(3):
             for m in range(3):
                 Y[4 * r + m] = A[4 * r + m] if m <= r else 0.0
+
+    @cython.cfunc
+    def _rotate(self, g: cython.Py_ssize_t, Y: cython.p_double) -> cython.void:
+        """_compress for a group without rows, where A = T_g diag(L, 1) keeps the sparsity of
+        the lower-triangular L: four Givens rotations (kept in hv[g], hb[g, 0] = -1)."""
+        cython.declare(c1=cython.double, s1=cython.double, c2=cython.double, s2=cython.double,
+                       c3=cython.double, s3=cython.double, c4=cython.double, s4=cython.double,
+                       a0=cython.double, f0=cython.double, f1=cython.double, f2=cython.double,
+                       f3=cython.double, t0=cython.double, t1=cython.double, t2=cython.double,
+                       t3=cython.double)
+        c_lo: cython.double = self.c[g - 1] if g > 0 else 0.0
+        s_lo: cython.double = self.s[g - 1] if g > 0 else 0.0
+        f0 = s_lo / self.l * Y[0] - Y[4] - Y[8] / self.l  # the rows of A (eqs 33b-c)
+        f1, f2, f3 = -Y[5] - Y[9] / self.l, -Y[10] / self.l, self.c[g] / self.l
+        c1, s1, a0 = _givens(c_lo * Y[0], self.s[g])  # columns 0, 3: row n_g
+        f0, f3 = c1 * f0 + s1 * f3, c1 * f3 - s1 * f0
+        t0, t3 = s1, c1
+        c2, s2, f2 = _givens(f2, f3)  # columns 2, 3: row f_g
+        t2, t3 = s2 * t3, c2 * t3
+        c3, s3, f1 = _givens(f1, f2)  # columns 1, 2
+        t1, t2 = s3 * t2, c3 * t2
+        c4, s4, t2 = _givens(t2, t3)  # columns 2, 3: row tau_g
+        Y[0], Y[1], Y[2] = a0, 0.0, 0.0
+        Y[4], Y[5], Y[6] = f0, f1, 0.0
+        Y[8], Y[9], Y[10] = t0, t1, t2
+        self.hv[g, 0], self.hv[g, 1], self.hv[g, 2], self.hv[g, 3] = c1, s1, c2, s2
+        self.hv[g, 4], self.hv[g, 5], self.hv[g, 6], self.hv[g, 7] = c3, s3, c4, s4
+        self.hb[g, 0] = -1.0
 
     @cython.ccall
     def solve(self, grounded: cython.uchar[:], active: cython.uchar[:]) -> cython.bint:
@@ -273,9 +318,12 @@ class ChainQR:
                 self._row(g, r, 0)
                 self._orthogonalise(r, self.mg, Y, x)
                 r += 1
+                if g < k:
+                    self._carry(g, Y, 4, A)
+                    self._compress(g, A, Y)
+            elif g < k:
+                self._rotate(g, Y)
             if g < k:
-                self._carry(g, Y, 4, A)
-                self._compress(g, A, Y)
                 x[0], x[1] = _step(self.c[g - 1] if g > 0 else 0.0,
                                    self.s[g - 1] if g > 0 else 0.0, self.c[g], self.s[g],
                                    self.l, x[0], x[1], x[2], x[3])
@@ -291,6 +339,13 @@ class ChainQR:
             dmin = acc if acc < dmin else dmin
         if not dmin > RANK_TOL * dmax:
             return False  # rank-deficient: the SVD path flags the degenerate shape
+        self.n_e, self.r = n_e, r
+        if n_e == 0:  # only the tail rows, d = 0: tau = 0, nu = 0 (what the back pass gives)
+            for i in range(k):
+                self.tau[i] = 0.0
+            for j in range(r):
+                self.nu[j] = 0.0
+            return True
         j = r - 1
         for g in range(n - 1, -1, -1):  # back: R nu = w by T_g^T; tau = Q w by the H_g
             if g < k:
@@ -302,12 +357,18 @@ class ChainQR:
                 gam[1] = -gf
                 gam[2] = -gf / self.l
                 bet[3] = 0.0
-                for b in range(2, -1, -1):  # coordinates in Z_g's basis -> [Z_{g-1}; e_g]'s
+                if self.hb[g, 0] < 0.0:  # _rotate's rotations, the last first
+                    _turn(bet, 2, 3, self.hv[g, 6], self.hv[g, 7])
+                    _turn(bet, 1, 2, self.hv[g, 4], self.hv[g, 5])
+                    _turn(bet, 2, 3, self.hv[g, 2], self.hv[g, 3])
+                    _turn(bet, 0, 3, self.hv[g, 0], self.hv[g, 1])
+                for b in range(2 if self.hb[g, 0] >= 0.0 else -1, -1, -1):  # reflections
                     acc = 0.0
                     for i in range(4):
                         acc += self.hv[g, 4 * b + i] * bet[i]
+                    acc *= self.hb[g, b]
                     for i in range(4):
-                        bet[i] -= self.hb[g, b] * acc * self.hv[g, 4 * b + i]
+                        bet[i] -= acc * self.hv[g, 4 * b + i]
             while j >= 0 and self.group[j] == g:
                 acc = self.om[j]
                 big = 0.0  # q_j . tau so far: zero but for rounding, which this corrects
@@ -322,5 +383,4 @@ class ChainQR:
                 j -= 1
             if g < k:
                 self.tau[g] = bet[3]
-        self.n_e, self.r = n_e, r
         return True
