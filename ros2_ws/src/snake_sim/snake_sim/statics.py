@@ -147,17 +147,12 @@ class EquilibriumSolver:
     def _matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """N, F, K and the two tail rows of the shape of the last _reduce: n_roll = N tau,
         f = F tau, p = m g e - K tau, the tail link's rows c and b (eqs 34-40 reduced), as
-        eq 33 walked for each unit tau. O(n^2): only the rare paths use them."""
+        eq 33 walked for each unit tau (ChainEquilibrium.matrices). O(n^2): for the rare
+        paths only."""
         if self._mats is None:
-            a, k = self._fast.arrays, self.n - 1
-            N, F, K, tail = (np.empty(shape) for shape in ((k, k), (k, k), (self.n, k), (2, k)))
-            unit, p = np.zeros(k), np.empty(self.n)
-            for j in range(k):
-                unit[:] = 0.0
-                unit[j] = 1.0
-                walk(a["c"], a["s"], unit, 0.0, self.l, N[:, j], F[:, j], p, tail[:, j])
-                K[:, j] = -p
-            self._mats = N, F, K, tail
+            k = self.n - 1
+            self._mats = tuple(np.empty(shape) for shape in ((k, k), (k, k), (self.n, k), (2, k)))
+            self._fast.matrices(*self._mats)
         return self._mats
 
     def _min_norm(self, C: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -352,21 +347,21 @@ class EquilibriumSolver:
         raise AssertionError("OsqpEquilibrium.guesses ends with a reason")  # pragma: no cover
 
 
-def _shift(a: np.ndarray, s: int) -> np.ndarray:
-    """a moved s links towards the tail (False where nothing moves in)."""
-    out = np.zeros_like(a)
-    if s >= 0:
-        out[s:] = a[:a.size - s]
-    else:
-        out[:s] = a[-s:]
-    return out
-
-
 def _shifted(active: np.ndarray, old: np.ndarray, new: np.ndarray) -> np.ndarray:
     """A guess of the active set under a new mask: the serpenoid's pattern travels along the
-    body, so where the new mask is the old one moved by a link, the active set moves too."""
-    best = min((-1, 0, 1), key=lambda s: (np.count_nonzero(_shift(old, s) != new), abs(s)))
-    return _shift(active, best) & new
+    body, so where the new mask is the old one moved a link (towards the tail or the head)
+    more closely than it is the old one, the active set moves with it."""
+    out = np.zeros_like(active)
+    stay = np.count_nonzero(old != new)
+    tail = np.count_nonzero(old[:-1] != new[1:]) + int(new[0])
+    head = np.count_nonzero(old[1:] != new[:-1]) + int(new[-1])
+    if tail < min(stay, head):
+        out[1:] = active[:-1]
+    elif head < stay:
+        out[:-1] = active[1:]
+    else:
+        out[:] = active
+    return out & new
 
 
 @lru_cache(maxsize=64)

@@ -8,6 +8,7 @@ cdef class ChainEquilibrium(ChainQR):
     cdef readonly Py_ssize_t worst_p, worst_d
 
     cpdef bint kkt(self, unsigned char[:] grounded, unsigned char[:] active)
+    cpdef void matrices(self, double[:, :] N, double[:, :] F, double[:, :] K, double[:, :] tail)
     cdef bint _batch(self, unsigned char[:] grounded, unsigned char[:] active)
     cpdef int refine(self, unsigned char[:] grounded, unsigned char[:] active, Py_ssize_t steps)
     cpdef Py_ssize_t solve_path(self, double[:, :] phi, unsigned char[:] grounded,

@@ -86,6 +86,23 @@ class ChainEquilibrium(ChainQR):
         self.big = big
         return True
 
+    @cython.ccall
+    def matrices(self, N: cython.double[:, :], F: cython.double[:, :], K: cython.double[:, :],
+                 tail: cython.double[:, :]) -> cython.void:
+        """The reduced matrices of the last shape: n_roll = N tau, f = F tau, p = m g - K tau
+        and the tail rows, by walk of each unit tau. O(n^2): for the rare paths only."""
+        cython.declare(i=cython.Py_ssize_t, j=cython.Py_ssize_t)
+        unit_ = np.zeros(self.k)
+        p_ = np.zeros(self.n)
+        unit: cython.double[:] = unit_
+        p: cython.double[:] = p_
+        for j in range(self.k):
+            unit[j] = 1.0
+            walk(self.c, self.s, unit, 0.0, self.l, N[:, j], F[:, j], p, tail[:, j])
+            unit[j] = 0.0
+            for i in range(self.n):
+                K[i, j] = -p[i]
+
     @cython.cfunc
     def _batch(self, grounded: cython.uchar[:], active: cython.uchar[:]) -> cython.bint:
         """A guess from a KKT point that fails, every violation at once (the primal-dual
