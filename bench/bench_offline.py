@@ -167,9 +167,9 @@ def main() -> None:
     print("  (in brackets: the numpy engine)")
     print("  RK4 steps / mask pieces of each case (this tree):")
     for gait in GAITS:
-        cells = "".join(f"{'%s / %s' % tuple(new_runs[0]['steps'][f'{gait}/{n}']):>16s}"
-                        for n in LINKS)
-        print(f"  {gait:20s}{cells}")
+        counts = [new_runs[0]["steps"][f"{gait}/{n}"] for n in LINKS]
+        print(f"  {gait:20s}" + "".join(f"{f'{steps} / {pieces}':>16s}"
+                                        for steps, pieces in counts))
 
 
 if __name__ == "__main__":
