@@ -2,7 +2,7 @@
 # (idempotent, seconds when nothing changed).
 SHELL := /bin/bash
 QUICK ?= 0
-RUFF_PATHS := $(wildcard ros2_ws/src tests bench scripts)
+RUFF_PATHS := $(wildcard ros2_ws/src tests bench scripts conftest.py)
 
 .PHONY: setup demo test bench sweep optimize lint
 

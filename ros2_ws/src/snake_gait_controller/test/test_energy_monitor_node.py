@@ -21,7 +21,7 @@ from snake_gait_controller.monitor_interface import ENERGY_TOPIC, RELIABLE, TOPI
 from snake_msgs.msg import EnergyState, NormalForces
 from snake_sim.message_fields import set_stamp
 
-pytestmark = pytest.mark.ros
+pytestmark = [pytest.mark.ros, pytest.mark.ros_in_process]
 N, DT = 4, 0.01
 CALLBACKS = ('on_joint_states', 'on_cm', 'on_targets', 'on_forces')
 

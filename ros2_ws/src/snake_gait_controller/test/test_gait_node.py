@@ -14,7 +14,7 @@ from snake_gait_controller.gait_params import gait_params
 from snake_msgs.msg import GroundingMask, NormalForces, YawTargets
 from snake_sim.qos import COMMAND_QOS
 
-pytestmark = pytest.mark.ros
+pytestmark = [pytest.mark.ros, pytest.mark.ros_in_process]
 LOOKAHEAD = 2
 FREE = {'wait_for': '', 'lookahead': LOOKAHEAD}  # starts at once
 

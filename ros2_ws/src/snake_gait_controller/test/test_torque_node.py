@@ -17,7 +17,7 @@ from snake_sim.parameters import counts_param, robot_params
 from snake_sim.qos import COMMAND_QOS
 from snake_sim.robot import Robot
 
-pytestmark = pytest.mark.ros
+pytestmark = [pytest.mark.ros, pytest.mark.ros_in_process]
 OUT = '/torque/pitch_torques'
 
 

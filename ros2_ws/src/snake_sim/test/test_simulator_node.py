@@ -22,7 +22,7 @@ from snake_sim.simulator_params import simulator_params
 from snake_sim.statics import EquilibriumSolver
 from std_srvs.srv import Trigger
 
-pytestmark = pytest.mark.ros
+pytestmark = [pytest.mark.ros, pytest.mark.ros_in_process]
 R = Robot()  # the node's default robot (16 links)
 DT, ALPHA, OMEGA = 0.01, 0.6, 5.0
 STATE = ('/clock', '/sim/joint_states', '/sim/normal_forces', '/sim/base_odom', '/sim/cm_odom',
