@@ -13,7 +13,10 @@ cd "$ROOT"
 # shellcheck disable=SC1091
 source "$ROOT/scripts/env.sh"
 
-method=optuna  # chosen by measurement: see README, "Choosing the optimiser"
+# chosen by measurement (README, "Choosing the optimiser"): the gaits' fronts by the hybrid
+# (optuna's MOTPE, then bisection of the front's gaps), beside plain MOTPE (optuna) for
+# comparison; the lifting patterns by MOTPE (the hybrid was not measured there)
+methods="hybrid optuna" pmethod=optuna
 if [[ "${QUICK:-0}" == "1" ]]; then
     out=runs/optimize-quick budget=8 pbudget=20 samples=24 seeds="${OPT_SEEDS:-0}"
     range=(--omega-range 1 50) compare=""
@@ -33,11 +36,13 @@ opt() { python -m snake_gait_controller.cli.optimize --no-progress "${workers[@]
 python -m snake_gait_controller.cli.sweep --seed 2026 --out "$random" --samples "$samples" \
     --no-progress "${workers[@]}" "${range[@]}"
 echo "[optimize] random baseline $random: $(( $(date +%s) - start )) s"
-for seed in $seeds; do  # one call per seed: every gait x environment on one executor
-    opt --out "$out" --gait lateral_undulation,sidewinding,sinus_lifting --env a,b,c,d,e,f,g,h \
-        --method "$method" --budget "$budget" --seed "$seed"
+for method in $methods; do
+    for seed in $seeds; do  # one call per seed: every gait x environment on one executor
+        opt --out "$out" --gait lateral_undulation,sidewinding,sinus_lifting \
+            --env a,b,c,d,e,f,g,h --method "$method" --budget "$budget" --seed "$seed"
+    done
 done
-opt --out "$out" --gait pattern --env a,b,c,d,e,f,g,h --method "$method" --budget "$pbudget" \
+opt --out "$out" --gait pattern --env a,b,c,d,e,f,g,h --method "$pmethod" --budget "$pbudget" \
     --seed 0
 python -c "import pymoo" 2>/dev/null || { compare=""; echo "[optimize] pymoo not installed: \
 no library comparison (pip install pymoo==0.6.2)"; }

@@ -212,3 +212,43 @@ def test_several_searches_into_a_folder(tmp_path):
                      "sidewinding-f-optuna-0.csv", "sidewinding-h-optuna-0.csv"]
     assert all(len(read_table(out / n)) == 6 for n in names)
     assert {r["env"] for r in read_table(out / "pattern-h-optuna-0.csv")} == {"h"}
+
+
+def test_variables_encode_inverts_decode():
+    for v in (Variable("omega", 0.01, 50.0, "log"), Variable("a", 0.01, 1.4)):
+        for u in (0.0, 0.3, 1.0):
+            assert v.encode(v.decode(u)) == pytest.approx(u)
+    w, d = Variable("w", 1, 2, "int"), Variable("d", 0, 1, "bool")
+    assert [w.encode(1), w.encode(2)] == [0.25, 0.75]  # the middles of the cells
+    assert [w.decode(w.encode(k)) for k in (1, 2)] == [1, 2]
+    assert [d.decode(d.encode(b)) for b in (False, True)] == [False, True]
+
+
+def test_hybrid_refines_the_ends_and_the_largest_gaps_of_the_front():
+    from snake_gait_controller.study.samplers import HybridSampler
+
+    search = Search("sidewinding", "f", 0.1, 0.5, method="hybrid", budget=8, seed=0, batch=4)
+    smp = HybridSampler(search, refine=4)
+    omega, alpha = search.variables
+
+    def unit(ps):
+        return [(round(omega.encode(p["omega"]), 9), round(alpha.encode(p["alpha"]), 9))
+                for p in ps]
+
+    assert len(smp.ask(4)) == 4  # before the last 4 trials: MOTPE's
+    # hand-made front, log (speed, efficiency): (0, 2), (1, 1), (3, 0); one dominated point
+    # and one infeasible case, which are no front neighbours
+    us = [(0.0, 0.5), (0.5, 0.5), (1.0, 0.5), (0.2, 0.2)]
+    params = [{"omega": omega.decode(a), "alpha": alpha.decode(b)} for a, b in us]
+    smp.tell(params, [(0.0, 2.0), (1.0, 1.0), (3.0, 0.0), None])
+    got = smp.ask(4)
+    # the ends +- 0.02 in omega (the steps off the cube dropped), then the gaps by area:
+    # (1,1)-(3,0) has 2 * 1, (0,2)-(1,1) 1 * 1
+    assert unit(got) == [(0.02, 0.5), (0.98, 0.5), (0.75, 0.5), (0.25, 0.5)]
+    smp.tell(got, [None] * 4)  # the front is unchanged
+    got = smp.ask(4)  # the next variable: alpha
+    assert unit(got) == [(0.0, 0.52), (0.0, 0.48), (1.0, 0.52), (1.0, 0.48)]
+    smp.tell(got, [None] * 4)
+    got = unit(smp.ask(4))  # back to omega, the step halved; the gaps are done: MOTPE
+    assert got[:2] == [(0.01, 0.5), (0.99, 0.5)]
+    assert not {(0.75, 0.5), (0.25, 0.5)} & set(got[2:])

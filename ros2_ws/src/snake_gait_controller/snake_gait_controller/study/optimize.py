@@ -3,11 +3,12 @@ budget of simulations, on the sweep's executor, table format and resume.
 
 The search asks a sampler for a batch of parameter sets, runs them as sweep cases
 (`sweep.run_sweep`: local processes or Dask, one fsync'd CSV row each), reads the objectives
-back from the table and tells the sampler. Objectives: log10 speed and log10 efficiency, both
-maximised; a case that is infeasible or failed is a constraint violation. The samplers are
-deterministic given the seed and the told values, and the told values are always the ones
-read from the table, so a search killed at any point replays its batches on restart, skips
-the rows already there and continues exactly where a run without the kill would be.
+back from the table and tells the sampler (`samplers`). Objectives: log10 speed and log10
+efficiency, both maximised; a case that is infeasible or failed is a constraint violation.
+The samplers are deterministic given the seed and the told values, and the told values are
+always the ones read from the table, so a search killed at any point replays its batches on
+restart, skips the rows already there and continues exactly where a run without the kill
+would be.
 
 Search spaces: ``paper`` mode (one of the three gaits with the paper's grounding criteria)
 searches (omega, alpha); ``pattern`` mode searches (omega, alpha) jointly with a lifting
@@ -25,9 +26,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from snake_gait_controller.grounding import K_PHI
+from snake_gait_controller.study.samplers import SAMPLERS
 from snake_gait_controller.study.sweep import (
     DEFAULTS,
     PROGRESS_INTERVAL_S,
@@ -36,10 +36,9 @@ from snake_gait_controller.study.sweep import (
     dask_executor,
     read_table,
     run_sweep,
-    sample_cases,
 )
 
-METHODS = ("optuna", "pymoo", "random")
+METHODS = ("optuna", "hybrid", "pymoo", "random")
 SEARCHES = ("lateral_undulation", "sidewinding", "sinus_lifting", "pattern")
 OMEGA_RANGE = (0.01, 50.0)  # rad/s, the paper's sampling range
 ALPHA_RANGE = (0.01, 1.4)  # rad
@@ -48,7 +47,6 @@ K_PHI_OVERSHOOT = 0.1  # k_phi is searched this far above its range and clipped 
 # that the top of the range (k_phi = 1, the paper's sidewinding threshold) has a finite share
 WINDOWS_MAX = 2
 BATCH = 10
-INFEASIBLE = -10.0  # objective value told for a violating case (log10 units: far below all)
 
 
 @dataclass(frozen=True)
@@ -71,6 +69,18 @@ class Variable:
         if self.kind == "bool":
             return u >= 0.5
         return float(self.lo + u * (self.hi - self.lo))
+
+    def encode(self, x: float | int | bool) -> float:
+        """The unit coordinate of value x (inverse of `decode`; an int or bool: its cell's
+        middle)."""
+        if self.kind == "bool":
+            return 0.75 if x else 0.25
+        if self.kind == "int":
+            return (int(x) - self.lo + 0.5) / (self.hi - self.lo + 1)
+        if self.kind == "log":
+            return (math.log10(x) - math.log10(self.lo)) / (math.log10(self.hi) -
+                                                           math.log10(self.lo))
+        return (float(x) - self.lo) / (self.hi - self.lo)
 
 
 @dataclass(frozen=True)
@@ -148,111 +158,6 @@ def objectives(row: Mapping[str, str]) -> tuple[float, float] | None:
     if row.get("status") != "ok" or not (s > 0 and e > 0 and math.isfinite(s * e)):
         return None
     return math.log10(s), math.log10(e)
-
-
-# --------------------------------------------------------------------------- samplers
-
-
-class RandomSampler:
-    """The paper's sampling: (omega, alpha) uniform (omega linear, as `sweep.sample_cases`),
-    pattern variables uniform; PCG64(seed)."""
-
-    def __init__(self, search: Search) -> None:
-        self.vars = search.variables
-        self.pairs = sample_cases(search.budget, search.seed, search.omega_range,
-                                  search.alpha_range)
-        self.rng = np.random.Generator(np.random.PCG64([search.seed, 1]))
-        self.next = 0
-
-    def ask(self, k: int) -> list[dict[str, Any]]:
-        out = []
-        for omega, alpha in self.pairs[self.next:self.next + k]:
-            u = self.rng.random(len(self.vars))
-            p = {v.name: v.decode(x) for v, x in zip(self.vars, u, strict=True)}
-            p.update(omega=omega, alpha=alpha)
-            out.append(p)
-        self.next += k
-        return out
-
-    def tell(self, params: list[dict[str, Any]], values: list[tuple[float, float] | None]) -> None:
-        pass
-
-
-class PymooSampler:
-    """NSGA-II (pymoo 0.6) through its ask-and-tell interface, on the unit cube; a violating
-    case has the constraint G = 1."""
-
-    def __init__(self, search: Search) -> None:
-        from pymoo.algorithms.moo.nsga2 import NSGA2
-        from pymoo.core.problem import Problem
-
-        self.vars = search.variables
-        problem = Problem(n_var=len(self.vars), n_obj=2, n_ieq_constr=1, xl=0.0, xu=1.0)
-        self.algorithm = NSGA2(pop_size=2 * search.batch, n_offsprings=search.batch,
-                               eliminate_duplicates=True)
-        self.algorithm.setup(problem, seed=search.seed, verbose=False)
-        self.queue: list[Any] = []  # individuals asked but not yet handed out
-        self.pop: Any = None
-        self.values: list[tuple[float, float] | None] = []
-
-    def ask(self, k: int) -> list[dict[str, Any]]:
-        if not self.queue:
-            self.pop = self.algorithm.ask()
-            self.queue, self.values = list(self.pop), []
-        batch, self.queue = self.queue[:k], self.queue[k:]
-        return [{v.name: v.decode(x) for v, x in zip(self.vars, ind.X, strict=True)}
-                for ind in batch]
-
-    def tell(self, params: list[dict[str, Any]], values: list[tuple[float, float] | None]) -> None:
-        self.values += values
-        if self.queue:
-            return  # the population is told once complete
-        from pymoo.core.evaluator import Evaluator
-        from pymoo.problems.static import StaticProblem
-
-        F = np.array([[-v[0], -v[1]] if v else [-INFEASIBLE, -INFEASIBLE]
-                      for v in self.values])
-        G = np.array([[-1.0] if v else [1.0] for v in self.values])
-        Evaluator().eval(StaticProblem(self.algorithm.problem, F=F, G=G), self.pop)
-        self.algorithm.tell(infills=self.pop)
-
-
-class OptunaSampler:
-    """Optuna's multi-objective TPE (MOTPE) with the constraint of a violating case, asked a
-    batch of trials at a time."""
-
-    def __init__(self, search: Search) -> None:
-        import optuna
-
-        optuna.logging.set_verbosity(optuna.logging.WARNING)
-        self.optuna = optuna
-        self.vars = search.variables
-        sampler = optuna.samplers.TPESampler(
-            seed=search.seed, multivariate=True,
-            n_startup_trials=min(20, max(2 * search.batch, 10)))
-        self.study = optuna.create_study(directions=["maximize", "maximize"], sampler=sampler)
-        self.trials: list[Any] = []
-
-    def _suggest(self, trial: Any, v: Variable) -> Any:
-        if v.kind == "bool":
-            return trial.suggest_categorical(v.name, [False, True])
-        if v.kind == "int":
-            return trial.suggest_int(v.name, int(v.lo), int(v.hi))
-        hi = math.nextafter(v.hi, -math.inf) if v.name == "phase" else v.hi
-        return trial.suggest_float(v.name, v.lo, hi, log=v.kind == "log")
-
-    def ask(self, k: int) -> list[dict[str, Any]]:
-        self.trials = [self.study.ask() for _ in range(k)]
-        return [{v.name: self._suggest(t, v) for v in self.vars} for t in self.trials]
-
-    def tell(self, params: list[dict[str, Any]], values: list[tuple[float, float] | None]) -> None:
-        for trial, v in zip(self.trials, values, strict=True):
-            trial.set_constraint("infeasible", 0.0 if v else 1.0)
-            self.study.tell(trial, list(v) if v else [INFEASIBLE, INFEASIBLE])
-
-
-SAMPLERS: dict[str, Callable[[Search], Any]] = {
-    "random": RandomSampler, "pymoo": PymooSampler, "optuna": OptunaSampler}
 
 
 # --------------------------------------------------------------------------- evaluation

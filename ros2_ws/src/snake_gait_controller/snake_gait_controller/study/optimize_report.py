@@ -24,7 +24,7 @@ from snake_gait_controller.study.pareto import _log_eval, pareto_front
 Rows = list[dict[str, Any]]
 LABEL = {"lateral_undulation": "LU", "sidewinding": "SW", "sinus_lifting": "SL",
          "pattern": "patterns"}
-COLOR = {"optuna": "tab:red", "pymoo": "tab:purple", "random": "0.55"}
+COLOR = {"optuna": "tab:red", "hybrid": "tab:green", "pymoo": "tab:purple", "random": "0.55"}
 GAIN_QUANTILES = (0.25, 0.5, 0.75)  # of the common log-speed range: the three fixed speeds
 
 
