@@ -20,7 +20,7 @@ if TYPE_CHECKING:
     from snake_gait_controller.study.optimize import Search, Variable
 
 INFEASIBLE = -10.0  # objective value told for a violating case (log10 units: far below all)
-HYBRID_GAMMA = 0.25  # share of the trials MOTPE models as good in the hybrid (optuna: 0.1)
+HYBRID_GAMMA = 0.3  # share of the trials MOTPE models as good in the hybrid (optuna: 0.1)
 REFINE = 40  # the hybrid's last trials, spent on the front's ends and gaps
 STEP = 0.02  # the first compass step at the front's ends, on the unit cube
 
