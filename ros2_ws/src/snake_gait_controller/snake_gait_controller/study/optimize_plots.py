@@ -23,7 +23,7 @@ from snake_gait_controller.study.optimize_tables import (
     pattern_of,
 )
 
-COLOR = {"optuna": "tab:red", "pymoo": "tab:purple", "random": "0.55"}
+COLOR = {"optuna": "tab:red", "hybrid": "tab:green", "pymoo": "tab:purple", "random": "0.55"}
 
 
 def _step(ax: Any, f: np.ndarray, **kw: Any) -> None:
