@@ -105,7 +105,14 @@ def ratio_line(name: str, new: float, old: float | None, unit: str, target: floa
 
 
 def main() -> None:
-    rounds = int(sys.argv[1]) if len(sys.argv) > 1 else 2
+    import argparse
+
+    ap = argparse.ArgumentParser(description="offline engine benchmark (make bench)")
+    ap.add_argument("rounds", nargs="?", type=int, default=2,
+                    metavar="ROUNDS", help="alternating rounds of both engines, 1-100 (2)")
+    rounds = ap.parse_args().rounds
+    if not 1 <= rounds <= 100:
+        ap.error(f"ROUNDS must be in [1, 100]; got {rounds}")
     with tempfile.TemporaryDirectory() as tmp:
         old_env = baseline_tree(Path(tmp))
         new_env = dict(os.environ)

@@ -29,7 +29,14 @@ def sweep_rate(env: dict, samples: int, out: Path) -> float:
 
 
 def main() -> None:
-    samples = int(sys.argv[1]) if len(sys.argv) > 1 else 30
+    import argparse
+
+    ap = argparse.ArgumentParser(description="sweep throughput benchmark (make bench)")
+    ap.add_argument("samples", nargs="?", type=int, default=30,
+                    metavar="SAMPLES", help="(omega, alpha) samples per gait and env, 1-1500 (30)")
+    samples = ap.parse_args().samples
+    if not 1 <= samples <= 1500:
+        ap.error(f"SAMPLES must be in [1, 1500]; got {samples}")
     with tempfile.TemporaryDirectory() as tmp:
         old_env = baseline_tree(Path(tmp) / "baseline")
         new_rates, old_rates = [], []
