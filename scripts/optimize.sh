@@ -53,5 +53,5 @@ for ge in $compare; do  # the other library, where the choice was measured
     done
 done
 echo "[optimize] searches: $(( $(date +%s) - start )) s"
-python -m snake_gait_controller.study.optimize_report "$report" "$figures" "$random" "$out"/*-*-*-*.csv
+python -m snake_gait_controller.cli.optimize_report "$report" "$figures" "$random" "$out"/*-*-*-*.csv
 echo "[optimize] $(( $(date +%s) - start )) s in all; tables in $out/; report $report"

@@ -58,6 +58,7 @@ setup(
             'fronts = snake_gait_controller.cli.fronts:main',
             'recover = snake_gait_controller.cli.recover:main',
             'report = snake_gait_controller.cli.report:main',
+            'optimize_report = snake_gait_controller.cli.optimize_report:main',
             'optimize = snake_gait_controller.cli.optimize:main',
         ],
     },

@@ -75,6 +75,21 @@ def test_report_written(tables, tmp_path):
     assert all(math.isfinite(g) and g > 0 for _, g in pt["gains"])
 
 
+def test_command_line(tables, tmp_path, capsys):
+    from snake_gait_controller.cli import optimize_report as cli
+
+    _, paths = tables
+    out = tmp_path / "cli" / "o.md"
+    assert cli.main([str(out), str(tmp_path / "figs"), *map(str, paths), "--no-pictures"]) == 0
+    assert out.read_text().startswith("# Beyond the paper")
+    assert capsys.readouterr().out == f"optimize_report: {out}\n"
+    with pytest.raises(SystemExit) as e:
+        cli.main([str(out), str(tmp_path / "figs"), str(tmp_path / "missing.csv")])
+    assert e.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "missing.csv' is not a table file" in err
+
+
 def test_best_pattern_picture(tmp_path):
     row = {"gait": "sinus_lifting", "k_phi": 0.92, "phase": 0.5, "windows": 1, "alpha": 1.0,
            "omega": 5.0, "c_xo": 0.1, "c_yo": 0.5, "T": 2.0, "links": 16,

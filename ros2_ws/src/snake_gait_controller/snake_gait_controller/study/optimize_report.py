@@ -3,12 +3,11 @@ hypervolumes of optimised and random fronts per gait and environment, and the li
 patterns found against the paper's criteria. Every number is computed from the rows
 (optimize_tables); the figures come from optimize_plots.
 
-Usage: python -m snake_gait_controller.study.optimize_report OUT.md FIGDIR TABLE.csv [...]
+Command line: snake_gait_controller.cli.optimize_report.
 """
 
 from __future__ import annotations
 
-import argparse
 import os
 from collections.abc import Sequence
 from pathlib import Path
@@ -144,20 +143,3 @@ def write_report(tables: Sequence[str | os.PathLike[str]], out_md: str | os.Path
     Path(out_md).parent.mkdir(parents=True, exist_ok=True)
     Path(out_md).write_text(text, encoding="utf-8")
     return text
-
-
-def main(argv: Sequence[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="optimize_report", description=__doc__)
-    ap.add_argument("out_md")
-    ap.add_argument("figdir")
-    ap.add_argument("tables", nargs="+")
-    ap.add_argument("--no-pictures", action="store_true", help="skip the simulated snapshots")
-    ap.add_argument("--note", default="", help="a paragraph under the title (provenance)")
-    a = ap.parse_args(argv)
-    write_report(a.tables, a.out_md, a.figdir, pictures=not a.no_pictures, note=a.note)
-    print(f"optimize_report: {a.out_md}")
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())
