@@ -71,9 +71,7 @@ def _check_inputs(phi, grounded, n: int | None = None) -> tuple[np.ndarray, np.n
             f"grounded must be a bool array of shape ({phi.size + 1},), "
             f"got {grounded.dtype} {grounded.shape}"
         )
-    if not (phi.flags.writeable and grounded.flags.writeable):  # the kernels take buffers
-        phi, grounded = phi.copy(), grounded.copy()
-    return phi, grounded
+    return as_buffer(phi), as_buffer(grounded, bool)  # the kernels take writeable buffers
 
 
 def equilibrium_matrices(phi: np.ndarray, l: float) -> tuple[np.ndarray, ...]:
