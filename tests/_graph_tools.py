@@ -292,10 +292,11 @@ def expected_mask(yt, end_links: str = 'serpenoid'):
     """
     from snake_gait_controller.grounding import serpenoid_mask
     from snake_gait_controller.lifting_patterns import LiftingPattern
+    from snake_sim.spec import paper_rule
 
     psi_mid = yt.phase + 0.5 * yt.omega * yt.dt
     n = len(yt.phi) + 1
-    if (yt.lift_phase, yt.lift_windows) != (0.0, 1) and yt.gait != 'lateral_undulation':
+    if not paper_rule(yt.lift_phase, yt.lift_windows) and yt.gait != 'lateral_undulation':
         pattern = LiftingPattern(yt.k_phi, yt.gait == 'sidewinding', yt.lift_phase,
                                  int(yt.lift_windows))
         return pattern.mask(psi_mid, yt.alpha, yt.t_shape, n, end_links)

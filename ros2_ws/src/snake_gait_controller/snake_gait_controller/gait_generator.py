@@ -17,6 +17,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from snake_sim.spec import paper_rule
 
 from snake_gait_controller.gait_shapes import Blend, Serpenoid
 from snake_gait_controller.grounding import K_PHI, end_angles, grounded_links, serpenoid_mask
@@ -64,7 +65,7 @@ class GaitGenerator:
         """The grounding rule from the next unpublished step on (k_phi <= 0: the gait's)."""
         self.gait, self.k_phi_param, self.end_links = gait, k_phi, end_links
         self.lift_phase, self.lift_windows = float(lift_phase), int(lift_windows)
-        paper = self.lift_phase == 0.0 and self.lift_windows == 1
+        paper = paper_rule(self.lift_phase, self.lift_windows)
         self.pattern = None if paper or gait == 'lateral_undulation' else LiftingPattern(
             self.k_phi, gait == 'sidewinding', self.lift_phase, self.lift_windows)
 

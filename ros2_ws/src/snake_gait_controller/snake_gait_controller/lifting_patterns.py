@@ -24,6 +24,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from snake_sim.spec import paper_rule
 from snake_sim.statics import EquilibriumSolver
 
 from snake_gait_controller.case import Case
@@ -70,7 +71,7 @@ class LiftingPattern:
     @property
     def is_paper(self) -> bool:
         """True for the paper's own criterion of its gait (k_phi of sec V.C, delta 0, m 1)."""
-        return self.phase == 0.0 and self.windows == 1 and self.k_phi == K_PHI[self.gait]
+        return paper_rule(self.phase, self.windows) and self.k_phi == K_PHI[self.gait]
 
     def lifting_wave(self, psi: float, alpha: float, T: float, n: int,
                      joints: np.ndarray | None = None) -> np.ndarray:

@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from snake_sim.spec import run_time
+from snake_sim.spec import paper_rule, run_time
 
 from snake_gait_controller.energy import (
     DEFAULT_READING,
@@ -69,7 +69,7 @@ class GaitSegment:
     @property
     def pattern(self) -> str:
         """'paper' for the paper's criterion of the gait, else 'family' (as optimize's table)."""
-        paper = (self.lift_phase == 0.0 and self.lift_windows == 1
+        paper = (paper_rule(self.lift_phase, self.lift_windows)
                  and self.k_phi == K_PHI.get(self.gait, self.k_phi))
         return 'paper' if paper or self.gait == 'lateral_undulation' else 'family'
 

@@ -45,6 +45,12 @@ PIECES_PER_PERIOD_PER_LINK = 6
 PAPER_LU_SW_CRITICAL: dict[str, float] = {"a": 6.5e-3, "c": 1.1e-2, "e": 1.5e-2, "g": 5.0e-2}
 
 
+def paper_rule(lift_phase: float, lift_windows: int) -> bool:
+    """Whether a lifting pattern's (delta, m) is that of the paper's criteria (delta 0, m 1):
+    then the family's rule is sec V.A-B's at its k_phi (lifting_patterns, docs/model.md)."""
+    return lift_phase == 0.0 and lift_windows == 1
+
+
 def gait_period(omega: float) -> float:
     """One gait period [s]: the bending phase psi = omega t (eq 54) advances by 2 pi."""
     return 2.0 * math.pi / omega

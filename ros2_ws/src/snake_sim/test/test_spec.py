@@ -72,3 +72,8 @@ def test_run_time_is_periods_of_two_pi_over_omega():
     assert spec.gait_period(5.0) == pytest.approx(1.2566370614359172)
     assert spec.run_time(2.1, 5.0) == pytest.approx(2.6389378290154264, rel=1e-15)
     assert spec.run_time(1.0, 2 * math.pi) == pytest.approx(1.0)
+
+
+def test_paper_rule_is_phase_zero_with_one_window():
+    assert spec.paper_rule(0.0, 1)
+    assert not spec.paper_rule(0.1, 1) and not spec.paper_rule(0.0, 2)
