@@ -78,7 +78,8 @@ def test_nodes_die_with_the_launcher(sig, tmp_path, domain) -> None:
             os.kill(pid, signal.SIGKILL)
     if sig == signal.SIGTERM:
         assert p.returncode == 128 + signal.SIGTERM
-        assert 'Traceback' not in p.stderr.read()
+        err = p.stderr.read()
+        assert 'Traceback' not in err and 'SIGTERM: stopping the nodes' in err, err
 
 
 @pytest.mark.timeout(300)

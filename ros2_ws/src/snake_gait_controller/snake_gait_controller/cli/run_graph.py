@@ -108,7 +108,11 @@ def _settings_argv(ap: argparse.ArgumentParser, name: str) -> list[str]:
 
 
 def _on_sigterm(signum, frame) -> None:
-    raise SystemExit(128 + signum)  # unwinds run_graph's finally: the nodes are stopped
+    """One line that says the run is cut short, then unwind run_graph's finally (which stops
+    the nodes) with exit code 128 + signum, as a Ctrl-C tells its own line."""
+    sys.stderr.write(f'launcher: {signal.Signals(signum).name}: stopping the nodes; the run is '
+                     'cut short, not a result\n')
+    raise SystemExit(128 + signum)
 
 
 def main(argv: list[str] | None = None) -> int:
