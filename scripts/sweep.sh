@@ -32,6 +32,5 @@ done
 python -m snake_gait_controller.cli.report "$out/paper.csv" "$report" "$figures" \
     --dense "$out/dense.csv" --end-links "zero=$out/end-links-zero.csv" \
     "single=$out/end-links-single.csv"
-python -m snake_gait_controller.cli.fronts "$out/paper.csv"
 echo "[sweep] $(( $(date +%s) - start )) s in all; tables in $out/"
 echo "[sweep] report: $report (figures in $figures)"

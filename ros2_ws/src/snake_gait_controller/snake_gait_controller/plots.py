@@ -37,14 +37,17 @@ def pyplot() -> Any:
 
 
 def save(fig: Any, path: str | os.PathLike[str], fmt: str = "png") -> str:
-    """Write and close ``fig``; returns the path. Log axes get no minor tick labels."""
-    from matplotlib.ticker import NullFormatter
+    """Write and close ``fig``; returns the path. Log axes get minor ticks at 2 and 5 times a
+    power of ten only, without labels."""
+    from matplotlib.ticker import LogLocator, NullFormatter
 
     if fmt not in FORMATS:
         raise ValueError(f"fmt must be one of {', '.join(FORMATS)}; got {fmt!r}")
     for a in fig.axes:  # log axes spanning less than a decade label their minor ticks: crowded
         for axis in (a.xaxis, a.yaxis):
             if axis.get_scale() == "log":
+                # eight minor ticks a decade on 30 panels are a third of the figures' time
+                axis.set_minor_locator(LogLocator(subs=(2.0, 5.0)))
                 axis.set_minor_formatter(NullFormatter())
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import os
+from collections import Counter
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
@@ -146,6 +147,7 @@ def _lists(f: Mapping[str, np.ndarray]) -> dict[str, list[float]]:
 def analyse(rows: Rows) -> dict[str, Any]:
     """Fronts, pairwise crossings, envelope winners, E_pitch trend and c_yo doubling gains."""
     envs, pts = environments_of(rows), points(rows)
+    n_rows = Counter(str(r["env"]) for r in rows)
     res: dict[str, Any] = {"envs": {}, "cyo_doubling": {}, "pitch_trend": {}}
     fronts: dict[str, dict[str, dict[str, np.ndarray]]] = {}
     for env, (c_xo, c_yo) in envs.items():
@@ -170,7 +172,7 @@ def analyse(rows: Rows) -> dict[str, Any]:
         res["envs"][env] = {
             "c_xo": c_xo, "c_yo": c_yo,
             "n_points": {g: int(p["speed"].size) for g, p in pts.get(env, {}).items()},
-            "n_rows": sum(1 for r in rows if str(r["env"]) == env),
+            "n_rows": n_rows[env],
             "fronts": {g: _lists(f) for g, f in fr.items()},
             "crossings": cross,
             "winners": [list(w) for w in winners],

@@ -133,22 +133,24 @@ def front_winners(
             if ov is not None:
                 cuts.append(_pair_crossings(fr[p], fr[q], *ov, interp))
     x = np.unique(np.concatenate(cuts))
-    pieces: list[tuple[float, float]] = [(float(x[0]), float(x[0]))] if x.size == 1 else []
-    pieces += [(float(x[k]), float(x[k + 1])) for k in range(x.size - 1)]
+    lo, hi = (x[:1], x[:1]) if x.size == 1 else (x[:-1], x[1:])
+    mid = 10 ** (0.5 * (np.log10(lo) + np.log10(hi)))
+    vals = np.full((len(names), mid.size), -np.inf)  # -inf: that front is not defined there
+    for j, f in enumerate(fr.values()):
+        inside = (f[0][0] <= mid) & (mid <= f[0][-1])
+        vals[j, inside] = _log_eval(f, mid[inside], interp)
+    defined = np.isfinite(vals).any(axis=0)
+    top = vals.max(axis=0)
+    best = vals >= top - rtol * np.maximum(1.0, np.abs(top))
     bands: list[Band] = []
-    for lo, hi in pieces:
-        mid = 10 ** (0.5 * (np.log10(lo) + np.log10(hi)))
-        vals = {n: float(_log_eval(f, np.array([mid]), interp)[0])
-                for n, f in fr.items() if f[0][0] <= mid <= f[0][-1]}
-        if not vals:
-            continue
-        top = max(vals.values())
-        best = [n for n, v in vals.items() if v >= top - rtol * max(1.0, abs(top))]
-        win = best[0] if len(best) == 1 else "tie"
-        if bands and bands[-1][2] == win and bands[-1][1] == lo:
-            bands[-1] = (bands[-1][0], hi, win)
+    for k in np.flatnonzero(defined):
+        who = np.flatnonzero(best[:, k])
+        win = names[who[0]] if who.size == 1 else "tie"
+        a, b = float(lo[k]), float(hi[k])
+        if bands and bands[-1][2] == win and bands[-1][1] == a:
+            bands[-1] = (bands[-1][0], b, win)
         else:
-            bands.append((lo, hi, win))
+            bands.append((a, b, win))
     return bands
 
 

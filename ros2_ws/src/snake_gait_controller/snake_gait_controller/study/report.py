@@ -212,14 +212,15 @@ def check_case_pitch_energy() -> dict[str, float]:
             for conv in END_LINKS}
 
 
-def differences(rows: Rows, dense: Rows | None,
-                end_links: Mapping[str, Rows] | None) -> list[str]:
-    """The 'where we differ, and why' sections (see where_we_differ.py)."""
+def differences(rows: Rows, dense: Rows | None, end_links: Mapping[str, Rows] | None,
+                an: Mapping[str, Any] | None = None) -> list[str]:
+    """The 'where we differ, and why' sections (see where_we_differ.py); ``an`` is the
+    analysis of ``rows``, if already made."""
     lines = ["## Where we differ, and why", ""]
     if dense:
-        lines += density_section(rows, dense)
+        lines += density_section(rows, dense, an)
     if end_links:
-        lines += end_links_section(rows, end_links, check_case_pitch_energy())
+        lines += end_links_section(rows, end_links, check_case_pitch_energy(), an)
     lines += pitch_reading_section(rows)
     return lines
 
@@ -301,7 +302,8 @@ def _write(rows: Rows, table: str | os.PathLike[str] | Rows, pool: cf.Executor,
               f"{MIN_BAND_DECADES:g} decades, where fronts interleave at the samples' "
               "resolution, go to their neighbours); *crossings in the overlap* are where the "
               "two curves intersect inside their common speed range.", ""]
-    diff = differences(rows, dense_rows, {k: load_table(v) for k, v in (end_links or {}).items()})
+    diff = differences(rows, dense_rows, {k: load_table(v) for k, v in (end_links or {}).items()},
+                       an)
     if motor_job is not None:
         an_md = (analyse(motor_rows + under_reading(dense_rows, "motor"))
                  if dense_rows and has_energy_terms(dense_rows) else None)

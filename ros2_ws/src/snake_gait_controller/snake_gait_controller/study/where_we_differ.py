@@ -48,9 +48,11 @@ def crossing_table(analyses: Mapping[str, Mapping[str, Any]], pair: str) -> list
     return lines
 
 
-def density_section(paper: Rows, dense: Rows) -> list[str]:
-    """Crossings with the paper's uniform-omega samples, and with log-uniform samples added."""
-    an_p, an_u = analyse(paper), analyse(paper + dense)
+def density_section(paper: Rows, dense: Rows, an_p: Mapping[str, Any] | None = None
+                    ) -> list[str]:
+    """Crossings with the paper's uniform-omega samples (``an_p``: their analysis, if already
+    made), and with log-uniform samples added."""
+    an_p, an_u = an_p or analyse(paper), analyse(paper + dense)
     lines = ["### Sample count and density near the crossings", "",
              f"The paper's sampling (omega uniform in [0.01, 50] rad/s) puts 2 % of the samples "
              f"below omega = 1 rad/s, where the slow, low-speed ends of the fronts lie. We added "
@@ -90,8 +92,10 @@ def _largest_shift(a: Mapping[str, Any], b: Mapping[str, Any], pair: str) -> flo
 
 
 def end_links_section(paper: Rows, variants: Mapping[str, Rows],
-                      pitch_energy: Mapping[str, float]) -> list[str]:
-    """The grounding criteria's end-link convention: pitch energy and crossings under each."""
+                      pitch_energy: Mapping[str, float],
+                      an_p: Mapping[str, Any] | None = None) -> list[str]:
+    """The grounding criteria's end-link convention: pitch energy and crossings under each
+    (``an_p``: the analysis of ``paper``, if already made)."""
     lines = ["### End-link convention of the grounding criteria", "",
              "The criteria need phi_{i-1} and phi_i, and the end links have one joint. "
              "`serpenoid` (default) evaluates eq 54 at i = 0 and i = n; `zero` sets phi_0 = "
@@ -99,7 +103,7 @@ def end_links_section(paper: Rows, variants: Mapping[str, Rows],
              "Check-case pitch energy (sidewinding, alpha = 1, omega = 5 rad/s; E_pitch "
              "depends on the shape only):", "", "| convention | E_pitch [J] |", "|---|---|"]
     lines += [f"| {k} | {v:.4g} |" for k, v in pitch_energy.items()]
-    analyses = {"serpenoid": analyse(paper)}
+    analyses = {"serpenoid": an_p or analyse(paper)}
     lu = [r for r in paper if r.get("gait") == "lateral_undulation"]
     for name, rows in variants.items():
         analyses[name] = analyse(lu + rows)
