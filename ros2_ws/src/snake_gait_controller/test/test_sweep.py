@@ -266,3 +266,14 @@ def test_cli_runs_and_resumes(tmp_path, capsys):
     assert cli.main(argv) == 0
     assert "16 already done" in capsys.readouterr().out
     assert len(rows_of(out)) == 16
+
+
+def test_chunks_keep_groups_whole_and_start_with_the_longest_runs():
+    cases = small_plan(12, envs=("a", "c", "h"))  # 36 kinematics groups of 3 environments
+    chunks = sw._chunks(cases, 7)
+    assert sorted(c["case_id"] for ch in chunks for c in ch) == sorted(c["case_id"] for c in cases)
+    keys = [{sw.kinematics_key(c) for c in ch} for ch in chunks]
+    assert all(not (a & b) for i, a in enumerate(keys) for b in keys[i + 1:])  # never split
+    assert all(len(ch) <= 7 for ch in chunks)
+    durations = [c["periods"] / c["omega"] for ch in chunks for c in ch]
+    assert durations == sorted(durations, reverse=True)  # lowest omega (longest run) first

@@ -228,13 +228,23 @@ def dask_executor(scheduler: str) -> tuple[cf.Executor, Callable[[], None]]:
     return client.get_executor(), client.close
 
 
+def _duration(case: Mapping[str, Any]) -> float:
+    """The simulated time of a case in units of 2 pi (periods / omega): its cost, roughly,
+    once omega is so low that friction, not the period, sets the step."""
+    try:
+        return float(case.get("periods", DEFAULTS["periods"])) / float(case["omega"])
+    except (KeyError, TypeError, ValueError, ZeroDivisionError):
+        return 0.0
+
+
 def _chunks(cases: list[dict[str, Any]], size: int) -> list[list[dict[str, Any]]]:
-    """Chunks of about ``size`` cases that never split a group of same-kinematics cases."""
+    """Chunks of about ``size`` cases that never split a group of same-kinematics cases, the
+    longest simulations first, so that no worker is left with a long one at the end."""
     groups: dict[str, list[dict[str, Any]]] = {}
     for case in cases:
         groups.setdefault(kinematics_key(case), []).append(case)
     chunks: list[list[dict[str, Any]]] = [[]]
-    for group in groups.values():
+    for group in sorted(groups.values(), key=lambda g: -_duration(g[0])):
         if chunks[-1] and len(chunks[-1]) + len(group) > size:
             chunks.append([])
         chunks[-1].extend(group)
