@@ -7,7 +7,7 @@ integrated with classical RK4 on equal sub-steps.
 """
 
 from collections.abc import Sequence
-from dataclasses import asdict
+from dataclasses import fields
 
 import numpy as np
 from snake_sim.dynamics import base_velocity_at_rest, dynamics_of
@@ -116,10 +116,9 @@ def simulate_batch(cases: Sequence[Case], record: bool = False,
     smallest any member needs, so each result is the one `simulate` converges to.
     """
     case = cases[0]
-    shared = {**asdict(case), "c_xo": 0.0, "c_yo": 0.0}
-    for other in cases[1:]:
-        if {**asdict(other), "c_xo": 0.0, "c_yo": 0.0} != shared:
-            raise ValueError("simulate_batch: cases must differ in c_xo, c_yo only")
+    shared = _kinematics(case)
+    if any(_kinematics(other) != shared for other in cases[1:]):
+        raise ValueError("simulate_batch: cases must differ in c_xo, c_yo only")
     robot = case.robot
     k, n2 = robot.n - 1, robot.n + 2
     solver = solver or EquilibriumSolver(robot.n, robot.m, robot.l, robot.g)
@@ -175,6 +174,11 @@ def simulate_batch(cases: Sequence[Case], record: bool = False,
 
 
 _PER_ENV = ("q", "q_dot", "tau")
+
+
+def _kinematics(case: Case) -> tuple:
+    """Every field of a case but its friction (c_xo, c_yo)."""
+    return tuple(getattr(case, f.name) for f in fields(case) if f.name not in ("c_xo", "c_yo"))
 
 
 def _record(series: dict[str, list], t: np.ndarray, states: np.ndarray, tau: np.ndarray,

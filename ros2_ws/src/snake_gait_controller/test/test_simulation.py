@@ -106,6 +106,18 @@ def test_batch_equals_single_runs():
             assert batch.E_pitch == pytest.approx(single.E_pitch, rel=1e-6)
 
 
+def test_batch_refuses_cases_that_differ_in_more_than_friction():
+    from snake_gait_controller.simulation import simulate_batch
+
+    base = Case("sidewinding", 0.7, 5.0, 0.1, 0.5, periods=0.2)
+    simulate_batch([base, Case("sidewinding", 0.7, 5.0, 0.01, 0.03, periods=0.2)])  # friction
+    for other in (Case("sidewinding", 0.7, 5.0, 0.1, 0.5, periods=0.3),
+                  Case("sidewinding", 0.7, 5.0, 0.1, 0.5, periods=0.2, end_links="zero"),
+                  Case("sinus_lifting", 0.7, 5.0, 0.1, 0.5, periods=0.2)):
+        with pytest.raises(ValueError, match="differ in c_xo, c_yo only"):
+            simulate_batch([base, other])
+
+
 @pytest.mark.parametrize("gait", ["sidewinding", "sinus_lifting", "lateral_undulation"])
 def test_power_balance_and_weight_at_every_step(gait):
     """Along a run: sum(p) = n m g, and the yaw power sum(tau phi_dot) equals the friction
