@@ -2,13 +2,13 @@
 cdef class Dynamics:
     cdef Py_ssize_t n
     cdef double m, l, J
-    cdef double[:] s, c, w, X, Y, Fx, Fy, T, kx, ky, h, v, u
-    cdef double[:, :] cols
+    cdef double[::1] s, c, w, X, Y, Fx, Fy, T, kx, ky, h, v, u  # contiguous: unit stride
+    cdef double[:, ::1] cols
 
     cdef void _angles(self, double[:] q)
     cdef void _jacobian(self, double[:] v)
-    cdef void _transpose(self, double[:] Fx, double[:] Fy, double[:] T, double[:] out)
-    cdef void _inertia_times(self, double[:] v, double[:] out)
+    cdef void _transpose(self, double[::1] Fx, double[::1] Fy, double[::1] T, double[:] out)
+    cdef void _inertia_times(self, double[::1] v, double[:] out)
     cdef void _coriolis_friction(self, double[:] q_dot, double[:] c_x, double[:] c_y,
                                  double[:] c_theta, double[:] W_out, double[:] C_out)
     cdef void _base_columns(self)

@@ -56,6 +56,14 @@ class Dynamics:
         """X, Y = J_x, J_y J_qqbar v (eqs 9, 31) and w = the link rates of v (eq 31)."""
         n: cython.Py_ssize_t = self.n
         i: cython.Py_ssize_t
+        l: cython.double = self.l  # locals: kept in registers across the stores below
+        s: cython.double[::1] = self.s
+        c: cython.double[::1] = self.c
+        w: cython.double[::1] = self.w
+        X: cython.double[::1] = self.X
+        Y: cython.double[::1] = self.Y
+        x0: cython.double = v[0]
+        y0: cython.double = v[1]
         rate: cython.double = 0.0
         run_x: cython.double = 0.0
         run_y: cython.double = 0.0
@@ -63,23 +71,26 @@ class Dynamics:
         b: cython.double
         for i in range(n):
             rate += v[2 + i]  # eq 31: theta_dot = J_phi_theta [theta_1_dot, phi_dot]
-            self.w[i] = rate
-            a = self.s[i] * rate
-            b = self.c[i] * rate
-            self.X[i] = v[0] - self.l * (a + 2.0 * run_x)  # eq 9: -l K S_theta theta_dot
-            self.Y[i] = v[1] + self.l * (b + 2.0 * run_y)  # eq 9: l K C_theta theta_dot
+            w[i] = rate
+            a = s[i] * rate
+            b = c[i] * rate
+            X[i] = x0 - l * (a + 2.0 * run_x)  # eq 9: -l K S_theta theta_dot
+            Y[i] = y0 + l * (b + 2.0 * run_y)  # eq 9: l K C_theta theta_dot
             run_x += a
             run_y += b
 
     @cython.cfunc
     @cython.boundscheck(False)
     @cython.wraparound(False)
-    def _transpose(self, Fx: cython.double[:], Fy: cython.double[:], T: cython.double[:],
+    def _transpose(self, Fx: cython.double[::1], Fy: cython.double[::1], T: cython.double[::1],
                    out: cython.double[:]) -> cython.void:
         """out = J_qqbar^T (J_x^T Fx + J_y^T Fy + [0, 0, T]): link forces Fx, Fy and torques T
         to generalised forces in q (eqs 14, 30, 32)."""
         n: cython.Py_ssize_t = self.n
         i: cython.Py_ssize_t
+        l: cython.double = self.l
+        s: cython.double[::1] = self.s
+        c: cython.double[::1] = self.c
         sx: cython.double = 0.0
         sy: cython.double = 0.0
         run_x: cython.double = 0.0
@@ -94,7 +105,7 @@ class Dynamics:
             run_y += Fy[i]
             sx += Fx[i]
             sy += Fy[i]
-            acc += self.l * (self.c[i] * ky - self.s[i] * kx) + T[i]
+            acc += l * (c[i] * ky - s[i] * kx) + T[i]
             out[2 + i] = acc  # J_phi_theta^T: sum over the links from i to the tail
         out[0] = sx
         out[1] = sy
@@ -102,15 +113,23 @@ class Dynamics:
     @cython.cfunc
     @cython.boundscheck(False)
     @cython.wraparound(False)
-    def _inertia_times(self, v: cython.double[:], out: cython.double[:]) -> cython.void:
+    def _inertia_times(self, v: cython.double[::1], out: cython.double[:]) -> cython.void:
         """out = H v = J^T M J v (eqs 11, 32; M = m I, Jbar = J I)."""
         i: cython.Py_ssize_t
+        m: cython.double = self.m
+        J: cython.double = self.J
+        X: cython.double[::1] = self.X
+        Y: cython.double[::1] = self.Y
+        w: cython.double[::1] = self.w
+        Fx: cython.double[::1] = self.Fx
+        Fy: cython.double[::1] = self.Fy
+        T: cython.double[::1] = self.T
         self._jacobian(v)
         for i in range(self.n):
-            self.Fx[i] = self.m * self.X[i]
-            self.Fy[i] = self.m * self.Y[i]
-            self.T[i] = self.J * self.w[i]
-        self._transpose(self.Fx, self.Fy, self.T, out)
+            Fx[i] = m * X[i]
+            Fy[i] = m * Y[i]
+            T[i] = J * w[i]
+        self._transpose(Fx, Fy, T, out)
 
     @cython.cfunc
     @cython.boundscheck(False)
@@ -121,6 +140,17 @@ class Dynamics:
         """W diag(J q_dot) J q_dot (eqs 22, 30) and C q_dot (eqs 12-15, 29) of eq 32."""
         n: cython.Py_ssize_t = self.n
         i: cython.Py_ssize_t
+        ml: cython.double = self.m * self.l
+        s: cython.double[::1] = self.s
+        c: cython.double[::1] = self.c
+        w: cython.double[::1] = self.w
+        X: cython.double[::1] = self.X
+        Y: cython.double[::1] = self.Y
+        Fx: cython.double[::1] = self.Fx
+        Fy: cython.double[::1] = self.Fy
+        T: cython.double[::1] = self.T
+        kx: cython.double[::1] = self.kx
+        ky: cython.double[::1] = self.ky
         run_x: cython.double = 0.0
         run_y: cython.double = 0.0
         a: cython.double
@@ -130,36 +160,48 @@ class Dynamics:
         f_perp: cython.double
         self._jacobian(q_dot)  # X, Y: link velocities (eq 8); w: theta_dot
         for i in range(n):
-            w2 = self.w[i] * self.w[i]
-            a = self.c[i] * w2
-            b = self.s[i] * w2
+            w2 = w[i] * w[i]
+            a = c[i] * w2
+            b = s[i] * w2
             # eq 22: script-J diag(qbar_dot) qbar_dot = -l K (C_theta theta_dot^2, S_theta ...)
-            self.kx[i] = -self.m * self.l * (a + 2.0 * run_x)
-            self.ky[i] = -self.m * self.l * (b + 2.0 * run_y)
+            kx[i] = -ml * (a + 2.0 * run_x)
+            ky[i] = -ml * (b + 2.0 * run_y)
             run_x += a
             run_y += b
-            self.T[i] = 0.0
-        self._transpose(self.kx, self.ky, self.T, W_out)  # eq 30: J^T M script-J ...
+            T[i] = 0.0
+        self._transpose(kx, ky, T, W_out)  # eq 30: J^T M script-J ...
         for i in range(n):
-            f_par = c_x[i] * (self.c[i] * self.X[i] + self.s[i] * self.Y[i])  # eq 12
-            f_perp = c_y[i] * (self.c[i] * self.Y[i] - self.s[i] * self.X[i])
-            self.Fx[i] = self.c[i] * f_par - self.s[i] * f_perp  # back to the world frame
-            self.Fy[i] = self.s[i] * f_par + self.c[i] * f_perp
-            self.T[i] = c_theta[i] * self.w[i]  # eq 15
-        self._transpose(self.Fx, self.Fy, self.T, C_out)  # eq 14
+            f_par = c_x[i] * (c[i] * X[i] + s[i] * Y[i])  # eq 12
+            f_perp = c_y[i] * (c[i] * Y[i] - s[i] * X[i])
+            Fx[i] = c[i] * f_par - s[i] * f_perp  # back to the world frame
+            Fy[i] = s[i] * f_par + c[i] * f_perp
+            T[i] = c_theta[i] * w[i]  # eq 15
+        self._transpose(Fx, Fy, T, C_out)  # eq 14
 
     @cython.cfunc
     @cython.boundscheck(False)
     @cython.wraparound(False)
     def _base_columns(self) -> cython.void:
         """cols[0..2] = H e_0, H e_1, H e_2: the base columns of H at the current angles."""
-        r: cython.Py_ssize_t
+        n: cython.Py_ssize_t = self.n
         i: cython.Py_ssize_t
-        for r in range(3):
-            for i in range(self.n + 2):
-                self.v[i] = 0.0
-            self.v[r] = 1.0
-            self._inertia_times(self.v, self.cols[r])
+        f: cython.double
+        acc_x: cython.double = 0.0
+        acc_y: cython.double = 0.0
+        # e_0, e_1: every link translates by one along x (y), X = 1 (Y = 1), w = 0 (eq 9), so
+        # J^T M J e (eq 32) is one pass from the tail: (K^T m 1)_i = m (2 (n - 1 - i) + 1)
+        for i in range(n - 1, -1, -1):
+            f = self.m * (2.0 * (n - 1 - i) + 1.0)
+            acc_x -= self.l * self.s[i] * f
+            acc_y += self.l * self.c[i] * f
+            self.cols[0, 2 + i] = acc_x
+            self.cols[1, 2 + i] = acc_y
+        self.cols[0, 0] = self.cols[1, 1] = n * self.m
+        self.cols[0, 1] = self.cols[1, 0] = 0.0
+        for i in range(n + 2):
+            self.v[i] = 0.0
+        self.v[2] = 1.0
+        self._inertia_times(self.v, self.cols[2])
 
     @cython.cfunc
     @cython.cdivision(True)
