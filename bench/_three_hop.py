@@ -1,0 +1,153 @@
+"""The floor of the lockstep critical path: a three-process rclpy cycle, sim -> gait -> torque
+-> sim.
+
+``python bench/_three_hop.py ROLE N [--executor events|single|waitset] [--msgs tiny|ours]
+[--qos reliable|best_effort]``, ROLE sim, gait or torque, the three on one private domain
+(bench/bench_three_hop.py starts them). The sim process publishes progress k, the gait answers
+with a target k, the torque process with torques k, and the sim then publishes k + 1: three
+sequential hops per cycle, nothing pipelined. ``--msgs tiny``: a std_msgs/Header on every hop;
+``ours``: NormalForces, YawTargets and PitchTorques of a 16-link robot, filled as the nodes fill
+them. ``--executor``: the rclpy EventsExecutor or SingleThreadedExecutor spun with spin_once, or
+a plain loop on an rclpy WaitSet that takes and handles the messages itself.
+
+Each process prints one JSON line: its CPU time per cycle (all threads), the median wall and
+main-thread CPU time of one publish call and, for the sim, the median cycle time over N cycles
+after 100 warm-up ones.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import time
+
+WARM = 100
+HOPS = {'sim': ('/hop/torques', '/hop/progress'), 'gait': ('/hop/progress', '/hop/targets'),
+        'torque': ('/hop/targets', '/hop/torques')}  # role -> (in, out)
+
+
+def message_types(kind: str) -> dict:
+    from std_msgs.msg import Header
+    if kind == 'tiny':
+        return dict.fromkeys(('/hop/progress', '/hop/targets', '/hop/torques'), Header)
+    from snake_msgs.msg import NormalForces, PitchTorques, YawTargets
+    return {'/hop/progress': NormalForces, '/hop/targets': YawTargets,
+            '/hop/torques': PitchTorques}
+
+
+def fill(msg, k: int, n: int = 16) -> None:
+    """The fields the graph's nodes fill, at their sizes for n links."""
+    from array import array
+    name = type(msg).__name__
+    f = array('d', [0.1 * i for i in range(n)])
+    g = array('d', [0.1 * i for i in range(n - 1)])
+    if name == 'Header':
+        msg.stamp.sec, msg.frame_id = k, 'bench'
+    elif name == 'NormalForces':
+        msg.step, msg.p, msg.grounded = k, f, [True] * n
+    elif name == 'YawTargets':
+        msg.step, msg.gait = k, 'sidewinding'
+        msg.phi = msg.phi_dot = msg.phi_ddot = msg.phi_hold = g
+    else:
+        msg.step, msg.phi, msg.grounded = k, g, [True] * n
+        msg.tau_hat, msg.n_roll, msg.f, msg.p = g, g, f, f
+
+
+def step_of(msg) -> int:
+    return msg.stamp.sec if hasattr(msg, 'stamp') else msg.step
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument('role', choices=tuple(HOPS))
+    ap.add_argument('n', type=int)
+    ap.add_argument('--executor', default='events', choices=('events', 'single', 'waitset'))
+    ap.add_argument('--msgs', default='tiny', choices=('tiny', 'ours'))
+    ap.add_argument('--qos', default='reliable', choices=('reliable', 'best_effort'))
+    a = ap.parse_args(argv)
+
+    import rclpy
+    from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+    from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+    rel = ReliabilityPolicy.RELIABLE if a.qos == 'reliable' else ReliabilityPolicy.BEST_EFFORT
+    qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=50 if a.qos == 'reliable' else 1,
+                     reliability=rel)
+    types = message_types(a.msgs)
+    rclpy.init()
+    node = rclpy.create_node(f'hop_{a.role}')
+    topic_in, topic_out = HOPS[a.role]
+    pub = node.create_publisher(types[topic_out], topic_out, qos)
+    out = types[topic_out]()
+    state = {'k': -1, 'times': [], 'cpu0': None}
+    total = WARM + a.n
+
+    pub_wall: list[float] = []
+    pub_cpu: list[float] = []
+
+    def send(k: int) -> None:
+        fill(out, k)
+        w, c = time.perf_counter(), time.thread_time()
+        pub.publish(out)
+        pub_cpu.append(time.thread_time() - c)
+        pub_wall.append(time.perf_counter() - w)
+
+    def on_msg(msg) -> None:
+        k = step_of(msg)
+        state['k'] = k
+        if k == WARM:
+            state['cpu0'] = time.process_time()
+        if a.role == 'sim':
+            state['times'].append(time.perf_counter())
+            if k + 1 < total:
+                send(k + 1)
+        else:
+            send(k)
+
+    sub = node.create_subscription(types[topic_in], topic_in, on_msg, qos)
+    deadline = time.monotonic() + 120.0
+    if a.executor == 'waitset':
+        ws = _rclpy.WaitSet(1, 0, 0, 0, 0, 0, node.context.handle)
+
+        def spin(timeout: float) -> None:
+            ws.clear_entities()
+            ws.add_subscription(sub.handle)
+            ws.wait(int(timeout * 1e9))
+            if sub.handle.pointer in ws.get_ready_entities('subscription'):
+                while (got := sub.handle.take_message(sub.msg_type, False)) is not None:
+                    on_msg(got[0])
+    else:
+        if a.executor == 'events':
+            from rclpy.experimental import EventsExecutor
+            ex = EventsExecutor()
+        else:
+            ex = rclpy.executors.SingleThreadedExecutor()
+        ex.add_node(node)
+
+        def spin(timeout: float) -> None:
+            ex.spin_once(timeout_sec=timeout)
+
+    if a.role == 'sim':  # start once the cycle is connected end to end
+        while (pub.get_subscription_count() < 1 or node.count_publishers(topic_in) < 1
+               or node.count_publishers('/hop/targets') < 1) and time.monotonic() < deadline:
+            spin(0.05)
+        time.sleep(1.0)
+        send(0)
+    while state['k'] < total - 1 and time.monotonic() < deadline:
+        spin(0.5)
+    cpu = (time.process_time() - state['cpu0']) / a.n if state['cpu0'] is not None else None
+    res = {f'{a.role}_cpu': cpu, f'{a.role}_pub_wall': statistics.median(pub_wall[WARM:]),
+           f'{a.role}_pub_cpu': statistics.median(pub_cpu[WARM:])}
+    if a.role == 'sim':
+        t = state['times'][WARM:]
+        res['cycle'] = statistics.median(b - a_ for a_, b in zip(t, t[1:], strict=False))
+        res['cycles'] = len(t)
+    print(json.dumps(res), flush=True)
+    node.destroy_node()
+    rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
