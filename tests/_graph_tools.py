@@ -271,6 +271,25 @@ def stamp_ns(stamp) -> int:
     return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
 
 
+def sim_param_default(name: str):
+    """The simulator's default of parameter ``name``."""
+    from snake_sim.simulator_params import simulator_params
+    return next(p.default for p in simulator_params() if p.name == name)
+
+
+def decimated_stamps(stamps: list[int], period: float) -> list[int]:
+    """The stamps (ns) of step starts t_0..t_N on which a topic published every ``period``
+    sim seconds goes out (state_messages.StatePublisher: at t_0, then at the first t_k at least
+    ``period`` after the last one, and at the closing state t_N)."""
+    out, next_t = [], 0.0
+    for k, ns in enumerate(stamps):
+        t = ns * 1e-9
+        if period <= 0 or t >= next_t - 1e-9 or k == len(stamps) - 1:
+            out.append(ns)
+            next_t = t + period
+    return out
+
+
 def read_bag(bag: str | Path) -> tuple[dict[str, list], dict[str, int]]:
     """({topic: [message, ...] in bag order}, {topic: msgcount from the bag's metadata})."""
     from rosbags.highlevel import AnyReader

@@ -9,7 +9,7 @@ from collections import Counter
 from pathlib import Path
 
 import pytest
-from _graph_tools import needs_graph
+from _graph_tools import decimated_stamps, needs_graph, sim_param_default, stamp_ns
 
 pytestmark = [needs_graph, pytest.mark.ros, pytest.mark.integration]
 
@@ -37,8 +37,11 @@ def test_bag_opens_and_is_consistent(check_run) -> None:
     assert {t: len(m) for t, m in msgs.items()} == counts  # metadata = what is in it
     assert counts == check_run['summary']['counts']  # = what the monitor wrote
     steps = check_run['summary']['steps']
-    for t in TOPICS - {'/sim/markers', '/sim/status', '/clock'}:
+    for t in TOPICS - {'/sim/markers', '/sim/status', '/clock', '/sim/base_odom'}:
         assert counts[t] == steps + 1, t
+    assert counts['/sim/base_odom'] == len(decimated_stamps(  # every 0.05 s of sim time
+        [stamp_ns(m.header.stamp) for m in msgs['/sim/joint_states']],
+        sim_param_default('base_odom_period')))
 
 
 @pytest.mark.timeout(400)

@@ -1,5 +1,6 @@
-"""Rates and stamps of a lockstep run: one sim time per control step on every topic, /clock at
-every integration sub-step, stamps strictly increasing."""
+"""Rates and stamps of a lockstep run: one sim time per control step on every per-step topic,
+/sim/base_odom every base_odom_period (and at the end), /clock at every integration sub-step,
+stamps strictly increasing."""
 
 from __future__ import annotations
 
@@ -14,7 +15,8 @@ pytestmark = [needs_graph, pytest.mark.ros, pytest.mark.integration]
 
 STEPPED = ('/gait/yaw_targets', '/gait/grounding_mask', '/torque/pitch_torques',
            '/sim/normal_forces', '/energy/state')
-UNSTEPPED = ('/sim/joint_states', '/sim/base_odom', '/sim/cm_odom')
+UNSTEPPED = ('/sim/joint_states', '/sim/cm_odom')
+DECIMATED = '/sim/base_odom'  # every base_odom_period sim seconds (default 0.05 s), and at t_N
 CONTROL_PERIOD = 0.01
 
 
@@ -64,6 +66,10 @@ def test_every_topic_of_step_k_has_the_same_stamp(check_run) -> None:
     for topic in UNSTEPPED:  # one message per step, at t_k, in step order
         got = [_ns(m.header.stamp) for m in msgs[topic]]
         assert got == stamps, topic
+    from _graph_tools import decimated_stamps, sim_param_default
+    expected = decimated_stamps(stamps, sim_param_default('base_odom_period'))
+    assert [_ns(m.header.stamp) for m in msgs[DECIMATED]] == expected
+    assert expected[0] == stamps[0] and expected[-1] == stamps[-1] and len(expected) == 54
 
 
 @pytest.mark.timeout(400)
@@ -85,7 +91,7 @@ def test_step_times_dt_and_phase_are_consistent(check_run) -> None:
 @pytest.mark.timeout(400)
 def test_stamps_strictly_increasing_per_topic(check_run) -> None:
     msgs = check_run['msgs']
-    for topic in (*STEPPED, *UNSTEPPED):
+    for topic in (*STEPPED, *UNSTEPPED, DECIMATED):
         ns = np.array([_ns(m.header.stamp) for m in msgs[topic]])
         assert np.all(np.diff(ns) > 0), f'{topic}: stamps not strictly increasing in bag order'
     ticks = _clock_ticks(msgs)

@@ -30,8 +30,9 @@ def simulator_params() -> list[Param]:
               'fallback (all links grounded); lockstep: only once the torque node is gone '
               'from the graph, or after malformed torques for the step', 0.0, 3600.0),
         Param('marker_period', 0.05, 'sim seconds between /sim/markers', 0.0, 60.0),
-        Param('base_odom_period', 0.0, 'sim seconds between /sim/base_odom (0: every control '
-              'step, like /sim/joint_states, /sim/normal_forces and /sim/cm_odom)', 0.0, 60.0),
+        Param('base_odom_period', 0.05, 'sim seconds between /sim/base_odom (also at the '
+              "run's closing state; 0: every control step, like /sim/joint_states, "
+              '/sim/normal_forces and /sim/cm_odom)', 0.0, 60.0),
         Param('max_ahead', 1000, 'commands (targets, masks, torques) for steps more than this '
               'many steps ahead of the simulator are dropped, with a throttled warning', 1,
               1_000_000),

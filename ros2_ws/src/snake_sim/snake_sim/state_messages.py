@@ -2,8 +2,10 @@
 
 At the start t_k of every control step: /clock, /sim/normal_forces (contact of step k),
 /sim/cm_odom and /sim/joint_states (efforts of step k at t_k) every step, /sim/base_odom every
-``base_odom_period``, /sim/markers every ``marker_period`` sim seconds; /clock also at every
-RK4 sub-step; /sim/status on change.
+``base_odom_period``, /sim/markers every ``marker_period`` sim seconds (both also at the run's
+closing state); /clock also at every RK4 sub-step; /sim/status on change. The two decimated
+topics are for visualisation and the head's trajectory, off the lockstep path: each message
+every step is one more publish and delivery per step (bench/bench_graph.py).
 """
 
 from __future__ import annotations
@@ -64,9 +66,11 @@ class StatePublisher:
         self.clock.clock.sec, self.clock.clock.nanosec = stamp_fields(t)
         self.pubs['/clock'].publish(self.clock)
 
-    def publish(self, k: int, t: float, y: np.ndarray, tau: np.ndarray, contact, step) -> None:
+    def publish(self, k: int, t: float, y: np.ndarray, tau: np.ndarray, contact, step,
+                last: bool = False) -> None:
         """State y at time t with the yaw torques tau and the contact ``step`` of step k
-        (``step``: an object with p, grounded, tau_hat and fallback)."""
+        (``step``: an object with p, grounded, tau_hat and fallback); ``last``: the run's
+        closing state, which goes out on every topic."""
         n2, v = self.n + 2, self.node.values
         cm = self.physics.cm(y)
         self.publish_clock(t)
@@ -77,7 +81,7 @@ class StatePublisher:
         nf.p, nf.grounded = to_float_seq(contact.p), to_bool_list(step.grounded)
         self.pubs['/sim/normal_forces'].publish(nf)
         odoms = [(self.cmo, '/sim/cm_odom', cm, self.physics.cm_velocity(y), None, 0.0)]
-        if v['base_odom_period'] <= 0 or t >= self.next_base_t - 1e-9:
+        if last or v['base_odom_period'] <= 0 or t >= self.next_base_t - 1e-9:
             self.next_base_t = t + v['base_odom_period']
             odoms.insert(0, (self.base, '/sim/base_odom', y[:2], y[n2:n2 + 2], y[2],
                              y[n2 + 2]))
@@ -97,7 +101,7 @@ class StatePublisher:
         js.velocity = to_float_seq(np.concatenate((y[n2 + 3:2 * n2], self._zeros)))
         js.effort = to_float_seq(np.concatenate((tau, step.tau_hat)))
         self.pubs['/sim/joint_states'].publish(js)
-        if v['marker_period'] > 0 and t >= self.next_marker_t - 1e-9:
+        if v['marker_period'] > 0 and (last or t >= self.next_marker_t - 1e-9):
             self.next_marker_t = t + v['marker_period']
             self.publish_markers(t, y, cm, step.grounded)
 

@@ -2,7 +2,7 @@
 
 The node hands it the validated commands (:meth:`Stepper.accept`), its wall-clock ticks and its
 reset requests; the Stepper integrates each control step with :class:`Physics` and publishes
-through ``out`` (an object with ``publish(k, t, y, tau, contact, step_contact)``,
+through ``out`` (an object with ``publish(k, t, y, tau, contact, step_contact, last=False)``,
 ``publish_clock(t)`` and ``status(level, message, k, t)``, level 'ok', 'warn' or 'error'),
 and logs through ``log`` (an rclpy-like logger; ``topic_logs``: one per input topic).
 
@@ -141,7 +141,8 @@ class Stepper:
         """Publish the state at the closing target's time (contact of the last step)."""
         self.t = target.t
         _, tau = self.physics.torques(self.y, target.ref, self.contact)
-        self.out.publish(self.k, self.t, self.y, tau, self.contact, self.step_contact)
+        self.out.publish(self.k, self.t, self.y, tau, self.contact, self.step_contact,
+                         last=True)
         self.finished = True
         self.status('ok', f'finished at t={self.t:.6f} s after {self.k} steps')
         self.log.info(f'run finished: t={self.t:.6f} s, {self.k} steps')

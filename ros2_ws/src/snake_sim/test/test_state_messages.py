@@ -57,7 +57,9 @@ def test_the_state_of_a_step_goes_out_as_documented() -> None:
     assert len(node.pubs['/sim/base_odom'].sent) == 2  # at t = 0 and 0.06: every 0.05 s
     assert len(node.pubs['/sim/markers'].sent) == 1  # at t = 0 (then every 0.1 s)
     assert len(node.pubs['/clock'].sent) == 3
+    out.publish(3, 0.07, y, tau, physics.contact(p), step, last=True)  # the closing state
+    assert len(node.pubs['/sim/base_odom'].sent) == 3 and len(node.pubs['/sim/markers'].sent) == 2
     out.status('error', 'conflicting', 2, 0.06)
     s = node.pubs['/sim/status'].sent[-1]
     assert s.message == 'conflicting' and s.values[0].value == '2'
-    assert node.publish_counts['/sim/joint_states'] == 3
+    assert node.publish_counts['/sim/joint_states'] == 4
