@@ -42,13 +42,15 @@ SUBSCRIBERS = {  # topic -> subscriptions in the lockstep graph (the monitor rec
 CORES = os.cpu_count() or 1
 
 
-def node_cpu(log_dir: Path, steps: int) -> dict[str, float]:
-    """CPU seconds per control step each node spent spinning (its exit line), all threads."""
+def node_cpu(log_dir: Path, steps: int, main_thread: bool = False) -> dict[str, float]:
+    """CPU seconds per control step each node spent spinning (its exit line), all threads
+    (``main_thread``: the Python main thread alone)."""
     out = {}
     for name in NODES:
-        m = re.search(r'exit \d+: cpu [\d.]+ s, ([\d.]+) s spinning',
+        m = re.search(r'exit \d+: cpu [\d.]+ s, ([\d.]+) s spinning(?: \(([\d.]+) s in the main)?',
                       (log_dir / f'{name}.log').read_text(errors='replace'))
-        out[name] = float(m.group(1)) / steps if m else float('nan')
+        value = m and m.group(2 if main_thread else 1)
+        out[name] = float(value) / steps if value else float('nan')
     return out
 
 
@@ -65,7 +67,9 @@ def graph_once(run_dir: Path) -> dict:
             published[topic] = published.get(topic, 0) + n
     return {'total': total, 'launch_to_summary': s['wall_time'],
             'stepping': s['wall_time_steps'], 'steps': s['steps'], 't_end': s['t_end'],
-            'cpu': node_cpu(run_dir / 'logs', s['steps']), 'published': published}
+            'cpu': node_cpu(run_dir / 'logs', s['steps']),
+            'cpu_main': node_cpu(run_dir / 'logs', s['steps'], main_thread=True),
+            'published': published}
 
 
 def offline_once() -> dict:
@@ -133,6 +137,10 @@ def main(argv: list[str] | None = None) -> int:
     print('  CPU per control step [ms], all threads of each node while it spun: '
           + ', '.join(f'{n} {v * 1e3:.3f}' for n, v in cpu.items())
           + f'; all four {sum(cpu.values()) * 1e3:.3f} on {CORES} cores')
+    main = {n: med(r['cpu_main'][n] for r in graph) for n in NODES}
+    print('  of which in the Python main thread [ms]: '
+          + ', '.join(f'{n} {v * 1e3:.3f}' for n, v in main.items())
+          + ' (the rest: the DDS threads)')
     pub = graph[0]['published']
     n_pub = sum(pub.values()) / (steps + 1)
     n_del = sum(pub.get(t, 0) * k for t, k in SUBSCRIBERS.items()) / (steps + 1)

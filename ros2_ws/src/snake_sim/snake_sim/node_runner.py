@@ -116,12 +116,12 @@ def run_node(node_factory, args=None) -> int:
 
     for sig in (signal.SIGINT, signal.SIGTERM):  # a node may install its own after this
         signal.signal(sig, on_signal)
-    cpu0 = time.process_time()
+    cpu0, thread0 = time.process_time(), time.thread_time()
     code = 0
     executor_name = '-'
     try:
         node = node_factory()
-        cpu0 = time.process_time()
+        cpu0, thread0 = time.process_time(), time.thread_time()
         if use_events_executor(node):
             from rclpy.experimental import EventsExecutor
             executor = EventsExecutor()
@@ -156,9 +156,10 @@ def run_node(node_factory, args=None) -> int:
         code = getattr(node, 'exit_code', 0) if node is not None else 0
     finally:
         if node is not None:
-            cpu = time.process_time()
+            cpu, thread = time.process_time(), time.thread_time()
             node.get_logger().info(f'exit {code}: cpu {cpu:.3f} s, {cpu - cpu0:.3f} s spinning '
-                                   f'({executor_name} executor)')
+                                   f'({thread - thread0:.3f} s in the main thread, the rest in '
+                                   f'the DDS threads; {executor_name} executor)')
             closer = getattr(node, 'close', None)
             if closer is not None:
                 closer()

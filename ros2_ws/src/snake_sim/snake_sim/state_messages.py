@@ -51,6 +51,8 @@ class StatePublisher:
             o.header.frame_id, o.child_frame_id = 'world', child
         self._zeros = np.zeros(self.n - 1)
         self.next_marker_t = self.next_base_t = 0.0
+        self.markers: MarkerArray | None = None  # built on first use, then refilled
+        self._points: list[Point] = []
 
     LEVELS = {'ok': DiagnosticStatus.OK, 'warn': DiagnosticStatus.WARN,
               'error': DiagnosticStatus.ERROR}
@@ -107,30 +109,44 @@ class StatePublisher:
 
     def publish_markers(self, t: float, y: np.ndarray, cm: np.ndarray,
                         grounded: np.ndarray) -> None:
+        """The body as two LINE_LISTs (grounded, lifted links) and the CM as a sphere: one
+        MarkerArray, built once and refilled (its Point objects too, from a pool)."""
         n = self.n
         pts = joint_positions(y[0], y[1], link_angles(y[2], y[3:n + 2]), self.physics.robot.l)
         pts = np.asarray(pts)
         if pts.shape[0] != n + 1:
             pts = pts.T
+        if self.markers is None:
+            self.markers = self._new_markers()
+            self._points = [Point() for _ in range(2 * n)]  # every link once, ends twice
+        body, lifted, sphere = self.markers.markers
+        used = 0
+        for m, sel in ((body, grounded), (lifted, ~grounded)):
+            idx = np.flatnonzero(sel)
+            ends = pts[np.column_stack((idx, idx + 1)).reshape(-1), :2].tolist()
+            chunk = self._points[used:used + len(ends)]
+            for pt, (px, py) in zip(chunk, ends, strict=True):
+                pt.x, pt.y = px, py
+            m.points, used = chunk, used + len(ends)
+        sphere.pose.position.x, sphere.pose.position.y = float(cm[0]), float(cm[1])
+        for m in self.markers.markers:
+            set_stamp(m.header.stamp, t)
+        self.pubs['/sim/markers'].publish(self.markers)
+
+    @staticmethod
+    def _new_markers() -> MarkerArray:
         arr = MarkerArray()
-        for mid, (sel, width, rgb) in enumerate(((grounded, 0.02, (0.1, 0.6, 0.1)),
-                                                 (~grounded, 0.008, (0.9, 0.4, 0.0)))):
+        for mid, (width, rgb) in enumerate(((0.02, (0.1, 0.6, 0.1)), (0.008, (0.9, 0.4, 0.0)))):
             m = Marker(ns='body', id=mid, type=Marker.LINE_LIST, action=Marker.ADD)
             m.header.frame_id = 'world'
-            set_stamp(m.header.stamp, t)
             m.scale.x = width
             m.color.r, m.color.g, m.color.b, m.color.a = (*rgb, 1.0)
             m.pose.orientation.w = 1.0
-            ends = pts[np.column_stack((np.flatnonzero(sel), np.flatnonzero(sel) + 1))
-                       .reshape(-1)].tolist()
-            m.points = [Point(x=px, y=py) for px, py, *_ in ends]
             arr.markers.append(m)
         c = Marker(ns='cm', id=2, type=Marker.SPHERE, action=Marker.ADD)
         c.header.frame_id = 'world'
-        set_stamp(c.header.stamp, t)
-        c.pose.position.x, c.pose.position.y = float(cm[0]), float(cm[1])
         c.pose.orientation.w = 1.0
         c.scale.x = c.scale.y = c.scale.z = 0.03
         c.color.r, c.color.b, c.color.a = 0.2, 0.9, 1.0
         arr.markers.append(c)
-        self.pubs['/sim/markers'].publish(arr)
+        return arr

@@ -63,3 +63,27 @@ def test_the_state_of_a_step_goes_out_as_documented() -> None:
     s = node.pubs['/sim/status'].sent[-1]
     assert s.message == 'conflicting' and s.values[0].value == '2'
     assert node.publish_counts['/sim/joint_states'] == 4
+
+
+def test_markers_are_refilled_for_each_mask_and_pose() -> None:
+    from snake_sim.kinematics import joint_positions, link_angles
+    node = _Node()
+    physics = Physics(Robot(n=N), 0.1, 0.5, 400.0, 40.0, 0.01)
+    out = StatePublisher(node, physics)
+    rng = np.random.default_rng(3)
+    masks = ([True] * N, [True, False] * (N // 2), [False] * (N - 1) + [True])
+    for i, grounded in enumerate(masks):
+        grounded = np.array(grounded)
+        y = physics.initial_state(0.3, rng.uniform(-1, 1, N - 1), np.zeros(N - 1))
+        out.publish_markers(0.1 * i, y, physics.cm(y), grounded)
+        body, lifted, sphere = node.pubs['/sim/markers'].sent[-1].markers
+        angles = link_angles(y[2], y[3:N + 2])
+        pts = np.asarray(joint_positions(y[0], y[1], angles, physics.robot.l))
+        pts = pts if pts.shape[0] == N + 1 else pts.T
+        for m, sel in ((body, grounded), (lifted, ~grounded)):
+            want = [pts[j, :2] for i_ in np.flatnonzero(sel) for j in (i_, i_ + 1)]
+            assert np.array_equal(np.reshape([(p.x, p.y) for p in m.points], (-1, 2)),
+                                  np.reshape(want, (-1, 2)))
+            assert m.header.stamp.nanosec == round(1e8 * i) % 10**9
+        assert (sphere.pose.position.x, sphere.pose.position.y) == tuple(physics.cm(y))
+        assert (body.id, lifted.id, sphere.id, body.type) == (0, 1, 2, body.LINE_LIST)
