@@ -22,24 +22,17 @@ import math
 
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from snake_msgs.msg import GroundingMask, NormalForces, YawTargets
 from snake_sim.discovery import missing_subscribers, node_names
 from snake_sim.message_fields import set_stamp, to_bool_list, to_float_seq
 from snake_sim.node_runner import counted_publisher, run_node
 from snake_sim.parameters import declare_parameters
-from snake_sim.qos import COMMAND_QOS
+from snake_sim.qos import COMMAND_QOS, PROGRESS_QOS
 
 from snake_gait_controller.gait_generator import GaitGenerator, StepTarget
 from snake_gait_controller.gait_params import check_gait_values, gait_params
 
 MASK_USERS = ('torque', 'energy_monitor')  # the nodes of wait_for that take the masks
-
-# progress: only the latest /sim/normal_forces matters. A deeper queue let the gait fall behind
-# for good: one step out per message taken, so a backlog of L messages ate the whole lookahead
-# and the simulator waited for every target.
-PROGRESS_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                          reliability=ReliabilityPolicy.RELIABLE)
 
 
 class GaitNode(Node):

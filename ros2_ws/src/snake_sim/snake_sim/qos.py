@@ -2,7 +2,8 @@
 
 Commands (targets, masks, pitch torques) are reliable and transient-local, deep enough for the
 whole lookahead; state topics are reliable; /sim/status is latched; /clock is best-effort
-depth 1, what rclpy's TimeSource subscribes with.
+depth 1, what rclpy's TimeSource subscribes with; the gait takes the simulator's progress
+(/sim/normal_forces) reliable, depth 1.
 """
 
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -17,3 +18,8 @@ STATUS_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=20,
                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
 CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                        reliability=ReliabilityPolicy.BEST_EFFORT)
+# progress: only the latest /sim/normal_forces matters. A deeper queue let the gait fall behind
+# for good: one step out per message taken, so a backlog of L messages ate the whole lookahead
+# and the simulator waited for every target.
+PROGRESS_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                          reliability=ReliabilityPolicy.RELIABLE)
