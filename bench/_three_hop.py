@@ -13,6 +13,12 @@ a plain loop on an rclpy WaitSet that takes and handles the messages itself.
 Each process prints one JSON line: its CPU time per cycle (all threads), the median wall and
 main-thread CPU time of one publish call and, for the sim, the median cycle time over N cycles
 after 100 warm-up ones.
+
+``--lookahead L`` (L > 0) pipelines the cycle as the graph does: the sim publishes progress k
+once it holds target k (straight from the gait) and torques k; the gait keeps its targets L
+steps ahead of the progress (steps 0..L at the start). Per step: 3 publishes and 4 deliveries
+(progress to the gait, the target to the sim and the torque process, the torques to the sim),
+the graph's control loop without the mask, the state topics and the energy monitor.
 """
 
 from __future__ import annotations
@@ -65,6 +71,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--executor', default='events', choices=('events', 'single', 'waitset'))
     ap.add_argument('--msgs', default='tiny', choices=('tiny', 'ours'))
     ap.add_argument('--qos', default='reliable', choices=('reliable', 'best_effort'))
+    ap.add_argument('--lookahead', type=int, default=0)
     a = ap.parse_args(argv)
 
     import rclpy
@@ -93,30 +100,62 @@ def main(argv: list[str] | None = None) -> int:
         pub_cpu.append(time.thread_time() - c)
         pub_wall.append(time.perf_counter() - w)
 
-    def on_msg(msg) -> None:
-        k = step_of(msg)
+    held: dict[str, set[int]] = {'/hop/targets': set(), '/hop/torques': set()}
+    sent = {'k': -1}
+
+    def step_done(k: int) -> None:
         state['k'] = k
         if k == WARM:
             state['cpu0'] = time.process_time()
+        state['times'].append(time.perf_counter())
+        if k + 1 < total:
+            send(k + 1)
+
+    def advance() -> None:  # pipelined sim: step k once its target and torques are in
+        while state['k'] + 1 in held['/hop/torques'] and state['k'] + 1 in held['/hop/targets']:
+            step_done(state['k'] + 1)
+
+    def on_msg(msg) -> None:
+        k = step_of(msg)
+        if a.role == 'sim' and a.lookahead:
+            held['/hop/torques'].add(k)
+            advance()
+            return
         if a.role == 'sim':
-            state['times'].append(time.perf_counter())
-            if k + 1 < total:
-                send(k + 1)
+            step_done(k)
+            return
+        state['k'] = k
+        if k == WARM:
+            state['cpu0'] = time.process_time()
+        if a.role == 'gait' and a.lookahead:  # keep lookahead steps ahead of the progress
+            while sent['k'] < min(k + a.lookahead, total - 1):
+                sent['k'] += 1
+                send(sent['k'])
         else:
             send(k)
 
-    sub = node.create_subscription(types[topic_in], topic_in, on_msg, qos)
+    def on_target(msg) -> None:
+        held['/hop/targets'].add(step_of(msg))
+        advance()
+
+    subs = [node.create_subscription(types[topic_in], topic_in, on_msg, qos)]
+    if a.role == 'sim' and a.lookahead:
+        subs.append(node.create_subscription(types['/hop/targets'], '/hop/targets', on_target,
+                                             qos))
     deadline = time.monotonic() + 120.0
     if a.executor == 'waitset':
-        ws = _rclpy.WaitSet(1, 0, 0, 0, 0, 0, node.context.handle)
+        ws = _rclpy.WaitSet(len(subs), 0, 0, 0, 0, 0, node.context.handle)
 
         def spin(timeout: float) -> None:
             ws.clear_entities()
-            ws.add_subscription(sub.handle)
+            for sub in subs:
+                ws.add_subscription(sub.handle)
             ws.wait(int(timeout * 1e9))
-            if sub.handle.pointer in ws.get_ready_entities('subscription'):
-                while (got := sub.handle.take_message(sub.msg_type, False)) is not None:
-                    on_msg(got[0])
+            ready = ws.get_ready_entities('subscription')
+            for sub in subs:
+                if sub.handle.pointer in ready:
+                    while (got := sub.handle.take_message(sub.msg_type, False)) is not None:
+                        sub.callback(got[0])
     else:
         if a.executor == 'events':
             from rclpy.experimental import EventsExecutor

@@ -1,6 +1,7 @@
 """The lockstep critical path's floor on this machine: bench/_three_hop.py's three-process rclpy
-cycle (sim -> gait -> torque -> sim, three sequential hops, nothing pipelined), per executor,
-message set and QoS; ``--repeats`` runs of each configuration, the median cycle reported.
+cycle (sim -> gait -> torque -> sim, three sequential hops, nothing pipelined; or pipelined with
+a lookahead, as the graph), per executor, message set and QoS; ``--repeats`` runs of each
+configuration, the median cycle reported.
 
 Run: `python bench/bench_three_hop.py [--n 2000] [--repeats 3] [--config events,tiny,reliable
 ...]` after `source scripts/env.sh`. Extra environment (e.g. a Fast DDS XML profile in
@@ -20,13 +21,15 @@ from pathlib import Path
 from snake_gait_controller.domains import domain
 
 CONFIGS = ('events,tiny,reliable', 'single,tiny,reliable', 'waitset,tiny,reliable',
-           'events,ours,reliable', 'waitset,ours,reliable', 'events,tiny,best_effort')
+           'events,ours,reliable', 'waitset,ours,reliable', 'events,tiny,best_effort',
+           'events,ours,reliable,4')
 
 
 def run_once(config: str, n: int) -> dict:
-    executor, msgs, qos = config.split(',')
+    executor, msgs, qos, *rest = config.split(',')
     script = str(Path(__file__).with_name('_three_hop.py'))
-    opts = ['--executor', executor, '--msgs', msgs, '--qos', qos]
+    opts = ['--executor', executor, '--msgs', msgs, '--qos', qos,
+            '--lookahead', rest[0] if rest else '0']
     with domain(None) as dom:
         env = dict(os.environ, ROS_DOMAIN_ID=str(dom), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
         procs = [subprocess.Popen([sys.executable, script, role, str(n), *opts], env=env,
@@ -44,8 +47,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--n', type=int, default=2000)
     ap.add_argument('--repeats', type=int, default=3)
     ap.add_argument('--config', nargs='*', default=list(CONFIGS),
-                    help='executor,msgs,qos: events|single|waitset, tiny|ours, '
-                    'reliable|best_effort')
+                    help='executor,msgs,qos[,lookahead]: events|single|waitset, tiny|ours, '
+                    'reliable|best_effort, 0 (three sequential hops, default) or L > 0 '
+                    '(pipelined as the graph)')
     a = ap.parse_args(argv)
     med = statistics.median
     print(f'{"executor,msgs,qos":28}{"cycle [us]":>12}{"sim cpu":>10}{"gait cpu":>10}'
