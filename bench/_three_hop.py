@@ -11,8 +11,8 @@ them. ``--executor``: the rclpy EventsExecutor or SingleThreadedExecutor spun wi
 a plain loop on an rclpy WaitSet that takes and handles the messages itself.
 
 Each process prints one JSON line: its CPU time per cycle (all threads), the median wall and
-main-thread CPU time of one publish call and, for the sim, the median cycle time over N cycles
-after 100 warm-up ones.
+main-thread CPU time of one publish call and, for the sim, the mean cycle time over N cycles
+after 100 warm-up ones (and the median interval; pipelined, the steps come in bursts).
 
 ``--lookahead L`` (L > 0) pipelines the cycle as the graph does: the sim publishes progress k
 once it holds target k (straight from the gait) and torques k; the gait keeps its targets L
@@ -79,7 +79,7 @@ def main(argv: list[str] | None = None) -> int:
     from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
     rel = ReliabilityPolicy.RELIABLE if a.qos == 'reliable' else ReliabilityPolicy.BEST_EFFORT
-    qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=50 if a.qos == 'reliable' else 1,
+    qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=50,
                      reliability=rel)
     types = message_types(a.msgs)
     rclpy.init()
@@ -180,7 +180,8 @@ def main(argv: list[str] | None = None) -> int:
            f'{a.role}_pub_cpu': statistics.median(pub_cpu[WARM:])}
     if a.role == 'sim':
         t = state['times'][WARM:]
-        res['cycle'] = statistics.median(b - a_ for a_, b in zip(t, t[1:], strict=False))
+        res['cycle'] = (t[-1] - t[0]) / (len(t) - 1)  # throughput: bursts make medians lie
+        res['cycle_median'] = statistics.median(b - a_ for a_, b in zip(t, t[1:], strict=False))
         res['cycles'] = len(t)
     print(json.dumps(res), flush=True)
     node.destroy_node()

@@ -1,7 +1,7 @@
 """The lockstep critical path's floor on this machine: bench/_three_hop.py's three-process rclpy
 cycle (sim -> gait -> torque -> sim, three sequential hops, nothing pipelined; or pipelined with
 a lookahead, as the graph), per executor, message set and QoS; ``--repeats`` runs of each
-configuration, the median cycle reported.
+configuration; per run the mean cycle (N cycles / their wall time), the median over the runs.
 
 Run: `python bench/bench_three_hop.py [--n 2000] [--repeats 3] [--config events,tiny,reliable
 ...]` after `source scripts/env.sh`. Extra environment (e.g. a Fast DDS XML profile in
