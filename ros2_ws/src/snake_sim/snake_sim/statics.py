@@ -33,7 +33,6 @@ from snake_sim.statics_osqp import CM_REASON, OsqpEquilibrium
 
 _HALF_PI = 0.5 * np.pi
 DEGENERATE_STEP = 1e-7  # relative shape step off an isolated degenerate shape
-STARTS = 16  # masks whose first active set solve_path keeps (a few links' worth of pieces)
 
 
 @dataclass(frozen=True, eq=False)
@@ -131,7 +130,6 @@ class EquilibriumSolver:
         self._fast = ChainEquilibrium(n, self.l, self.mg, self._tol_p, self._tol_res)
         self._mats: tuple[np.ndarray, ...] | None = None  # N, F, K, tail of the last _reduce
         self._mask: np.ndarray | None = None  # the mask of the last solve_path
-        self._starts: dict[bytes, np.ndarray] = {}  # the first active set under recent masks
         self._qp: OsqpEquilibrium | None = None  # the OSQP fallback, set up on first use
 
     def _fast_result(self) -> Equilibrium:
@@ -262,55 +260,25 @@ class EquilibriumSolver:
         grounded = as_buffer(grounded, bool)
         g8 = grounded.view(np.uint8)
         self._mats = None  # the compiled rows reduce shapes of their own
-        new_mask = self._mask is not None and not np.array_equal(grounded, self._mask)
-        if new_mask:
-            self._active = self._guess(grounded)
+        if self._mask is not None and not np.array_equal(grounded, self._mask):
+            self._active = _shifted(self._active, self._mask, grounded)
         self._mask = grounded.copy()
         enough = np.count_nonzero(grounded) >= 3
         steps = max(8, self.n)  # each step changes one link; KKT stops it
         i = 0
         while i < S:
             if enough:  # compiled rows, up to one that needs the rare paths
-                stop = i + 1 if new_mask else S  # a new mask's first row: its start is kept
-                done = self._fast.solve_path(phi[i:stop], g8, self._active.view(np.uint8),
-                                             steps, p[i:stop], tau_hat[i:stop])
+                done = self._fast.solve_path(phi[i:], g8, self._active.view(np.uint8), steps,
+                                             p[i:], tau_hat[i:])
                 solved[i:i + done] = True
                 i += done
-                if new_mask and done:
-                    self._keep_start(grounded)
-                    new_mask = False
                 if i == S:
                     break
-                if i == stop:  # the new mask's first row: on to the others
-                    continue
             eq = self.solve(phi[i], grounded, phi_dot[i])
             if eq.solved:
                 p[i], tau_hat[i], solved[i] = eq.p, eq.tau_hat, True
             i += 1
         return p, tau_hat, solved
-
-    def _guess(self, new: np.ndarray) -> np.ndarray:
-        """The active set to start from under a new mask. The serpenoid's shape and mask
-        travel together by a link every beta of phase (eq 54), so a recent mask that is the
-        new one moved by a link (either way, either value at the end it leaves) gives the
-        active set it started with, moved the same way; else the last one (_shifted)."""
-        out = np.zeros_like(new)
-        for end in (False, True):
-            earlier = self._starts.get(np.append(new[1:], end).tobytes())  # moved tailwards
-            if earlier is not None:
-                out[1:] = earlier[:-1]
-                return out & new
-            earlier = self._starts.get(np.insert(new[:-1], 0, end).tobytes())  # headwards
-            if earlier is not None:
-                out[:-1] = earlier[1:]
-                return out & new
-        return _shifted(self._active, self._mask, new)
-
-    def _keep_start(self, mask: np.ndarray) -> None:
-        """Keep the active set of a new mask's first shape for _guess (the last STARTS)."""
-        self._starts[mask.tobytes()] = self._active.copy()
-        if len(self._starts) > STARTS:
-            del self._starts[next(iter(self._starts))]
 
     def _solve(self, phi: np.ndarray, grounded: np.ndarray) -> Equilibrium:
         phi, grounded = _check_inputs(phi, grounded, self.n)

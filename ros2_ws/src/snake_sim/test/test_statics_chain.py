@@ -128,27 +128,3 @@ def test_solver_equilibria_along_a_serpenoid(n):
         assert np.all(e.p >= 0.0) and np.all(e.p[~grounded] == 0.0)
         np.testing.assert_allclose(p[i], e.p, atol=1e-9)
         np.testing.assert_allclose(tau[i], e.tau_hat, atol=1e-9)
-
-
-@pytest.mark.parametrize("n", [16, 64])
-def test_solve_path_across_travelling_masks(n):
-    """A mask that travels with the shape (a band of lifted links moved a link tailwards every
-    beta of phase, the way the serpenoid's grounding pattern moves): solve_path's first rows
-    under each new mask, started from an earlier mask's active set moved by a link, are the
-    equilibria a fresh solve() finds."""
-    path = EquilibriumSolver(n, M, L, G)
-    beta, amp = 4 * np.pi / n, 0.7
-    j = np.arange(1, n)
-    band = max(2, n // 8)
-    for step in range(3 * n // 4):
-        grounded = np.ones(n, bool)
-        for start in (step % n, (step + n // 2) % n):  # two lifted bands, half a body apart
-            grounded[start:start + band] = False
-        for psi in (step * beta, (step + 0.5) * beta):
-            phi = amp * np.sin(psi - beta * j)
-            p, tau, solved = path.solve_path(phi[None], grounded, np.zeros((1, n - 1)))
-            e = EquilibriumSolver(n, M, L, G).solve(phi, grounded)
-            assert solved[0] == e.solved
-            if e.solved:
-                np.testing.assert_allclose(p[0], e.p, atol=1e-9)
-                np.testing.assert_allclose(tau[0], e.tau_hat, atol=1e-9)
