@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from _graph_tools import CHECK, needs_graph
+from _graph_tools import CHECK, decimated_stamps, needs_graph, sim_param_default, stamp_ns
 
 pytestmark = [needs_graph, pytest.mark.ros, pytest.mark.integration]
 
@@ -18,11 +18,6 @@ STEPPED = ('/gait/yaw_targets', '/gait/grounding_mask', '/torque/pitch_torques',
 UNSTEPPED = ('/sim/joint_states', '/sim/cm_odom')
 DECIMATED = '/sim/base_odom'  # every base_odom_period sim seconds (default 0.05 s), and at t_N
 CONTROL_PERIOD = 0.01
-
-
-def _ns(stamp) -> int:
-    from _graph_tools import stamp_ns
-    return stamp_ns(stamp)
 
 
 def _step_stamps(msgs: dict) -> list[int]:
@@ -35,18 +30,13 @@ def _step_stamps(msgs: dict) -> list[int]:
     out = []
     for k in range(n_steps + 1):
         m = by_step[k]
-        assert _ns(m.header.stamp) == round(m.time * 1e9), (k, m.time)
-        out.append(_ns(m.header.stamp))
+        assert stamp_ns(m.header.stamp) == round(m.time * 1e9), (k, m.time)
+        out.append(stamp_ns(m.header.stamp))
     return out
 
 
-def _integration_step_default() -> float:
-    from snake_sim.simulator_params import simulator_params
-    return next(p.default for p in simulator_params() if p.name == 'integration_step')
-
-
 def _clock_ticks(msgs: dict) -> np.ndarray:
-    return np.array([_ns(m.clock) for m in msgs['/clock']], dtype=np.int64)
+    return np.array([stamp_ns(m.clock) for m in msgs['/clock']], dtype=np.int64)
 
 
 @pytest.mark.timeout(400)
@@ -59,16 +49,15 @@ def test_every_topic_of_step_k_has_the_same_stamp(check_run) -> None:
         by_step: dict[int, int] = {}
         for m in msgs[topic]:
             assert int(m.step) not in by_step, (topic, 'step twice', m.step)
-            by_step[int(m.step)] = _ns(m.header.stamp)
+            by_step[int(m.step)] = stamp_ns(m.header.stamp)
         assert sorted(by_step) == list(range(n_steps + 1)), topic
         bad = [k for k in by_step if by_step[k] != stamps[k]]
         assert not bad, f'{topic}: steps {bad[:5]} carry another stamp than YawTargets'
     for topic in UNSTEPPED:  # one message per step, at t_k, in step order
-        got = [_ns(m.header.stamp) for m in msgs[topic]]
+        got = [stamp_ns(m.header.stamp) for m in msgs[topic]]
         assert got == stamps, topic
-    from _graph_tools import decimated_stamps, sim_param_default
     expected = decimated_stamps(stamps, sim_param_default('base_odom_period'))
-    assert [_ns(m.header.stamp) for m in msgs[DECIMATED]] == expected
+    assert [stamp_ns(m.header.stamp) for m in msgs[DECIMATED]] == expected
     assert expected[0] == stamps[0] and expected[-1] == stamps[-1] and len(expected) == 54
 
 
@@ -92,11 +81,11 @@ def test_step_times_dt_and_phase_are_consistent(check_run) -> None:
 def test_stamps_strictly_increasing_per_topic(check_run) -> None:
     msgs = check_run['msgs']
     for topic in (*STEPPED, *UNSTEPPED, DECIMATED):
-        ns = np.array([_ns(m.header.stamp) for m in msgs[topic]])
+        ns = np.array([stamp_ns(m.header.stamp) for m in msgs[topic]])
         assert np.all(np.diff(ns) > 0), f'{topic}: stamps not strictly increasing in bag order'
     ticks = _clock_ticks(msgs)
     assert ticks.size and np.all(np.diff(ticks) > 0), '/clock not strictly increasing'
-    markers = [_ns(m.markers[0].header.stamp) for m in msgs['/sim/markers']]
+    markers = [stamp_ns(m.markers[0].header.stamp) for m in msgs['/sim/markers']]
     assert markers and np.all(np.diff(markers) > 0), '/sim/markers not strictly increasing'
 
 
@@ -124,7 +113,7 @@ def _check_clock_grid(ticks: np.ndarray, stamps: list[int], h_max: float) -> lis
 def test_clock_advances_by_the_integration_step(check_run) -> None:
     """Default parameters: /clock ticks at every RK4 sub-step (<= integration_step apart)."""
     msgs = check_run['msgs']
-    _check_clock_grid(_clock_ticks(msgs), _step_stamps(msgs), _integration_step_default())
+    _check_clock_grid(_clock_ticks(msgs), _step_stamps(msgs), sim_param_default('integration_step'))
 
 
 @pytest.mark.timeout(400)
