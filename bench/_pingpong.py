@@ -21,7 +21,7 @@ WARM = 100
 def main(role: str, n: int) -> int:
     import rclpy
     from rclpy.experimental import EventsExecutor
-    from snake_sim.qos import STATE_QOS
+    from snake_ros_common.qos import STATE_QOS
     from std_msgs.msg import Header
 
     rclpy.init()

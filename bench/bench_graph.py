@@ -27,9 +27,9 @@ import tempfile
 import time
 from pathlib import Path
 
-from snake_gait_controller.domains import domain
-from snake_gait_controller.launcher import run_graph
-from snake_gait_controller.simulation import Case, simulate
+from snake_bringup.domains import domain
+from snake_bringup.launcher import run_graph
+from snake_model.engine.simulation import Case, simulate
 
 CHECK = dict(gait='sidewinding', alpha=1.0, omega=5.0, c_xo=0.1, c_yo=0.5)  # env f
 TARGET_OVERHEAD, TARGET_RTF = 0.5e-3, 10.0  # s per control step; t_end / stepping time

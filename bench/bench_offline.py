@@ -31,11 +31,10 @@ CHECK = ["--alpha", "1", "--omega", "5", "--env", "f"]
 WORKER = r"""
 import json, statistics, sys, time
 import numpy as np
-from snake_gait_controller.grounding import serpenoid_mask
-from snake_gait_controller.serpenoid import serpenoid
-from snake_gait_controller.simulation import Case, simulate
-from snake_sim.statics import EquilibriumSolver
-
+from snake_model.gait.grounding import serpenoid_mask
+from snake_model.gait.serpenoid import serpenoid
+from snake_model.engine.simulation import Case, simulate
+from snake_model.physics.statics import EquilibriumSolver
 GAITS, LINKS, REPEATS = json.loads(sys.argv[1])
 out = {"check": {}, "cpu": {}, "per_sim_s": {}, "steps": {}}
 for gait in GAITS:
@@ -129,7 +128,7 @@ def main() -> None:
             new_proc += process_times(new_env, new_cmd, 1)
             if old_env is not None:
                 old_proc += process_times(old_env, [sys.executable, "-m",
-                                                    "snake_gait_controller.cli.simulate",
+                                                    "snake_study.cli.simulate",
                                                     "--gait", "sidewinding", *CHECK], 1)
 
     def med(runs: list[dict], *keys: str) -> float | None:

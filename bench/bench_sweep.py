@@ -21,7 +21,7 @@ SWEEP_ALL = FULL + 200 * 3 * 8 + 2 * 300 * 2 * 8  # make sweep: paper, dense, tw
 
 
 def sweep_rate(env: dict, samples: int, out: Path) -> float:
-    cmd = [sys.executable, "-m", "snake_gait_controller.cli.sweep", "--out", str(out),
+    cmd = [sys.executable, "-m", "snake_study.cli.sweep", "--out", str(out),
            "--samples", str(samples), "--seed", "99", "--workers", str(os.cpu_count() or 1)]
     t0 = time.perf_counter()
     subprocess.run(cmd, env=env, check=True, capture_output=True)

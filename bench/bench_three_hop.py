@@ -18,7 +18,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from snake_gait_controller.domains import domain
+from snake_bringup.domains import domain
 
 CONFIGS = ('events,tiny,reliable', 'single,tiny,reliable', 'waitset,tiny,reliable',
            'events,ours,reliable', 'waitset,ours,reliable', 'events,tiny,best_effort',

@@ -32,7 +32,7 @@ RUN python3 -c 'import numpy; print(f"numpy=={numpy.__version__}")' > /tmp/const
 WORKDIR /opt/snake
 COPY . /opt/snake
 # Drop build outputs a host checkout may have brought along (the compiled kernels too), then
-# build the workspace: colcon compiles snake_sim's Cython kernels against this Python 3.12.
+# build the workspace: colcon compiles snake_model's Cython kernels against this Python 3.12.
 RUN rm -rf .venv ros2_ws/build ros2_ws/install ros2_ws/log \
  && rm -f ros2_ws/src/*/*/*.so ros2_ws/src/*/*/*.c \
  && . /opt/ros/jazzy/setup.sh \

@@ -13,12 +13,12 @@ mkdir -p "$ROOT/runs"
 # a folder of its own, even for two demos started in the same second
 RUN="$(mktemp -d "$ROOT/runs/$(date +%Y%m%d-%H%M%S)-XXXXXX")"
 echo "[demo] check case through the lockstep graph -> $RUN"
-python -m snake_gait_controller.launcher --gait sidewinding --alpha 1.0 --omega 5.0 --env f \
+python -m snake_bringup.launcher --gait sidewinding --alpha 1.0 --omega 5.0 --env f \
     --run-dir "$RUN" --json >"$RUN/launch.json" || { echo "[demo] graph run failed" >&2; exit 1; }
 
 python - "$RUN/summary.json" <<'PY'
 import json, sys
-from snake_gait_controller.simulation import Case, simulate
+from snake_model.engine.simulation import Case, simulate
 s = json.load(open(sys.argv[1]))
 ref = simulate(Case('sidewinding', 1.0, 5.0, s['c_xo'], s['c_yo'])).summary()
 print(f"{'':14}{'graph':>14}{'offline':>14}{'rel. diff':>12}")
@@ -30,7 +30,7 @@ print(f"t_end {s['t_end']:.9f} s, {s['steps']} control steps, fallback steps "
       f"(stepping {s['wall_time_steps']:.2f} s)")
 PY
 
-python -m snake_gait_controller.cli.analyze --plot "$RUN/bag" --out "$RUN" \
+python -m snake_study.cli.analyze --plot "$RUN/bag" --out "$RUN" \
     || echo "[demo] note: analyze --plot failed (see above)"
 echo "[demo] files: $RUN/summary.json  $RUN/bag  $RUN/logs/"
 ls "$RUN"

@@ -107,7 +107,8 @@ _snake_env_main() {
         return 1
     fi
     local pkg
-    for pkg in snake_msgs snake_sim snake_gait_controller; do
+    for pkg in snake_msgs snake_model snake_ros_common snake_bags snake_study snake_sim \
+        snake_gait_controller snake_bringup; do
         if [ ! -f "$ws/$pkg/share/$pkg/package.dsv" ]; then
             echo "env.sh: $ws/$pkg is not built: run 'bash scripts/setup.sh'" >&2
             return 1

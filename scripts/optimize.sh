@@ -30,10 +30,10 @@ fi
 workers=(); [[ -n "${OPT_WORKERS:-}" ]] && workers=(--workers "$OPT_WORKERS")
 mkdir -p "$out"
 start=$(date +%s)
-opt() { python -m snake_gait_controller.cli.optimize --no-progress "${workers[@]}" "${range[@]}" "$@"; }
+opt() { python -m snake_study.cli.optimize --no-progress "${workers[@]}" "${range[@]}" "$@"; }
 
 # the random baseline: the paper's study (same command, seed and table as make sweep)
-python -m snake_gait_controller.cli.sweep --seed 2026 --out "$random" --samples "$samples" \
+python -m snake_study.cli.sweep --seed 2026 --out "$random" --samples "$samples" \
     --no-progress "${workers[@]}" "${range[@]}"
 echo "[optimize] random baseline $random: $(( $(date +%s) - start )) s"
 for method in $methods; do
@@ -53,5 +53,5 @@ for ge in $compare; do  # the other library, where the choice was measured
     done
 done
 echo "[optimize] searches: $(( $(date +%s) - start )) s"
-python -m snake_gait_controller.cli.optimize_report "$report" "$figures" "$random" "$out"/*-*-*-*.csv
+python -m snake_study.cli.optimize_report "$report" "$figures" "$random" "$out"/*-*-*-*.csv
 echo "[optimize] $(( $(date +%s) - start )) s in all; tables in $out/; report $report"

@@ -129,9 +129,9 @@ else
     echo "$src_sha" >"$SRC_STAMP"
 fi
 # The unit tests import the package sources (pytest.ini): give them the kernels just built.
-for so in "$WS"/install/snake_sim/lib/python3.*/site-packages/snake_sim/*.so; do
+KERNEL_DIR=snake_model/snake_model/physics
+for so in "$WS"/install/snake_model/lib/python3.*/site-packages/snake_model/physics/*.so; do
     [[ -e $so ]] || die "colcon build made no compiled kernel (Cython) in $(dirname "$so")"
-    cmp -s "$so" "$WS/src/snake_sim/snake_sim/$(basename "$so")" \
-        || cp "$so" "$WS/src/snake_sim/snake_sim/"
+    cmp -s "$so" "$WS/src/$KERNEL_DIR/$(basename "$so")" || cp "$so" "$WS/src/$KERNEL_DIR/"
 done
 say "done: source scripts/env.sh to use it"

@@ -19,7 +19,7 @@ else
     report="$ROOT/docs/results.md" figures="$ROOT/docs/figures"
 fi
 mkdir -p "$out" "$figures"
-sweep() { python -m snake_gait_controller.cli.sweep --seed 2026 "$@"; }
+sweep() { python -m snake_study.cli.sweep --seed 2026 "$@"; }
 
 start=$(date +%s)
 sweep --out "$out/paper.csv" --samples "$samples"
@@ -29,7 +29,7 @@ for conv in zero single; do
     sweep --out "$out/end-links-$conv.csv" --samples "$variant" \
         --gaits sidewinding,sinus_lifting --end-links "$conv"
 done
-python -m snake_gait_controller.cli.report "$out/paper.csv" "$report" "$figures" \
+python -m snake_study.cli.report "$out/paper.csv" "$report" "$figures" \
     --dense "$out/dense.csv" --end-links "zero=$out/end-links-zero.csv" \
     "single=$out/end-links-single.csv"
 echo "[sweep] $(( $(date +%s) - start )) s in all; tables in $out/"

@@ -16,7 +16,7 @@ echo "[test] ruff check ${lint_paths[*]}"
 ruff check "${lint_paths[@]}"
 
 test_dirs=()
-for d in ros2_ws/src/snake_sim/test ros2_ws/src/snake_gait_controller/test tests; do
+for d in ros2_ws/src/*/test tests; do
     [[ -d $d ]] && test_dirs+=("$d")
 done
 if ((${#test_dirs[@]} == 0)); then

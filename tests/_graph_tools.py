@@ -25,8 +25,7 @@ CHECK = dict(gait='sidewinding', alpha=1.0, omega=5.0, c_xo=0.1, c_yo=0.5)  # en
 
 def workspace_built() -> bool:
     try:
-        from snake_gait_controller.launcher import find_executable
-
+        from snake_bringup.launcher import find_executable
         find_executable('snake_sim', 'simulator')
         import rclpy  # noqa: F401
         import snake_msgs.msg  # noqa: F401
@@ -91,8 +90,7 @@ class ManualGraph:
     restarted by the test (the launcher only runs a graph to its end)."""
 
     def __init__(self, run_dir: Path, domain: int, params: dict[str, dict]) -> None:
-        from snake_gait_controller.launcher import find_executable
-
+        from snake_bringup.launcher import find_executable
         self.run_dir, self.domain, self.params = Path(run_dir), domain, params
         self.log_dir = self.run_dir / 'logs'
         self.log_dir.mkdir(parents=True, exist_ok=True)
@@ -102,9 +100,8 @@ class ManualGraph:
         self.starts: dict[str, int] = defaultdict(int)
 
     def command(self, name: str) -> list[str]:
-        from snake_gait_controller.launcher import ros_args
-        from snake_gait_controller.processes import command
-
+        from snake_bringup.launcher import ros_args
+        from snake_bringup.processes import command
         return [*command(self.exes[name]), *ros_args(self.params[name])]
 
     def log_path(self, name: str) -> Path:
@@ -117,8 +114,7 @@ class ManualGraph:
             return ''
 
     def start(self, name: str) -> subprocess.Popen:
-        from snake_gait_controller.processes import start
-
+        from snake_bringup.processes import start
         self.starts[name] += 1
         with open(self.log_path(name), 'ab') as log:
             log.write(f'=== start {self.starts[name]}: {" ".join(self.command(name))}\n'.encode())
@@ -147,8 +143,7 @@ class ManualGraph:
 
     def stop(self, timeout: float = 10.0) -> dict[str, int]:
         """SIGINT every live process, then SIGTERM, then SIGKILL; return exit codes."""
-        from snake_gait_controller.launcher import stop_processes
-
+        from snake_bringup.launcher import stop_processes
         return stop_processes(self.procs, timeout)
 
     def tails(self, lines: int = 20) -> str:
@@ -163,8 +158,7 @@ def endless_params(run_dir: Path, gait: str = 'sidewinding', alpha: float = 1.0,
                    omega: float = 5.0, c_xo: float = 0.1, c_yo: float = 0.5,
                    bag: bool = True, **extra: dict) -> dict[str, dict]:
     """Node parameters of the launcher for a lockstep run without an end (duration 0)."""
-    from snake_gait_controller.launcher import graph_params
-
+    from snake_bringup.launcher import graph_params
     run_dir = Path(run_dir)
     params = graph_params(gait, alpha, omega, c_xo, c_yo, 2.0, 16, 1.0, 0.01, 'lockstep',
                           run_dir / 'bag', run_dir / 'summary.json', 'mcap')
@@ -309,10 +303,9 @@ def expected_mask(yt, end_links: str = 'serpenoid'):
     posture held over the step (its midpoint, YawTargets.phi_hold); the lifting pattern's
     (lifting_patterns) where the message names one other than the paper's (phase 0, 1 window).
     """
-    from snake_gait_controller.grounding import serpenoid_mask
-    from snake_gait_controller.lifting_patterns import LiftingPattern
-    from snake_sim.spec import paper_rule
-
+    from snake_model.gait.grounding import serpenoid_mask
+    from snake_model.gait.lifting_patterns import LiftingPattern
+    from snake_model.spec import paper_rule
     psi_mid = yt.phase + 0.5 * yt.omega * yt.dt
     n = len(yt.phi) + 1
     if not paper_rule(yt.lift_phase, yt.lift_windows) and yt.gait != 'lateral_undulation':
@@ -363,7 +356,7 @@ def pids_with(text: str, exclude: tuple[int, ...] = ()) -> list[int]:
 
 
 def launcher(args: list[str], env: dict | None = None, **kw) -> subprocess.Popen:
-    """python -m snake_gait_controller.launcher ARGS, output captured."""
-    return subprocess.Popen([sys.executable, '-m', 'snake_gait_controller.launcher', *args],
+    """python -m snake_bringup.launcher ARGS, output captured."""
+    return subprocess.Popen([sys.executable, '-m', 'snake_bringup.launcher', *args],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             stdin=subprocess.DEVNULL, env=env, **kw)

@@ -30,8 +30,7 @@ def check_run(tmp_path_factory) -> dict:
     if not workspace_built():
         pytest.skip('workspace not built')
     from _graph_tools import read_bag, reserve_domain
-    from snake_gait_controller.launcher import run_graph
-
+    from snake_bringup.launcher import run_graph
     run_dir = Path(tmp_path_factory.mktemp('check')) / 'run'
     with reserve_domain() as d:
         s = run_graph(**CHECK, run_dir=run_dir, domain_id=d, timeout=300)

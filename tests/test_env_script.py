@@ -36,9 +36,9 @@ def spaced_clone(tmp_path) -> Path:
 
 def test_env_sh_works_from_a_path_with_spaces(spaced_clone) -> None:
     r = _source(spaced_clone, '''python - <<'PY'
-import snake_gait_controller.launcher, snake_msgs.msg, snake_sim.commands as c
+import snake_bringup.launcher, snake_msgs.msg, snake_ros_common.commands as c
 print(c.__file__)
-from snake_gait_controller.processes import command, find_executable
+from snake_bringup.processes import command, find_executable
 import subprocess
 exe = find_executable('snake_sim', 'simulator')
 print(exe)

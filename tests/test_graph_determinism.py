@@ -25,7 +25,7 @@ def _diff(a: dict, b: dict) -> list[str]:
 
 @pytest.mark.timeout(400)
 def test_two_runs_identical(check_run, tmp_path: Path, domain: int) -> None:
-    from snake_gait_controller.launcher import run_graph
+    from snake_bringup.launcher import run_graph
     s = run_graph(**CHECK, run_dir=tmp_path / 'run', domain_id=domain, timeout=300)
     assert not _diff(_numbers(check_run['summary']), _numbers(s))
 
@@ -34,7 +34,7 @@ def test_two_runs_identical(check_run, tmp_path: Path, domain: int) -> None:
 @pytest.mark.timeout(600)
 def test_loaded_machine_same_results(check_run, tmp_path: Path, domain: int) -> None:
     from _graph_tools import cpu_burners
-    from snake_gait_controller.launcher import run_graph
+    from snake_bringup.launcher import run_graph
     with cpu_burners(2):
         s = run_graph(**CHECK, run_dir=tmp_path / 'run', domain_id=domain, timeout=540)
     assert not _diff(_numbers(check_run['summary']), _numbers(s))

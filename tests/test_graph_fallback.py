@@ -115,7 +115,7 @@ def _segments(nfs: list) -> tuple[list, list, list]:
 
 @pytest.mark.timeout(600)
 def test_lifted_links_drop_without_pitch_torques(outage) -> None:
-    from snake_sim.robot import Robot
+    from snake_model.physics.robot import Robot
     _ok(outage)
     r = Robot(n=N)
     before, during, after = _segments(outage['nf'])
@@ -148,7 +148,7 @@ def test_fallback_reported_once(outage) -> None:
 
 @pytest.mark.timeout(600)
 def test_restarted_torque_node_recovers_the_gait(outage) -> None:
-    from snake_sim.robot import Robot
+    from snake_model.physics.robot import Robot
     _ok(outage)
     r = Robot(n=N)
     _, during, after = _segments(outage['nf'])

@@ -123,7 +123,7 @@ def test_read_only_home_runs_with_logs_in_the_run_folder(tmp_path, domain) -> No
 
 
 def test_two_runs_in_one_second_get_their_own_folders(tmp_path) -> None:
-    from snake_gait_controller.launcher import new_run_dir
+    from snake_bringup.launcher import new_run_dir
     dirs = {new_run_dir(tmp_path) for _ in range(20)}
     assert len(dirs) == 20 and all(d.is_dir() for d in dirs)
 
@@ -134,7 +134,7 @@ def test_a_second_publisher_is_refused_and_the_run_is_not_clean(tmp_path, domain
     commands are refused, and the run says so (exit codes, faults, /sim/status). 40 periods,
     as in the issue: the hostile node has time to be discovered even on a loaded machine."""
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-    from snake_gait_controller.launcher import UncleanRunError, run_graph
+    from snake_bringup.launcher import UncleanRunError, run_graph
     from snake_msgs.msg import NormalForces, YawTargets
 
     probe = Probe(domain, 'hostile')

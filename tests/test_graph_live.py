@@ -229,7 +229,7 @@ def test_runtime_alpha_out_of_range_refused(live) -> None:
 
 @pytest.mark.timeout(600)
 def test_gait_change_at_run_time_without_jump(live) -> None:
-    from snake_gait_controller.serpenoid import phi_max
+    from snake_model.gait.serpenoid import phi_max
     _ok(live, 'start', 'change', 'read_bag')
     assert all(r.successful for r in live['set_gait'] + live['set_omega'])
     yts = _genuine(live['bag_msgs']['/gait/yaw_targets'], N - 1)
@@ -304,7 +304,7 @@ def test_malformed_messages_dropped_with_warning(live) -> None:
 
 @pytest.mark.timeout(600)
 def test_sigint_to_monitor_leaves_readable_bag(live) -> None:
-    from snake_gait_controller.bag_analysis import read_run
+    from snake_bags.bag_analysis import read_run
     _ok(live, 'start', 'interrupt', 'read_bag')
     assert live['monitor_rc'] == 0, live['logs']['energy_monitor'][-2000:]
     assert live['sim_kept_going']

@@ -19,7 +19,7 @@ OTHER_CASES = {  # env b and env h
 
 
 def _compare(s: dict, case: dict) -> dict:
-    from snake_gait_controller.simulation import Case, simulate
+    from snake_model.engine.simulation import Case, simulate
     ref = simulate(Case(**case)).summary()
     assert s['complete'] and s['fallback_steps'] == 0
     assert abs(s['t_end'] - ref['t_end']) < 1e-9
@@ -55,7 +55,7 @@ def test_check_case_matches_offline_and_the_bag(check_run) -> None:
 @pytest.mark.timeout(500)
 @pytest.mark.parametrize('name', sorted(OTHER_CASES))
 def test_other_gaits_match_offline(name: str, tmp_path: Path, domain: int) -> None:
-    from snake_gait_controller.launcher import run_graph
+    from snake_bringup.launcher import run_graph
     case = OTHER_CASES[name]
     s = run_graph(**case, run_dir=tmp_path / 'run', domain_id=domain, timeout=450)
     ref = _compare(s, case)

@@ -26,8 +26,7 @@ BAD = [  # node, override, parameter, allowed range as printed
 def test_bad_start_parameter_exit_2(node: str, override: str, name: str, allowed: str,
                                     domain: int) -> None:
     from _graph_tools import PACKAGES, graph_env
-    from snake_gait_controller.launcher import find_executable
-
+    from snake_bringup.launcher import find_executable
     exe = find_executable(PACKAGES[node], node)
     p = subprocess.run([str(exe), '--ros-args', '-p', override], env=graph_env(domain),
                        capture_output=True, text=True, timeout=90, stdin=subprocess.DEVNULL)

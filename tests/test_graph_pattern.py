@@ -35,16 +35,14 @@ RULE = ('gait', 'k_phi', 'lift_phase', 'lift_windows')
 
 
 def pinned() -> dict:
-    from snake_gait_controller.cli.run_graph import read_settings
-
+    from snake_bringup.run_graph import read_settings
     return read_settings('best_pattern_f.yaml')
 
 
 def offline(s: dict) -> dict:
-    from snake_gait_controller.lifting_patterns import PatternCase
-    from snake_gait_controller.simulation import simulate
-    from snake_sim.environments import ENVIRONMENTS
-
+    from snake_model.engine.simulation import simulate
+    from snake_model.gait.lifting_patterns import PatternCase
+    from snake_model.physics.environments import ENVIRONMENTS
     c_xo, c_yo = ENVIRONMENTS[s['env']]
     return simulate(PatternCase(s['gait'], s['alpha'], s['omega'], c_xo, c_yo, k_phi=s['k_phi'],
                                 phase=s['lift_phase'], windows=s['lift_windows'])).summary()
@@ -58,10 +56,9 @@ def by_step(msgs: list) -> dict[int, object]:
 @pytest.mark.timeout(300)
 def test_best_f_pattern_through_the_graph_matches_offline_and_is_recorded(tmp_path: Path,
                                                                           domain: int) -> None:
-    from snake_gait_controller.grounding import serpenoid_mask
-    from snake_gait_controller.launcher import run_graph
-    from snake_sim.environments import ENVIRONMENTS
-
+    from snake_bringup.launcher import run_graph
+    from snake_model.gait.grounding import serpenoid_mask
+    from snake_model.physics.environments import ENVIRONMENTS
     p = pinned()
     c_xo, c_yo = ENVIRONMENTS[p['env']]
     s = run_graph(p['gait'], p['alpha'], p['omega'], c_xo, c_yo, k_phi=p['k_phi'],
@@ -88,11 +85,11 @@ def test_best_f_pattern_through_the_graph_matches_offline_and_is_recorded(tmp_pa
         for k, yt in yts.items())
     assert paper > 10, 'the masks are those of the paper\'s sinus-lifting criterion'
 
-    from snake_gait_controller.bag_analysis import read_run
+    from snake_bags.bag_analysis import read_run
     run = read_run(s['bag'])
     assert {k: run.settings[k] for k in RULE} == {k: p[k] for k in RULE}
     assert run.settings['pattern'] == 'family' and run.complete
-    out = subprocess.run([sys.executable, '-m', 'snake_gait_controller.cli.analyze', s['bag'],
+    out = subprocess.run([sys.executable, '-m', 'snake_study.cli.analyze', s['bag'],
                           '--json'], capture_output=True, text=True, timeout=120,
                          stdin=subprocess.DEVNULL)
     assert out.returncode == 0, out.stderr
@@ -113,7 +110,7 @@ def _latest(probe: Probe) -> int:
 @pytest.mark.timeout(400)
 def test_the_pattern_changes_on_the_live_gait_node(tmp_path: Path, domain: int) -> None:
     from rclpy.qos import QoSProfile, ReliabilityPolicy
-    from snake_gait_controller.grounding import serpenoid_mask
+    from snake_model.gait.grounding import serpenoid_mask
     from snake_msgs.msg import NormalForces
 
     p = pinned()

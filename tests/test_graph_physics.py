@@ -13,7 +13,7 @@ N = 16
 
 
 def _robot():
-    from snake_sim.robot import Robot
+    from snake_model.physics.robot import Robot
     return Robot(n=N)
 
 
@@ -27,7 +27,7 @@ def _by_step(msgs: list) -> dict:
 
 @pytest.mark.timeout(400)
 def test_targets_follow_the_serpenoid(check_run) -> None:
-    from snake_gait_controller.serpenoid import serpenoid
+    from snake_model.gait.serpenoid import serpenoid
     for yt in check_run['msgs']['/gait/yaw_targets']:
         assert (yt.gait, yt.alpha, yt.omega, yt.t_shape) == (CHECK['gait'], 1.0, 5.0, 2.0)
         phi, phi_dot, phi_ddot = serpenoid(yt.phase, yt.omega, yt.alpha, yt.t_shape, N)
@@ -81,8 +81,8 @@ def test_normal_forces_carry_the_weight(check_run) -> None:
 
 @pytest.mark.timeout(400)
 def test_pitch_torques_satisfy_the_equilibrium(check_run) -> None:
+    from snake_model.physics.statics import equilibrium_residual
     from snake_msgs.msg import PitchTorques
-    from snake_sim.statics import equilibrium_residual
     r = _robot()
     msgs = check_run['msgs']
     yts = _by_step(msgs['/gait/yaw_targets'])
@@ -123,8 +123,8 @@ def test_energy_never_decreases(check_run) -> None:
 @pytest.mark.timeout(400)
 def test_monitor_energy_matches_joint_states(check_run) -> None:
     """The monitor's running totals = eq 41 integrated over the recorded joint states."""
-    from snake_gait_controller.bag_analysis import read_run
-    from snake_gait_controller.run_figures import joint_state_energy
+    from snake_bags.bag_analysis import read_run
+    from snake_bags.run_figures import joint_state_energy
     s = check_run['summary']
     run = read_run(s['bag'])
     jy, jp = joint_state_energy(run)

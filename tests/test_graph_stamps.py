@@ -121,8 +121,7 @@ def test_clock_ticks_every_substep(tmp_path: Path, domain: int) -> None:
     """integration_step = control_period / 4: four /clock ticks per control step, 2.5 ms apart
     (the shortened last step gets ceil(dt/h) ticks)."""
     from _graph_tools import read_bag
-    from snake_gait_controller.launcher import run_graph
-
+    from snake_bringup.launcher import run_graph
     h = CONTROL_PERIOD / 4
     s = run_graph(**CHECK, periods=0.25, run_dir=tmp_path / 'run', domain_id=domain,
                   timeout=300, extra_params={'simulator': {'integration_step': h}})

@@ -3,7 +3,7 @@
 <package format="3">
   <name>snake_gait_controller</name>
   <version>0.1.0</version>
-  <description>Serpenoid gait generation, pitch-torque (quasi-static) solver, energy monitor nodes and command-line tools of the snake robot.</description>
+  <description>The gait, pitch-torque (quasi-static) and energy-monitor nodes, and the command-line tools under their historical names.</description>
   <maintainer email="snake-robot-team@example.com">Snake Robot Team</maintainer>
   <license>Apache-2.0</license>
 
@@ -18,11 +18,10 @@
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>std_srvs</exec_depend>
   <depend>snake_msgs</depend>
-  <depend>snake_sim</depend>
-  <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-scipy</exec_depend>
-  <exec_depend>python3-matplotlib</exec_depend>
-
+  <exec_depend>snake_model</exec_depend>
+  <exec_depend>snake_ros_common</exec_depend>
+  <exec_depend>snake_bags</exec_depend>
+  <exec_depend>snake_study</exec_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>

@@ -3,9 +3,9 @@ from pathlib import Path
 from setuptools import find_packages, setup
 
 package_name = 'snake_gait_controller'
-
-# The executables (ros2 run snake_gait_controller <tool>) import their entry point directly; the
-# default script first looks it up in the installed metadata, ~60 ms of every start.
+HERE = Path(__file__).resolve().parent
+# The executables import their entry point directly; the default script first looks it up in
+# the installed metadata, ~60 ms of every start.
 FAST_ENTRY_SCRIPT = """# EASY-INSTALL-ENTRY-SCRIPT: %(spec)r,%(group)r,%(name)r
 import sys
 from importlib import import_module
@@ -19,7 +19,6 @@ try:
     ScriptWriter.template = FAST_ENTRY_SCRIPT
 except ImportError:  # a setuptools without easy_install writes its own scripts
     pass
-HERE = Path(__file__).resolve().parent
 
 
 def _share(subdir, patterns):
@@ -40,10 +39,12 @@ setup(
         *_share('config', ['*.yaml', '*.yml', '*.json', '*.toml']),
     ],
     install_requires=['setuptools'],
-    zip_safe=True,
+    zip_safe=False,
     maintainer='Snake Robot Team',
     maintainer_email='snake-robot-team@example.com',
-    description='Snake robot gait, pitch-torque and energy nodes and command-line tools.',
+    description=(
+        'The gait, pitch-torque (quasi-static) and energy-monitor nodes, and the '
+        'command-line tools under their historical names.'),
     license='Apache-2.0',
     extras_require={'test': ['pytest']},
     entry_points={
@@ -51,15 +52,15 @@ setup(
             'gait = snake_gait_controller.gait_node:main',
             'torque = snake_gait_controller.torque_node:main',
             'energy_monitor = snake_gait_controller.energy_monitor_node:main',
-            'simulate = snake_gait_controller.cli.simulate:main',
-            'statics = snake_gait_controller.cli.statics:main',
-            'analyze = snake_gait_controller.cli.analyze:main',
-            'sweep = snake_gait_controller.cli.sweep:main',
-            'fronts = snake_gait_controller.cli.fronts:main',
-            'recover = snake_gait_controller.cli.recover:main',
-            'report = snake_gait_controller.cli.report:main',
-            'optimize_report = snake_gait_controller.cli.optimize_report:main',
-            'optimize = snake_gait_controller.cli.optimize:main',
+            'simulate = snake_study.cli.simulate:main',
+            'statics = snake_study.cli.statics:main',
+            'analyze = snake_study.cli.analyze:main',
+            'sweep = snake_study.cli.sweep:main',
+            'fronts = snake_study.cli.fronts:main',
+            'recover = snake_study.cli.recover:main',
+            'report = snake_study.cli.report:main',
+            'optimize_report = snake_study.cli.optimize_report:main',
+            'optimize = snake_study.cli.optimize:main',
         ],
     },
 )

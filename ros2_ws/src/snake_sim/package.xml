@@ -3,7 +3,7 @@
 <package format="3">
   <name>snake_sim</name>
   <version>0.1.0</version>
-  <description>Planar/3D snake robot physics (dynamics, friction, normal forces) and its ROS 2 simulator node.</description>
+  <description>The simulator node of the snake robot: integrates the model physics one control step at a time in lockstep with the gait.</description>
   <maintainer email="snake-robot-team@example.com">Snake Robot Team</maintainer>
   <license>Apache-2.0</license>
 
@@ -18,9 +18,8 @@
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>std_srvs</exec_depend>
   <depend>snake_msgs</depend>
-  <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-scipy</exec_depend>
-
+  <exec_depend>snake_model</exec_depend>
+  <exec_depend>snake_ros_common</exec_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>

@@ -1,10 +1,24 @@
 from pathlib import Path
 
-from Cython.Build import cythonize
-from setuptools import Extension, find_packages, setup
+from setuptools import find_packages, setup
 
 package_name = 'snake_sim'
 HERE = Path(__file__).resolve().parent
+# The executables import their entry point directly; the default script first looks it up in
+# the installed metadata, ~60 ms of every start.
+FAST_ENTRY_SCRIPT = """# EASY-INSTALL-ENTRY-SCRIPT: %(spec)r,%(group)r,%(name)r
+import sys
+from importlib import import_module
+
+if __name__ == '__main__':
+    _module, _, _func = '%(ep)s'.split('=', 1)[1].strip().partition(':')
+    sys.exit(getattr(import_module(_module), _func)())
+"""
+try:
+    from setuptools.command.easy_install import ScriptWriter
+    ScriptWriter.template = FAST_ENTRY_SCRIPT
+except ImportError:  # a setuptools without easy_install writes its own scripts
+    pass
 
 
 def _share(subdir, patterns):
@@ -14,19 +28,8 @@ def _share(subdir, patterns):
     return [(f'share/{package_name}/{subdir}', files)] if files else []
 
 
-# The physics kernels, compiled ahead of time (Cython pure-Python mode: each .py also runs as
-# plain Python, for debugging, when the source folder comes first on sys.path).
-KERNELS = ['dynamics', 'statics_chain', 'statics_kkt', 'integrator']
-ext_modules = cythonize(
-    [Extension(f'{package_name}.{name}', [f'{package_name}/{name}.py'],
-               extra_compile_args=['-O3']) for name in KERNELS],
-    compiler_directives={'language_level': 3},  # bounds checks are off per kernel function
-    quiet=True,
-)
-
 setup(
     name=package_name,
-    ext_modules=ext_modules,
     version='0.1.0',
     packages=find_packages(exclude=['test', 'test.*']),
     data_files=[
@@ -39,7 +42,9 @@ setup(
     zip_safe=False,
     maintainer='Snake Robot Team',
     maintainer_email='snake-robot-team@example.com',
-    description='Snake robot physics and its ROS 2 simulator node.',
+    description=(
+        'The simulator node of the snake robot: integrates the model physics one control '
+        'step at a time in lockstep with the gait.'),
     license='Apache-2.0',
     extras_require={'test': ['pytest']},
     entry_points={

@@ -15,12 +15,13 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import JointState
+from snake_bags.recorder import BagRecorder
+from snake_model.spec import GAITS
 from snake_msgs.msg import EnergyState, NormalForces, YawTargets
-from snake_sim.commands import Target
-from snake_sim.message_fields import float_array
-from snake_sim.node_runner import counted_publisher, run_node, topic_loggers
-from snake_sim.parameters import ParameterError, declare_parameters
-from snake_sim.spec import GAITS
+from snake_ros_common.commands import Target
+from snake_ros_common.message_fields import float_array
+from snake_ros_common.node_runner import counted_publisher, run_node, topic_loggers
+from snake_ros_common.parameters import ParameterError, declare_parameters
 
 from snake_gait_controller.monitor_interface import (
     ENERGY_TOPIC,
@@ -30,7 +31,6 @@ from snake_gait_controller.monitor_interface import (
     fill_energy_state,
     monitor_params,
 )
-from snake_gait_controller.recorder import BagRecorder
 from snake_gait_controller.run_monitor import GaitSegment, RunMonitor, write_json
 
 

@@ -22,14 +22,14 @@ import math
 
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
+from snake_model.gait.gait_generator import GaitGenerator, StepTarget
 from snake_msgs.msg import GroundingMask, NormalForces, YawTargets
-from snake_sim.discovery import missing_subscribers, node_names
-from snake_sim.message_fields import set_stamp, to_bool_list, to_float_seq
-from snake_sim.node_runner import counted_publisher, run_node
-from snake_sim.parameters import declare_parameters
-from snake_sim.qos import COMMAND_QOS, PROGRESS_QOS
+from snake_ros_common.discovery import missing_subscribers, node_names
+from snake_ros_common.message_fields import set_stamp, to_bool_list, to_float_seq
+from snake_ros_common.node_runner import counted_publisher, run_node
+from snake_ros_common.parameters import declare_parameters
+from snake_ros_common.qos import COMMAND_QOS, PROGRESS_QOS
 
-from snake_gait_controller.gait_generator import GaitGenerator, StepTarget
 from snake_gait_controller.gait_params import check_gait_values, gait_params
 
 MASK_USERS = ('torque', 'energy_monitor')  # the nodes of wait_for that take the masks

@@ -11,12 +11,11 @@ from __future__ import annotations
 
 import math
 
-from snake_sim.parameters import Param, ParameterError, counts_param
-from snake_sim.robot import N_LINKS_RANGE
-from snake_sim.spec import alpha_max
-
-from snake_gait_controller.grounding import END_LINKS, GAITS
-from snake_gait_controller.lifting_patterns import MAX_WINDOWS
+from snake_model.gait.grounding import END_LINKS, GAITS
+from snake_model.gait.lifting_patterns import MAX_WINDOWS
+from snake_model.physics.robot import N_LINKS_RANGE
+from snake_model.spec import alpha_max
+from snake_ros_common.parameters import Param, ParameterError, counts_param
 
 
 def gait_params() -> list[Param]:

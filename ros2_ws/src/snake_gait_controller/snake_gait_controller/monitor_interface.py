@@ -6,18 +6,19 @@ from nav_msgs.msg import Odometry
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
+from snake_bags.recorder import STORAGES
+from snake_model.energy import READINGS
+from snake_model.physics.robot import N_LINKS_RANGE
 from snake_msgs.msg import EnergyState, GroundingMask, NormalForces, PitchTorques, YawTargets
-from snake_sim.message_fields import to_float_seq
-from snake_sim.parameters import Param, counts_param
-from snake_sim.qos import COMMAND_QOS
-from snake_sim.robot import N_LINKS_RANGE
+from snake_ros_common.message_fields import to_float_seq
+from snake_ros_common.parameters import Param, counts_param
+from snake_ros_common.qos import COMMAND_QOS
 from visualization_msgs.msg import MarkerArray
 
-from snake_gait_controller.energy import READINGS
-from snake_gait_controller.recorder import STORAGES
-from snake_gait_controller.run_monitor import RunMonitor
+from snake_gait_controller.run_monitor import (
+    RunMonitor,  # recording: deeper than the publishers' queues, so a slow write loses nothing;
+)
 
-# recording: deeper than the publishers' queues, so a slow write loses nothing;
 # commands and status are transient-local (COMMAND_QOS), as published
 RELIABLE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=500,
                       reliability=ReliabilityPolicy.RELIABLE)

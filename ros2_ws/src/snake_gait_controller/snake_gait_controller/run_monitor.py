@@ -13,15 +13,14 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from snake_sim.spec import paper_rule, run_time
-
-from snake_gait_controller.energy import (
+from snake_model.energy import (
     DEFAULT_READING,
     EnergyAccumulator,
     RunFigures,
     check_reading,
 )
-from snake_gait_controller.grounding import K_PHI
+from snake_model.gait.grounding import K_PHI
+from snake_model.spec import paper_rule, run_time
 
 
 def write_json(path: Path, obj: dict[str, Any]) -> None:

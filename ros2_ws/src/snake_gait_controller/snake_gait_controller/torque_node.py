@@ -5,7 +5,7 @@ vertical equilibrium of the shape held over the step (YawTargets.phi_hold) with 
 (one EquilibriumSolver, kept warm), and publishes PitchTorques k: STATUS_SOLVED with every
 array, or STATUS_INFEASIBLE with empty arrays and the reason.
 
-Every field of both inputs is validated (snake_sim.commands); a malformed message is dropped
+Every field of both inputs is validated (snake_ros_common.commands); a malformed message is dropped
 with a throttled warning. A second, different command for a step is refused (the first is
 kept): logged as an error, and the node's exit code is then 3.
 """
@@ -16,18 +16,17 @@ import time
 
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
+from snake_model.gait.grounding import GAITS
+from snake_model.physics.robot import Robot
+from snake_model.physics.statics import EquilibriumSolver
 from snake_msgs.msg import GroundingMask, PitchTorques, YawTargets
-from snake_sim.commands import Mask, StepCommands, Target
-from snake_sim.discovery import missing_subscribers, node_names
-from snake_sim.message_fields import InvalidFieldError, set_stamp, to_bool_list, to_float_seq
-from snake_sim.node_runner import counted_publisher, run_node
-from snake_sim.parameters import Param, counts_param, declare_parameters, robot_params
-from snake_sim.qos import COMMAND_QOS
-from snake_sim.robot import Robot
-from snake_sim.statics import EquilibriumSolver
+from snake_ros_common.commands import Mask, StepCommands, Target
+from snake_ros_common.discovery import missing_subscribers, node_names
+from snake_ros_common.message_fields import InvalidFieldError, set_stamp, to_bool_list, to_float_seq
+from snake_ros_common.node_runner import counted_publisher, run_node
+from snake_ros_common.parameters import Param, counts_param, declare_parameters, robot_params
+from snake_ros_common.qos import COMMAND_QOS
 from snake_sim.stepping import CONFLICT_EXIT
-
-from snake_gait_controller.grounding import GAITS
 
 KEEP = 500  # unpaired steps kept at most
 

@@ -4,10 +4,10 @@ their node)."""
 
 from __future__ import annotations
 
-from snake_gait_controller.gait_generator import GaitGenerator, StepTarget
 from snake_gait_controller.gait_params import gait_params
+from snake_model.gait.gait_generator import GaitGenerator, StepTarget
 from snake_msgs.msg import GroundingMask, YawTargets
-from snake_sim.message_fields import set_stamp
+from snake_ros_common.message_fields import set_stamp
 
 
 def gait_values(**overrides) -> dict:

@@ -19,7 +19,7 @@ from snake_gait_controller import energy_monitor_node
 from snake_gait_controller.energy_monitor_node import EnergyMonitorNode
 from snake_gait_controller.monitor_interface import ENERGY_TOPIC, RELIABLE, TOPICS, monitor_params
 from snake_msgs.msg import EnergyState, NormalForces
-from snake_sim.message_fields import set_stamp
+from snake_ros_common.message_fields import set_stamp
 
 pytestmark = [pytest.mark.ros, pytest.mark.ros_in_process]
 N, DT = 4, 0.01

@@ -12,7 +12,7 @@ from snake_gait_controller import gait_node
 from snake_gait_controller.gait_node import PROGRESS_QOS, GaitNode
 from snake_gait_controller.gait_params import gait_params
 from snake_msgs.msg import GroundingMask, NormalForces, YawTargets
-from snake_sim.qos import COMMAND_QOS
+from snake_ros_common.qos import COMMAND_QOS
 
 pytestmark = [pytest.mark.ros, pytest.mark.ros_in_process]
 LOOKAHEAD = 2

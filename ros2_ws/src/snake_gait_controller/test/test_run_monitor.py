@@ -5,8 +5,8 @@ import math
 
 import numpy as np
 import pytest
-from snake_gait_controller.energy import R_PITCH, R_YAW
 from snake_gait_controller.run_monitor import GaitSegment, RunMonitor
+from snake_model.energy import R_PITCH, R_YAW
 
 NS = 1_000_000_000
 
@@ -72,7 +72,6 @@ def test_run_length_and_reading_cannot_change_at_run_time():
     """A run-time change of duration or periods was accepted and had no effect: they are
     read-only now (rclpy refuses the set), like the energy reading."""
     from snake_gait_controller.monitor_interface import monitor_params
-
     params = {p.name: p for p in monitor_params()}
     assert all(params[k].read_only for k in ("duration", "periods", "energy_reading"))
     assert params["energy_reading"].choices == ("joint", "motor")

@@ -12,10 +12,10 @@ from _gait_messages import generator, step_messages
 from _node_harness import Harness, check_table, counting, private_domain, run_main
 from snake_gait_controller import torque_node
 from snake_gait_controller.torque_node import TorqueNode
+from snake_model.physics.robot import Robot
 from snake_msgs.msg import GroundingMask, PitchTorques, YawTargets
-from snake_sim.parameters import counts_param, robot_params
-from snake_sim.qos import COMMAND_QOS
-from snake_sim.robot import Robot
+from snake_ros_common.parameters import counts_param, robot_params
+from snake_ros_common.qos import COMMAND_QOS
 
 pytestmark = [pytest.mark.ros, pytest.mark.ros_in_process]
 OUT = '/torque/pitch_torques'

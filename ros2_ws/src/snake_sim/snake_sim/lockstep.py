@@ -13,9 +13,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-
-from snake_sim.commands import StepCommands, Target, Torques
-from snake_sim.robot import Robot
+from snake_model.physics.robot import Robot
+from snake_ros_common.commands import StepCommands, Target, Torques
 
 SHAPE_TOL = 1e-9  # PitchTorques.phi vs YawTargets.phi_hold [rad]
 KEEP_BEHIND = 1000  # commands of integrated steps kept, to spot late conflicting ones

@@ -13,17 +13,17 @@ import time
 
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
+from snake_model.engine.control_step import Physics
+from snake_model.physics.environments import ENVIRONMENTS
+from snake_model.physics.robot import Robot
 from snake_msgs.msg import PitchTorques, YawTargets
+from snake_ros_common.commands import Target, Torques
+from snake_ros_common.discovery import missing_subscribers, node_names
+from snake_ros_common.node_runner import run_node, topic_loggers
+from snake_ros_common.parameters import declare_parameters
+from snake_ros_common.qos import COMMAND_QOS
 from std_srvs.srv import Trigger
 
-from snake_sim.commands import Target, Torques
-from snake_sim.control_step import Physics
-from snake_sim.discovery import missing_subscribers, node_names
-from snake_sim.environments import ENVIRONMENTS
-from snake_sim.node_runner import run_node, topic_loggers
-from snake_sim.parameters import declare_parameters
-from snake_sim.qos import COMMAND_QOS
-from snake_sim.robot import Robot
 from snake_sim.simulator_params import simulator_params
 from snake_sim.state_messages import StatePublisher
 from snake_sim.stepping import Stepper

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from snake_sim.environments import ENVIRONMENTS
-from snake_sim.parameters import Param, counts_param, robot_params
+from snake_model.physics.environments import ENVIRONMENTS
+from snake_ros_common.parameters import Param, counts_param, robot_params
 
 
 def simulator_params() -> list[Param]:

@@ -16,12 +16,10 @@ from geometry_msgs.msg import Point
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
+from snake_model.engine.control_step import Physics
+from snake_model.physics.kinematics import joint_positions, link_angles
 from snake_msgs.msg import NormalForces
-from visualization_msgs.msg import Marker, MarkerArray
-
-from snake_sim.control_step import Physics
-from snake_sim.kinematics import joint_positions, link_angles
-from snake_sim.message_fields import (
+from snake_ros_common.message_fields import (
     joint_names,
     set_stamp,
     stamp_fields,
@@ -29,8 +27,9 @@ from snake_sim.message_fields import (
     to_float_seq,
     yaw_quaternion,
 )
-from snake_sim.node_runner import counted_publisher
-from snake_sim.qos import CLOCK_QOS, STATE_QOS, STATUS_QOS
+from snake_ros_common.node_runner import counted_publisher
+from snake_ros_common.qos import CLOCK_QOS, STATE_QOS, STATUS_QOS
+from visualization_msgs.msg import Marker, MarkerArray
 
 
 class StatePublisher:

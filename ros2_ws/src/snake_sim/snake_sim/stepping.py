@@ -20,11 +20,12 @@ from __future__ import annotations
 
 import time
 
-from snake_sim.commands import Target
-from snake_sim.control_step import Physics
+from snake_model.engine.control_step import Physics
+from snake_model.physics.reference import taylor
+from snake_ros_common.commands import Target
+from snake_ros_common.message_fields import InvalidFieldError
+
 from snake_sim.lockstep import FALLBACK_WARN, Commands
-from snake_sim.message_fields import InvalidFieldError
-from snake_sim.reference import taylor
 
 CONFLICT_EXIT = 3  # exit code of a run in which conflicting commands were refused
 

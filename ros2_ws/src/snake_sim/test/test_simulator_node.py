@@ -11,15 +11,15 @@ import numpy as np
 import pytest
 from _node_harness import Harness, check_table, counting, private_domain, run_main
 from sensor_msgs.msg import JointState
+from snake_model.physics.environments import ENVIRONMENTS
+from snake_model.physics.robot import Robot
+from snake_model.physics.statics import EquilibriumSolver
 from snake_msgs.msg import NormalForces, PitchTorques, YawTargets
+from snake_ros_common.message_fields import set_stamp
+from snake_ros_common.qos import COMMAND_QOS, STATE_QOS
 from snake_sim import simulator_node
-from snake_sim.environments import ENVIRONMENTS
-from snake_sim.message_fields import set_stamp
-from snake_sim.qos import COMMAND_QOS, STATE_QOS
-from snake_sim.robot import Robot
 from snake_sim.simulator_node import SimulatorNode
 from snake_sim.simulator_params import simulator_params
-from snake_sim.statics import EquilibriumSolver
 from std_srvs.srv import Trigger
 
 pytestmark = [pytest.mark.ros, pytest.mark.ros_in_process]

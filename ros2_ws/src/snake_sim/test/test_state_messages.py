@@ -4,9 +4,9 @@ import copy
 
 import numpy as np
 import pytest
-from snake_sim.control_step import Physics
+from snake_model.engine.control_step import Physics
+from snake_model.physics.robot import Robot
 from snake_sim.lockstep import StepContact
-from snake_sim.robot import Robot
 from snake_sim.state_messages import StatePublisher
 
 N = 6
@@ -66,7 +66,7 @@ def test_the_state_of_a_step_goes_out_as_documented() -> None:
 
 
 def test_markers_are_refilled_for_each_mask_and_pose() -> None:
-    from snake_sim.kinematics import joint_positions, link_angles
+    from snake_model.physics.kinematics import joint_positions, link_angles
     node = _Node()
     physics = Physics(Robot(n=N), 0.1, 0.5, 400.0, 40.0, 0.01)
     out = StatePublisher(node, physics)

@@ -2,9 +2,9 @@
 
 import numpy as np
 import pytest
-from snake_sim.commands import Target, Torques
-from snake_sim.control_step import Physics
-from snake_sim.robot import Robot
+from snake_model.engine.control_step import Physics
+from snake_model.physics.robot import Robot
+from snake_ros_common.commands import Target, Torques
 from snake_sim.stepping import CONFLICT_EXIT, Stepper
 from test_commands import pitch_torques, yaw_targets
 

@@ -1,0 +1,210 @@
+"""Run the four-node graph once (pure Python orchestration, no rclpy, no ros2 launch).
+
+    from snake_bringup.launcher import run_graph
+    s = run_graph('sidewinding', 1.0, 5.0, 0.1, 0.5, run_dir='runs/x')
+    s['speed'], s['efficiency'], s['bag'], s['wall_time']
+
+The installed executables (processes.find_executable: simulator, gait, torque, energy_monitor)
+start as subprocesses with ``--ros-args -p ...`` (graph_params.graph_params, checked against
+the nodes' tables first) on a private graph: their own ROS_DOMAIN_ID (domains.py) and
+ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST; ROS_LOG_DIR defaults to run_dir/logs/ros. They die
+with the launcher, whatever kills it (processes.py).
+
+The energy monitor ends the run after ``periods`` gait periods (t_end = periods 2 pi/omega
+exactly: the gait shortens the last control step) and writes run_dir/summary.json beside
+run_dir/bag; the other nodes then get SIGINT (SIGTERM, SIGKILL after ``stop_timeout``).
+A run counts only when it is clean: the summary says ``complete`` and every node exited 0
+(the simulator and the torque node exit 3 after refusing conflicting commands). Otherwise the
+summary gets ``clean: false`` and ``faults``, and UncleanRunError is raised.
+Logs: run_dir/logs/<node>.log; every node writes the number of messages it published per
+topic to run_dir/logs/<node>.counts.json on its way out (parameter counts_path), returned as
+``published`` = {node: {topic: count}}.
+
+Command line (cli/run_graph.py; scripts/demo.sh):  python -m snake_bringup.launcher
+--gait sidewinding
+--alpha 1 --omega 5 --env f --run-dir runs/demo [--mode lockstep] [--json]. Exit codes: 0 a
+clean run, 1 a run that failed or is not clean, 2 bad input (one line naming the argument and
+its range, before anything starts), 130 Ctrl-C, 143 SIGTERM.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+import time
+from pathlib import Path
+
+from snake_ros_common.parameters import ParameterError
+
+from snake_bringup.domains import domain
+from snake_bringup.graph_params import NODES, check_graph_params, graph_params
+from snake_bringup.processes import command, find_executable, start, stop_processes
+
+__all__ = ['GraphError', 'UncleanRunError', 'find_executable', 'graph_params', 'ros_args',
+           'run_graph', 'stop_processes']
+
+
+class GraphError(RuntimeError):
+    """The run did not finish: a node died, or the timeout expired. Message has log tails."""
+
+
+class UncleanRunError(GraphError):
+    """The run finished but is not a clean complete run; ``summary`` says why (faults)."""
+
+    def __init__(self, message: str, summary: dict) -> None:
+        super().__init__(message)
+        self.summary = summary
+
+
+def _value(v) -> str:
+    if isinstance(v, bool):
+        return 'true' if v else 'false'
+    if isinstance(v, float):
+        return repr(v)
+    if isinstance(v, (list, tuple)):
+        return '[' + ', '.join(_value(x) for x in v) + ']'
+    return str(v)
+
+
+def ros_args(params: dict) -> list[str]:
+    """['--ros-args', '-p', 'name:=value', ...] (floats always with a decimal point)."""
+    out = ['--ros-args']
+    for name, value in params.items():
+        out += ['-p', f'{name}:={_value(value)}']
+    return out
+
+
+def _tail(path: Path, lines: int = 15) -> str:
+    try:
+        return '\n'.join(path.read_text(errors='replace').splitlines()[-lines:])
+    except OSError:
+        return ''
+
+
+def new_run_dir(parent: Path = Path('runs')) -> Path:
+    """A new, unique run folder runs/<date>-<time>-<random> (two runs in one second differ)."""
+    parent.mkdir(parents=True, exist_ok=True)
+    return Path(tempfile.mkdtemp(prefix=time.strftime('%Y%m%d-%H%M%S-'), dir=parent))
+
+
+def _faults(summary: dict, codes: dict[str, int]) -> list[str]:
+    faults = [] if summary.get('complete') is True else [
+        'the run was cut short: the summary is not complete']
+    faults += [f'{name} exit {rc}' + (' (conflicting commands refused)' if rc == 3 else '')
+               for name, rc in codes.items() if rc > 0]
+    return faults
+
+
+def run_graph(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T: float = 2.0,
+              links: int = 16, periods: float = 2.1, control_period: float = 0.01,
+              mode: str = 'lockstep', run_dir: str | Path | None = None,
+              domain_id: int | None = None, storage: str = 'mcap', timeout: float = 180.0,
+              stop_timeout: float = 5.0, extra_params: dict[str, dict] | None = None,
+              k_phi: float = 0.0, lift_phase: float = 0.0, lift_windows: int = 1) -> dict:
+    """Run one case through the graph; return the energy monitor's summary.
+
+    ``k_phi``, ``lift_phase``, ``lift_windows``: the grounding rule, a lifting pattern of the
+    family (lifting_patterns; graph_params.graph_params); the defaults are the paper's.
+
+    ``extra_params`` adds or overrides node parameters: {'simulator': {'k_p': 100.0}, ...}.
+    The returned dict is summary.json plus: run_dir, bag, summary_path, logs (node -> path),
+    domain_id, wall_time (launch to summary, s), returncodes (node -> exit code), published
+    (node -> {topic: messages published}, from run_dir/logs/<node>.counts.json; {} for a node
+    that wrote none), clean (True).
+    Raises ParameterError for bad input (before anything starts), GraphError when a node exits
+    early or the run exceeds ``timeout`` wall seconds, UncleanRunError when it ended unclean,
+    FileNotFoundError when the executables are not built.
+    """
+    if not (timeout > 0 and stop_timeout > 0):
+        raise ParameterError(f"parameter 'timeout' must be in (0, inf) s; got {timeout!r}")
+    rule = dict(k_phi=k_phi, lift_phase=lift_phase, lift_windows=lift_windows)
+    params = graph_params(gait, alpha, omega, c_xo, c_yo, T, links, periods, control_period,
+                          mode, 'bag', 'summary.json', storage, **rule)
+    check_graph_params(params, periods)
+    try:
+        run_dir = (new_run_dir() if run_dir is None else Path(run_dir)).resolve()
+        run_dir.mkdir(parents=True, exist_ok=True)
+        bag_path, summary_path = run_dir / 'bag', run_dir / 'summary.json'
+        log_dir = run_dir / 'logs'
+        if bag_path.exists():
+            raise ParameterError(f"parameter 'run_dir' must be a new folder: {bag_path} exists")
+        log_dir.mkdir(exist_ok=True)
+    except OSError as exc:
+        raise ParameterError(f"parameter 'run_dir' must be a folder this user can create and "
+                             f"write: {exc.filename}: {exc.strerror}") from None
+    params = graph_params(gait, alpha, omega, c_xo, c_yo, T, links, periods, control_period,
+                          mode, bag_path, summary_path, storage, **rule)
+    counts = {name: log_dir / f'{name}.counts.json' for name, _, _ in NODES}
+    for name, path in counts.items():
+        params[name]['counts_path'] = str(path)
+        path.unlink(missing_ok=True)
+    for node, extra in (extra_params or {}).items():
+        params[node].update(extra)
+    exes = {name: find_executable(pkg, exe) for name, pkg, exe in NODES}
+
+    with domain(domain_id) as dom:
+        env = dict(os.environ, ROS_DOMAIN_ID=str(dom), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+                   PYTHONUNBUFFERED='1')
+        env.pop('ROS_LOCALHOST_ONLY', None)
+        env.setdefault('ROS_LOG_DIR', str(log_dir / 'ros'))  # HOME may be read-only
+        procs: dict = {}
+        logs = {name: log_dir / f'{name}.log' for name, _, _ in NODES}
+        t0 = time.monotonic()
+        try:
+            for name, _, _ in NODES:
+                cmd = [*command(exes[name]), *ros_args(params[name])]
+                (log_dir / f'{name}.cmd').write_text(' '.join(cmd) + '\n')
+                with open(logs[name], 'wb') as log:
+                    procs[name] = start(cmd, env, log)
+            monitor = procs['energy_monitor']
+            deadline = t0 + timeout
+            while monitor.poll() is None:
+                dead = [n for n, p in procs.items() if n != 'energy_monitor'
+                        and p.poll() is not None]
+                if dead:
+                    raise GraphError(_failure(f'{", ".join(dead)} exited early', dead, procs,
+                                              logs))
+                if time.monotonic() > deadline:
+                    raise GraphError(_failure(f'timeout after {timeout:g} s', list(procs),
+                                              procs, logs))
+                time.sleep(0.01)
+            wall = time.monotonic() - t0
+            if monitor.returncode != 0 or not summary_path.is_file():
+                raise GraphError(_failure(f'energy_monitor exit {monitor.returncode}',
+                                          ['energy_monitor'], procs, logs))
+        finally:
+            codes = stop_processes(procs, stop_timeout)
+    summary = json.loads(summary_path.read_text())
+    summary.update(run_dir=str(run_dir), bag=str(bag_path), summary_path=str(summary_path),
+                   logs={k: str(v) for k, v in logs.items()}, domain_id=dom, wall_time=wall,
+                   returncodes=codes, published={k: _read_counts(v) for k, v in counts.items()})
+    faults = _faults(summary, codes)
+    summary['clean'] = not faults
+    if faults:
+        summary['faults'] = faults
+    summary_path.write_text(json.dumps(summary) + '\n')
+    if faults:
+        raise UncleanRunError(f"run not clean: {'; '.join(faults)} (see {log_dir})", summary)
+    return summary
+
+
+def _read_counts(path: Path) -> dict[str, int]:
+    try:
+        return json.loads(path.read_text())
+    except (OSError, ValueError):
+        return {}
+
+
+def _failure(what: str, names: list[str], procs: dict, logs: dict) -> str:
+    parts = [what]
+    for n in names:
+        p = procs.get(n)
+        rc = p.poll() if p is not None else None
+        parts.append(f'--- {n} (exit {rc}) {logs[n]}:\n{_tail(logs[n])}')
+    return '\n'.join(parts)
+
+
+if __name__ == '__main__':  # the command line lives in cli/run_graph.py
+    from snake_bringup.run_graph import main
+    raise SystemExit(main())

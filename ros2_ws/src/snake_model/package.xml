@@ -1,0 +1,18 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>snake_model</name>
+  <version>0.1.0</version>
+  <description>The snake robot model without ROS: planar physics (compiled kernels), gait and grounding rules, energy, the study definitions and the offline engine.</description>
+  <maintainer email="snake-robot-team@example.com">Snake Robot Team</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
+  <build_depend>cython3</build_depend>
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

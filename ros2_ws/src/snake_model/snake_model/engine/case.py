@@ -1,0 +1,125 @@
+"""One simulation case: gait, serpenoid parameters, friction environment and robot, checked
+on construction against the ranges of snake_model.spec, step budget included."""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from snake_model.energy import DEFAULT_READING, check_reading
+from snake_model.gait.grounding import (
+    JUMP_STEP,
+    K_PHI,
+    MERGE,
+    equilibrium_jump_phases,
+    serpenoid_mask,
+    switch_phases,
+)
+from snake_model.physics.robot import Robot
+from snake_model.physics.tracking import STABILITY
+from snake_model.spec import (
+    END_LINKS,
+    GAITS,
+    MAX_STEPS,
+    PIECES_PER_PERIOD_PER_LINK,
+    check_alpha,
+    check_choice,
+    check_range,
+    gait_period,
+    run_time,
+)
+
+STEPS_PER_PERIOD = 128  # RK4 steps per gait period (more where friction needs it); converged
+
+
+@dataclass(frozen=True)
+class Case:
+    """One simulation: gait, serpenoid parameters, friction environment and robot."""
+
+    gait: str
+    alpha: float
+    omega: float
+    c_xo: float
+    c_yo: float
+    T: float = 2.0
+    links: int = 16
+    periods: float = 2.1
+    end_links: str = "serpenoid"
+    k_phi: float | None = None
+    steps_per_period: int = STEPS_PER_PERIOD
+    energy_reading: str = DEFAULT_READING
+
+    def __post_init__(self) -> None:
+        check_choice("gait", self.gait, GAITS)
+        check_choice("end_links", self.end_links, END_LINKS)
+        check_reading(self.energy_reading)
+        Robot(n=self.links)  # checks links
+        check_range("T", self.T)
+        check_alpha(self.alpha, self.links, self.T)
+        check_range("omega", self.omega, " rad/s")
+        check_range("periods", self.periods)
+        check_range("c_xo", self.c_xo, " s/m")
+        check_range("c_yo", self.c_yo, " s/m")
+        if self.k_phi is not None:
+            check_range("k_phi", self.k_phi)
+        if not isinstance(self.steps_per_period, int | np.integer):
+            raise ValueError(f"steps_per_period must be an integer; got {self.steps_per_period!r}")
+        check_range("steps_per_period", self.steps_per_period)
+        if self.max_steps() > MAX_STEPS:
+            raise ValueError(
+                f"this case needs up to {self.max_steps():.3g} integration steps, more than the "
+                f"maximum {MAX_STEPS:,} (fewer periods, a larger omega or a smaller c_yo)")
+
+    @property
+    def robot(self) -> Robot:
+        return Robot(n=self.links)
+
+    @property
+    def k(self) -> float:
+        return K_PHI[self.gait] if self.k_phi is None else self.k_phi
+
+    @property
+    def t_end(self) -> float:
+        return run_time(self.periods, self.omega)
+
+    @property
+    def h_max(self) -> float:
+        """The longest RK4 step: a gait period over steps_per_period."""
+        return gait_period(self.omega) / self.steps_per_period
+
+    def max_steps(self) -> float:
+        """An upper bound on the RK4 steps of the engine's rule: steps no longer than a period
+        over steps_per_period, nor than the friction cap STABILITY m / max(c_y), where
+        c_y = p c_yo and p is at most the weight n m g; plus one per piece (mask switches and
+        equilibrium jumps)."""
+        r = self.robot
+        h_cap = STABILITY * r.m / (self.c_yo * r.weight) if self.c_yo > 0 else math.inf
+        h = min(self.h_max, h_cap)
+        pieces = PIECES_PER_PERIOD_PER_LINK * self.links * math.ceil(self.periods) + 1
+        return self.t_end / h + pieces
+
+    def mask(self, t: float) -> np.ndarray:
+        """Grounding mask at time t."""
+        return serpenoid_mask(self.omega * t, self.alpha, self.T, self.links, self.gait, self.k,
+                              self.end_links)
+
+    def breakpoints(self) -> np.ndarray:
+        """0, every mask switch time and every equilibrium jump time, t_end."""
+        hi = self.omega * self.t_end
+        psi = np.sort(np.concatenate((
+            switch_phases(self.gait, self.k, self.T, self.links, self.end_links, 0.0, hi),
+            equilibrium_jump_phases(self.gait, self.T, self.links, 0.0, hi))))
+        psi = psi[np.concatenate(([True], np.diff(psi) > MERGE))] if psi.size else psi
+        return np.concatenate(([0.0], psi / self.omega, [self.t_end]))
+
+    def equilibrium_window(self, t0: float, t1: float) -> tuple[float, float]:
+        """[lo, hi] inside the piece [t0, t1] to which its stage times are clipped when the
+        equilibrium is solved: an end that is an equilibrium jump is read JUMP_STEP of phase
+        inside the piece (the piece's one-sided limit), every other end as it is."""
+        d = min(JUMP_STEP / self.omega, 0.5 * (t1 - t0))
+        psi = equilibrium_jump_phases(self.gait, self.T, self.links,
+                                      self.omega * t0 - JUMP_STEP, self.omega * t1 + JUMP_STEP)
+        jump = np.abs(psi - self.omega * t0).min(initial=np.inf) < JUMP_STEP
+        lo = t0 + d if jump else t0
+        jump = np.abs(psi - self.omega * t1).min(initial=np.inf) < JUMP_STEP
+        return lo, t1 - d if jump else t1

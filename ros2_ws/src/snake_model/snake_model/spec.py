@@ -1,0 +1,91 @@
+"""The study's definitions in one place: gaits, end-link conventions, environments, the link
+range, the alpha bound, the input ranges, the step budget and the paper's critical speeds.
+
+Case, the CLIs, the nodes and the launch file read these; nothing else types them.
+"""
+
+from __future__ import annotations
+
+import math
+
+from snake_model.physics.environments import ENVIRONMENTS
+from snake_model.physics.robot import N_LINKS_RANGE
+
+GAITS: tuple[str, ...] = ("lateral_undulation", "sidewinding", "sinus_lifting")
+K_PHI: dict[str, float] = {"lateral_undulation": 1.0, "sidewinding": 1.0,
+                           "sinus_lifting": 0.92}  # grounding threshold factors, sec V.C
+END_LINKS: tuple[str, ...] = ("serpenoid", "zero", "single")  # docs/model.md, conventions
+ENV_NAMES: tuple[str, ...] = tuple(ENVIRONMENTS)
+LINKS_RANGE: tuple[int, int] = N_LINKS_RANGE
+
+# Finite, physically meaningful ranges of the inputs (closed intervals unless noted). The
+# paper's study spans omega 0.01-50 rad/s, (c_xo, c_yo) up to (0.1, 1.0) s/m, T = 2, n = 16.
+RANGES: dict[str, tuple[float, float]] = {
+    "omega": (1e-3, 1e3),  # bending frequency [rad/s]
+    "T": (0.05, 64.0),  # serpenoid periods along the body
+    "periods": (1e-3, 1e3),  # gait periods simulated
+    "c_xo": (0.0, 100.0),  # friction constants [s/m]
+    "c_yo": (0.0, 100.0),
+    "k_phi": (1e-3, 1.0),  # grounding threshold factor
+    "steps_per_period": (8, 100_000),
+    "mass": (1e-3, 1e3),  # link mass [kg] (Table I: 5/16)
+    "half_length": (1e-3, 10.0),  # half link length [m] (Table I: 1/32)
+}
+
+# Most RK4 steps one simulation may take: 1 to 3 ms each with today's engine on this 2-core
+# machine, so at most 10 to 25 minutes. The slowest case of the paper's study (omega = 0.01
+# rad/s in environment (h)) is bounded by 1.04e5 (snake_model.engine.case.Case.max_steps).
+MAX_STEPS = 500_000
+# A bound on the mask pieces per gait period: each link's criteria are at most three
+# comparisons of sinusoids of the phase, each with at most two roots per period.
+PIECES_PER_PERIOD_PER_LINK = 6
+
+# Sec V.D.1: speeds [m/s] where lateral undulation and sidewinding swap places, in (a), (c),
+# (e), (g).
+PAPER_LU_SW_CRITICAL: dict[str, float] = {"a": 6.5e-3, "c": 1.1e-2, "e": 1.5e-2, "g": 5.0e-2}
+
+
+def paper_rule(lift_phase: float, lift_windows: int) -> bool:
+    """Whether a lifting pattern's (delta, m) is that of the paper's criteria (delta 0, m 1):
+    then the family's rule is sec V.A-B's at its k_phi (lifting_patterns, docs/model.md)."""
+    return lift_phase == 0.0 and lift_windows == 1
+
+
+def gait_period(omega: float) -> float:
+    """One gait period [s]: the bending phase psi = omega t (eq 54) advances by 2 pi."""
+    return 2.0 * math.pi / omega
+
+
+def run_time(periods: float, omega: float) -> float:
+    """Sim time [s] of a run of ``periods`` gait periods, periods 2 pi / omega: the one
+    definition of a run's end (offline case, graph parameters, energy monitor)."""
+    return periods * 2.0 * math.pi / omega
+
+
+def alpha_max(links: int, T: float) -> float:
+    """Upper bound of the winding angle: n / (4 T), so that every |phi| < pi/2 (eq 54)."""
+    return links / (4.0 * T)
+
+
+def check_range(name: str, value: float, unit: str = "") -> float:
+    """``value`` if it is finite and inside RANGES[name], else ValueError naming both."""
+    lo, hi = RANGES[name]
+    if not (isinstance(value, int | float) and math.isfinite(value) and lo <= value <= hi):
+        sign = "> 0 and " if lo > 0 else ""
+        raise ValueError(f"{name} must be {sign}in [{lo:g}, {hi:g}]{unit}; got {value!r}")
+    return value
+
+
+def check_alpha(alpha: float, links: int, T: float) -> float:
+    """``alpha`` if it is in (0, alpha_max(links, T)), else ValueError with the bound."""
+    hi = alpha_max(links, T)
+    if not (isinstance(alpha, int | float) and math.isfinite(alpha) and 0.0 < alpha < hi):
+        raise ValueError(f"alpha must be in (0, {hi:.6g}) rad (n/(4T), so that |phi| < pi/2); "
+                         f"got {alpha!r}")
+    return alpha
+
+
+def check_choice(name: str, value: str, allowed: tuple[str, ...]) -> str:
+    if value not in allowed:
+        raise ValueError(f"{name} must be one of {', '.join(allowed)}; got {value!r}")
+    return value

@@ -1,0 +1,155 @@
+"""``optimize``: search one gait's speed-efficiency front (or a lifting pattern's) in one
+environment within a budget of simulations, into a resumable CSV table."""
+
+from __future__ import annotations
+
+import argparse
+import concurrent.futures as cf
+import math
+import os
+import sys
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+from snake_model.spec import END_LINKS, ENV_NAMES, alpha_max
+
+from snake_study.cli.common import Parser, add_study_options, run_hook
+from snake_study.optimize import (
+    ALPHA_RANGE,
+    BATCH,
+    K_PHI_RANGE,
+    METHODS,
+    OMEGA_RANGE,
+    SEARCHES,
+    WINDOWS_MAX,
+    Search,
+    check_table,
+    run_optimize,
+)
+from snake_study.sweep import DEFAULTS, dask_executor
+
+MAX_WINDOWS = 4
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = Parser(prog="optimize", description=__doc__)
+    p.add_argument("--out", required=True, metavar="TABLE.csv|DIR",
+                   help="CSV table (resumed); a folder of GAIT-ENV-METHOD-SEED.csv tables when "
+                        "several gaits or environments are given")
+    p.add_argument("--gait", required=True, metavar="GAIT",
+                   help=f"{'|'.join(SEARCHES)} (pattern: search the lifting-pattern family); "
+                        "several, comma-separated, run one after the other")
+    p.add_argument("--env", required=True, metavar="ENV",
+                   help="environment a..h; several, comma-separated")
+    p.add_argument("--method", default="optuna", help=f"{'|'.join(METHODS)} (optuna)")
+    p.add_argument("--budget", type=int, default=150, help="simulations (150)")
+    p.add_argument("--seed", type=int, default=0, help="sampler seed (0)")
+    p.add_argument("--batch", type=int, default=BATCH, help=f"cases per ask ({BATCH})")
+    p.add_argument("--omega-range", nargs=2, type=float, default=OMEGA_RANGE,
+                   metavar=("LO", "HI"), help="omega range in rad/s (0.01 50)")
+    p.add_argument("--alpha-range", nargs=2, type=float, default=ALPHA_RANGE,
+                   metavar=("LO", "HI"), help="alpha range in rad (0.01 1.4)")
+    p.add_argument("--k-phi-range", nargs=2, type=float, default=K_PHI_RANGE,
+                   metavar=("LO", "HI"), help="k_phi range of the patterns (0.5 1)")
+    p.add_argument("--windows-max", type=int, default=WINDOWS_MAX,
+                   help=f"most lifting windows per wave searched ({WINDOWS_MAX})")
+    add_study_options(p, DEFAULTS, "evaluate function to call instead of the physics (testing)")
+    return p
+
+
+def _names(text: str) -> list[str]:
+    """Comma-separated names, de-duplicated in order."""
+    return list(dict.fromkeys(v.strip() for v in text.split(",") if v.strip()))
+
+
+def _validate(p: argparse.ArgumentParser, a: argparse.Namespace) -> None:
+    T = DEFAULTS["T"]
+    gaits, envs = _names(a.gait), _names(a.env)
+    bad_g = [g for g in gaits if g not in SEARCHES] or ([] if gaits else [a.gait])
+    bad_e = [e for e in envs if e not in ENV_NAMES] or ([] if envs else [a.env])
+    checks = [
+        (not bad_g, f"--gait must be chosen from {', '.join(SEARCHES)}; got {', '.join(bad_g)}"),
+        (not bad_e, f"--env must be chosen from {', '.join(ENV_NAMES)}; got {', '.join(bad_e)}"),
+        (a.method in METHODS, f"--method must be one of {', '.join(METHODS)}; got {a.method!r}"),
+        (a.budget >= 1, f"--budget must be an integer >= 1; got {a.budget}"),
+        (a.seed >= 0, f"--seed must be an integer >= 0; got {a.seed}"),
+        (a.batch >= 1, f"--batch must be an integer >= 1; got {a.batch}"),
+        (4 <= a.links <= 64, f"--links must be an integer in [4, 64]; got {a.links}"),
+        (a.periods > 0 and math.isfinite(a.periods), f"--periods must be > 0; got {a.periods}"),
+        (a.end_links in END_LINKS,
+         f"--end-links must be one of {', '.join(END_LINKS)}; got {a.end_links!r}"),
+        (0 < a.omega_range[0] < a.omega_range[1] < math.inf,
+         "--omega-range must satisfy 0 < LO < HI (rad/s); got "
+         f"{a.omega_range[0]:g} {a.omega_range[1]:g}"),
+        (0 < a.alpha_range[0] < a.alpha_range[1] < alpha_max(a.links, T),
+         f"--alpha-range must satisfy 0 < LO < HI < links/(4T) = {alpha_max(a.links, T):g} (rad); "
+         f"got {a.alpha_range[0]:g} {a.alpha_range[1]:g}"),
+        (0 < a.k_phi_range[0] < a.k_phi_range[1] <= 1,
+         f"--k-phi-range must satisfy 0 < LO < HI <= 1; got "
+         f"{a.k_phi_range[0]:g} {a.k_phi_range[1]:g}"),
+        (1 <= a.windows_max <= MAX_WINDOWS,
+         f"--windows-max must be an integer in [1, {MAX_WINDOWS}]; got {a.windows_max}"),
+        (a.workers is None or a.workers >= 1,
+         f"--workers must be an integer >= 1; got {a.workers}"),
+        (a.scheduler is None or a.scheduler.startswith(("tcp://", "tls://", "inproc://")),
+         f"--scheduler must be an address like tcp://HOST:PORT; got {a.scheduler!r}"),
+    ]
+    for ok, message in checks:
+        if not ok:
+            p.error(message)
+
+
+def _executor(a: argparse.Namespace) -> tuple[cf.Executor, Callable[[], None]]:
+    """One executor for every search of the call: a Dask client or local processes."""
+    if a.scheduler is not None:
+        return dask_executor(a.scheduler)
+    ex = cf.ProcessPoolExecutor(max_workers=a.workers or os.cpu_count() or 1)
+    return ex, ex.shutdown
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Parse, check, search; returns the exit status (2 on bad values, before any work)."""
+    p = build_parser()
+    a = p.parse_args(argv)
+    _validate(p, a)
+    from snake_model.physics.environments import environment
+    run = run_hook(p, a.run)
+    searches = [(g, e) for g in _names(a.gait) for e in _names(a.env)]
+    out = Path(a.out)
+    if len(searches) > 1 and out.suffix == ".csv":
+        p.error(f"--out must be a folder when several gaits or environments are given; "
+                f"got {a.out!r}")
+    fixed = {"links": a.links, "periods": a.periods, "end_links": a.end_links,
+             "energy_reading": a.energy_reading}
+    plans = []
+    for gait, env in searches:
+        path = out / f"{gait}-{env}-{a.method}-{a.seed}.csv" if len(searches) > 1 else out
+        c_xo, c_yo = environment(env)
+        search = Search(gait, env, c_xo, c_yo, method=a.method, budget=a.budget, seed=a.seed,
+                        batch=a.batch, omega_range=tuple(a.omega_range),
+                        alpha_range=tuple(a.alpha_range), k_phi_range=tuple(a.k_phi_range),
+                        windows_max=a.windows_max, fixed=fixed)
+        try:
+            check_table(search, path)
+        except ValueError as exc:
+            p.error(str(exc))
+        plans.append((search, path))
+    try:
+        executor, closer = _executor(a)
+    except RuntimeError as exc:
+        print(f"optimize: error: {exc}", file=sys.stderr)
+        return 1
+    try:
+        for search, path in plans:
+            stats = run_optimize(search, path, executor=executor, run=run,
+                                 progress=not a.no_progress)
+            print(f"optimize: {path}: {stats['total']} cases, {stats['skipped']} already done, "
+                  f"{stats['done']} run now ({stats['infeasible']} infeasible, "
+                  f"{stats['errors']} errors)")
+    finally:
+        closer()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

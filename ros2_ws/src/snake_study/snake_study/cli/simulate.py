@@ -1,0 +1,105 @@
+"""`simulate`: one offline simulation of a gait, printed as a summary or JSON."""
+
+import json
+import sys
+
+import numpy as np
+from snake_model.engine.simulation import STEPS_PER_PERIOD, Case, Result, simulate
+from snake_model.gait.grounding import END_LINKS, GAITS
+from snake_model.physics.environments import ENVIRONMENTS, environment
+
+from snake_study.cli.common import (
+    Parser,
+    add_energy_reading,
+    run_checked,
+    strict_json,
+    writable_file,
+)
+
+
+def build_parser() -> Parser:
+    p = Parser(prog="simulate", description="Simulate one snake-robot gait offline (paper sec V).")
+    p.add_argument("--gait", required=True, choices=GAITS)
+    p.add_argument("--alpha", type=float, required=True, help="winding angle [rad], (0, n/(4T))")
+    p.add_argument("--omega", type=float, required=True, help="bending frequency v [rad/s], > 0")
+    p.add_argument("--c-xo", type=float, help="tangential friction constant [s/m], > 0")
+    p.add_argument("--c-yo", type=float, help="normal friction constant [s/m], > 0")
+    p.add_argument("--env", choices=sorted(ENVIRONMENTS), help="friction preset of sec V.D")
+    p.add_argument("--T", type=float, default=2.0, help="serpenoid periods on the body")
+    p.add_argument("--links", type=int, default=16, help="number of links, 4..64")
+    p.add_argument("--periods", type=float, default=2.1, help="gait periods simulated")
+    p.add_argument("--end-links", choices=END_LINKS, default="serpenoid",
+                   help="phi_0, phi_n of the end links' grounding criteria")
+    p.add_argument("--k-phi", type=float, help="grounding threshold factor (default per gait)")
+    p.add_argument("--steps-per-period", type=int, default=STEPS_PER_PERIOD)
+    add_energy_reading(p)
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--out", metavar="FILE.npz", help="write the time series to this .npz file")
+    return p
+
+
+def case_from_args(parser: Parser, args) -> Case:
+    if args.env is not None:
+        c_xo, c_yo = environment(args.env)
+        if (args.c_xo is not None and args.c_xo != c_xo) or (
+            args.c_yo is not None and args.c_yo != c_yo
+        ):
+            parser.error(f"--env {args.env} sets (c_xo, c_yo) = ({c_xo}, {c_yo}); "
+                         "do not give other --c-xo/--c-yo with it")
+    elif args.c_xo is None or args.c_yo is None:
+        parser.error("give --c-xo and --c-yo (both > 0 s/m), or --env a..h")
+    else:
+        c_xo, c_yo = args.c_xo, args.c_yo
+    for name, value in (("c_xo", c_xo), ("c_yo", c_yo), ("omega", args.omega)):
+        if not (np.isfinite(value) and value > 0.0):
+            parser.error(f"{name} must be > 0; got {value!r}")
+    return Case(args.gait, args.alpha, args.omega, c_xo, c_yo, T=args.T, links=args.links,
+                periods=args.periods, end_links=args.end_links, k_phi=args.k_phi,
+                steps_per_period=args.steps_per_period, energy_reading=args.energy_reading)
+
+
+def format_summary(result: Result) -> str:
+    s, c = result.summary(), result.case
+    share = 100.0 * s["E_pitch_ratio"]
+    return "\n".join([
+        f"{c.gait}  alpha={c.alpha:g} rad  omega={c.omega:g} rad/s  T={c.T:g}  n={c.links}  "
+        f"(c_xo, c_yo)=({c.c_xo:g}, {c.c_yo:g}) s/m  {c.periods:g} periods  "
+        f"end links: {c.end_links}",
+        f"  speed       {s['speed']:.6g} m/s",
+        f"  efficiency  {s['efficiency']:.6g} m/J",
+        f"  E_total     {s['E_total']:.6g} J  (E_yaw {s['E_yaw']:.6g} J, "
+        f"E_pitch {s['E_pitch']:.6g} J, pitch share {share:.1f} %)",
+        f"  reading     {s['energy_reading']}: yaw work {s['E_yaw_work']:.6g} J, yaw heat "
+        f"{s['E_yaw_heat']:.6g} J, pitch heat {s['E_pitch_heat']:.6g} J",
+        f"  distance    {s['distance']:.6g} m in {s['t_end']:.6g} s",
+        f"  steps       {s['steps']} ({s['infeasible_steps']} infeasible)  status {s['status']}",
+    ])
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+
+    def run() -> int:
+        case = case_from_args(parser, args)
+        if args.out is not None:
+            if not args.out.endswith(".npz"):
+                parser.error(f"--out must name a .npz file; got {args.out!r}")
+            writable_file(parser, "--out", args.out)
+        result = simulate(case, record=args.out is not None)
+        if args.out:
+            with open(args.out, "wb") as f:  # exactly this path (numpy adds .npz to names)
+                np.savez_compressed(f, **result.series)
+        summary = strict_json(result.summary())
+        print(json.dumps(summary, allow_nan=False) if args.json else format_summary(result),
+              flush=True)
+        if result.status == "non-finite":
+            sys.stderr.write("simulate: error: the simulation gave non-finite figures\n")
+            return 1
+        return 0
+
+    return run_checked(parser, run)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
