@@ -8,6 +8,7 @@
   <license>Apache-2.0</license>
 
   <exec_depend>snake_msgs</exec_depend>
+  <exec_depend>snake_ros_common</exec_depend>
   <exec_depend>snake_model</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <test_depend>python3-pytest</test_depend>

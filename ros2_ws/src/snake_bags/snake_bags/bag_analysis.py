@@ -18,21 +18,24 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from snake_ros_common import topics
+from snake_ros_common.topics import resolve
 
 from snake_bags.recorder import SETTINGS_KEY, SETTINGS_TOPIC
 
+# key -> the topic's name in a bag of a run in the root namespace
 TOPICS = {
-    "clock": "/clock",
-    "yaw_targets": "/gait/yaw_targets",
-    "grounding_mask": "/gait/grounding_mask",
-    "pitch_torques": "/torque/pitch_torques",
-    "joint_states": "/sim/joint_states",
-    "normal_forces": "/sim/normal_forces",
-    "base_odom": "/sim/base_odom",
-    "cm_odom": "/sim/cm_odom",
-    "markers": "/sim/markers",
-    "status": "/sim/status",
-    "energy": "/energy/state",
+    "clock": resolve(topics.CLOCK),
+    "yaw_targets": resolve(topics.YAW_TARGETS),
+    "grounding_mask": resolve(topics.GROUNDING_MASK),
+    "pitch_torques": resolve(topics.PITCH_TORQUES),
+    "joint_states": resolve(topics.JOINT_STATES),
+    "normal_forces": resolve(topics.NORMAL_FORCES),
+    "base_odom": resolve(topics.BASE_ODOM),
+    "cm_odom": resolve(topics.CM_ODOM),
+    "markers": resolve(topics.MARKERS),
+    "status": resolve(topics.STATUS),
+    "energy": resolve(topics.ENERGY_STATE),
     "settings": SETTINGS_TOPIC,
 }
 _READ = ("yaw_targets", "grounding_mask", "pitch_torques", "joint_states", "normal_forces",

@@ -30,9 +30,10 @@ from typing import Any
 
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+from snake_ros_common.topics import RUN_SETTINGS, TOPICS, resolve
 
 STORAGES = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}
-SETTINGS_TOPIC, SETTINGS_TYPE = '/energy/run_settings', 'std_msgs/msg/String'
+SETTINGS_TOPIC, SETTINGS_TYPE = resolve(RUN_SETTINGS), TOPICS[RUN_SETTINGS].type
 SETTINGS_KEY = 'snake_run_settings'
 COMMIT_INTERVAL_S = 0.5
 

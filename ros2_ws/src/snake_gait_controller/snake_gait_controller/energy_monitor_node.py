@@ -22,6 +22,7 @@ from snake_ros_common.commands import Target
 from snake_ros_common.message_fields import float_array
 from snake_ros_common.node_runner import counted_publisher, run_node, topic_loggers
 from snake_ros_common.parameters import ParameterError, declare_parameters
+from snake_ros_common.topics import CM_ODOM, JOINT_STATES, NORMAL_FORCES, YAW_TARGETS
 
 from snake_gait_controller.monitor_interface import (
     ENERGY_TOPIC,
@@ -51,8 +52,8 @@ class EnergyMonitorNode(Node):
         self.write_summary(complete=False)  # a run cut short, however, never reads as complete
         self.events_executor_safe = True  # one wall (steady) timer, no sim-time timer
         self.pub = counted_publisher(self, EnergyState, ENERGY_TOPIC, RELIABLE)
-        handlers = {'/sim/joint_states': self.on_joint_states, '/sim/cm_odom': self.on_cm,
-                    '/gait/yaw_targets': self.on_targets, '/sim/normal_forces': self.on_forces}
+        handlers = {JOINT_STATES: self.on_joint_states, CM_ODOM: self.on_cm,
+                    YAW_TARGETS: self.on_targets, NORMAL_FORCES: self.on_forces}
         for topic, (cls, name, qos) in TOPICS.items():
             self.create_subscription(cls, topic, self._recorder(topic, name, handlers.get(topic)),
                                      qos, raw=True)
@@ -61,14 +62,17 @@ class EnergyMonitorNode(Node):
             signal.signal(sig, self._on_signal)
 
     def _recorder(self, topic: str, type_name: str, handler):
+        resolved = self.resolve_topic_name(topic)  # the bag keeps fully qualified names
+
         def callback(data: bytes) -> None:
             if self.bag is not None:
-                self.bag.write(topic, type_name, data, time.time_ns())
+                self.bag.write(resolved, type_name, data, time.time_ns())
             if handler is not None:
                 try:
                     handler(data)
                 except (ValueError, RuntimeError, TypeError) as exc:  # bad field, stamp, bytes
-                    self.logs[topic].warning(f'dropped {topic}: {exc}', throttle_duration_sec=2.0)
+                    self.logs[topic].warning(f'dropped {resolved}: {exc}',
+                                             throttle_duration_sec=2.0)
         return callback
 
     def on_targets(self, data: bytes) -> None:
@@ -101,7 +105,7 @@ class EnergyMonitorNode(Node):
         raw = serialize_message(fill_energy_state(self.msg, self.run, st))  # once: pub + bag
         self.pub.publish(raw)
         if self.bag is not None:
-            self.bag.write(ENERGY_TOPIC, ENERGY_TYPE, raw, time.time_ns())
+            self.bag.write(self.pub.topic_name, ENERGY_TYPE, raw, time.time_ns())
         self._check_end()
 
     def _check_end(self) -> None:

@@ -29,6 +29,7 @@ from snake_ros_common.message_fields import set_stamp, to_bool_list, to_float_se
 from snake_ros_common.node_runner import counted_publisher, run_node
 from snake_ros_common.parameters import declare_parameters
 from snake_ros_common.qos import COMMAND_QOS, PROGRESS_QOS
+from snake_ros_common.topics import GROUNDING_MASK, NORMAL_FORCES, YAW_TARGETS
 
 from snake_gait_controller.gait_params import check_gait_values, gait_params
 
@@ -47,8 +48,8 @@ class GaitNode(Node):
         # which the EventsExecutor was seen to fire at the wrong rate
         self.events_executor_safe = v['mode'] == 'lockstep'
         self.publish_counts: dict[str, int] = {}
-        self.yaw_pub = counted_publisher(self, YawTargets, '/gait/yaw_targets', COMMAND_QOS)
-        self.mask_pub = counted_publisher(self, GroundingMask, '/gait/grounding_mask',
+        self.yaw_pub = counted_publisher(self, YawTargets, YAW_TARGETS, COMMAND_QOS)
+        self.mask_pub = counted_publisher(self, GroundingMask, GROUNDING_MASK,
                                           COMMAND_QOS)
         self.started = False
         self.progress = -1  # latest step the simulator reported
@@ -57,7 +58,7 @@ class GaitNode(Node):
         self._discovery = self.create_timer(0.02, self.try_start, clock=wall)
         self._waited = 0
         if v['mode'] == 'lockstep':
-            self.create_subscription(NormalForces, '/sim/normal_forces', self.on_progress,
+            self.create_subscription(NormalForces, NORMAL_FORCES, self.on_progress,
                                      PROGRESS_QOS)
         else:
             # sim time stands still until the simulator steps, and it steps once it has
@@ -79,8 +80,8 @@ class GaitNode(Node):
 
     def try_start(self) -> None:
         names = node_names(self.values['wait_for'])
-        missing = missing_subscribers(self, {'/gait/yaw_targets': self.yaw_pub}, names) + \
-            missing_subscribers(self, {'/gait/grounding_mask': self.mask_pub},
+        missing = missing_subscribers(self, {YAW_TARGETS: self.yaw_pub}, names) + \
+            missing_subscribers(self, {GROUNDING_MASK: self.mask_pub},
                                 [n for n in names if n in MASK_USERS])
         if missing:
             self._waited += 1

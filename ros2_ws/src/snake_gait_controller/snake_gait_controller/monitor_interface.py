@@ -13,32 +13,31 @@ from snake_msgs.msg import EnergyState, GroundingMask, NormalForces, PitchTorque
 from snake_ros_common.message_fields import to_float_seq
 from snake_ros_common.parameters import Param, counts_param
 from snake_ros_common.qos import COMMAND_QOS
+from snake_ros_common.topics import ENERGY_STATE
+from snake_ros_common.topics import TOPICS as TABLE
 from visualization_msgs.msg import MarkerArray
 
-from snake_gait_controller.run_monitor import (
-    RunMonitor,  # recording: deeper than the publishers' queues, so a slow write loses nothing;
-)
+from snake_gait_controller.run_monitor import RunMonitor
 
+# recording: deeper than the publishers' queues, so a slow write loses nothing;
 # commands and status are transient-local (COMMAND_QOS), as published
 RELIABLE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=500,
                       reliability=ReliabilityPolicy.RELIABLE)
 BEST_EFFORT = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=500,
                          reliability=ReliabilityPolicy.BEST_EFFORT)
+_CLASSES = {'rosgraph_msgs/msg/Clock': ClockMsg, 'snake_msgs/msg/YawTargets': YawTargets,
+            'snake_msgs/msg/GroundingMask': GroundingMask,
+            'snake_msgs/msg/PitchTorques': PitchTorques, 'sensor_msgs/msg/JointState': JointState,
+            'snake_msgs/msg/NormalForces': NormalForces, 'nav_msgs/msg/Odometry': Odometry,
+            'visualization_msgs/msg/MarkerArray': MarkerArray,
+            'diagnostic_msgs/msg/DiagnosticStatus': DiagnosticStatus}
+_RECORD_QOS = {'clock': BEST_EFFORT, 'command': COMMAND_QOS, 'status': COMMAND_QOS,
+               'state': RELIABLE}
 
-# topic -> (python type, ROS type name, QoS): everything the run publishes
-TOPICS = {
-    '/clock': (ClockMsg, 'rosgraph_msgs/msg/Clock', BEST_EFFORT),
-    '/gait/yaw_targets': (YawTargets, 'snake_msgs/msg/YawTargets', COMMAND_QOS),
-    '/gait/grounding_mask': (GroundingMask, 'snake_msgs/msg/GroundingMask', COMMAND_QOS),
-    '/torque/pitch_torques': (PitchTorques, 'snake_msgs/msg/PitchTorques', COMMAND_QOS),
-    '/sim/joint_states': (JointState, 'sensor_msgs/msg/JointState', RELIABLE),
-    '/sim/normal_forces': (NormalForces, 'snake_msgs/msg/NormalForces', RELIABLE),
-    '/sim/base_odom': (Odometry, 'nav_msgs/msg/Odometry', RELIABLE),
-    '/sim/cm_odom': (Odometry, 'nav_msgs/msg/Odometry', RELIABLE),
-    '/sim/markers': (MarkerArray, 'visualization_msgs/msg/MarkerArray', RELIABLE),
-    '/sim/status': (DiagnosticStatus, 'diagnostic_msgs/msg/DiagnosticStatus', COMMAND_QOS),
-}
-ENERGY_TOPIC, ENERGY_TYPE = '/energy/state', 'snake_msgs/msg/EnergyState'
+# topic (relative) -> (python type, ROS type name, QoS): everything the other nodes publish
+TOPICS = {name: (_CLASSES[t.type], t.type, _RECORD_QOS[t.qos]) for name, t in TABLE.items()
+          if t.publisher != 'energy_monitor'}
+ENERGY_TOPIC, ENERGY_TYPE = ENERGY_STATE, TABLE[ENERGY_STATE].type
 
 
 def monitor_params() -> list[Param]:

@@ -26,6 +26,7 @@ from snake_ros_common.message_fields import InvalidFieldError, set_stamp, to_boo
 from snake_ros_common.node_runner import counted_publisher, run_node
 from snake_ros_common.parameters import Param, counts_param, declare_parameters, robot_params
 from snake_ros_common.qos import COMMAND_QOS
+from snake_ros_common.topics import GROUNDING_MASK, PITCH_TORQUES, YAW_TARGETS
 from snake_sim.stepping import CONFLICT_EXIT
 
 KEEP = 500  # unpaired steps kept at most
@@ -42,12 +43,12 @@ class TorqueNode(Node):
         self.robot = r = Robot(n=v['links'], m=v['mass'], l=v['half_length'])
         self.solver = EquilibriumSolver(r.n, r.m, r.l, r.g)
         self.events_executor_safe = True  # no timers
-        self.pub = counted_publisher(self, PitchTorques, '/torque/pitch_torques', COMMAND_QOS)
-        self.create_subscription(YawTargets, '/gait/yaw_targets', self.on_targets, COMMAND_QOS)
-        self.create_subscription(GroundingMask, '/gait/grounding_mask', self.on_mask,
+        self.pub = counted_publisher(self, PitchTorques, PITCH_TORQUES, COMMAND_QOS)
+        self.create_subscription(YawTargets, YAW_TARGETS, self.on_targets, COMMAND_QOS)
+        self.create_subscription(GroundingMask, GROUNDING_MASK, self.on_mask,
                                  COMMAND_QOS)
-        self.targets = StepCommands('/gait/yaw_targets')
-        self.masks = StepCommands('/gait/grounding_mask')
+        self.targets = StepCommands(YAW_TARGETS)
+        self.masks = StepCommands(GROUNDING_MASK)
         self.solved_steps: set[int] = set()
         self.exit_code, self.ready = 0, not node_names(v['wait_for'])
         if not self.ready:
@@ -57,7 +58,7 @@ class TorqueNode(Node):
 
     def try_start(self) -> None:
         # read here, so a run-time change counts until the gate opens (as in the gait node)
-        if missing_subscribers(self, {'/torque/pitch_torques': self.pub},
+        if missing_subscribers(self, {PITCH_TORQUES: self.pub},
                                node_names(self.values['wait_for'])):
             return
         self._discovery.cancel()

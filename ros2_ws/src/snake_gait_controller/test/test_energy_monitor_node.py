@@ -49,7 +49,7 @@ def cm(k: int, x: float) -> Odometry:
 
 
 def _publishers(h: Harness) -> dict:
-    return {t: h.publisher(t, TOPICS[t][0], TOPICS[t][2]) for t in
+    return {t: h.publisher(t, TOPICS[t[1:]][0], TOPICS[t[1:]][2]) for t in
             ('/sim/joint_states', '/sim/cm_odom', '/gait/yaw_targets', '/sim/normal_forces')}
 
 
@@ -82,7 +82,7 @@ def test_each_joint_state_gives_an_energy_state_and_the_run_ends(tmp_path) -> No
         h.spin_until(lambda: len(out) == 2, 'two EnergyStates')
         h.spin_for_calls('on_targets', 3)
         assert [s.step for s in node.run.segments] == [0, 2]  # y1 dropped, y2 a change
-        assert node.run.energy.samples == 2 and node.publish_counts == {ENERGY_TOPIC: 2}
+        assert node.run.energy.samples == 2 and node.publish_counts == {'/energy/state': 2}
         assert [(e.step, e.header.stamp) for e in out] == [
             (0, joint_state(0).header.stamp), (1, joint_state(1).header.stamp)]
         assert 0.0 < out[1].e_total == node.run.figures().energy.E_total
@@ -98,7 +98,7 @@ def test_each_joint_state_gives_an_energy_state_and_the_run_ends(tmp_path) -> No
     assert (summary['c_xo'], summary['c_yo']) == (0.2, 0.7)
     assert [c['step'] for c in summary['changes']] == [2]
     msgs, counts = read_bag(bag)  # every message as it came, and the EnergyStates
-    assert counts['/sim/joint_states'] == 6 and counts[ENERGY_TOPIC] == 3
+    assert counts['/sim/joint_states'] == 6 and counts['/energy/state'] == 3
     assert counts['/gait/yaw_targets'] == 3 and counts['/sim/cm_odom'] == 4
 
 

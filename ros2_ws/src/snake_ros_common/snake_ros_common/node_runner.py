@@ -45,7 +45,8 @@ class CountedPublisher:
 def counted_publisher(node, msg_type, topic: str, qos) -> CountedPublisher:
     """node.create_publisher(...) whose publishes are counted in ``node.publish_counts``."""
     counts = node.__dict__.setdefault('publish_counts', {})
-    return CountedPublisher(node.create_publisher(msg_type, topic, qos), counts, topic)
+    pub = node.create_publisher(msg_type, topic, qos)
+    return CountedPublisher(pub, counts, pub.topic_name)  # counted by fully qualified name
 
 
 def write_counts(path: str | os.PathLike, counts: dict[str, int]) -> None:

@@ -10,6 +10,7 @@ from rclpy.qos import (
     qos_check_compatible,
 )
 from snake_ros_common import qos
+from snake_ros_common.topics import resolve
 
 
 def _compatible(pub: QoSProfile, sub: QoSProfile) -> bool:
@@ -44,9 +45,9 @@ def test_every_recorded_topic_matches_its_publisher():
                                   "/torque/pitch_torques"), qos.COMMAND_QOS),
                  **dict.fromkeys(("/sim/joint_states", "/sim/normal_forces", "/sim/base_odom",
                                   "/sim/cm_odom", "/sim/markers"), qos.STATE_QOS)}
-    assert set(mi.TOPICS) == set(published)
+    assert {resolve(t) for t in mi.TOPICS} == set(published)  # names resolved in the root ns
     for topic, (_, _, sub) in mi.TOPICS.items():
-        assert _compatible(published[topic], sub), topic
+        assert _compatible(published[resolve(topic)], sub), topic
 
 
 def test_a_mismatch_is_detected():

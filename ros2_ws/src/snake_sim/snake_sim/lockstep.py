@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from snake_model.physics.robot import Robot
 from snake_ros_common.commands import StepCommands, Target, Torques
+from snake_ros_common.topics import PITCH_TORQUES, YAW_TARGETS
 
 SHAPE_TOL = 1e-9  # PitchTorques.phi vs YawTargets.phi_hold [rad]
 KEEP_BEHIND = 1000  # commands of integrated steps kept, to spot late conflicting ones
@@ -37,8 +38,8 @@ class Commands:
 
     def __init__(self, robot: Robot, max_ahead: int) -> None:
         self.robot, self.max_ahead = robot, max_ahead
-        self.targets = StepCommands('/gait/yaw_targets')
-        self.torques = StepCommands('/torque/pitch_torques')
+        self.targets = StepCommands(YAW_TARGETS)
+        self.torques = StepCommands(PITCH_TORQUES)
         n = robot.n
         self.fallback = StepContact(np.full(n, robot.m * robot.g), np.ones(n, dtype=bool),
                                     np.zeros(n - 1), True)

@@ -22,6 +22,7 @@ from snake_ros_common.discovery import missing_subscribers, node_names
 from snake_ros_common.node_runner import run_node, topic_loggers
 from snake_ros_common.parameters import declare_parameters
 from snake_ros_common.qos import COMMAND_QOS
+from snake_ros_common.topics import PITCH_TORQUES, RESET, YAW_TARGETS
 from std_srvs.srv import Trigger
 
 from snake_sim.simulator_params import simulator_params
@@ -41,12 +42,12 @@ class SimulatorNode(Node):
         self.events_executor_safe = True  # wall timers only
         self.out = StatePublisher(self, self.physics)
         self.sim = Stepper(self.physics, v, self.out, self.get_logger(), topic_loggers(
-            self, ('/gait/yaw_targets', '/torque/pitch_torques')),
-            lambda: self.count_publishers('/torque/pitch_torques') > 0)
-        self.create_subscription(YawTargets, '/gait/yaw_targets', self.on_targets, COMMAND_QOS)
-        self.create_subscription(PitchTorques, '/torque/pitch_torques', self.on_torques,
+            self, (YAW_TARGETS, PITCH_TORQUES)),
+            lambda: self.count_publishers(PITCH_TORQUES) > 0)
+        self.create_subscription(YawTargets, YAW_TARGETS, self.on_targets, COMMAND_QOS)
+        self.create_subscription(PitchTorques, PITCH_TORQUES, self.on_torques,
                                  COMMAND_QOS)
-        self.create_service(Trigger, '/sim/reset', self.on_reset)
+        self.create_service(Trigger, RESET, self.on_reset)
         self.state_matched, self.started = False, time.monotonic()
         wall, self._tick = Clock(clock_type=ClockType.STEADY_TIME), None
         if v['mode'] == 'lockstep':
@@ -95,7 +96,7 @@ class SimulatorNode(Node):
             self.sim.advance()
 
     def on_targets(self, msg: YawTargets) -> None:
-        target = self.sim.accept('/gait/yaw_targets', lambda: Target(msg, self.robot.n),
+        target = self.sim.accept(YAW_TARGETS, lambda: Target(msg, self.robot.n),
                                  self.sim.cmd.targets)
         if target is not None:
             self.sim.on_target(target)
@@ -103,7 +104,7 @@ class SimulatorNode(Node):
 
     def on_torques(self, msg: PitchTorques) -> None:
         tol = self.values['force_residual_tol']
-        if self.sim.accept('/torque/pitch_torques', lambda: Torques(msg, self.robot, tol),
+        if self.sim.accept(PITCH_TORQUES, lambda: Torques(msg, self.robot, tol),
                            self.sim.cmd.torques, int(msg.step)) is not None:
             self._advance()
 

@@ -29,6 +29,15 @@ from snake_ros_common.message_fields import (
 )
 from snake_ros_common.node_runner import counted_publisher
 from snake_ros_common.qos import CLOCK_QOS, STATE_QOS, STATUS_QOS
+from snake_ros_common.topics import (
+    BASE_ODOM,
+    CLOCK,
+    CM_ODOM,
+    JOINT_STATES,
+    MARKERS,
+    NORMAL_FORCES,
+    STATUS,
+)
 from visualization_msgs.msg import Marker, MarkerArray
 
 
@@ -37,11 +46,11 @@ class StatePublisher:
 
     def __init__(self, node, physics: Physics) -> None:
         self.node, self.physics, self.n = node, physics, physics.robot.n
-        topics = (('/clock', ClockMsg, CLOCK_QOS), ('/sim/joint_states', JointState, STATE_QOS),
-                  ('/sim/normal_forces', NormalForces, STATE_QOS),
-                  ('/sim/base_odom', Odometry, STATE_QOS), ('/sim/cm_odom', Odometry, STATE_QOS),
-                  ('/sim/markers', MarkerArray, STATE_QOS),
-                  ('/sim/status', DiagnosticStatus, STATUS_QOS))
+        topics = ((CLOCK, ClockMsg, CLOCK_QOS), (JOINT_STATES, JointState, STATE_QOS),
+                  (NORMAL_FORCES, NormalForces, STATE_QOS),
+                  (BASE_ODOM, Odometry, STATE_QOS), (CM_ODOM, Odometry, STATE_QOS),
+                  (MARKERS, MarkerArray, STATE_QOS),
+                  (STATUS, DiagnosticStatus, STATUS_QOS))
         self.pubs = {t: counted_publisher(node, cls, t, qos) for t, cls, qos in topics}
         self.js = JointState(name=joint_names(self.n))
         self.nf, self.clock = NormalForces(), ClockMsg()
@@ -61,11 +70,11 @@ class StatePublisher:
         s = DiagnosticStatus(level=self.LEVELS[level], name='simulator', message=message,
                              hardware_id='snake_sim')
         s.values = [KeyValue(key='step', value=str(k)), KeyValue(key='t', value=f'{t:.6f}')]
-        self.pubs['/sim/status'].publish(s)
+        self.pubs[STATUS].publish(s)
 
     def publish_clock(self, t: float) -> None:
         self.clock.clock.sec, self.clock.clock.nanosec = stamp_fields(t)
-        self.pubs['/clock'].publish(self.clock)
+        self.pubs[CLOCK].publish(self.clock)
 
     def publish(self, k: int, t: float, y: np.ndarray, tau: np.ndarray, contact, step,
                 last: bool = False) -> None:
@@ -80,11 +89,11 @@ class StatePublisher:
         nf.step, nf.fallback, nf.c_xo, nf.c_yo = (k, step.fallback, self.physics.c_xo,
                                                   self.physics.c_yo)
         nf.p, nf.grounded = to_float_seq(contact.p), to_bool_list(step.grounded)
-        self.pubs['/sim/normal_forces'].publish(nf)
-        odoms = [(self.cmo, '/sim/cm_odom', cm, self.physics.cm_velocity(y), None, 0.0)]
+        self.pubs[NORMAL_FORCES].publish(nf)
+        odoms = [(self.cmo, CM_ODOM, cm, self.physics.cm_velocity(y), None, 0.0)]
         if last or v['base_odom_period'] <= 0 or t >= self.next_base_t - 1e-9:
             self.next_base_t = t + v['base_odom_period']
-            odoms.insert(0, (self.base, '/sim/base_odom', y[:2], y[n2:n2 + 2], y[2],
+            odoms.insert(0, (self.base, BASE_ODOM, y[:2], y[n2:n2 + 2], y[2],
                              y[n2 + 2]))
         for o, _, pos, vel, yaw, rate in odoms:
             set_stamp(o.header.stamp, t)
@@ -101,7 +110,7 @@ class StatePublisher:
         js.position = to_float_seq(np.concatenate((y[3:n2], self._zeros)))
         js.velocity = to_float_seq(np.concatenate((y[n2 + 3:2 * n2], self._zeros)))
         js.effort = to_float_seq(np.concatenate((tau, step.tau_hat)))
-        self.pubs['/sim/joint_states'].publish(js)
+        self.pubs[JOINT_STATES].publish(js)
         if v['marker_period'] > 0 and (last or t >= self.next_marker_t - 1e-9):
             self.next_marker_t = t + v['marker_period']
             self.publish_markers(t, y, cm, step.grounded)
@@ -130,7 +139,7 @@ class StatePublisher:
         sphere.pose.position.x, sphere.pose.position.y = float(cm[0]), float(cm[1])
         for m in self.markers.markers:
             set_stamp(m.header.stamp, t)
-        self.pubs['/sim/markers'].publish(self.markers)
+        self.pubs[MARKERS].publish(self.markers)
 
     @staticmethod
     def _new_markers() -> MarkerArray:

@@ -24,6 +24,7 @@ from snake_model.engine.control_step import Physics
 from snake_model.physics.reference import taylor
 from snake_ros_common.commands import Target
 from snake_ros_common.message_fields import InvalidFieldError
+from snake_ros_common.topics import resolve
 
 from snake_sim.lockstep import FALLBACK_WARN, Commands
 
@@ -72,7 +73,7 @@ class Stepper:
             self.status('error', f'{self.cmd.conflicts} conflicting commands refused (first '
                         f'at step {store.first_conflict}): run not clean')
         else:
-            self.topic_logs.get(topic, self.log).warning(f'dropped {topic}: {why}',
+            self.topic_logs.get(topic, self.log).warning(f'dropped {resolve(topic)}: {why}',
                                                          throttle_duration_sec=2.0)
         return None
 

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from snake_model.engine.control_step import Physics
 from snake_model.physics.robot import Robot
+from snake_ros_common.topics import resolve
 from snake_sim.lockstep import StepContact
 from snake_sim.state_messages import StatePublisher
 
@@ -26,7 +27,8 @@ class _Node:
         self.pubs: dict[str, _Pub] = {}
 
     def create_publisher(self, msg_type, topic, qos) -> _Pub:
-        return self.pubs.setdefault(topic, _Pub(topic))
+        name = resolve(topic)  # as ROS resolves a relative name in the root namespace
+        return self.pubs.setdefault(name, _Pub(name))
 
 
 def test_the_state_of_a_step_goes_out_as_documented() -> None:
