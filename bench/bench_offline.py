@@ -31,7 +31,7 @@ CHECK = ["--alpha", "1", "--omega", "5", "--env", "f"]
 WORKER = r"""
 import json, statistics, sys, time
 import numpy as np
-from snake_model.gait.grounding import serpenoid_mask
+from snake_model.gait.rules import serpenoid_mask
 from snake_model.gait.serpenoid import serpenoid
 from snake_model.engine.simulation import Case, simulate
 from snake_model.physics.statics import EquilibriumSolver

@@ -303,8 +303,8 @@ def expected_mask(yt, end_links: str = 'serpenoid'):
     posture held over the step (its midpoint, YawTargets.phi_hold); the lifting pattern's
     (lifting_patterns) where the message names one other than the paper's (phase 0, 1 window).
     """
-    from snake_model.gait.grounding import serpenoid_mask
     from snake_model.gait.lifting_patterns import LiftingPattern
+    from snake_model.gait.rules import serpenoid_mask
     from snake_model.spec import paper_rule
     psi_mid = yt.phase + 0.5 * yt.omega * yt.dt
     n = len(yt.phi) + 1

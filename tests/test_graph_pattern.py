@@ -40,8 +40,8 @@ def pinned() -> dict:
 
 
 def offline(s: dict) -> dict:
+    from snake_model.engine.case import PatternCase
     from snake_model.engine.simulation import simulate
-    from snake_model.gait.lifting_patterns import PatternCase
     from snake_model.physics.environments import ENVIRONMENTS
     c_xo, c_yo = ENVIRONMENTS[s['env']]
     return simulate(PatternCase(s['gait'], s['alpha'], s['omega'], c_xo, c_yo, k_phi=s['k_phi'],
@@ -57,7 +57,7 @@ def by_step(msgs: list) -> dict[int, object]:
 def test_best_f_pattern_through_the_graph_matches_offline_and_is_recorded(tmp_path: Path,
                                                                           domain: int) -> None:
     from snake_bringup.launcher import run_graph
-    from snake_model.gait.grounding import serpenoid_mask
+    from snake_model.gait.rules import serpenoid_mask
     from snake_model.physics.environments import ENVIRONMENTS
     p = pinned()
     c_xo, c_yo = ENVIRONMENTS[p['env']]
@@ -110,7 +110,7 @@ def _latest(probe: Probe) -> int:
 @pytest.mark.timeout(400)
 def test_the_pattern_changes_on_the_live_gait_node(tmp_path: Path, domain: int) -> None:
     from rclpy.qos import QoSProfile, ReliabilityPolicy
-    from snake_model.gait.grounding import serpenoid_mask
+    from snake_model.gait.rules import serpenoid_mask
     from snake_msgs.msg import NormalForces
 
     p = pinned()

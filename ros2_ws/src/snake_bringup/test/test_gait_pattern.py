@@ -10,10 +10,11 @@ from snake_bringup import run_graph as run_graph_cli
 from snake_bringup.graph_params import check_graph_params, graph_params
 from snake_gait_controller.gait_params import check_gait_values, gait_params
 from snake_gait_controller.run_monitor import GaitSegment, RunMonitor
+from snake_model.engine.case import PatternCase
 from snake_model.gait import lifting_patterns
 from snake_model.gait.gait_generator import GaitGenerator
-from snake_model.gait.grounding import serpenoid_mask
-from snake_model.gait.lifting_patterns import LiftingPattern, PatternCase, feasibility
+from snake_model.gait.lifting_patterns import LiftingPattern, feasibility
+from snake_model.gait.rules import serpenoid_mask
 from snake_ros_common.parameters import ParameterError
 
 N, DT = 16, 0.01
@@ -51,7 +52,7 @@ def test_the_table_holds_the_family_with_the_papers_rule_as_default() -> None:
                                                                                   True)
     assert (t['lift_windows'].lo, t['lift_windows'].hi) == (1, lifting_patterns.MAX_WINDOWS)
     g = GaitGenerator.from_params(values())
-    assert g.pattern is None and g.k_phi == 1.0  # sidewinding, the paper's criterion
+    assert g.rule.is_paper and g.k_phi == 1.0  # sidewinding, the paper's criterion
 
 
 @pytest.mark.parametrize('name, value, allowed', [
@@ -79,7 +80,7 @@ def test_every_value_the_table_takes_is_a_member_of_the_family(gait, k_phi, phas
     g = GaitGenerator.from_params(v)
     assert g.next().grounded.shape == (N,)
     if (phase, windows) != (0.0, 1):
-        assert g.pattern == LiftingPattern(g.k_phi, gait == 'sidewinding', phase, windows)
+        assert g.rule == LiftingPattern(g.k_phi, gait == 'sidewinding', phase, windows)
 
 
 # ------------------------------------------------------------------ masks under a pattern
@@ -124,7 +125,7 @@ def test_a_rule_change_holds_from_the_next_unpublished_step_whole() -> None:
             'sinus_lifting', 2)
     assert after[0].psi == pytest.approx(before[-1].psi + omega * DT)  # no jump in phase
     g.update(values(alpha=alpha, omega=omega))  # back to the paper's rule
-    assert g.pattern is None and g.next().lift_phase == 0.0
+    assert g.rule.follows_curvature and g.next().lift_phase == 0.0
 
 
 def test_during_a_blend_the_pattern_reads_the_blended_lifting_wave() -> None:
@@ -155,7 +156,8 @@ def test_during_a_blend_the_pattern_reads_the_blended_lifting_wave() -> None:
 def test_lateral_undulation_grounds_every_link_whatever_the_pattern() -> None:
     g = GaitGenerator('lateral_undulation', 1.0, 5.0, 2.0, N, DT, 0.5, lift_phase=1.0,
                       lift_windows=3)
-    assert g.pattern is None and all(g.next().grounded.all() for _ in range(50))
+    assert not g.rule.lifts_any(2.0, N, 'serpenoid')
+    assert all(g.next().grounded.all() for _ in range(50))
 
 
 # ------------------------------------------------------------------ the run's parameters

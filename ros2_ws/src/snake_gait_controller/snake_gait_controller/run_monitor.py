@@ -19,8 +19,7 @@ from snake_model.energy import (
     RunFigures,
     check_reading,
 )
-from snake_model.gait.grounding import K_PHI
-from snake_model.spec import paper_rule, run_time
+from snake_model.spec import GAIT_TABLE, paper_rule, run_time
 
 
 def write_json(path: Path, obj: dict[str, Any]) -> None:
@@ -68,9 +67,12 @@ class GaitSegment:
     @property
     def pattern(self) -> str:
         """'paper' for the paper's criterion of the gait, else 'family' (as optimize's table)."""
-        paper = (paper_rule(self.lift_phase, self.lift_windows)
-                 and self.k_phi == K_PHI.get(self.gait, self.k_phi))
-        return 'paper' if paper or self.gait == 'lateral_undulation' else 'family'
+        info = GAIT_TABLE.get(self.gait)
+        if info is None:
+            return 'family'
+        paper = not info.lifts or (paper_rule(self.lift_phase, self.lift_windows)
+                                   and self.k_phi == info.k_phi)
+        return 'paper' if paper else 'family'
 
 
 class RunMonitor:

@@ -7,13 +7,37 @@ Case, the CLIs, the nodes and the launch file read these; nothing else types the
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 from snake_model.physics.environments import ENVIRONMENTS
 from snake_model.physics.robot import N_LINKS_RANGE
 
-GAITS: tuple[str, ...] = ("lateral_undulation", "sidewinding", "sinus_lifting")
-K_PHI: dict[str, float] = {"lateral_undulation": 1.0, "sidewinding": 1.0,
-                           "sinus_lifting": 0.92}  # grounding threshold factors, sec V.C
+
+@dataclass(frozen=True)
+class Gait:
+    """Every per-gait fact in one record: the name, the short label of the figures and
+    tables, the readable title, the colour of the paper's figures (Fig. 12: blue LU, green SL,
+    red SW), the grounding threshold factor k_phi of sec V.C, whether links lift, and the
+    direction test of the criterion (sec V.A: on for sidewinding). The grounding rule of a gait
+    is built from these by `snake_model.gait.rules.grounding_rule`."""
+
+    name: str
+    short: str
+    title: str
+    colour: str
+    k_phi: float
+    lifts: bool
+    direction: bool = False
+
+
+GAIT_TABLE: dict[str, Gait] = {g.name: g for g in (
+    Gait("lateral_undulation", "LU", "lateral undulation", "tab:blue", 1.0, lifts=False),
+    Gait("sidewinding", "SW", "sidewinding", "tab:red", 1.0, lifts=True, direction=True),
+    Gait("sinus_lifting", "SL", "sinus-lifting", "tab:green", 0.92, lifts=True),
+)}
+GAITS: tuple[str, ...] = tuple(GAIT_TABLE)
+K_PHI: dict[str, float] = {g.name: g.k_phi for g in GAIT_TABLE.values()}
+SHORT: dict[str, str] = {g.name: g.short for g in GAIT_TABLE.values()}  # "sidewinding" -> "SW"
 END_LINKS: tuple[str, ...] = ("serpenoid", "zero", "single")  # docs/model.md, conventions
 ENV_NAMES: tuple[str, ...] = tuple(ENVIRONMENTS)
 LINKS_RANGE: tuple[int, int] = N_LINKS_RANGE

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from snake_model.gait.gait_generator import GaitGenerator
 from snake_model.gait.gait_shapes import Blend, Serpenoid, smoothstep
-from snake_model.gait.grounding import serpenoid_mask
+from snake_model.gait.rules import serpenoid_mask
 
 N = 16
 

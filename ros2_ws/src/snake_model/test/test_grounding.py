@@ -2,16 +2,20 @@
 
 import numpy as np
 import pytest
-from snake_model.gait.grounding import (
-    end_angles,
-    end_joint_angles,
-    grounded_links,
-    serpenoid_mask,
-    switch_phases,
-)
+from snake_model.gait.grounding import end_angles, end_joint_angles
+from snake_model.gait.grounding import grounded_links as criterion_test
+from snake_model.gait.rules import grounding_rule, serpenoid_mask, switch_phases
 from snake_model.gait.serpenoid import phi_max, serpenoid
 
 PHI_A = np.array([0.1, 0.3, -0.2])  # n = 4
+DIRECTION = {"sidewinding": True, "sinus_lifting": False}  # sec V.A: the direction test
+
+
+def grounded_links(phi, gait, phi_th, ends):
+    """The criterion of ``gait`` on given angles: sec V.A-B's test, or all grounded (LU)."""
+    if gait == "lateral_undulation":
+        return np.ones(phi.size + 1, dtype=bool)
+    return criterion_test(phi, DIRECTION[gait], phi_th, ends)
 PHI_B = np.array([0.2, 0.1, -0.1])
 
 
@@ -36,7 +40,20 @@ def test_masks_worked_by_hand(phi, gait, ends, expected):
 
 def test_unknown_gait_is_refused():
     with pytest.raises(ValueError, match="gait must be one of"):
-        grounded_links(PHI_A, "slithering", 0.25, None)
+        grounding_rule("slithering")
+    with pytest.raises(ValueError, match="gait must be one of"):
+        serpenoid_mask(0.1, 0.5, 2.0, 8, "slithering", 1.0, "serpenoid")
+
+
+def test_each_gait_gets_its_papers_rule():
+    """LU grounds every link; sidewinding's rule tests direction at k_phi 1, sinus-lifting's
+    does not, at 0.92 (sec V.C)."""
+    lu, sw, sl = (grounding_rule(g) for g in ("lateral_undulation", "sidewinding",
+                                               "sinus_lifting"))
+    assert lu.mask(0.3, 1.0, 2.0, 16, "serpenoid").all() and not lu.lifts_any(2.0, 16, "zero")
+    assert (sw.k_phi, sw.direction) == (1.0, True) and (sl.k_phi, sl.direction) == (0.92, False)
+    assert lu.is_paper and sw.is_paper and sl.is_paper
+    assert not grounding_rule("sidewinding", 0.5).is_paper
 
 
 @pytest.mark.parametrize("gait,k_phi", [("sidewinding", 1.0), ("sinus_lifting", 0.92),

@@ -6,16 +6,10 @@ import math
 
 import numpy as np
 import pytest
-from snake_model.engine.case import Case
+from snake_model.engine.case import Case, PatternCase
 from snake_model.engine.simulation import simulate
-from snake_model.gait.grounding import serpenoid_mask, switch_phases
-from snake_model.gait.lifting_patterns import (
-    TWO_PI,
-    LiftingPattern,
-    PatternCase,
-    feasibility,
-    paper_pattern,
-)
+from snake_model.gait.lifting_patterns import TWO_PI, LiftingPattern, feasibility, paper_pattern
+from snake_model.gait.rules import serpenoid_mask, switch_phases
 
 N, T = 16, 2.0
 END_LINKS = ("serpenoid", "zero", "single")

@@ -13,13 +13,14 @@ from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
+from snake_model.spec import GAIT_TABLE, SHORT
 
 from snake_study.pareto import efficiency_gain, front_crossings, front_winners
 from snake_study.pareto import pareto_front as _pareto_front
 
-LABEL = {"lateral_undulation": "LU", "sidewinding": "SW", "sinus_lifting": "SL"}
+LABEL = SHORT  # "sidewinding" -> "SW"
 GAIT_OF = {v: k for k, v in LABEL.items()}
-NAME = {"LU": "lateral undulation", "SW": "sidewinding", "SL": "sinus-lifting"}
+NAME = {g.short: g.title for g in GAIT_TABLE.values()}  # "SW" -> "sidewinding"
 PAIRS = (("LU", "SW"), ("SL", "SW"), ("LU", "SL"))
 FIELDS = ("speed", "efficiency", "E_pitch", "E_total", "omega", "alpha")
 

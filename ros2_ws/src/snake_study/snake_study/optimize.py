@@ -125,6 +125,7 @@ class Search:
     def case(self, params: Mapping[str, Any], trial: int) -> dict[str, Any]:
         """The sweep case (with case_id) of one proposal."""
         from snake_model.gait.lifting_patterns import LiftingPattern
+        from snake_model.gait.rules import grounding_rule
         if self.search == "pattern":
             k_phi = min(float(params["k_phi"]), self.k_phi_range[1])
             pattern = LiftingPattern(k_phi, bool(params["direction"]),
@@ -133,9 +134,8 @@ class Search:
             gait = pattern.gait
         else:
             gait = self.search
-            k = K_PHI[gait]
-            pattern = None if gait == "lateral_undulation" else LiftingPattern(
-                k, gait == "sidewinding")
+            rule = grounding_rule(gait)
+            pattern = rule if isinstance(rule, LiftingPattern) else None
         case = {"gait": gait, "env": self.env, "c_xo": self.c_xo, "c_yo": self.c_yo,
                 "omega": float(params["omega"]), "alpha": float(params["alpha"]),
                 **DEFAULTS, **self.fixed,
@@ -169,21 +169,17 @@ def evaluate(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T:
              energy_reading: str = DEFAULTS["energy_reading"], **_: Any) -> dict[str, Any]:
     """Simulate one case; a lifting pattern that cannot stand somewhere in the period is a
     row with status infeasible (and the phase and reason), without a simulation."""
-    from snake_model.engine.case import Case
+    from snake_model.engine.case import Case, PatternCase
     from snake_model.engine.simulation import simulate
-    from snake_model.gait.lifting_patterns import (
-        LiftingPattern,
-        PatternCase,
-        feasibility,
-    )
+    from snake_model.gait.lifting_patterns import feasibility
+    from snake_model.spec import GAIT_TABLE
     kw = {"gait": gait, "alpha": alpha, "omega": omega, "c_xo": c_xo, "c_yo": c_yo, "T": T,
           "links": links, "periods": periods, "end_links": end_links,
           "energy_reading": energy_reading}
-    if gait == "lateral_undulation":
+    if not GAIT_TABLE[gait].lifts:
         return simulate(Case(**kw)).summary()
     case = PatternCase(**kw, k_phi=k_phi, phase=float(phase), windows=int(windows))
-    screen = feasibility(LiftingPattern(case.k, gait == "sidewinding", case.phase, case.windows),
-                         alpha, T, links, end_links)
+    screen = feasibility(case.pattern, alpha, T, links, end_links)
     if not screen.feasible:
         return {"status": "infeasible", "infeasible_psi": screen.psi,
                 "error": f"pre-screen: {screen.reason} at psi = {screen.psi:.6g} rad"}

@@ -79,9 +79,9 @@ def plot_patterns(rows: Rows, pt: list[dict], out: Path) -> str:
 def plot_best_pattern(r: Mapping[str, Any], out_png: Path) -> str:
     """Grounded (dark) and lifted links over one period, and a Fig. 11-style snapshot of
     one simulated period (grounded links solid, lifted dashed, CM path 'x')."""
+    from snake_model.engine.case import PatternCase
     from snake_model.engine.result import center_of_mass_of_state
     from snake_model.engine.simulation import simulate
-    from snake_model.gait.lifting_patterns import PatternCase
     from snake_model.physics.kinematics import joint_positions, link_angles
     pattern, n = pattern_of(r), int(r["links"])
     psi = np.linspace(0.0, 2 * math.pi, 361)

@@ -10,15 +10,14 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
-from snake_model.spec import GAITS
+from snake_model.spec import GAIT_TABLE, GAITS, SHORT
 
 from snake_study.fronts import load_table
 from snake_study.hypervolume import REF_MARGIN, hypervolume, log_points
 from snake_study.pareto import _log_eval, pareto_front
 
 Rows = list[dict[str, Any]]
-LABEL = {"lateral_undulation": "LU", "sidewinding": "SW", "sinus_lifting": "SL",
-         "pattern": "patterns"}
+LABEL = {**SHORT, "pattern": "patterns"}
 GAIN_QUANTILES = (0.25, 0.5, 0.75)  # of the common log-speed range: the three fixed speeds
 
 
@@ -172,13 +171,12 @@ def _on_front(r: Mapping[str, Any], front: np.ndarray) -> bool:
 
 
 def pattern_of(r: Mapping[str, Any]) -> Any:
-    from snake_model.gait.lifting_patterns import LiftingPattern
-    return LiftingPattern(float(r["k_phi"]), r["gait"] == "sidewinding", float(r["phase"]),
-                          int(r["windows"]))
+    from snake_model.gait.rules import grounding_rule
+    return grounding_rule(r["gait"], float(r["k_phi"]), float(r["phase"]), int(r["windows"]))
 
 
 def describe(r: Mapping[str, Any]) -> str:
-    direction = "on" if r["gait"] == "sidewinding" else "off"
+    direction = "on" if GAIT_TABLE[r["gait"]].direction else "off"
     none = "" if lifts(r) else " (lifts no link: lateral undulation)"
     phase = float(r["phase"])
     if direction == "off":  # |w| is the same at delta and delta + pi: one rule

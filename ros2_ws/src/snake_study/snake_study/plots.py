@@ -14,15 +14,15 @@ import numpy as np
 from snake_bags.bag_analysis import Run
 from snake_bags.run_figures import joint_state_energy
 from snake_model.physics.kinematics import joint_positions, link_angles
+from snake_model.spec import GAIT_TABLE
 
 from snake_study.fronts import NAME, Rows, analyse, environments_of, points
 from snake_study.pareto import pareto_front
 
-GAIT_COLOR = {"lateral_undulation": "tab:blue", "sinus_lifting": "tab:green",
-              "sidewinding": "tab:red"}
+GAIT_COLOR = {g.name: g.colour for g in GAIT_TABLE.values()}
 # Fig. 12 caption: blue crosses LU, green asterisks SL, red circles SW
-STYLE = {"LU": (GAIT_COLOR["lateral_undulation"], "x"), "SL": (GAIT_COLOR["sinus_lifting"], "*"),
-         "SW": (GAIT_COLOR["sidewinding"], "o")}
+MARKER = {"LU": "x", "SL": "*", "SW": "o"}
+STYLE = {g.short: (g.colour, MARKER[g.short]) for g in GAIT_TABLE.values()}
 FORMATS = ("png", "svg", "pdf")
 
 

@@ -7,18 +7,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from snake_model.energy import DEFAULT_READING, check_reading
-from snake_model.gait.grounding import (
-    JUMP_STEP,
-    K_PHI,
-    MERGE,
-    equilibrium_jump_phases,
-    serpenoid_mask,
-    switch_phases,
-)
+from snake_model.gait.grounding import JUMP_STEP, K_PHI, MERGE, equilibrium_jump_phases
+from snake_model.gait.lifting_patterns import LiftingPattern
+from snake_model.gait.rules import GroundingRule, grounding_rule
 from snake_model.physics.robot import Robot
 from snake_model.physics.tracking import STABILITY
 from snake_model.spec import (
     END_LINKS,
+    GAIT_TABLE,
     GAITS,
     MAX_STEPS,
     PIECES_PER_PERIOD_PER_LINK,
@@ -98,16 +94,21 @@ class Case:
         pieces = PIECES_PER_PERIOD_PER_LINK * self.links * math.ceil(self.periods) + 1
         return self.t_end / h + pieces
 
+    @property
+    def rule(self) -> GroundingRule:
+        """The grounding rule of the case: its gait's criterion at k."""
+        return grounding_rule(self.gait, self.k)
+
     def mask(self, t: float) -> np.ndarray:
         """Grounding mask at time t."""
-        return serpenoid_mask(self.omega * t, self.alpha, self.T, self.links, self.gait, self.k,
-                              self.end_links)
+        return self.rule.mask(self.omega * t, self.alpha, self.T, self.links, self.end_links)
 
     def breakpoints(self) -> np.ndarray:
-        """0, every mask switch time and every equilibrium jump time, t_end."""
+        """0, every mask switch time and every equilibrium jump time (a property of the
+        shape, `grounding.equilibrium_jump_phases`), t_end."""
         hi = self.omega * self.t_end
         psi = np.sort(np.concatenate((
-            switch_phases(self.gait, self.k, self.T, self.links, self.end_links, 0.0, hi),
+            self.rule.switch_phases(self.T, self.links, self.end_links, 0.0, hi),
             equilibrium_jump_phases(self.gait, self.T, self.links, 0.0, hi))))
         psi = psi[np.concatenate(([True], np.diff(psi) > MERGE))] if psi.size else psi
         return np.concatenate(([0.0], psi / self.omega, [self.t_end]))
@@ -123,3 +124,32 @@ class Case:
         lo = t0 + d if jump else t0
         jump = np.abs(psi - self.omega * t1).min(initial=np.inf) < JUMP_STEP
         return lo, t1 - d if jump else t1
+
+
+@dataclass(frozen=True)
+class PatternCase(Case):
+    """A simulation case whose grounding follows a member of the family.
+
+    ``gait`` (sidewinding: direction test on, sinus_lifting: off) and ``k_phi`` are the
+    parent's fields; ``phase`` and ``windows`` complete the pattern. The engine reads the rule
+    through `Case.rule`, which this class overrides.
+    """
+
+    phase: float = 0.0
+    windows: int = 1
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if not GAIT_TABLE[self.gait].lifts:
+            lifting = " or ".join(g for g, info in GAIT_TABLE.items() if info.lifts)
+            raise ValueError(f"gait must be {lifting} for a lifting pattern; "
+                             f"got {self.gait!r}")
+        self.pattern  # noqa: B018 - checks phase and windows
+
+    @property
+    def pattern(self) -> LiftingPattern:
+        return LiftingPattern(self.k, GAIT_TABLE[self.gait].direction, self.phase, self.windows)
+
+    @property
+    def rule(self) -> GroundingRule:
+        return self.pattern

@@ -19,9 +19,8 @@ import math
 import numpy as np
 
 from snake_model.gait.gait_shapes import Blend, Serpenoid
-from snake_model.gait.grounding import K_PHI, end_angles, grounded_links, serpenoid_mask
-from snake_model.gait.lifting_patterns import LiftingPattern
-from snake_model.spec import paper_rule
+from snake_model.gait.grounding import K_PHI
+from snake_model.gait.rules import grounding_rule
 
 
 class StepTarget:
@@ -65,9 +64,7 @@ class GaitGenerator:
         """The grounding rule from the next unpublished step on (k_phi <= 0: the gait's)."""
         self.gait, self.k_phi_param, self.end_links = gait, k_phi, end_links
         self.lift_phase, self.lift_windows = float(lift_phase), int(lift_windows)
-        paper = paper_rule(self.lift_phase, self.lift_windows)
-        self.pattern = None if paper or gait == 'lateral_undulation' else LiftingPattern(
-            self.k_phi, gait == 'sidewinding', self.lift_phase, self.lift_windows)
+        self.rule = grounding_rule(gait, self.k_phi, self.lift_phase, self.lift_windows)
 
     @property
     def k_phi(self) -> float:
@@ -91,16 +88,12 @@ class GaitGenerator:
             if self.ramp_time > 0 else new
 
     def _mask(self, psi: float, t: float, ext: np.ndarray) -> np.ndarray:
-        shape, pattern = self.shape, self.pattern
+        shape, rule = self.shape, self.rule
         if isinstance(shape, Serpenoid):
-            if pattern is not None:
-                return pattern.mask(psi, shape.alpha, shape.T, self.n, self.end_links)
-            return serpenoid_mask(psi, shape.alpha, shape.T, self.n, self.gait, self.k_phi,
-                                  self.end_links)
-        if pattern is not None:  # a blend: the blend of the shapes' lifting waves
-            ext = shape.lifting_wave(pattern, psi, t)
-        th = self.k_phi * shape.amplitude(t)
-        return grounded_links(ext[1:-1], self.gait, th, end_angles(ext, self.end_links))
+            return rule.mask(psi, shape.alpha, shape.T, self.n, self.end_links)
+        # a blend: the blend of the shapes' lifting waves (the curvature for the paper's rule)
+        wave = ext if rule.follows_curvature else shape.lifting_wave(rule, psi, t)
+        return rule.mask_of_wave(wave, self.k_phi * shape.amplitude(t), self.end_links)
 
     def next(self) -> StepTarget:
         k = self.next_step

@@ -1,10 +1,12 @@
 """Which links touch the ground: the criteria of paper sec V.A (sidewinding) and V.B
-(sinus-lifting); lateral undulation keeps every link grounded."""
+(sinus-lifting) as one test on a wave of joint angles, the end-link conventions, and the
+phases where an equilibrium can jump. Lateral undulation keeps every link grounded. The rules
+built on this test (a gait's, a lifting pattern's) are in `rules` and `lifting_patterns`."""
 
 import numpy as np
 
-from snake_model.gait.serpenoid import joint_phase_lag, phi_max, serpenoid
-from snake_model.spec import END_LINKS, GAITS, K_PHI, check_choice  # noqa: F401 - re-exported
+from snake_model.gait.serpenoid import joint_phase_lag, serpenoid
+from snake_model.spec import END_LINKS, GAIT_TABLE, GAITS, K_PHI, check_choice  # noqa: F401
 
 MERGE = 1e-9  # switch phases closer than this [rad] are one switch
 JUMP_STEP = 1e-7  # [rad] of phase: how far inside a piece its ends are read at an equilibrium jump
@@ -19,25 +21,22 @@ def check_end_links(end_links: str) -> str:
 
 
 def grounded_links(
-    phi: np.ndarray, gait: str, phi_th: float, phi_ends: tuple[float, float] | None
+    phi: np.ndarray, direction: bool, phi_th: float, phi_ends: tuple[float, float] | None
 ) -> np.ndarray:
     """Grounding mask (n,) of links 1..n for the yaw angles phi (n-1,).
 
-    Link i is grounded when |phi_{i-1}|, |phi_i| < phi_th (sec V.B), and for sidewinding also
-    phi_{i-1} < phi_i (sec V.A). ``phi_ends`` = (phi_0, phi_n) are the missing joints of the
-    end links; None tests only the one joint an end link has (and no direction for sidewinding).
+    Link i is grounded when |phi_{i-1}|, |phi_i| < phi_th (sec V.B), and with the direction
+    test on (sidewinding, sec V.A) also phi_{i-1} < phi_i. ``phi_ends`` = (phi_0, phi_n) are the
+    missing joints of the end links; None tests only the one joint an end link has (and no
+    direction).
     """
-    check_gait(gait)
-    n = phi.size + 1
-    if gait == "lateral_undulation":
-        return np.ones(n, dtype=bool)
     ends = (0.0, 0.0) if phi_ends is None else phi_ends
     ext = np.concatenate(([ends[0]], phi, [ends[1]]))
     front, rear = ext[:-1], ext[1:]  # phi_{i-1}, phi_i for link i
     front_ok = np.abs(front) < phi_th
     rear_ok = np.abs(rear) < phi_th
     grounded = front_ok & rear_ok
-    if gait == "sidewinding":
+    if direction:
         grounded &= front < rear
     if phi_ends is None:
         grounded[0] = rear_ok[0]
@@ -62,15 +61,6 @@ def end_angles(phi_ext: np.ndarray, end_links: str) -> tuple[float, float] | Non
     if end_links == "zero":
         return (0.0, 0.0)
     return float(phi_ext[0]), float(phi_ext[-1])
-
-
-def serpenoid_mask(
-    psi: float, alpha: float, T: float, n: int, gait: str, k_phi: float, end_links: str
-) -> np.ndarray:
-    """Grounding mask of the serpenoid (eq 54) at bending phase psi."""
-    phi, _, _ = serpenoid(psi, 0.0, alpha, T, n)
-    th = k_phi * phi_max(alpha, T, n)  # phi_th = k_phi phi_max (sec V.A)
-    return grounded_links(phi, gait, th, end_joint_angles(psi, alpha, T, n, end_links))
 
 
 def end_joint_coefficients(n: int, end_links: str) -> np.ndarray:
@@ -98,34 +88,6 @@ def _sinusoid_roots(a: float, b: float, c: float, lo: float, hi: float) -> list[
     return roots
 
 
-def switch_phases(
-    gait: str, k_phi: float, T: float, n: int, end_links: str, lo: float, hi: float
-) -> np.ndarray:
-    """Bending phases psi in (lo, hi) where the grounding mask of a serpenoid can change.
-
-    The criteria compare sinusoids of psi, so every switch is a root of a sin + b cos + c,
-    found in closed form; the mask is constant between consecutive phases.
-    """
-    check_gait(gait)
-    if gait == "lateral_undulation":
-        return np.empty(0)
-    beta = joint_phase_lag(T, n)
-    j = np.arange(n + 1)
-    amp = end_joint_coefficients(n, end_links)
-    a, b = amp * np.cos(beta * j), -amp * np.sin(beta * j)  # phi_j / A = a sin(psi) + b cos(psi)
-    roots: list[float] = []
-    if k_phi < 1.0:
-        for aj, bj in zip(a, b, strict=True):
-            roots += _sinusoid_roots(aj, bj, -k_phi, lo, hi)
-            roots += _sinusoid_roots(aj, bj, k_phi, lo, hi)
-    if gait == "sidewinding":
-        for jj in range(1, n + 1):
-            roots += _sinusoid_roots(a[jj - 1] - a[jj], b[jj - 1] - b[jj], 0.0, lo, hi)
-    r = np.sort(np.array(roots))
-    r = r[(r > lo + MERGE) & (r < hi - MERGE)]
-    return r[np.concatenate(([True], np.diff(r) > MERGE))] if r.size else r  # merge coincident
-
-
 def equilibrium_jump_phases(gait: str, T: float, n: int, lo: float, hi: float) -> np.ndarray:
     """Bending phases psi in (lo, hi) where the equilibrium of a fixed mask can jump.
 
@@ -139,9 +101,9 @@ def equilibrium_jump_phases(gait: str, T: float, n: int, lo: float, hi: float) -
     n = 16, at psi = 3 pi/8 + k pi/2: 20-36 % of the pitch power). The integration is split there
     too. Lateral undulation grounds every link (tau_hat = 0): nothing jumps.
     """
-    check_gait(gait)
     half = n / (2.0 * T)  # links per half wave
-    if gait == "lateral_undulation" or abs(half - round(half)) > 1e-9 or abs(T - round(T)) > 1e-9:
+    if not GAIT_TABLE[check_gait(gait)].lifts or abs(half - round(half)) > 1e-9 \
+            or abs(T - round(T)) > 1e-9:
         return np.empty(0)
     beta = joint_phase_lag(T, n)
     k = np.arange(np.floor(lo / beta - 0.5), np.ceil(hi / beta - 0.5) + 1)

@@ -1,5 +1,5 @@
 """A parameterised family of grounding rules that holds the paper's two criteria (sec V.A-B)
-as exact special cases, and the simulation case that runs one of them.
+as exact special cases (the case that runs one of them is `snake_model.engine.case.PatternCase`).
 
 The rule reads a *lifting wave* instead of the curvature wave phi_i = A sin(psi - beta i):
 
@@ -15,7 +15,7 @@ itself is `grounding.grounded_links`, applied to w: one implementation of the cr
 
 A descending direction test is not a separate parameter: it is the ascending test at
 delta + pi. Every comparison is between sinusoids of u = m psi, so the switches are roots of
-a sin(u) + b cos(u) + c, found in closed form as in `grounding.switch_phases`.
+a sin(u) + b cos(u) + c, found in closed form.
 """
 
 from __future__ import annotations
@@ -25,14 +25,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from snake_model.engine.case import Case
 from snake_model.gait.grounding import (
+    GAIT_TABLE,
     K_PHI,
     MERGE,
     _sinusoid_roots,
     end_angles,
     end_joint_coefficients,
-    equilibrium_jump_phases,
     grounded_links,
 )
 from snake_model.gait.serpenoid import joint_phase_lag, phi_max, serpenoid
@@ -71,7 +70,18 @@ class LiftingPattern:
     @property
     def is_paper(self) -> bool:
         """True for the paper's own criterion of its gait (k_phi of sec V.C, delta 0, m 1)."""
-        return paper_rule(self.phase, self.windows) and self.k_phi == K_PHI[self.gait]
+        return self.follows_curvature and self.k_phi == K_PHI[self.gait]
+
+    @property
+    def follows_curvature(self) -> bool:
+        """True when the lifting wave is the curvature wave itself (delta 0, m 1)."""
+        return paper_rule(self.phase, self.windows)
+
+    @property
+    def label(self) -> str:
+        test = "direction on" if self.direction else "direction off"
+        return (f"k_phi {self.k_phi:g}, {test}, delta {self.phase:.3g} rad, "
+                f"{self.windows} window{'s' if self.windows > 1 else ''}")
 
     def lifting_wave(self, psi: float, alpha: float, T: float, n: int,
                      joints: np.ndarray | None = None) -> np.ndarray:
@@ -84,7 +94,11 @@ class LiftingPattern:
         """Grounding mask (n,) at bending phase psi."""
         w = self.lifting_wave(psi, alpha, T, n)
         ends = end_angles(self.lifting_wave(psi, alpha, T, n, [0, n]), end_links)
-        return grounded_links(w, self.gait, self.k_phi * phi_max(alpha, T, n), ends)
+        return grounded_links(w, self.direction, self.k_phi * phi_max(alpha, T, n), ends)
+
+    def mask_of_wave(self, wave: np.ndarray, threshold: float, end_links: str) -> np.ndarray:
+        """Mask (n,) for the lifting wave (n+1,) of joints 0..n against ``threshold`` [rad]."""
+        return grounded_links(wave[1:-1], self.direction, threshold, end_angles(wave, end_links))
 
     def switch_phases(self, T: float, n: int, end_links: str, lo: float,
                       hi: float) -> np.ndarray:
@@ -119,46 +133,10 @@ class LiftingPattern:
 
 def paper_pattern(gait: str) -> LiftingPattern:
     """The paper's criterion of sidewinding or sinus-lifting as a member of the family."""
-    if gait not in ("sidewinding", "sinus_lifting"):
-        raise ValueError(f"gait must be sidewinding or sinus_lifting; got {gait!r}")
-    return LiftingPattern(k_phi=K_PHI[gait], direction=gait == "sidewinding")
-
-
-@dataclass(frozen=True)
-class PatternCase(Case):
-    """A simulation case whose grounding follows a member of the family.
-
-    ``gait`` (sidewinding: direction test on, sinus_lifting: off) and ``k_phi`` are the
-    parent's fields; ``phase`` and ``windows`` complete the pattern. The engine reads the rule
-    through `Case.mask` and `Case.breakpoints`, which this class overrides.
-    """
-
-    phase: float = 0.0
-    windows: int = 1
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        if self.gait == "lateral_undulation":
-            raise ValueError("gait must be sidewinding or sinus_lifting for a lifting pattern; "
-                             "got 'lateral_undulation'")
-        self.pattern  # noqa: B018 - checks phase and windows
-
-    @property
-    def pattern(self) -> LiftingPattern:
-        return LiftingPattern(self.k, self.gait == "sidewinding", self.phase, self.windows)
-
-    def mask(self, t: float) -> np.ndarray:
-        return self.pattern.mask(self.omega * t, self.alpha, self.T, self.links, self.end_links)
-
-    def breakpoints(self) -> np.ndarray:
-        """0, every switch of the pattern and every equilibrium jump time (a property of the
-        shape, `grounding.equilibrium_jump_phases`), t_end."""
-        hi = self.omega * self.t_end
-        psi = np.sort(np.concatenate((
-            self.pattern.switch_phases(self.T, self.links, self.end_links, 0.0, hi),
-            equilibrium_jump_phases(self.gait, self.T, self.links, 0.0, hi))))
-        psi = psi[np.concatenate(([True], np.diff(psi) > MERGE))] if psi.size else psi
-        return np.concatenate(([0.0], psi / self.omega, [self.t_end]))
+    lifting = tuple(g for g, info in GAIT_TABLE.items() if info.lifts)
+    if gait not in lifting:
+        raise ValueError(f"gait must be {' or '.join(lifting)}; got {gait!r}")
+    return LiftingPattern(k_phi=K_PHI[gait], direction=GAIT_TABLE[gait].direction)
 
 
 @dataclass(frozen=True)
