@@ -108,7 +108,7 @@ _snake_env_main() {
     fi
     local pkg
     for pkg in snake_msgs snake_model snake_ros_common snake_bags snake_study snake_sim \
-        snake_gait_controller snake_bringup; do
+        snake_gait_controller snake_bringup snake_mujoco; do
         if [ ! -f "$ws/$pkg/share/$pkg/package.dsv" ]; then
             echo "env.sh: $ws/$pkg is not built: run 'bash scripts/setup.sh'" >&2
             return 1

@@ -1,0 +1,23 @@
+from setuptools import find_packages, setup
+
+package_name = 'snake_mujoco'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test', 'test.*']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=False,
+    maintainer='Snake Robot Team',
+    maintainer_email='snake-robot-team@example.com',
+    description=(
+        'The 3D counterpart of the planar model on MuJoCo: the MJCF from Robot, the gait '
+        'drive, the viscous and Coulomb friction laws, the figures. No rclpy.'),
+    license='Apache-2.0',
+    extras_require={'test': ['pytest']},
+    entry_points={'console_scripts': []},
+)

@@ -1,0 +1,199 @@
+"""One 3D run of a planar `Case` on MuJoCo: the model from `Robot`, the drive of drive.py,
+a friction law of friction.py, and the figures of figures.py.
+
+A step k (time t_k = k dt): the normal forces p of the last constraint solve (step k-1's;
+``p_source='previous'``) or of a first pass of this step (``'second_pass'``), then
+mj_step1 (kinematics and contacts at t_k), the viscous wrench from p and the velocities at t_k
+and the servo targets at t_k, then mj_step2 (actuation, constraint solve, implicit-fast
+integration). The servos are position actuators with implicit damping; the target
+q_ref + (kv / kp) q_dot_ref makes their torque kp (q_ref - q) + kv (q_dot_ref - q_dot).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+from snake_model.engine.case import Case
+from snake_model.gait.serpenoid import serpenoid
+from snake_model.physics.dynamics import base_velocity_at_rest
+
+from snake_mujoco.drive import CONTROL_DT, Lift, PitchPlan, yaw_references
+from snake_mujoco.friction import cross, normal_forces, viscous_wrench
+from snake_mujoco.model import Indices, ModelOptions, build, indices, servo_gains
+
+P_SOURCES: tuple[str, ...] = ("previous", "second_pass")
+SETTLE = 0.05  # [s] the pose is held at rest on the floor this long before t = 0
+MAX_STEPS_3D = 2_000_000  # MuJoCo steps one run may take (about 2 minutes)
+
+
+@dataclass(frozen=True)
+class Options3D:
+    """How the 3D model runs a case: model, lift, control interval, where p comes from."""
+
+    model: ModelOptions = field(default_factory=ModelOptions)
+    lift: Lift = field(default_factory=Lift)
+    control_dt: float = CONTROL_DT
+    p_source: str = "previous"
+
+    def __post_init__(self) -> None:
+        if self.p_source not in P_SOURCES:
+            raise ValueError(f"p_source must be one of {', '.join(P_SOURCES)}; "
+                             f"got {self.p_source!r}")
+        if not (math.isfinite(self.control_dt) and 1e-4 <= self.control_dt <= 0.1):
+            raise ValueError(f"control_dt must be in [0.0001, 0.1] s; got {self.control_dt!r}")
+
+
+@dataclass
+class Run:
+    """The raw record of a run: samples at every step start t_k and at t_end."""
+
+    t: np.ndarray
+    tau_yaw: np.ndarray
+    tau_pitch: np.ndarray
+    rate_yaw: np.ndarray
+    rate_pitch: np.ndarray
+    p: np.ndarray  # (S, n) normal forces of the solve at t_k
+    cm: np.ndarray  # (S, 2) horizontal CM
+    clearance: np.ndarray  # (S, n) lowest point of each link above the floor
+    speed_xy: np.ndarray  # (S, n) horizontal speed of each link's centre
+    phi: np.ndarray  # (S, n-1) yaw angles
+    phi_ref: np.ndarray  # (S, n-1)
+    steps: int
+    momentum: np.ndarray  # (S, 2) horizontal linear momentum
+    pitch: np.ndarray  # (S, n-1) pitch angles
+    pitch_ref: np.ndarray  # (S, n-1)
+
+
+def quat(yaw: float, tilt: float) -> np.ndarray:
+    """Quaternion of R_z(yaw) R_y(tilt)."""
+    qz = np.array([math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)])
+    qy = np.array([math.cos(tilt / 2), 0.0, math.sin(tilt / 2), 0.0])
+    out = np.empty(4)
+    mujoco.mju_mulQuat(out, qz, qy)
+    return out
+
+
+def initial_state(case: Case, model: mujoco.MjModel, data: mujoco.MjData, idx: Indices,
+                  plan: PitchPlan, radius: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The planar engine's initial state (sec V.A: q(0) = [0, 0, alpha, phi(0)], phi_dot(0)
+    from eq 54, the base velocity of zero CM velocity and zero angular momentum), with the
+    pitch pose of the lift plan at t = 0, at rest on the floor."""
+    r = case.robot
+    phi, phi_dot, _ = serpenoid(0.0, case.omega, case.alpha, case.T, r.n)
+    pitch, pitch_dot, beta = plan.references(np.array([0.0]), phi[None], phi_dot[None])
+    z, _ = plan.heights(np.array([0.0]))
+    theta = case.alpha
+    data.qpos[:] = 0.0
+    data.qvel[:] = 0.0
+    data.qpos[0:3] = (r.l * math.cos(theta), r.l * math.sin(theta),
+                      radius + 0.5 * (z[0, 0] + z[0, 1]))
+    data.qpos[3:7] = quat(theta, -beta[0, 0])
+    data.qpos[idx.yaw_qpos] = phi
+    data.qpos[idx.pitch_qpos] = pitch[0]
+    q = np.concatenate(([0.0, 0.0, theta], phi))
+    w_dot = base_velocity_at_rest(q, phi_dot, r)  # sec V.A
+    v = (w_dot[0] - r.l * math.sin(theta) * w_dot[2], w_dot[1] + r.l * math.cos(theta) * w_dot[2])
+    return np.array([v[0], v[1], 0.0, 0.0, 0.0, w_dot[2]]), phi_dot, pitch_dot[0]
+
+
+def _targets(ref: np.ndarray, rate: np.ndarray, kp: float, kv: float) -> np.ndarray:
+    return ref + (kv / kp) * rate
+
+
+def run(case: Case, opts: Options3D | None = None) -> Run:
+    """Integrate ``case`` on MuJoCo over case.t_end (t_end / dt rounded up to whole steps)."""
+    opts = opts or Options3D()
+    mopts = opts.model
+    robot = case.robot
+    model = build(robot, mopts)
+    data = mujoco.MjData(model)
+    idx = indices(model, robot.n)
+    plan = PitchPlan.of(case, opts.lift)
+    steps = max(1, math.ceil(case.t_end / mopts.dt - 1e-9))
+    if steps > MAX_STEPS_3D:
+        raise ValueError(f"this case needs {steps:,} MuJoCo steps, more than {MAX_STEPS_3D:,} "
+                         "(a larger dt, fewer periods or a larger omega)")
+    dt = case.t_end / steps
+    kp, kv = servo_gains(robot, mopts.servo_hz)
+    times = dt * np.arange(steps + 1)
+    yaw = yaw_references(case, times, opts.control_dt)
+    pitch, pitch_dot, _ = plan.references(times, yaw[:, 0], yaw[:, 1])
+    yaw_ctrl = _targets(yaw[:, 0], yaw[:, 1], kp, kv)
+    pitch_ctrl = _targets(pitch, pitch_dot, kp, kv)
+    base_vel, phi_dot0, pitch_dot0 = initial_state(case, model, data, idx, plan, mopts.radius)
+
+    # settle: the pose held at rest on the floor, then the initial velocities
+    data.ctrl[idx.yaw_act] = yaw[0, 0]
+    data.ctrl[idx.pitch_act] = pitch[0]
+    model.opt.timestep = mopts.dt
+    for _ in range(math.ceil(SETTLE / mopts.dt)):
+        mujoco.mj_step(model, data)
+        data.qvel[:] = 0.0
+    data.qvel[0:6] = base_vel
+    data.qvel[idx.yaw_dof] = phi_dot0
+    data.qvel[idx.pitch_dof] = pitch_dot0
+    data.time = 0.0
+    model.opt.timestep = dt
+    mujoco.mj_forward(model, data)
+
+    viscous = mopts.law == "viscous"
+    n = robot.n
+    S = steps + 1
+    links = idx.links
+    xfrc = data.xfrc_applied
+    raw = {key: np.empty((S, n, 3)) for key in ("pos", "w", "v0", "axis")}
+    com = np.empty((S, 3))
+    qpos = np.empty((S, model.nq))
+    qvel = np.empty((S, model.nv))
+    force = np.empty((S, model.nu))
+    p_all = np.empty((S, n))
+    p = normal_forces(model, data, idx)  # the forward's at t = 0
+    for k in range(S):
+        # p: the last constraint solve's (step k-1's, or the forward's at t = 0)
+        mujoco.mj_step1(model, data)
+        data.ctrl[idx.yaw_act] = yaw_ctrl[k]
+        data.ctrl[idx.pitch_act] = pitch_ctrl[k]
+        pos, cvel = data.xipos[links], data.cvel[links]
+        axis = data.xmat[links][:, [0, 3, 6]]
+        if viscous:
+            xfrc[links] = viscous_wrench(pos, cvel, axis, data.subtree_com[0], p, case.c_xo,
+                                         case.c_yo, robot.l)
+            if opts.p_source == "second_pass":
+                _forces(model, data)
+                p = normal_forces(model, data, idx)
+                xfrc[links] = viscous_wrench(pos, cvel, axis, data.subtree_com[0], p,
+                                             case.c_xo, case.c_yo, robot.l)
+        raw["pos"][k], raw["axis"][k] = pos, axis
+        raw["w"][k], raw["v0"][k] = cvel[:, :3], cvel[:, 3:]
+        com[k] = data.subtree_com[0]
+        qpos[k], qvel[k] = data.qpos, data.qvel
+        if k == S - 1:  # t_end: the forces of this state, no step
+            _forces(model, data)
+        else:
+            mujoco.mj_step2(model, data)
+        force[k] = data.actuator_force
+        p = p_all[k] = normal_forces(model, data, idx)
+    vel = raw["v0"] + cross(raw["w"], raw["pos"] - com[:, None, :])
+    mass = model.body_mass[links]
+    seg = robot.l - mopts.radius
+    # implicit-fast integrates the servo damping at the new velocity: the torque the step
+    # applied is kp (ctrl - q_k) - kv q_dot_{k+1}, actuator_force minus kv (q_dot_{k+1} - q_dot_k)
+    force[:-1, idx.yaw_act] -= kv * np.diff(qvel[:, idx.yaw_dof], axis=0)
+    force[:-1, idx.pitch_act] -= kv * np.diff(qvel[:, idx.pitch_dof], axis=0)
+    return Run(t=times, tau_yaw=force[:, idx.yaw_act], tau_pitch=force[:, idx.pitch_act],
+               rate_yaw=qvel[:, idx.yaw_dof], rate_pitch=qvel[:, idx.pitch_dof], p=p_all,
+               cm=raw["pos"][:, :, :2].mean(axis=1),
+               clearance=raw["pos"][:, :, 2] - np.abs(raw["axis"][:, :, 2]) * seg - mopts.radius,
+               speed_xy=np.hypot(vel[..., 0], vel[..., 1]), phi=qpos[:, idx.yaw_qpos],
+               phi_ref=yaw[:, 0], steps=steps, momentum=np.einsum("j,kjd->kd", mass, vel[..., :2]),
+               pitch=qpos[:, idx.pitch_qpos], pitch_ref=pitch)
+
+
+def _forces(model: mujoco.MjModel, data: mujoco.MjData) -> None:
+    """The actuator and constraint forces of the current state (mj_step2 without the step)."""
+    mujoco.mj_fwdActuation(model, data)
+    mujoco.mj_fwdAcceleration(model, data)
+    mujoco.mj_fwdConstraint(model, data)

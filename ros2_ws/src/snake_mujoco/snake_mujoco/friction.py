@@ -1,0 +1,70 @@
+"""The friction laws of the 3D model, chosen by name (model.LAWS).
+
+* ``viscous``: the paper's law (sec III, eq 12's dissipation): link i gets the force
+  -(c_x,i v_x e_x + c_y,i v_y e_y) at its centre of mass and the torque -c_theta,i theta_dot
+  about the vertical, with c_x,i = p_i c_xo, c_y,i = p_i c_yo, c_theta,i = p_i l^2 c_xo / 3
+  (`environments.viscous_coefficients`) and p_i the link's contact normal force as MuJoCo
+  computed it. e_x is the link's axis projected on the floor, e_y the floor's normal to it.
+  The contacts are frictionless (condim 1), so this is the only tangential force.
+* ``coulomb``: MuJoCo's own anisotropic pair friction, coefficients (mu_x, mu_y) along and
+  across the link (the capsule-plane contact frame is aligned with the capsule), elliptic
+  cones, noslip iterations; nothing is applied here.
+* ``none``: frictionless contacts, nothing applied (momentum checks).
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+from snake_model.physics.environments import viscous_coefficients
+
+from snake_mujoco.model import MU_REF_SPEED, Indices
+
+
+def coulomb_coefficients(c_xo: float, c_yo: float, v_ref: float = MU_REF_SPEED
+                         ) -> tuple[float, float]:
+    """(mu_x, mu_y) of the Coulomb law that gives the viscous law's force at slip speed v_ref:
+    mu = c_o v_ref (c_o in s/m, so that p c_o v is a force)."""
+    return c_xo * v_ref, c_yo * v_ref
+
+
+def normal_forces(model: mujoco.MjModel, data: mujoco.MjData, idx: Indices) -> np.ndarray:
+    """p (n,): each link's contact normal force, summed over its contacts, from the last
+    constraint solve (the first efc row of an elliptic or frictionless contact is its normal)."""
+    ncon = data.ncon
+    p = np.zeros(idx.links.size)
+    if ncon:
+        con = data.contact
+        geoms = np.asarray(con.geom2[:ncon])
+        forces = data.efc_force[np.asarray(con.efc_address[:ncon])]
+        link = np.searchsorted(idx.geoms, geoms)  # geoms of links 1..n are increasing
+        np.add.at(p, link, forces)
+    return p
+
+
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a x b over the last axis (np.cross without its overhead, for small arrays)."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack((a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0), axis=-1)
+
+
+def viscous_wrench(pos: np.ndarray, cvel: np.ndarray, axis: np.ndarray, com: np.ndarray,
+                   p: np.ndarray, c_xo: float, c_yo: float, l: float) -> np.ndarray:
+    """The (n, 6) wrench [force, torque] of the viscous law on each link (see the module), from
+    the links' centres ``pos`` (n, 3), their cvel (n, 6: angular, linear at the tree's CM
+    ``com``), their x axes ``axis`` (n, 3) and their normal forces p (n,)."""
+    c_x, c_y, c_theta = viscous_coefficients(p, c_xo, c_yo, l)  # sec V
+    w = cvel[:, :3]
+    v = cvel[:, 3:] + cross(w, pos - com)  # velocity of each link's centre
+    ex, ey = axis[:, 0], axis[:, 1]
+    norm = np.hypot(ex, ey)
+    ex, ey = ex / norm, ey / norm  # e_x on the floor; e_y = (-e_x.y, e_x.x)
+    vx = v[:, 0] * ex + v[:, 1] * ey
+    vy = -v[:, 0] * ey + v[:, 1] * ex
+    out = np.zeros((p.size, 6))
+    fx, fy = c_x * vx, c_y * vy
+    out[:, 0] = -fx * ex + fy * ey  # -(c_x v_x e_x + c_y v_y e_y): dR/dv of eq 12
+    out[:, 1] = -fx * ey - fy * ex
+    out[:, 5] = -c_theta * w[:, 2]
+    return out

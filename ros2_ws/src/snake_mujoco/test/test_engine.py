@@ -1,0 +1,77 @@
+"""Checks of the 3D runs that must hold whatever the planar model says: momentum without
+friction, bit-identical repeats, time-step convergence at the default step, and the viscous
+law's normal forces taken from the previous step (against a second pass)."""
+
+import numpy as np
+import pytest
+from snake_model.engine.case import Case
+from snake_mujoco.engine import Options3D, run
+from snake_mujoco.model import DT, ModelOptions
+from snake_mujoco.simulation import simulate
+
+CHECK = Case("sidewinding", 1.0, 5.0, 0.1, 0.5, periods=1.0)  # the check case, one period
+FIGURES = ("speed", "efficiency", "E_yaw", "E_pitch")
+
+
+def _opts(dt: float = DT, **kw) -> Options3D:
+    return Options3D(model=ModelOptions(dt=dt, **kw))
+
+
+def _drift(dt: float) -> float:
+    """Largest change of the horizontal linear momentum over a frictionless run, relative to
+    the total mass times the fastest link's speed."""
+    case = Case("lateral_undulation", 1.0, 2.0, 0.0, 0.0, periods=0.5)
+    rec = run(case, _opts(dt, law="none"))
+    scale = case.robot.total_mass * rec.speed_xy.max()
+    return float(np.abs(rec.momentum - rec.momentum[0]).max() / scale)
+
+
+def test_momentum_conserved_without_friction() -> None:
+    """No horizontal external force: the horizontal momentum stays put up to the first-order
+    integration error of MuJoCo's Euler step in joint coordinates (it halves with dt)."""
+    coarse, fine = _drift(DT), _drift(DT / 2)
+    assert coarse < 1e-4
+    assert fine < 0.6 * coarse
+
+
+def test_repeat_is_bit_identical() -> None:
+    case = Case("sinus_lifting", 1.0, 5.0, 0.1, 0.5, periods=0.3)
+    a, b = run(case), run(case)
+    for key in ("tau_yaw", "tau_pitch", "p", "cm", "rate_yaw", "clearance"):
+        assert np.array_equal(getattr(a, key), getattr(b, key)), key
+
+
+@pytest.mark.parametrize("gait", ["lateral_undulation", "sidewinding", "sinus_lifting"])
+def test_dt_convergence_at_the_default_step(gait: str) -> None:
+    """Halving the step (contact softness and servos unchanged) moves the figures of the check
+    case by less than 1 % (measured: see docs/model.md, the 3D section)."""
+    case = Case(gait, 1.0, 5.0, 0.1, 0.5, periods=1.0)
+    a = simulate(case, _opts(DT)).summary()
+    b = simulate(case, _opts(DT / 2)).summary()
+    for key in FIGURES:
+        if b[key] > 0:
+            assert abs(a[key] / b[key] - 1.0) < 1e-2, (key, a[key], b[key])
+
+
+def test_previous_step_normal_forces_do_not_matter() -> None:
+    """The viscous law takes p from the previous step's solve. Against a second pass (p of
+    this step), the figures differ by less than 0.1 % at the default step, and the difference
+    shrinks with the step."""
+    def gap(dt: float) -> float:
+        a = simulate(CHECK, _opts(dt)).summary()
+        b = simulate(CHECK, Options3D(model=ModelOptions(dt=dt), p_source="second_pass")
+                     ).summary()
+        return max(abs(a[k] / b[k] - 1.0) for k in FIGURES)
+
+    coarse, fine = gap(DT), gap(DT / 2)
+    assert coarse < 1e-3
+    assert fine < coarse
+
+
+def test_bad_options_name_the_parameter() -> None:
+    with pytest.raises(ValueError, match="p_source"):
+        Options3D(p_source="next")
+    with pytest.raises(ValueError, match="friction"):
+        ModelOptions(law="dry")
+    with pytest.raises(ValueError, match="dt"):
+        ModelOptions(dt=0.5)
