@@ -12,16 +12,17 @@ q_ref + (kv / kp) q_dot_ref makes their torque kp (q_ref - q) + kv (q_dot_ref - 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import mujoco
 import numpy as np
 from snake_model.engine.case import Case
 from snake_model.gait.serpenoid import serpenoid
 from snake_model.physics.dynamics import base_velocity_at_rest
+from snake_model.physics.environments import viscous_coefficients
 
 from snake_mujoco.drive import CONTROL_DT, Lift, PitchPlan, yaw_references
-from snake_mujoco.friction import cross, normal_forces, viscous_wrench
+from snake_mujoco.friction import coulomb_coefficients, cross, normal_forces
 from snake_mujoco.model import Indices, ModelOptions, build, indices, servo_gains
 
 P_SOURCES: tuple[str, ...] = ("previous", "second_pass")
@@ -99,6 +100,14 @@ def initial_state(case: Case, model: mujoco.MjModel, data: mujoco.MjData, idx: I
     return np.array([v[0], v[1], 0.0, 0.0, 0.0, w_dot[2]]), phi_dot, pitch_dot[0]
 
 
+def resolved(mopts: ModelOptions, case: Case) -> ModelOptions:
+    """The model options with the Coulomb coefficients of the case's environment when the
+    law is coulomb and none were given (friction.coulomb_coefficients)."""
+    if mopts.law == "coulomb" and mopts.mu is None:
+        return replace(mopts, mu=coulomb_coefficients(case.c_xo, case.c_yo))
+    return mopts
+
+
 def _targets(ref: np.ndarray, rate: np.ndarray, kp: float, kv: float) -> np.ndarray:
     return ref + (kv / kp) * rate
 
@@ -106,7 +115,7 @@ def _targets(ref: np.ndarray, rate: np.ndarray, kp: float, kv: float) -> np.ndar
 def run(case: Case, opts: Options3D | None = None) -> Run:
     """Integrate ``case`` on MuJoCo over case.t_end (t_end / dt rounded up to whole steps)."""
     opts = opts or Options3D()
-    mopts = opts.model
+    mopts = resolved(opts.model, case)
     robot = case.robot
     model = build(robot, mopts)
     data = mujoco.MjData(model)
@@ -143,7 +152,8 @@ def run(case: Case, opts: Options3D | None = None) -> Run:
     n = robot.n
     S = steps + 1
     links = idx.links
-    xfrc = data.xfrc_applied
+    bias = model.actuator_biasprm
+    visc = idx.viscous.ravel()
     raw = {key: np.empty((S, n, 3)) for key in ("pos", "w", "v0", "axis")}
     com = np.empty((S, 3))
     qpos = np.empty((S, model.nq))
@@ -159,13 +169,13 @@ def run(case: Case, opts: Options3D | None = None) -> Run:
         pos, cvel = data.xipos[links], data.cvel[links]
         axis = data.xmat[links][:, [0, 3, 6]]
         if viscous:
-            xfrc[links] = viscous_wrench(pos, cvel, axis, data.subtree_com[0], p, case.c_xo,
-                                         case.c_yo, robot.l)
+            bias[visc, 2] = -np.concatenate(viscous_coefficients(p, case.c_xo, case.c_yo,
+                                                                 robot.l))  # sec V
             if opts.p_source == "second_pass":
                 _forces(model, data)
                 p = normal_forces(model, data, idx)
-                xfrc[links] = viscous_wrench(pos, cvel, axis, data.subtree_com[0], p,
-                                             case.c_xo, case.c_yo, robot.l)
+                bias[visc, 2] = -np.concatenate(viscous_coefficients(p, case.c_xo, case.c_yo,
+                                                                     robot.l))
         raw["pos"][k], raw["axis"][k] = pos, axis
         raw["w"][k], raw["v0"][k] = cvel[:, :3], cvel[:, 3:]
         com[k] = data.subtree_com[0]

@@ -26,7 +26,7 @@ from snake_model.engine.case import Case
 from snake_model.physics.statics import EquilibriumSolver
 
 from snake_mujoco.drive import PitchPlan, mask_pieces
-from snake_mujoco.engine import Options3D, Run
+from snake_mujoco.engine import Options3D, Run, resolved
 
 STATICS_SAMPLES = 400  # at most this many instants of a run are compared with the statics
 
@@ -164,7 +164,7 @@ class Result3D:
 
     def summary(self) -> dict[str, Any]:
         """The `simulate --json` object: the planar engine's fields, then the 3D ones."""
-        c, m, ct = self.case, self.opts.model, self.contact
+        c, m, ct = self.case, resolved(self.opts.model, self.case), self.contact
         return {
             **asdict(c), "k_phi": c.k, "status": self.status,
             "speed": self.speed, "efficiency": self.efficiency, **self.energy.columns(),
@@ -173,7 +173,8 @@ class Result3D:
             "infeasible_steps": ct.statics_infeasible,
             "engine": "mujoco", "mujoco_version": mujoco.__version__, "friction": m.law,
             "dt": c.t_end / self.steps, "timeconst": m.timeconst, "servo_hz": m.servo_hz,
-            "mu_x": m.mu[0], "mu_y": m.mu[1], "radius": m.radius,
+            "mu_x": m.mu[0] if m.mu else 0.0, "mu_y": m.mu[1] if m.mu else 0.0,
+            "radius": m.radius,
             "lift_height": self.opts.lift.h, "transition": self.opts.lift.transition,
             "p_source": self.opts.p_source, "yaw_tracking_rms": self.yaw_rms,
             "p_rms_error": ct.p_rms, "p_rms_error_settled": ct.p_rms_settled,

@@ -1,11 +1,16 @@
 """The friction laws of the 3D model, chosen by name (model.LAWS).
 
 * ``viscous``: the paper's law (sec III, eq 12's dissipation): link i gets the force
-  -(c_x,i v_x e_x + c_y,i v_y e_y) at its centre of mass and the torque -c_theta,i theta_dot
-  about the vertical, with c_x,i = p_i c_xo, c_y,i = p_i c_yo, c_theta,i = p_i l^2 c_xo / 3
+  -(c_x,i v_x e_x + c_y,i v_y e_y) at its centre and the torque -c_theta,i theta_dot about its
+  normal, with c_x,i = p_i c_xo, c_y,i = p_i c_yo, c_theta,i = p_i l^2 c_xo / 3
   (`environments.viscous_coefficients`) and p_i the link's contact normal force as MuJoCo
-  computed it. e_x is the link's axis projected on the floor, e_y the floor's normal to it.
-  The contacts are frictionless (condim 1), so this is the only tangential force.
+  computed it in the previous step's solve (engine.py). e_x is the link's axis, e_y across it
+  (a grounded link lies flat, so they lie in the floor; a lifted link has p_i = 0). The forces
+  are three velocity servos per link on a site at its centre (model.VISCOUS: gain 0, bias
+  -c v), so MuJoCo's implicit-fast step integrates them implicitly in the velocity, as it does
+  the servos' damping; the same forces applied as xfrc_applied (explicit) gave first-order
+  errors three times larger (speed of the check case 1.2 % per halving of the step, against
+  0.44 %). The contacts are frictionless (condim 1): this is the only tangential force.
 * ``coulomb``: MuJoCo's own anisotropic pair friction, coefficients (mu_x, mu_y) along and
   across the link (the capsule-plane contact frame is aligned with the capsule), elliptic
   cones, noslip iterations; nothing is applied here.
@@ -16,7 +21,6 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
-from snake_model.physics.environments import viscous_coefficients
 
 from snake_mujoco.model import MU_REF_SPEED, Indices
 
@@ -47,24 +51,3 @@ def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
     b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
     return np.stack((a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0), axis=-1)
-
-
-def viscous_wrench(pos: np.ndarray, cvel: np.ndarray, axis: np.ndarray, com: np.ndarray,
-                   p: np.ndarray, c_xo: float, c_yo: float, l: float) -> np.ndarray:
-    """The (n, 6) wrench [force, torque] of the viscous law on each link (see the module), from
-    the links' centres ``pos`` (n, 3), their cvel (n, 6: angular, linear at the tree's CM
-    ``com``), their x axes ``axis`` (n, 3) and their normal forces p (n,)."""
-    c_x, c_y, c_theta = viscous_coefficients(p, c_xo, c_yo, l)  # sec V
-    w = cvel[:, :3]
-    v = cvel[:, 3:] + cross(w, pos - com)  # velocity of each link's centre
-    ex, ey = axis[:, 0], axis[:, 1]
-    norm = np.hypot(ex, ey)
-    ex, ey = ex / norm, ey / norm  # e_x on the floor; e_y = (-e_x.y, e_x.x)
-    vx = v[:, 0] * ex + v[:, 1] * ey
-    vy = -v[:, 0] * ey + v[:, 1] * ex
-    out = np.zeros((p.size, 6))
-    fx, fy = c_x * vx, c_y * vy
-    out[:, 0] = -fx * ex + fy * ey  # -(c_x v_x e_x + c_y v_y e_y): dR/dv of eq 12
-    out[:, 1] = -fx * ey - fy * ex
-    out[:, 5] = -c_theta * w[:, 2]
-    return out

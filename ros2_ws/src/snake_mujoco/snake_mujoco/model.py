@@ -29,6 +29,12 @@ MU_REF_SPEED = 1.0  # [m/s] coulomb: mu = c_o v_ref, the Coulomb law equal to eq
 NOSLIP = 10  # coulomb: noslip iterations (MuJoCo's remedy for creep of soft friction)
 
 
+# the viscous law's actuators on each link's site (its centre, frame along the link): force
+# along the link, force across it, torque about its normal
+VISCOUS: tuple[tuple[str, str], ...] = (("fx", "1 0 0 0 0 0"), ("fy", "0 1 0 0 0 0"),
+                                        ("tz", "0 0 0 0 0 1"))
+
+
 def check_law(law: str) -> str:
     """``law`` if it is one of LAWS, else ValueError naming the option."""
     if law not in LAWS:
@@ -45,7 +51,7 @@ class ModelOptions:
     timeconst: float = TIMECONST  # contact softness: solref = (timeconst, 1)
     radius: float = RADIUS
     servo_hz: float = SERVO_HZ
-    mu: tuple[float, float] = (0.0, 0.0)  # coulomb (along, across the link); others ignore it
+    mu: tuple[float, float] | None = None  # coulomb (along, across); None: from the case
     uniform_floor: bool = True  # the same contact stiffness in force units under every link
 
     def __post_init__(self) -> None:
@@ -57,7 +63,8 @@ class ModelOptions:
                 raise ValueError(f"{name} must be in [{lo:g}, {hi:g}]; got {value!r}")
         if not (0.0 < self.radius < 1.0):
             raise ValueError(f"radius must be in (0, 1) m; got {self.radius!r}")
-        if not all(math.isfinite(v) and 0.0 <= v <= 10.0 for v in self.mu):
+        if self.mu is not None and not (
+                len(self.mu) == 2 and all(math.isfinite(v) and 0.0 <= v <= 10.0 for v in self.mu)):
             raise ValueError(f"mu must be two values in [0, 10]; got {self.mu!r}")
 
 
@@ -77,6 +84,8 @@ def mjcf(robot: Robot, opts: ModelOptions) -> str:
     seg = l - r  # the capsule spans exactly the link's 2 l: neighbours' end contacts never meet
     inertia = f"{m * r * r / 2.0:.17g} {robot.J:.17g} {robot.J:.17g}"  # roll; rod J, Table I
     condim = 3 if opts.law == "coulomb" else 1  # viscous / none: frictionless contacts
+    if opts.law == "coulomb" and opts.mu is None:
+        raise ValueError("mu must be given for the coulomb law (friction.coulomb_coefficients)")
     mu_x, mu_y = opts.mu if opts.law == "coulomb" else (0.0, 0.0)
     kp, kv = servo_gains(robot, opts.servo_hz)
     bodies, close = [], []
@@ -92,7 +101,7 @@ def mjcf(robot: Robot, opts: ModelOptions) -> str:
             f'<body name="link{i}" pos="{pos}">{head}'
             f'<inertial pos="0 0 0" mass="{m:.17g}" diaginertia="{inertia}"/>'
             f'<geom name="link{i}" type="capsule" fromto="{-seg:.17g} 0 0 {seg:.17g} 0 0" '
-            f'size="{r:.17g}" contype="0" conaffinity="0"/>')
+            f'size="{r:.17g}" contype="0" conaffinity="0"/><site name="link{i}"/>')
         close.append("</body>")
     pairs = "".join(
         f'<pair geom1="floor" geom2="link{i}" condim="{condim}" '
@@ -101,6 +110,11 @@ def mjcf(robot: Robot, opts: ModelOptions) -> str:
     servos = "".join(
         f'<position name="{kind}{j}" joint="{kind}{j}" kp="{kp:.17g}" kv="{kv:.17g}"/>'
         for kind in ("yaw", "pitch") for j in range(1, n))
+    if opts.law == "viscous":  # eq 12's forces: velocity servos with gains c_x, c_y, c_theta
+        servos += "".join(
+            f'<general name="{kind}{i}" site="link{i}" gear="{gear}" biastype="affine" '
+            'biasprm="0 0 0" gainprm="0"/>'
+            for kind, gear in VISCOUS for i in range(1, n + 1))
     noslip = NOSLIP if opts.law == "coulomb" else 0
     return (
         f'<mujoco model="snake{n}">'
@@ -135,6 +149,7 @@ class Indices:
     pitch_act: np.ndarray
     links: np.ndarray  # body ids of links 1..n
     geoms: np.ndarray  # geom ids of links 1..n
+    viscous: np.ndarray  # (3, n) actuator ids of the viscous law (fx, fy, tz), -1 without it
 
 
 def indices(model: mujoco.MjModel, n: int) -> Indices:
@@ -153,4 +168,5 @@ def indices(model: mujoco.MjModel, n: int) -> Indices:
                    jnt("yaw", "jnt_dofadr"), jnt("pitch", "jnt_dofadr"),
                    named(act, "yaw{}", range(1, n)), named(act, "pitch{}", range(1, n)),
                    named(mujoco.mjtObj.mjOBJ_BODY, "link{}", range(1, n + 1)),
-                   named(mujoco.mjtObj.mjOBJ_GEOM, "link{}", range(1, n + 1)))
+                   named(mujoco.mjtObj.mjOBJ_GEOM, "link{}", range(1, n + 1)),
+                   np.array([named(act, kind + "{}", range(1, n + 1)) for kind, _ in VISCOUS]))

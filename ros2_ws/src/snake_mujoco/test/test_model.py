@@ -30,7 +30,8 @@ def test_mass_inertia_length(n: int) -> None:
     # neighbouring centres 2 l apart on a straight body, the whole body n 2 l long
     gaps = np.linalg.norm(np.diff(data.xipos[idx.links], axis=0), axis=1)
     assert np.allclose(gaps, 2 * robot.l, rtol=1e-12)
-    assert model.nv == 6 + 2 * (n - 1) and model.nu == 2 * (n - 1) and model.npair == n
+    assert model.nv == 6 + 2 * (n - 1) and model.npair == n
+    assert model.nu == 2 * (n - 1) + 3 * n  # yaw, pitch servos; the viscous law's three a link
 
 
 def test_yaw_then_pitch_from_the_front() -> None:
