@@ -21,9 +21,24 @@ from snake_model.gait.serpenoid import serpenoid
 from snake_model.physics.dynamics import base_velocity_at_rest
 from snake_model.physics.environments import viscous_coefficients
 
-from snake_mujoco.drive import CONTROL_DT, Lift, PitchPlan, yaw_references
+from snake_mujoco.drive import (
+    CONTROL_DT,
+    LIFT_HEIGHT,
+    TRANSITION,
+    Lift,
+    PitchPlan,
+    yaw_references,
+)
 from snake_mujoco.friction import coulomb_coefficients, cross, normal_forces
-from snake_mujoco.model import Indices, ModelOptions, build, indices, servo_gains
+from snake_mujoco.model import (
+    DT,
+    TIMECONST,
+    Indices,
+    ModelOptions,
+    build,
+    indices,
+    servo_gains,
+)
 
 P_SOURCES: tuple[str, ...] = ("previous", "second_pass")
 SETTLE = 0.05  # [s] the pose is held at rest on the floor this long before t = 0
@@ -45,6 +60,21 @@ class Options3D:
                              f"got {self.p_source!r}")
         if not (math.isfinite(self.control_dt) and 1e-4 <= self.control_dt <= 0.1):
             raise ValueError(f"control_dt must be in [0.0001, 0.1] s; got {self.control_dt!r}")
+
+
+def options_from(friction: str = "viscous", dt: float | None = None,
+                 timeconst: float | None = None, lift_height: float | None = None,
+                 transition: float | None = None, mu: tuple[float, float] | None = None,
+                 p_source: str = "previous") -> Options3D:
+    """Options3D from optional values (None: the documented default), checked."""
+    model = ModelOptions(law=friction, dt=DT if dt is None else dt,
+                         timeconst=TIMECONST if timeconst is None else timeconst,
+                         mu=None if mu is None else (float(mu[0]), float(mu[1])))
+    lift = Lift(h=LIFT_HEIGHT if lift_height is None else lift_height,
+                transition=TRANSITION if transition is None else transition)
+    if friction not in ("viscous", "coulomb"):
+        raise ValueError(f"friction must be one of viscous, coulomb; got {friction!r}")
+    return Options3D(model=model, lift=lift, p_source=p_source)
 
 
 @dataclass
@@ -207,3 +237,4 @@ def _forces(model: mujoco.MjModel, data: mujoco.MjData) -> None:
     mujoco.mj_fwdActuation(model, data)
     mujoco.mj_fwdAcceleration(model, data)
     mujoco.mj_fwdConstraint(model, data)
+    mujoco.mj_sensorAcc(model, data)

@@ -59,8 +59,7 @@ class Energy3D:
     def columns(self) -> dict[str, Any]:
         cols = self.planar.columns()
         cols.update(E_total=self.E_total, E_pitch=self.E_pitch,
-                    E_pitch_ratio=self.E_pitch / self.E_total if self.E_total > 0 else math.nan,
-                    E_pitch_work=self.pitch_work)
+                    E_pitch_ratio=self.E_pitch / self.E_total if self.E_total > 0 else math.nan)
         return cols
 
 
@@ -146,6 +145,14 @@ class Result3D:
     run: Run | None = field(default=None, repr=False)
 
     @property
+    def series(self) -> dict[str, np.ndarray]:
+        """The recorded time series (empty unless simulate(record=True))."""
+        if self.run is None:
+            return {}
+        return {key: np.asarray(value) for key, value in vars(self.run).items()
+                if isinstance(value, np.ndarray)}
+
+    @property
     def distance(self) -> float:
         return float(np.linalg.norm(self.cm_end - self.cm_start))
 
@@ -172,6 +179,7 @@ class Result3D:
             "cm_end": self.cm_end.tolist(), "t_end": c.t_end, "steps": self.steps,
             "infeasible_steps": ct.statics_infeasible,
             "engine": "mujoco", "mujoco_version": mujoco.__version__, "friction": m.law,
+            "E_pitch_work": self.energy.pitch_work,
             "dt": c.t_end / self.steps, "timeconst": m.timeconst, "servo_hz": m.servo_hz,
             "mu_x": m.mu[0] if m.mu else 0.0, "mu_y": m.mu[1] if m.mu else 0.0,
             "radius": m.radius,

@@ -33,17 +33,9 @@ def coulomb_coefficients(c_xo: float, c_yo: float, v_ref: float = MU_REF_SPEED
 
 
 def normal_forces(model: mujoco.MjModel, data: mujoco.MjData, idx: Indices) -> np.ndarray:
-    """p (n,): each link's contact normal force, summed over its contacts, from the last
-    constraint solve (the first efc row of an elliptic or frictionless contact is its normal)."""
-    ncon = data.ncon
-    p = np.zeros(idx.links.size)
-    if ncon:
-        con = data.contact
-        geoms = np.asarray(con.geom2[:ncon])
-        forces = data.efc_force[np.asarray(con.efc_address[:ncon])]
-        link = np.searchsorted(idx.geoms, geoms)  # geoms of links 1..n are increasing
-        np.add.at(p, link, forces)
-    return p
+    """p (n,): each link's contact normal force from the last constraint solve: the touch
+    sensor of its site, which sums the normal forces of the contacts inside the link's box."""
+    return data.sensordata[:idx.links.size].copy()
 
 
 def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:

@@ -101,7 +101,8 @@ def mjcf(robot: Robot, opts: ModelOptions) -> str:
             f'<body name="link{i}" pos="{pos}">{head}'
             f'<inertial pos="0 0 0" mass="{m:.17g}" diaginertia="{inertia}"/>'
             f'<geom name="link{i}" type="capsule" fromto="{-seg:.17g} 0 0 {seg:.17g} 0 0" '
-            f'size="{r:.17g}" contype="0" conaffinity="0"/><site name="link{i}"/>')
+            f'size="{r:.17g}" contype="0" conaffinity="0"/>'
+            f'<site name="link{i}" type="box" size="{l:.17g} {2 * r:.17g} {2 * r:.17g}"/>')
         close.append("</body>")
     pairs = "".join(
         f'<pair geom1="floor" geom2="link{i}" condim="{condim}" '
@@ -115,6 +116,8 @@ def mjcf(robot: Robot, opts: ModelOptions) -> str:
             f'<general name="{kind}{i}" site="link{i}" gear="{gear}" biastype="affine" '
             'biasprm="0 0 0" gainprm="0"/>'
             for kind, gear in VISCOUS for i in range(1, n + 1))
+    # the normal force of each link: its contacts' points lie in its site (the link's box)
+    touch = "".join(f'<touch name="p{i}" site="link{i}"/>' for i in range(1, n + 1))
     noslip = NOSLIP if opts.law == "coulomb" else 0
     return (
         f'<mujoco model="snake{n}">'
@@ -123,7 +126,8 @@ def mjcf(robot: Robot, opts: ModelOptions) -> str:
         f'noslip_iterations="{noslip}"/>'
         '<worldbody><geom name="floor" type="plane" size="0 0 1" contype="0" conaffinity="0"/>'
         f'{"".join(bodies)}{"".join(close)}</worldbody>'
-        f'<contact>{pairs}</contact><actuator>{servos}</actuator></mujoco>')
+        f'<contact>{pairs}</contact><actuator>{servos}</actuator>'
+        f'<sensor>{touch}</sensor></mujoco>')
 
 
 def build(robot: Robot, opts: ModelOptions) -> mujoco.MjModel:

@@ -35,10 +35,43 @@ def build_parser() -> Parser:
     add_energy_reading(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--out", metavar="FILE.npz", help="write the time series to this .npz file")
+    p.add_argument("--engine", choices=ENGINES, default="planar",
+                   help="planar (the paper's model, default) or mujoco (the 3D counterpart)")
+    add_mujoco_options(p)
     return p
 
 
+ENGINES = ("planar", "mujoco")
+
+
+def add_mujoco_options(p: Parser) -> None:
+    """The 3D model's options (snake_mujoco; used with --engine mujoco only)."""
+    g = p.add_argument_group("3D model (--engine mujoco; docs/model.md, the 3D section)")
+    g.add_argument("--friction", choices=("viscous", "coulomb"), default="viscous",
+                   help="viscous (the paper's law, default) or coulomb (MuJoCo's pair friction)")
+    g.add_argument("--dt", type=float, help="MuJoCo time step [s] (1e-3)")
+    g.add_argument("--timeconst", type=float, help="contact time constant [s] (2e-3)")
+    g.add_argument("--lift-height", type=float, help="lift height h of lifted links [m] (0.005)")
+    g.add_argument("--transition", type=float, help="rise and descent time [s] (0.1)")
+    g.add_argument("--mu", type=float, nargs=2, metavar=("MU_X", "MU_Y"),
+                   help="coulomb coefficients along and across a link (c_xo, c_yo times 1 m/s)")
+
+
+def mujoco_options(args):
+    """snake_mujoco's Options3D from the command line (its defaults where none is given)."""
+    from snake_mujoco.engine import options_from
+    return options_from(friction=args.friction, dt=args.dt, timeconst=args.timeconst,
+                        lift_height=args.lift_height, transition=args.transition, mu=args.mu)
+
+
 def case_from_args(parser: Parser, args) -> Case:
+    if args.engine != "mujoco":
+        for name in ("dt", "timeconst", "lift_height", "transition", "mu"):
+            if getattr(args, name) is not None:
+                parser.error(f"--{name.replace('_', '-')} applies to --engine mujoco only")
+        if args.friction != "viscous":
+            parser.error("--friction applies to --engine mujoco only (the planar model is "
+                         "viscous)")
     if args.env is not None:
         c_xo, c_yo = environment(args.env)
         if (args.c_xo is not None and args.c_xo != c_xo) or (
@@ -86,13 +119,19 @@ def main(argv: list[str] | None = None) -> int:
             if not args.out.endswith(".npz"):
                 parser.error(f"--out must name a .npz file; got {args.out!r}")
             writable_file(parser, "--out", args.out)
-        result = simulate(case, record=args.out is not None)
+        if args.engine == "mujoco":
+            from snake_mujoco.simulation import format_3d
+            from snake_mujoco.simulation import simulate as simulate_3d
+            result = simulate_3d(case, mujoco_options(args), record=args.out is not None)
+            text = format_summary(result) + "\n" + format_3d(result)
+        else:
+            result = simulate(case, record=args.out is not None)
+            text = format_summary(result)
         if args.out:
             with open(args.out, "wb") as f:  # exactly this path (numpy adds .npz to names)
                 np.savez_compressed(f, **result.series)
         summary = strict_json(result.summary())
-        print(json.dumps(summary, allow_nan=False) if args.json else format_summary(result),
-              flush=True)
+        print(json.dumps(summary, allow_nan=False) if args.json else text, flush=True)
         if result.status == "non-finite":
             sys.stderr.write("simulate: error: the simulation gave non-finite figures\n")
             return 1
