@@ -29,7 +29,7 @@ from snake_mujoco.drive import (
     PitchPlan,
     yaw_references,
 )
-from snake_mujoco.friction import coulomb_coefficients, cross, normal_forces
+from snake_mujoco.friction import coulomb_coefficients, cross
 from snake_mujoco.model import (
     DT,
     TIMECONST,
@@ -181,33 +181,34 @@ def run(case: Case, opts: Options3D | None = None) -> Run:
     viscous = mopts.law == "viscous"
     n = robot.n
     S = steps + 1
-    links = idx.links
-    bias = model.actuator_biasprm
-    visc = idx.viscous.ravel()
-    raw = {key: np.empty((S, n, 3)) for key in ("pos", "w", "v0", "axis")}
+    m = 2 * (n - 1)  # the servos are actuators 0..m-1 (yaw, then pitch), links bodies 1..n
+    if not (np.array_equal(idx.yaw_act, np.arange(n - 1))
+            and np.array_equal(idx.pitch_act, np.arange(n - 1, m))
+            and np.array_equal(idx.links, np.arange(1, n + 1))):
+        raise RuntimeError("unexpected actuator or body order in the generated model")
+    ctrl = np.concatenate((yaw_ctrl, pitch_ctrl), axis=1)
+    gains = model.actuator_biasprm[m:, 2]  # the viscous law's (fx, fy, tz) x links, a view
+    xipos, xmat, cvel = (getattr(data, key)[1:n + 1] for key in ("xipos", "xmat", "cvel"))
+    sensor = data.sensordata[:n]
+    raw = {"pos": np.empty((S, n, 3)), "mat": np.empty((S, n, 9)), "cvel": np.empty((S, n, 6))}
     com = np.empty((S, 3))
     qpos = np.empty((S, model.nq))
     qvel = np.empty((S, model.nv))
     force = np.empty((S, model.nu))
     p_all = np.empty((S, n))
-    p = normal_forces(model, data, idx)  # the forward's at t = 0
+    p = sensor.copy()  # the forward's at t = 0
     for k in range(S):
         # p: the last constraint solve's (step k-1's, or the forward's at t = 0)
         mujoco.mj_step1(model, data)
-        data.ctrl[idx.yaw_act] = yaw_ctrl[k]
-        data.ctrl[idx.pitch_act] = pitch_ctrl[k]
-        pos, cvel = data.xipos[links], data.cvel[links]
-        axis = data.xmat[links][:, [0, 3, 6]]
+        data.ctrl[:m] = ctrl[k]
         if viscous:
-            bias[visc, 2] = -np.concatenate(viscous_coefficients(p, case.c_xo, case.c_yo,
-                                                                 robot.l))  # sec V
+            gains[:] = -np.concatenate(viscous_coefficients(p, case.c_xo, case.c_yo,
+                                                            robot.l))  # sec V
             if opts.p_source == "second_pass":
                 _forces(model, data)
-                p = normal_forces(model, data, idx)
-                bias[visc, 2] = -np.concatenate(viscous_coefficients(p, case.c_xo, case.c_yo,
-                                                                     robot.l))
-        raw["pos"][k], raw["axis"][k] = pos, axis
-        raw["w"][k], raw["v0"][k] = cvel[:, :3], cvel[:, 3:]
+                gains[:] = -np.concatenate(viscous_coefficients(sensor, case.c_xo, case.c_yo,
+                                                                robot.l))
+        raw["pos"][k], raw["mat"][k], raw["cvel"][k] = xipos, xmat, cvel
         com[k] = data.subtree_com[0]
         qpos[k], qvel[k] = data.qpos, data.qvel
         if k == S - 1:  # t_end: the forces of this state, no step
@@ -215,9 +216,11 @@ def run(case: Case, opts: Options3D | None = None) -> Run:
         else:
             mujoco.mj_step2(model, data)
         force[k] = data.actuator_force
-        p = p_all[k] = normal_forces(model, data, idx)
+        p = p_all[k] = sensor
+    raw["axis"] = raw["mat"][:, :, [0, 3, 6]]
+    raw["w"], raw["v0"] = raw["cvel"][:, :, :3], raw["cvel"][:, :, 3:]
     vel = raw["v0"] + cross(raw["w"], raw["pos"] - com[:, None, :])
-    mass = model.body_mass[links]
+    mass = model.body_mass[1:n + 1]
     seg = robot.l - mopts.radius
     # implicit-fast integrates the servo damping at the new velocity: the torque the step
     # applied is kp (ctrl - q_k) - kv q_dot_{k+1}, actuator_force minus kv (q_dot_{k+1} - q_dot_k)

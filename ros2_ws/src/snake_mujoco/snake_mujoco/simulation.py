@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from snake_model.engine.case import Case
 
-from snake_mujoco.engine import Options3D, run
+from snake_mujoco.engine import Options3D, options_from, run
 from snake_mujoco.figures import Result3D, contact_figures, energies
 
 
@@ -38,3 +40,12 @@ def simulate(case: Case, opts: Options3D | None = None, record: bool = False) ->
                     cm_end=rec.cm[-1].copy(), steps=rec.steps,
                     yaw_rms=float(np.sqrt(np.mean((rec.phi - rec.phi_ref) ** 2))),
                     run=rec if record else None)
+
+
+def simulate_summary(engine: str = "mujoco", friction: str = "viscous",
+                     **case: Any) -> dict[str, Any]:
+    """The `simulate --engine mujoco --json` figures of one case given as Case keywords (the
+    sweep's runner; the 3D options at their defaults but the friction law)."""
+    if engine != "mujoco":
+        raise ValueError(f"engine must be mujoco here; got {engine!r}")
+    return simulate(Case(**case), options_from(friction=friction)).summary()

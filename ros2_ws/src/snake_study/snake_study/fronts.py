@@ -36,11 +36,25 @@ def _num(text: str) -> Any:
 REQUIRED = ("gait", "env", "c_xo", "c_yo", "status", *FIELDS)
 
 
-def load_table(path: str | os.PathLike[str]) -> Rows:
-    """Sweep rows (sweep.read_table) with numeric columns as floats (empty cells NaN)."""
+def engine_of(row: Mapping[str, Any]) -> str:
+    """The engine of a sweep row: its ``engine`` cell, planar where the table has none."""
+    value = row.get("engine")
+    return value if isinstance(value, str) and value else "planar"
+
+
+def load_table(path: str | os.PathLike[str], engine: str | None = None) -> Rows:
+    """Sweep rows (sweep.read_table) with numeric columns as floats (empty cells NaN): those
+    of ``engine`` (planar or mujoco), or, with None, of the one engine the table holds."""
     from snake_study.sweep_table import TableError, read_table
     rows = [{k: (math.nan if v == "" else _num(v)) for k, v in r.items()}
             for r in read_table(path, REQUIRED)]
+    engines = sorted({engine_of(r) for r in rows})
+    if engine is None and len(engines) > 1:
+        raise TableError(f"{path}: rows of engines {', '.join(engines)}: choose one (--engine)")
+    if engine is not None:
+        rows = [r for r in rows if engine_of(r) == engine]
+        if not rows:
+            raise TableError(f"{path}: no rows of engine {engine} (it has {', '.join(engines)})")
     for i, r in enumerate(rows, start=2):
         if not (isinstance(r["c_xo"], float) and isinstance(r["c_yo"], float)):
             raise TableError(f"{path}: line {i}: c_xo and c_yo must be numbers")

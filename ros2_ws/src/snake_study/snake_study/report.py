@@ -237,13 +237,14 @@ def _samples(rows: Rows) -> str:
 def write_results_report(table: str | os.PathLike[str] | Rows, out_md: str | os.PathLike[str],
                          fig_dir: str | os.PathLike[str], fmt: str = "png",
                          dense: str | os.PathLike[str] | None = None,
-                         end_links: Mapping[str, str | os.PathLike[str]] | None = None
-                         ) -> list[Claim]:
+                         end_links: Mapping[str, str | os.PathLike[str]] | None = None,
+                         engine: str | None = None) -> list[Claim]:
     """Write the markdown report (figures embedded, claims table, and the evidence on where
     and why we differ: extra ``dense`` samples, SW/SL tables under other ``end_links``
     conventions); returns the claims, each with its verdict under the ``joint`` reading and,
-    computed from the same rows, under ``motor`` (``ours_motor``, ``verdict_motor``)."""
-    rows = load_table(table) if isinstance(table, (str, os.PathLike)) else table
+    computed from the same rows, under ``motor`` (``ours_motor``, ``verdict_motor``). The
+    tables' rows of ``engine`` are read (fronts.load_table; None: the one engine a table holds)."""
+    rows = load_table(table, engine) if isinstance(table, (str, os.PathLike)) else table
     with cf.ProcessPoolExecutor(max_workers=2, initializer=worker_init,
                                 initargs=(os.getpid(),)) as pool:  # the figures, meanwhile
         return _write(rows, table, pool, out_md, fig_dir, fmt, dense, end_links)

@@ -42,16 +42,27 @@ PROGRESS_INTERVAL_S = 10.0  # least seconds between progress lines off a termina
 RunFn = Callable[..., Mapping[str, Any]]
 
 
+ENGINES: tuple[str, ...] = ("planar", "mujoco")
+
+
 def simulate_summary(**kwargs: Any) -> Mapping[str, Any]:
-    """The real physics (``snake_model.engine.simulation.simulate_summary``), imported lazily."""
+    """The real physics (``snake_model.engine.simulation.simulate_summary``, or with
+    ``engine="mujoco"`` ``snake_mujoco.simulation.simulate_summary``), imported lazily."""
+    if kwargs.get("engine", "planar") == "mujoco":
+        from snake_mujoco.simulation import simulate_summary as real_3d
+        return real_3d(**kwargs)
     from snake_model.engine.simulation import simulate_summary as real
-    return real(**kwargs)
+    return {**real(**{k: v for k, v in kwargs.items() if k != "engine"}), "engine": "planar"}
 
 
 def simulate_summaries(batch: list[dict[str, Any]]) -> list[Mapping[str, Any]]:
-    """The real physics for cases that differ in friction only, integrated together."""
+    """The real physics for cases that differ in friction only, integrated together (the
+    planar engine; the 3D one runs them one by one)."""
+    if batch and batch[0].get("engine", "planar") == "mujoco":
+        return [simulate_summary(**kw) for kw in batch]
     from snake_model.engine.simulation import simulate_summaries as real
-    return real(batch)
+    return [{**out, "engine": "planar"}
+            for out in real([{k: v for k, v in kw.items() if k != "engine"} for kw in batch])]
 
 
 FRICTION_KEYS = ("case_id", "env", "c_xo", "c_yo")

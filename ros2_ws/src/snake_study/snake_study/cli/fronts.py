@@ -19,6 +19,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plots", metavar="DIR", help="write the figures into DIR")
     p.add_argument("--format", default="png", help="figure format: png|svg|pdf (png)")
     p.add_argument("--json", action="store_true", help="print the analysis as JSON instead")
+    p.add_argument("--engine", choices=("planar", "mujoco"),
+                   help="the rows of this engine (default: the one the table holds)")
     return p
 
 
@@ -34,7 +36,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         writable_folder(p, "--plots", a.plots)
 
     def run() -> int:
-        rows = load_table(a.table)  # TableError (a ValueError): one line, exit 2
+        rows = load_table(a.table, a.engine)  # TableError (a ValueError): one line, exit 2
         an = analyse(rows)
         if a.json:
             json.dump(strict_json(an), sys.stdout, indent=1, allow_nan=False)

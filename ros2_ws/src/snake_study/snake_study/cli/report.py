@@ -19,6 +19,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--end-links", nargs="*", default=[], metavar="NAME=TABLE",
                    help="SW/SL tables under another end-link convention")
     p.add_argument("--format", default="png", choices=("png", "svg", "pdf"))
+    p.add_argument("--engine", choices=("planar", "mujoco"),
+                   help="the rows of this engine (default: the one the table holds)")
     a = p.parse_args(argv)
     variants = {}
     for item in a.end_links:
@@ -35,7 +37,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         writable_folder(p, "fig_dir", a.fig_dir)
         writable_file(p, "out_md", a.out_md, make_folders=True)
         claims = write_results_report(a.table, a.out_md, a.fig_dir, fmt=a.format,
-                                      dense=a.dense, end_links=variants)
+                                      dense=a.dense, end_links=variants, engine=a.engine)
         held = {r: sum(c[key] == "holds" for c in claims)
                 for r, key in (("joint", "verdict"), ("motor", "verdict_motor"))}
         print(f"report: {a.out_md}: " + ", ".join(

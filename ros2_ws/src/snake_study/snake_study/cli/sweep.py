@@ -13,6 +13,7 @@ from snake_model.spec import END_LINKS, ENV_NAMES, GAITS, LINKS_RANGE, RANGES, a
 from snake_study.cli.common import Parser, add_study_options, run_hook, writable_file
 from snake_study.sweep import (
     DEFAULTS,
+    ENGINES,
     TableError,
     TableLockedError,
     plan,
@@ -43,6 +44,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--omega-log", action="store_true", help="sample omega log-uniformly")
     p.add_argument("--grid", action="store_true", help="regular grid of ~SAMPLES points")
     p.add_argument("--chunk-size", type=int, help="cases per task (auto)")
+    p.add_argument("--engine", choices=ENGINES, default="planar",
+                   help="planar (default) or mujoco (the 3D model; an engine column tells them "
+                   "apart in one table)")
+    p.add_argument("--friction", choices=("viscous", "coulomb"),
+                   help="the 3D model's friction law (viscous; --engine mujoco only)")
     add_study_options(p, DEFAULTS, "simulate function to call instead of the physics (testing)")
     return p
 
@@ -74,6 +80,8 @@ def _validate(p: argparse.ArgumentParser, a: argparse.Namespace) -> None:
                 f"got {alo:g} {ahi:g}")
     if a.workers is not None and not 1 <= a.workers <= 1024:
         p.error(f"--workers must be an integer in [1, 1024]; got {a.workers}")
+    if a.friction is not None and a.engine != "mujoco":
+        p.error("--friction applies to --engine mujoco only (the planar model is viscous)")
     if a.chunk_size is not None and a.chunk_size < 1:
         p.error(f"--chunk-size must be an integer >= 1; got {a.chunk_size}")
     if a.scheduler is not None and not a.scheduler.startswith(("tcp://", "tls://", "inproc://")):
@@ -89,7 +97,8 @@ def _check_cases(p: argparse.ArgumentParser, cases: list[dict]) -> None:
     from snake_model.engine.case import Case
     for c in cases:
         try:
-            Case(**{k: v for k, v in c.items() if k not in ("case_id", "env")})
+            Case(**{k: v for k, v in c.items() if k not in ("case_id", "env", "engine",
+                                                            "friction")})
         except ValueError as exc:
             p.error(f"case omega={c['omega']:g} alpha={c['alpha']:g} env {c['env']}: {exc}")
 
@@ -104,8 +113,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     envs = _names(a.envs, ENV_NAMES)
     samples = sample_cases(a.samples, a.seed, tuple(a.omega_range), tuple(a.alpha_range),
                            omega_log=a.omega_log, grid=a.grid)
+    engine = ({} if a.engine == "planar"  # planar case ids as before the 3D engine
+              else {"engine": "mujoco", "friction": a.friction or "viscous"})
     cases = plan(gaits, envs, samples, links=a.links, periods=a.periods,
-                 end_links=a.end_links, energy_reading=a.energy_reading)
+                 end_links=a.end_links, energy_reading=a.energy_reading, **engine)
     run = run_hook(p, a.run)  # None: the real engine, batched over environments
     if run is None:
         _check_cases(p, cases)
