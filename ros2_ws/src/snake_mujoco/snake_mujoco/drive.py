@@ -136,6 +136,14 @@ class PitchPlan:
                 z_dot[inside, j] = h * (up_dot / tau * down - up * down_dot / tau)
         return z, z_dot
 
+    def peak_acceleration(self) -> float:
+        """The largest vertical acceleration of a lifted end point's reference [m/s^2]: the
+        smoothstep's peak second derivative, (10 / sqrt 3) h / tau^2, at the shortest
+        transition tau of the run (0 without a transition)."""
+        taus = [min(self.lift.transition, 0.5 * (b - a)) for runs in self.intervals
+                for a, b in runs if a > 0.0 or b < self.t_end]
+        return 10.0 / math.sqrt(3.0) * self.lift.h / min(taus) ** 2 if taus else 0.0
+
     def settled(self, times: np.ndarray) -> np.ndarray:
         """(S,) True where no end point is rising or descending."""
         z, _ = self.heights(times)

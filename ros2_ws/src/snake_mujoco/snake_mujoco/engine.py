@@ -138,7 +138,8 @@ def resolved(mopts: ModelOptions, case: Case) -> ModelOptions:
     return mopts
 
 
-def _targets(ref: np.ndarray, rate: np.ndarray, kp: float, kv: float) -> np.ndarray:
+def _targets(ref: np.ndarray, rate: np.ndarray, kp: np.ndarray, kv: np.ndarray
+             ) -> np.ndarray:
     return ref + (kv / kp) * rate
 
 
@@ -156,12 +157,13 @@ def run(case: Case, opts: Options3D | None = None) -> Run:
         raise ValueError(f"this case needs {steps:,} MuJoCo steps, more than {MAX_STEPS_3D:,} "
                          "(a larger dt, fewer periods or a larger omega)")
     dt = case.t_end / steps
-    kp, kv = servo_gains(robot, mopts.servo_hz)
+    kp, kv = servo_gains(robot, mopts.servo_hz, "yaw")
+    kp_p, kv_p = servo_gains(robot, mopts.servo_hz, "pitch")
     times = dt * np.arange(steps + 1)
     yaw = yaw_references(case, times, opts.control_dt)
     pitch, pitch_dot, _ = plan.references(times, yaw[:, 0], yaw[:, 1])
     yaw_ctrl = _targets(yaw[:, 0], yaw[:, 1], kp, kv)
-    pitch_ctrl = _targets(pitch, pitch_dot, kp, kv)
+    pitch_ctrl = _targets(pitch, pitch_dot, kp_p, kv_p)
     base_vel, phi_dot0, pitch_dot0 = initial_state(case, model, data, idx, plan, mopts.radius)
 
     # settle: the pose held at rest on the floor, then the initial velocities
@@ -225,7 +227,7 @@ def run(case: Case, opts: Options3D | None = None) -> Run:
     # implicit-fast integrates the servo damping at the new velocity: the torque the step
     # applied is kp (ctrl - q_k) - kv q_dot_{k+1}, actuator_force minus kv (q_dot_{k+1} - q_dot_k)
     force[:-1, idx.yaw_act] -= kv * np.diff(qvel[:, idx.yaw_dof], axis=0)
-    force[:-1, idx.pitch_act] -= kv * np.diff(qvel[:, idx.pitch_dof], axis=0)
+    force[:-1, idx.pitch_act] -= kv_p * np.diff(qvel[:, idx.pitch_dof], axis=0)
     return Run(t=times, tau_yaw=force[:, idx.yaw_act], tau_pitch=force[:, idx.pitch_act],
                rate_yaw=qvel[:, idx.yaw_dof], rate_pitch=qvel[:, idx.pitch_dof], p=p_all,
                cm=raw["pos"][:, :, :2].mean(axis=1),

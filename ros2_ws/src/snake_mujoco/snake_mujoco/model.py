@@ -24,7 +24,7 @@ LAWS: tuple[str, ...] = ("viscous", "coulomb", "none")
 RADIUS = 0.01  # [m] capsule radius: a 2 cm thick body, about a third of the 6.25 cm link
 DT = 1e-3  # [s] MuJoCo time step (converged: test_engine.py::test_dt_convergence)
 TIMECONST = 2e-3  # [s] contact time constant (solref[0]); MuJoCo's floor is 2 dt
-SERVO_HZ = 50.0  # servo bandwidth [Hz]: kp = I (2 pi f)^2, kv = 2 I (2 pi f) (critical)
+SERVO_HZ = 50.0  # servo bandwidth [Hz] on each joint (servo_gains; critically damped)
 MU_REF_SPEED = 1.0  # [m/s] coulomb: mu = c_o v_ref, the Coulomb law equal to eq sec V at v_ref
 NOSLIP = 10  # coulomb: noslip iterations (MuJoCo's remedy for creep of soft friction)
 
@@ -68,11 +68,33 @@ class ModelOptions:
             raise ValueError(f"mu must be two values in [0, 10]; got {self.mu!r}")
 
 
-def servo_gains(robot: Robot, hz: float) -> tuple[float, float]:
-    """(kp, kv) of a critically damped servo of bandwidth hz on a link turning about its end:
-    I = m (2 l)^2 / 3, kp = I w^2, kv = 2 I w."""
-    inertia = robot.m * (2.0 * robot.l) ** 2 / 3.0
+def joint_inertias(robot: Robot) -> np.ndarray:
+    """(n-1,) the reduced inertia I_f I_r / (I_f + I_r) of the straight body about each joint,
+    I_f and I_r the inertias of the links in front of it and behind it about the joint (point
+    masses at the link centres plus the rod's J): what a joint's servo turns."""
+    n, m, l = robot.n, robot.m, robot.l
+    out = np.empty(n - 1)
+    for j in range(1, n):
+        front = sum(m * ((j - k + 0.5) * 2 * l) ** 2 + robot.J for k in range(1, j + 1))
+        rear = sum(m * ((k - j - 0.5) * 2 * l) ** 2 + robot.J for k in range(j + 1, n + 1))
+        out[j - 1] = front * rear / (front + rear)
+    return out
+
+
+def servo_gains(robot: Robot, hz: float, kind: str) -> tuple[np.ndarray, np.ndarray]:
+    """(kp, kv) (n-1,) of critically damped servos of bandwidth hz, kp = I w^2, kv = 2 I w,
+    w = 2 pi hz. Yaw: I the joint's reduced inertia (joint_inertias), so every yaw joint tracks
+    alike (one gain for all, a lone link's, left the middle joints 20 times slower than the
+    tail's). Pitch: I = m (2 l)^2 / 3, a lone link about its end: a lifted link between two
+    grounded ones is all a pitch servo may move, and a larger gain is unstable there at the
+    default step."""
     w = 2.0 * math.pi * hz
+    if kind == "yaw":
+        inertia = joint_inertias(robot)
+    elif kind == "pitch":
+        inertia = np.full(robot.n - 1, robot.m * (2.0 * robot.l) ** 2 / 3.0)
+    else:
+        raise ValueError(f"kind must be yaw or pitch; got {kind!r}")
     return inertia * w * w, 2.0 * inertia * w
 
 
@@ -87,7 +109,7 @@ def mjcf(robot: Robot, opts: ModelOptions) -> str:
     if opts.law == "coulomb" and opts.mu is None:
         raise ValueError("mu must be given for the coulomb law (friction.coulomb_coefficients)")
     mu_x, mu_y = opts.mu if opts.law == "coulomb" else (0.0, 0.0)
-    kp, kv = servo_gains(robot, opts.servo_hz)
+    gains = {kind: servo_gains(robot, opts.servo_hz, kind) for kind in ("yaw", "pitch")}
     bodies, close = [], []
     for i in range(1, n + 1):
         if i == 1:
@@ -109,8 +131,8 @@ def mjcf(robot: Robot, opts: ModelOptions) -> str:
         f'friction="{mu_x:.17g} {mu_y:.17g} 0 0 0" solref="{opts.timeconst:.17g} 1"/>'
         for i in range(1, n + 1))
     servos = "".join(
-        f'<position name="{kind}{j}" joint="{kind}{j}" kp="{kp:.17g}" kv="{kv:.17g}"/>'
-        for kind in ("yaw", "pitch") for j in range(1, n))
+        f'<position name="{kind}{j}" joint="{kind}{j}" kp="{gains[kind][0][j - 1]:.17g}" '
+        f'kv="{gains[kind][1][j - 1]:.17g}"/>' for kind in ("yaw", "pitch") for j in range(1, n))
     if opts.law == "viscous":  # eq 12's forces: velocity servos with gains c_x, c_y, c_theta
         servos += "".join(
             f'<general name="{kind}{i}" site="link{i}" gear="{gear}" biastype="affine" '

@@ -1,9 +1,12 @@
 """The limit where both models must agree: lateral undulation (every link grounded, p = m g),
 low omega, the viscous law. As the step, the contact softness (time constant 2 dt) and the
 servos' stiffness (bandwidth 0.05 / dt) shrink together, the 3D speed and efficiency approach
-the planar engine's. The residual gap is first order in dt (MuJoCo's semi-implicit Euler
-against the planar RK4, the friction's normal forces a step old) plus the servos' tracking lag
-(no acceleration feed-forward), which shrinks with their stiffness."""
+the planar engine's. The gap is first order in dt: it halves with every halving (measured,
+speed / efficiency / E_yaw against the planar engine: +6.1e-3 / +2.3e-3 / +3.7e-3 at 2 ms,
++3.0e-3 / +1.2e-3 / +1.9e-3 at 1 ms, +1.5e-3 / +5.9e-4 / +9.2e-4 at 0.5 ms, +3.8e-4 / +1.5e-4
+/ +2.3e-4 at 0.125 ms): MuJoCo's semi-implicit Euler step against the planar engine's RK4 (the
+servos' tracking error, 9e-6 rad RMS at 1 ms, shrinks faster). Nothing else is left over:
+with every link grounded on a flat floor p = m g, as in the planar model."""
 
 import pytest
 from snake_model.engine.case import Case
@@ -30,6 +33,6 @@ def test_lateral_undulation_converges_to_the_planar_engine() -> None:
         gaps.append((abs(s["speed"] / planar.speed - 1), abs(s["efficiency"] / planar.efficiency
                                                                - 1)))
     for (sp0, ef0), (sp1, ef1) in zip(gaps[:-1], gaps[1:], strict=True):
-        assert sp1 < 0.6 * sp0 and ef1 < 0.8 * ef0, gaps  # shrinking with the step
+        assert 0.4 < sp1 / sp0 < 0.6 and 0.4 < ef1 / ef0 < 0.6, gaps  # first order
     sp, ef = gaps[-1]
-    assert sp < 2e-3 and ef < 1e-2, gaps
+    assert sp < 2e-3 and ef < 1e-3, gaps

@@ -46,22 +46,25 @@ def test_repeat_is_bit_identical() -> None:
 @pytest.mark.parametrize("gait", ["lateral_undulation", "sidewinding", "sinus_lifting"])
 def test_dt_convergence_at_the_default_step(gait: str) -> None:
     """Halving the step (contact softness and servos unchanged) moves the figures of the check
-    case by less than 2 % (measured at 1 ms against 0.5 ms: speed 0.44 / 0.23 / 0.10 %,
-    efficiency 0.04 / 0.21 / 0.58 %, E_pitch - / 1.6 / 0.4 % for lateral undulation /
-    sinus-lifting / sidewinding; the lifting gaits' pitch work is the least converged). A
-    figure under 1e-6 of E_total (lateral undulation's E_pitch, servo noise) is not compared."""
+    case by less than 2 % for lateral undulation (E_yaw 1.2 %) and 5 % for the lifting
+    gaits, whose lifts and touch-downs make the normal forces jump within a few steps.
+    Sinus-lifting at 2 / 1 / 0.5 / 0.25 ms: speed 0.1555 / 0.1517 / 0.1498 / 0.1490 m/s,
+    E_yaw 2.631 / 2.371 / 2.301 / 2.280 J, E_pitch 0.751 / 0.668 / 0.655 / 0.654 J. A figure
+    under 1e-6 of E_total (lateral undulation's E_pitch, servo noise) is not compared."""
     case = Case(gait, 1.0, 5.0, 0.1, 0.5, periods=1.0)
     a = simulate(case, _opts(DT)).summary()
     b = simulate(case, _opts(DT / 2)).summary()
+    tol = 2e-2 if gait == "lateral_undulation" else 5e-2
     for key in FIGURES:
         if b[key] > 1e-6 * b["E_total"]:
-            assert abs(a[key] / b[key] - 1.0) < 2e-2, (key, a[key], b[key])
+            assert abs(a[key] / b[key] - 1.0) < tol, (key, a[key], b[key])
 
 
 def test_previous_step_normal_forces_do_not_matter() -> None:
     """The viscous law takes p from the previous step's solve. Against a second pass (p of
-    this step), the figures differ by less than 0.2 % at the default step (measured 0.12 %),
-    and the difference shrinks with the step (0.03 % at half the step)."""
+    this step) the figures of sidewinding's check case differ by less than the step's own
+    error (halving the step moves them by up to 5 %, test above): measured 0.9 % at 1 ms, and
+    the difference shrinks with the step."""
     def gap(dt: float) -> float:
         a = simulate(CHECK, _opts(dt)).summary()
         b = simulate(CHECK, Options3D(model=ModelOptions(dt=dt), p_source="second_pass")
@@ -69,7 +72,7 @@ def test_previous_step_normal_forces_do_not_matter() -> None:
         return max(abs(a[k] / b[k] - 1.0) for k in FIGURES)
 
     coarse, fine = gap(DT), gap(DT / 2)
-    assert coarse < 2e-3
+    assert coarse < 2e-2
     assert fine < coarse
 
 

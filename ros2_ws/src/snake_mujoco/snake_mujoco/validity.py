@@ -1,0 +1,168 @@
+"""The validity study: the same gaits through the planar engine and the 3D model over a grid
+of (gait, environment, omega, alpha, lift height h, friction law), and what tells them apart.
+
+Each 3D point gets the speed and efficiency ratios 3D / planar (the planar engine is run once
+per (gait, environment, omega, alpha)), the RMS error of its normal forces against the planar
+statics, and candidate non-dimensional quantities; `organisers` ranks the candidates by how
+well one threshold on each separates the points where both ratios lie within 10 % of 1.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import math
+import os
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from snake_model.engine.case import Case
+from snake_model.engine.simulation import simulate as simulate_planar
+from snake_model.physics.environments import ENVIRONMENTS
+
+from snake_mujoco.drive import LIFT_HEIGHT, TRANSITION, Lift, PitchPlan
+from snake_mujoco.engine import options_from
+
+WITHIN = 0.10  # the planar figure "holds" where |3D / planar - 1| <= WITHIN
+GAITS3 = ("lateral_undulation", "sidewinding", "sinus_lifting")
+
+
+@dataclass(frozen=True)
+class Grid:
+    """The points of one study: every combination, h only for the lifting gaits, and the
+    coulomb law at the default h only."""
+
+    envs: tuple[str, ...]
+    omegas: tuple[float, ...]
+    alphas: tuple[float, ...]
+    heights: tuple[float, ...]
+    laws: tuple[str, ...] = ("viscous", "coulomb")
+    periods: float = 2.1
+
+    def points(self) -> list[dict[str, Any]]:
+        out = []
+        for law in self.laws:
+            for gait in GAITS3:
+                hs = self.heights if gait != "lateral_undulation" and law == "viscous" \
+                    else (LIFT_HEIGHT,)
+                for env in self.envs:
+                    for alpha in self.alphas:
+                        for h in hs:
+                            for omega in self.omegas:
+                                out.append({"gait": gait, "env": env, "alpha": alpha,
+                                            "omega": omega, "h": h, "law": law,
+                                            "periods": self.periods})
+        return out
+
+
+FULL = Grid(envs=tuple(ENVIRONMENTS), omegas=tuple(np.geomspace(0.5, 20.0, 5).round(4)),
+            alphas=(0.5, 1.0), heights=(0.0025, 0.005, 0.01))
+QUICK = Grid(envs=("a", "f"), omegas=(1.0, 3.1623, 10.0), alphas=(0.5, 1.0),
+             heights=(LIFT_HEIGHT,))
+
+
+def _case(p: Mapping[str, Any]) -> Case:
+    c_xo, c_yo = ENVIRONMENTS[p["env"]]
+    return Case(p["gait"], p["alpha"], p["omega"], c_xo, c_yo, periods=p["periods"])
+
+
+def planar_point(p: Mapping[str, Any]) -> dict[str, Any]:
+    """The planar engine's figures of a point (its h and law do not matter there)."""
+    r = simulate_planar(_case(p))
+    return {"speed": r.speed, "efficiency": r.efficiency, "E_pitch": r.E_pitch,
+            "E_total": r.E_total, "status": r.status}
+
+
+def candidates(p: Mapping[str, Any], case: Case) -> dict[str, float]:
+    """Non-dimensional quantities that could organise the map (docs/validity.md)."""
+    g, l = case.robot.g, case.robot.l
+    plan = PitchPlan.of(case, Lift(h=p["h"], transition=TRANSITION))
+    lifts = case.gait != "lateral_undulation"
+    return {
+        "lift_accel_g": plan.peak_acceleration() / g if lifts else 0.0,  # a_lift / g
+        "h_omega2_g": p["h"] * case.omega**2 / g if lifts else 0.0,  # h w^2 / g
+        "froude": case.omega**2 * 2.0 * l / g,  # w^2 (2 l) / g: bending against gravity
+        "inertia_friction": case.omega / (case.c_yo * g),  # w m / c_y,i with c_y,i = c_yo m g
+    }
+
+
+def point_3d(p: Mapping[str, Any]) -> dict[str, Any]:
+    """The 3D model's figures of a point, with its candidates."""
+    from snake_mujoco.simulation import simulate
+
+    case = _case(p)
+    s = simulate(case, options_from(friction=p["law"], lift_height=p["h"])).summary()
+    keys = ("speed", "efficiency", "E_pitch", "E_total", "E_pitch_work", "p_rms_error",
+            "p_rms_error_settled", "clearance_min", "slip_rms", "lifted_touching", "status")
+    return {**{k: s[k] for k in keys}, **candidates(p, case)}
+
+
+def _planar_key(p: Mapping[str, Any]) -> tuple:
+    return (p["gait"], p["env"], p["alpha"], p["omega"], p["periods"])
+
+
+def run_study(points: Sequence[Mapping[str, Any]], workers: int | None = None
+              ) -> list[dict[str, Any]]:
+    """Every point in 3D and its planar counterpart, in ``workers`` processes (2 by default):
+    one row per 3D point with both engines' figures and the ratios."""
+    planar_points = {_planar_key(p): p for p in points}
+    todo = sorted(points, key=lambda p: p["omega"])  # the long (slow omega) runs first
+    with cf.ProcessPoolExecutor(max_workers=workers or min(2, os.cpu_count() or 1)) as pool:
+        planar_jobs = {k: pool.submit(planar_point, p) for k, p in planar_points.items()}
+        jobs = [pool.submit(point_3d, p) for p in todo]
+        planar = {k: f.result() for k, f in planar_jobs.items()}
+        rows = []
+        for p, job in zip(todo, jobs, strict=True):
+            d3, d2 = job.result(), planar[_planar_key(p)]
+            rows.append({**p, **{f"{k}_3d": v for k, v in d3.items()},
+                         **{f"{k}_2d": v for k, v in d2.items()},
+                         "ratio_speed": d3["speed"] / d2["speed"] if d2["speed"] > 0 else math.nan,
+                         "ratio_efficiency": (d3["efficiency"] / d2["efficiency"]
+                                              if d2["efficiency"] > 0 else math.nan)})
+    for r in rows:
+        r["holds"] = bool(abs(r["ratio_speed"] - 1) <= WITHIN
+                          and abs(r["ratio_efficiency"] - 1) <= WITHIN)
+    return rows
+
+
+def organisers(rows: Iterable[Mapping[str, Any]], names: Sequence[str] | None = None
+               ) -> dict[str, dict[str, float]]:
+    """For each candidate quantity q: the threshold q* and the share of points that
+    'q <= q* exactly where the planar figures hold within 10 %' classifies right (balanced
+    accuracy, the mean of the hit rates of both classes)."""
+    rows = [r for r in rows if math.isfinite(r["ratio_speed"]) and math.isfinite(
+        r["ratio_efficiency"])]
+    names = names or ("lift_accel_g", "h_omega2_g", "froude", "inertia_friction")
+    out = {}
+    holds = np.array([r["holds"] for r in rows])
+    for name in names:
+        q = np.array([r[f"{name}_3d"] for r in rows])
+        best = (0.0, math.nan)
+        for t in np.unique(q):
+            pred = q <= t
+            parts = [np.mean(pred[holds]) if holds.any() else 1.0,
+                     np.mean(~pred[~holds]) if (~holds).any() else 1.0]
+            acc = float(np.mean(parts))
+            if acc > best[0]:
+                best = (acc, float(t))
+        out[name] = {"balanced_accuracy": best[0], "threshold": best[1]}
+    return out
+
+
+def engine_rows(rows: Iterable[Mapping[str, Any]], engine: str, law: str,
+                h: float = LIFT_HEIGHT) -> list[dict[str, Any]]:
+    """Sweep-table-like rows (snake_study.fronts) of one engine: the planar figures, or the
+    3D ones under ``law`` at lift height h, for the fronts and the critical speeds."""
+    suffix = "_2d" if engine == "planar" else "_3d"
+    out = []
+    for r in rows:
+        if r["law"] != law or (r["gait"] != "lateral_undulation" and r["h"] != h):
+            continue
+        c_xo, c_yo = ENVIRONMENTS[r["env"]]
+        out.append({"gait": r["gait"], "env": r["env"], "c_xo": c_xo, "c_yo": c_yo,
+                    "omega": r["omega"], "alpha": r["alpha"],
+                    "status": r[f"status{suffix}"], "speed": r[f"speed{suffix}"],
+                    "efficiency": r[f"efficiency{suffix}"], "E_pitch": r[f"E_pitch{suffix}"],
+                    "E_total": r[f"E_total{suffix}"]})
+    return out

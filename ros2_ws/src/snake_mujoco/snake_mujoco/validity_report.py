@@ -1,0 +1,301 @@
+"""`python -m snake_mujoco.validity_report`: run the validity study (validity.py) and write
+docs/validity.md with its figures and its table (`make validity`, `make validity QUICK=1`)."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import sys
+import time
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import mujoco
+import numpy as np
+from snake_model.spec import PAPER_LU_SW_CRITICAL
+
+from snake_mujoco.drive import LIFT_HEIGHT, TRANSITION
+from snake_mujoco.model import DT, MU_REF_SPEED, TIMECONST
+from snake_mujoco.validity import FULL, GAITS3, QUICK, WITHIN, engine_rows, organisers, run_study
+
+Rows = list[dict[str, Any]]
+SHORT = {"lateral_undulation": "LU", "sidewinding": "SW", "sinus_lifting": "SL"}
+LAWS = ("viscous", "coulomb")
+
+
+def write_table(rows: Rows, path: Path) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    keys = list(rows[0])
+    with open(path, "w", newline="", encoding="utf-8") as f:
+        w = csv.DictWriter(f, keys)
+        w.writeheader()
+        w.writerows(rows)
+
+
+def critical_speeds(rows: Rows) -> dict[str, dict[str, list[float]]]:
+    """LU-SW front crossing speeds per environment: planar, 3D viscous, 3D coulomb (each from
+    its own fronts over the study's points; snake_study.fronts.analyse)."""
+    from snake_study.fronts import analyse
+
+    out: dict[str, dict[str, list[float]]] = {}
+    for label, engine, law in (("planar", "planar", "viscous"), ("3D viscous", "mujoco",
+                                                                  "viscous"),
+                               ("3D coulomb", "mujoco", "coulomb")):
+        sub = engine_rows(rows, engine, law)
+        if not sub:
+            continue
+        an = analyse(sub)
+        for env, d in an["envs"].items():
+            c = d["crossings"].get("LU-SW")
+            out.setdefault(env, {})[label] = c["speeds"] if c else []
+    return out
+
+
+def ranking_agreement(rows: Rows, law: str) -> tuple[int, int]:
+    """(agreeing, compared): the (env, alpha, omega) points where the most efficient of the
+    three gaits is the same in 3D (``law``, default h) as in the planar engine."""
+    sub = [r for r in rows if r["law"] == law and (r["gait"] == "lateral_undulation"
+                                                  or r["h"] == LIFT_HEIGHT)]
+    groups: dict[tuple, dict[str, Mapping[str, Any]]] = {}
+    for r in sub:
+        groups.setdefault((r["env"], r["alpha"], r["omega"]), {})[r["gait"]] = r
+    agree = total = 0
+    for g in groups.values():
+        if len(g) < 3:
+            continue
+        total += 1
+        best2 = max(g, key=lambda k: g[k]["efficiency_2d"])
+        best3 = max(g, key=lambda k: g[k]["efficiency_3d"])
+        agree += best2 == best3
+    return agree, total
+
+
+def _maps(rows: Rows, fig_dir: Path) -> list[str]:
+    """Per gait: omega against environment (alpha and h side by side), colour the speed ratio,
+    a black ring where both ratios lie within 10 %; one panel per friction law."""
+    from snake_study.plots import pyplot, save
+
+    plt = pyplot()
+    paths = []
+    envs = sorted({r["env"] for r in rows})
+    for gait in GAITS3:
+        fig, axes = plt.subplots(1, 2, figsize=(11, 0.45 * len(envs) + 2.2), squeeze=False)
+        for ax, law in zip(axes[0], LAWS, strict=True):
+            sub = [r for r in rows if r["gait"] == gait and r["law"] == law]
+            combos = sorted({(r["alpha"], r["h"]) for r in sub})
+            for r in sub:
+                k = combos.index((r["alpha"], r["h"]))
+                y = envs.index(r["env"]) + (k - (len(combos) - 1) / 2) * 0.8 / max(1, len(combos))
+                sc = ax.scatter(r["omega"], y, c=[r["ratio_speed"]], cmap="coolwarm",
+                                vmin=0.5, vmax=1.5, s=40, marker="s")
+                if r["holds"]:
+                    ax.scatter(r["omega"], y, facecolors="none", edgecolors="k", s=110)
+            ax.set_xscale("log")
+            ax.set_yticks(range(len(envs)), [f"({e})" for e in envs])
+            ax.set_xlabel("omega [rad/s]")
+            ax.set_title(f"{SHORT[gait]}, 3D {law}: speed ratio 3D/planar; ring: both within "
+                         f"10 %", fontsize=9)
+            if sub:
+                fig.colorbar(sc, ax=ax, label="speed 3D / planar")
+        paths.append(save(fig, fig_dir / f"validity_map_{SHORT[gait]}.png"))
+    return paths
+
+
+def _organiser_plot(rows: Rows, name: str, fig_dir: Path, threshold: float) -> str:
+    from snake_study.plots import GAIT_COLOR, pyplot, save
+
+    plt = pyplot()
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4), squeeze=False)
+    for ax, law in zip(axes[0], LAWS, strict=True):
+        for gait in GAITS3:
+            sub = [r for r in rows if r["gait"] == gait and r["law"] == law]
+            q = np.array([r[f"{name}_3d"] for r in sub])
+            dev = np.array([max(abs(r["ratio_speed"] - 1), abs(r["ratio_efficiency"] - 1))
+                            for r in sub])
+            ax.scatter(np.maximum(q, 1e-4), np.maximum(dev, 1e-4), s=14,
+                       color=GAIT_COLOR[gait], label=SHORT[gait])
+        ax.axhline(WITHIN, color="k", lw=0.8, ls="--")
+        if math.isfinite(threshold) and threshold > 0:
+            ax.axvline(threshold, color="grey", lw=0.8)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel(name.replace("_", " "))
+        ax.set_ylabel("max |3D/planar - 1| (speed, efficiency)")
+        ax.set_title(f"3D {law}", fontsize=9)
+        ax.legend(fontsize=8)
+    return save(fig, fig_dir / "validity_organiser.png")
+
+
+def _forces_plot(rows: Rows, fig_dir: Path) -> str:
+    from snake_study.plots import GAIT_COLOR, pyplot, save
+
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for gait in ("sidewinding", "sinus_lifting"):
+        sub = [r for r in rows if r["gait"] == gait and r["law"] == "viscous"]
+        ax.scatter([r["lift_accel_g_3d"] for r in sub],
+                   [r["p_rms_error_settled_3d"] for r in sub], s=14, color=GAIT_COLOR[gait],
+                   label=f"{SHORT[gait]} (outside transitions)")
+        ax.scatter([r["lift_accel_g_3d"] for r in sub], [r["p_rms_error_3d"] for r in sub],
+                   s=14, facecolors="none", edgecolors=GAIT_COLOR[gait],
+                   label=f"{SHORT[gait]} (all instants)")
+    ax.set_xscale("log")
+    ax.set_xlabel("peak lift acceleration / g")
+    ax.set_ylabel("RMS(p_3D - p_statics) / (m g)")
+    ax.legend(fontsize=8)
+    return save(fig, fig_dir / "validity_normal_forces.png")
+
+
+def _critical_plot(crit: Mapping[str, Mapping[str, list[float]]], fig_dir: Path) -> str:
+    from snake_study.plots import pyplot, save
+
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    labels = ("paper", "planar", "3D viscous", "3D coulomb")
+    envs = sorted(crit)
+    for j, label in enumerate(labels):
+        for i, env in enumerate(envs):
+            values = ([PAPER_LU_SW_CRITICAL[env]] if label == "paper" and env in
+                      PAPER_LU_SW_CRITICAL else crit[env].get(label, []))
+            ax.scatter([i + 0.18 * (j - 1.5)] * len(values), values, marker="os^v"[j],
+                       color=f"C{j}", label=label if i == 0 else None)
+    ax.set_xticks(range(len(envs)), [f"({e})" for e in envs])
+    ax.set_yscale("log")
+    ax.set_ylabel("LU-SW crossing speed [m/s]")
+    ax.legend(fontsize=8, ncol=4)
+    return save(fig, fig_dir / "validity_critical_speeds.png")
+
+
+def _fmt_speeds(values: Sequence[float]) -> str:
+    return ", ".join(f"{v:.3g}" for v in values) if values else "none"
+
+
+def write_report(rows: Rows, out_md: Path, fig_dir: Path, table: Path, quick: bool,
+                 seconds: float) -> None:
+    """docs/validity.md from the study's rows."""
+    figs = _maps(rows, fig_dir)
+    org = organisers(rows)
+    best = max(org, key=lambda k: org[k]["balanced_accuracy"])
+    figs.append(_organiser_plot(rows, best, fig_dir, org[best]["threshold"]))
+    figs.append(_forces_plot(rows, fig_dir))
+    crit = critical_speeds(rows)
+    figs.append(_critical_plot(crit, fig_dir))
+    rel = [Path(f).relative_to(out_md.parent) if Path(f).is_relative_to(out_md.parent) else f
+           for f in figs]
+    lines = ["# Where the planar quasi-static model holds: the 3D counterpart on MuJoCo", "",
+             f"Generated by `make validity{' QUICK=1' if quick else ''}` in {seconds:.0f} s "
+             f"(MuJoCo {mujoco.__version__}); the rows are in `{table}`. The 3D model and its "
+             "defaults are in docs/model.md (the 3D section): time step "
+             f"{DT * 1e3:g} ms, contact time constant {TIMECONST * 1e3:g} ms, lift height "
+             f"{LIFT_HEIGHT * 1e3:g} mm (varied here), transition {TRANSITION:g} s, Coulomb "
+             f"coefficients (mu_x, mu_y) = (c_xo, c_yo) x {MU_REF_SPEED:g} m/s. Nothing of the "
+             "3D model was tuned toward the planar one or the paper.", "",
+             "## The grid", ""]
+    g = QUICK if quick else FULL
+    lines += [f"- gaits: {', '.join(SHORT[x] for x in GAITS3)}; environments: "
+              f"{', '.join(f'({e})' for e in g.envs)}",
+              f"- omega: {', '.join(f'{w:g}' for w in g.omegas)} rad/s (log-spaced); alpha: "
+              f"{', '.join(f'{a:g}' for a in g.alphas)} rad; {g.periods:g} periods",
+              "- lift height h (SW, SL, viscous law): "
+              f"{', '.join(f'{h * 1e3:g}' for h in g.heights)} mm; the Coulomb law at the "
+              "default h", "",
+              f"{len(rows)} 3D points, each against the planar engine at the same (gait, "
+              "environment, omega, alpha).", "", "## Where the planar figures hold", "",
+              "A point holds when both the speed and the efficiency of the planar engine lie "
+              f"within {WITHIN:.0%} of the 3D model's.", "",
+              "| gait | law | points | hold | median speed ratio | median efficiency ratio |",
+              "|---|---|---|---|---|---|"]
+    for gait in GAITS3:
+        for law in LAWS:
+            sub = [r for r in rows if r["gait"] == gait and r["law"] == law]
+            if not sub:
+                continue
+            lines.append(f"| {SHORT[gait]} | {law} | {len(sub)} | "
+                         f"{sum(r['holds'] for r in sub)} | "
+                         f"{np.nanmedian([r['ratio_speed'] for r in sub]):.3f} | "
+                         f"{np.nanmedian([r['ratio_efficiency'] for r in sub]):.3f} |")
+    lines += ["", *[f"![{Path(f).stem}]({f})" for f in rel[:3]], "",
+              "## The quantity that organises the map", "",
+              "Each candidate q is tried as a classifier: q <= q* where the planar figures "
+              "hold. Balanced accuracy (the mean of the two classes' hit rates; 0.5 is a coin):",
+              "", "| candidate | what it is | balanced accuracy | threshold q* |",
+              "|---|---|---|---|"]
+    what = {"lift_accel_g": "peak vertical acceleration of the lift reference / g",
+            "h_omega2_g": "h omega^2 / g", "froude": "omega^2 (2 l) / g",
+            "inertia_friction": "omega m / c_y,i = omega / (c_yo g)"}
+    for name, d in sorted(org.items(), key=lambda kv: -kv[1]["balanced_accuracy"]):
+        lines.append(f"| `{name}` | {what[name]} | {d['balanced_accuracy']:.2f} | "
+                     f"{d['threshold']:.3g} |")
+    lines += ["", f"![organiser]({rel[3]})", "",
+              "## Normal forces against the statics", "",
+              "RMS over links and instants of p_3D - p_statics (the planar equilibrium of the "
+              "reference shape and mask), in m g; 'outside transitions' leaves out the instants "
+              "when an end point rises or descends.", "", f"![normal forces]({rel[4]})", "",
+              "## Critical speeds (LU-SW front crossings)", "",
+              "From the fronts of each engine over this grid's points (snake_study.fronts), so "
+              "only as fine as the grid; the paper's values are sec V.D.1's.", "",
+              "| env | paper | planar | 3D viscous | 3D coulomb |", "|---|---|---|---|---|"]
+    for env in sorted(crit):
+        paper = PAPER_LU_SW_CRITICAL.get(env)
+        lines.append(f"| ({env}) | {paper if paper else '-'} | "
+                     f"{_fmt_speeds(crit[env].get('planar', []))} | "
+                     f"{_fmt_speeds(crit[env].get('3D viscous', []))} | "
+                     f"{_fmt_speeds(crit[env].get('3D coulomb', []))} |")
+    lines += ["", f"![critical speeds]({rel[5]})", "", "## Gait ranking", ""]
+    for law in LAWS:
+        agree, total = ranking_agreement(rows, law)
+        if total:
+            lines.append(f"- 3D {law}: the most efficient gait is the planar engine's at "
+                         f"{agree} of {total} (environment, alpha, omega) points.")
+    lines += ["", "## What this shows and what it cannot", "", *SHOWS, ""]
+    out_md.parent.mkdir(parents=True, exist_ok=True)
+    out_md.write_text("\n".join(lines), encoding="utf-8")
+
+
+SHOWS = [
+    "- Lateral undulation under the viscous law is the limit where both models must agree "
+    "(every link grounded, p = m g): its ratios measure the 3D model's own discretisation "
+    "and servo error (docs/model.md: below 1 % at the default step).",
+    "- For the lifting gaits the ratios carry what the planar model leaves out: the lift's "
+    "dynamics (normal forces far from the statics during and after a transition, the pitch "
+    "servos' mechanical work, which joins E_pitch in 3D), links that slope instead of being "
+    "lifted by an infinitesimal height, and the floor's compliance choosing among the "
+    "statically indeterminate load distributions where the planar model takes the "
+    "minimum-norm one.",
+    "- The Coulomb rows compare two different friction laws, not two models of one: their "
+    "ratios depend on the chosen coefficients (c_o times a reference slip speed), so they "
+    "show whether the ranking and the critical speeds survive a change of law, not whether "
+    "the viscous figures are right.",
+    "- It cannot say which model is closer to a real robot: no measurement enters. Servo "
+    "stiffness, lift height and transition time are assumptions of the 3D model (documented "
+    "defaults, h varied here); the grid is coarse (a few omega per decade), so the critical "
+    "speeds are located only to within a grid step, and low omega (below 0.5 rad/s) is left "
+    "out because the 3D runs cost 1/omega.",
+]
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="validity", description=__doc__)
+    p.add_argument("--quick", action="store_true", help="the small grid (under 2 minutes)")
+    p.add_argument("--out", default="docs/validity.md", help="the markdown report")
+    p.add_argument("--figures", default="docs/figures", help="folder of the figures")
+    p.add_argument("--table", default="runs/validity/validity.csv", help="the rows (CSV)")
+    p.add_argument("--workers", type=int, default=2, help="processes (2)")
+    a = p.parse_args(argv)
+    if not 1 <= a.workers <= 64:
+        sys.stderr.write(f"validity: error: --workers must be in [1, 64]; got {a.workers}\n")
+        return 2
+    start = time.monotonic()
+    grid = QUICK if a.quick else FULL
+    rows = run_study(grid.points(), a.workers)
+    write_table(rows, Path(a.table))
+    write_report(rows, Path(a.out), Path(a.figures), Path(a.table), a.quick,
+                 time.monotonic() - start)
+    print(f"validity: {len(rows)} points in {time.monotonic() - start:.0f} s; wrote {a.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
