@@ -20,6 +20,7 @@ from snake_model.engine.case import Case
 from snake_model.gait.serpenoid import serpenoid
 from snake_model.physics.dynamics import base_velocity_at_rest
 from snake_model.physics.environments import viscous_coefficients
+from snake_model.spec import gait_period
 
 from snake_mujoco.drive import (
     CONTROL_DT,
@@ -42,6 +43,11 @@ from snake_mujoco.model import (
 
 P_SOURCES: tuple[str, ...] = ("previous", "second_pass")
 SETTLE = 0.05  # [s] the pose is held at rest on the floor this long before t = 0
+# steps per gait period at least: MuJoCo's semi-implicit Euler step lets the horizontal
+# momentum drift by O(dt omega^2) (frictionless lateral undulation at omega 20: 0.046 m/s at
+# 1 ms, halving with dt), so above omega = 2 pi / (1024 dt) = 6.1 rad/s the step shrinks with
+# the period and the drift stays the check case's share of the speed
+STEPS_PER_PERIOD = 1024
 MAX_STEPS_3D = 2_000_000  # MuJoCo steps one run may take (about 2 minutes)
 
 
@@ -152,7 +158,8 @@ def run(case: Case, opts: Options3D | None = None) -> Run:
     data = mujoco.MjData(model)
     idx = indices(model, robot.n)
     plan = PitchPlan.of(case, opts.lift)
-    steps = max(1, math.ceil(case.t_end / mopts.dt - 1e-9))
+    h = min(mopts.dt, gait_period(case.omega) / STEPS_PER_PERIOD)  # the longest step
+    steps = max(1, math.ceil(case.t_end / h - 1e-9))
     if steps > MAX_STEPS_3D:
         raise ValueError(f"this case needs {steps:,} MuJoCo steps, more than {MAX_STEPS_3D:,} "
                          "(a larger dt, fewer periods or a larger omega)")

@@ -22,7 +22,7 @@ from snake_model.physics.robot import Robot
 LAWS: tuple[str, ...] = ("viscous", "coulomb", "none")
 
 RADIUS = 0.01  # [m] capsule radius: a 2 cm thick body, about a third of the 6.25 cm link
-DT = 1e-3  # [s] MuJoCo time step (converged: test_engine.py::test_dt_convergence)
+DT = 1e-3  # [s] MuJoCo's longest time step (engine.STEPS_PER_PERIOD may shorten it)
 TIMECONST = 2e-3  # [s] contact time constant (solref[0]); MuJoCo's floor is 2 dt
 SERVO_HZ = 50.0  # servo bandwidth [Hz] on each joint (servo_gains; critically damped)
 MU_REF_SPEED = 1.0  # [m/s] coulomb: mu = c_o v_ref, the Coulomb law equal to eq sec V at v_ref

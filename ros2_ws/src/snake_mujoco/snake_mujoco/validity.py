@@ -30,13 +30,14 @@ GAITS3 = ("lateral_undulation", "sidewinding", "sinus_lifting")
 
 @dataclass(frozen=True)
 class Grid:
-    """The points of one study: every combination, h only for the lifting gaits, and the
-    coulomb law at the default h only."""
+    """The points of one study: every combination at the default lift height; the other
+    heights for the lifting gaits under the viscous law in ``height_envs`` only."""
 
     envs: tuple[str, ...]
     omegas: tuple[float, ...]
     alphas: tuple[float, ...]
     heights: tuple[float, ...]
+    height_envs: tuple[str, ...] = ()
     laws: tuple[str, ...] = ("viscous", "coulomb")
     periods: float = 2.1
 
@@ -44,9 +45,9 @@ class Grid:
         out = []
         for law in self.laws:
             for gait in GAITS3:
-                hs = self.heights if gait != "lateral_undulation" and law == "viscous" \
-                    else (LIFT_HEIGHT,)
                 for env in self.envs:
+                    hs = (self.heights if gait != "lateral_undulation" and law == "viscous"
+                          and env in self.height_envs else (LIFT_HEIGHT,))
                     for alpha in self.alphas:
                         for h in hs:
                             for omega in self.omegas:
@@ -56,9 +57,10 @@ class Grid:
         return out
 
 
-FULL = Grid(envs=tuple(ENVIRONMENTS), omegas=tuple(np.geomspace(0.5, 20.0, 5).round(4)),
-            alphas=(0.5, 1.0), heights=(0.0025, 0.005, 0.01))
-QUICK = Grid(envs=("a", "f"), omegas=(1.0, 3.1623, 10.0), alphas=(0.5, 1.0),
+# a 3D run costs about t_end / dt = 2.1 periods 2 pi / (omega dt) steps: omega from 1 rad/s
+FULL = Grid(envs=tuple(ENVIRONMENTS), omegas=tuple(np.geomspace(1.0, 30.0, 5).round(4)),
+            alphas=(0.5, 1.0), heights=(0.0025, 0.005, 0.01), height_envs=("b", "f"))
+QUICK = Grid(envs=("a", "f"), omegas=(2.0, 6.3246, 20.0), alphas=(1.0,),
              heights=(LIFT_HEIGHT,))
 
 
@@ -98,6 +100,24 @@ def point_3d(p: Mapping[str, Any]) -> dict[str, Any]:
     return {**{k: s[k] for k in keys}, **candidates(p, case)}
 
 
+def drift_point(omega: float, alpha: float, periods: float) -> float:
+    """The 3D model's numerical floor at (omega, alpha): the CM speed of frictionless lateral
+    undulation, zero in exact arithmetic (no horizontal external force), O(dt omega^2) with
+    MuJoCo's semi-implicit Euler step (engine.STEPS_PER_PERIOD)."""
+    from snake_mujoco.engine import run
+
+    case = Case("lateral_undulation", alpha, omega, 0.0, 0.0, periods=periods)
+    rec = run(case, _frictionless())
+    return float(np.linalg.norm(rec.cm[-1] - rec.cm[0]) / case.t_end)
+
+
+def _frictionless() -> Any:
+    from dataclasses import replace
+
+    opts = options_from()
+    return replace(opts, model=replace(opts.model, law="none"))
+
+
 def _planar_key(p: Mapping[str, Any]) -> tuple:
     return (p["gait"], p["env"], p["alpha"], p["omega"], p["periods"])
 
@@ -110,19 +130,25 @@ def run_study(points: Sequence[Mapping[str, Any]], workers: int | None = None
     todo = sorted(points, key=lambda p: p["omega"])  # the long (slow omega) runs first
     with cf.ProcessPoolExecutor(max_workers=workers or min(2, os.cpu_count() or 1)) as pool:
         planar_jobs = {k: pool.submit(planar_point, p) for k, p in planar_points.items()}
+        drift_keys = {(p["omega"], p["alpha"], p["periods"]) for p in points}
+        drift_jobs = {k: pool.submit(drift_point, *k) for k in drift_keys}
         jobs = [pool.submit(point_3d, p) for p in todo]
         planar = {k: f.result() for k, f in planar_jobs.items()}
+        drift = {k: f.result() for k, f in drift_jobs.items()}
         rows = []
         for p, job in zip(todo, jobs, strict=True):
             d3, d2 = job.result(), planar[_planar_key(p)]
             rows.append({**p, **{f"{k}_3d": v for k, v in d3.items()},
                          **{f"{k}_2d": v for k, v in d2.items()},
+                         "drift_speed": drift[(p["omega"], p["alpha"], p["periods"])],
                          "ratio_speed": d3["speed"] / d2["speed"] if d2["speed"] > 0 else math.nan,
                          "ratio_efficiency": (d3["efficiency"] / d2["efficiency"]
                                               if d2["efficiency"] > 0 else math.nan)})
     for r in rows:
         r["holds"] = bool(abs(r["ratio_speed"] - 1) <= WITHIN
                           and abs(r["ratio_efficiency"] - 1) <= WITHIN)
+        # resolved: the 3D model's numerical floor is under half the 10 % band of its speed
+        r["resolved"] = bool(r["drift_speed"] <= 0.5 * WITHIN * r["speed_3d"])
     return rows
 
 
@@ -130,9 +156,9 @@ def organisers(rows: Iterable[Mapping[str, Any]], names: Sequence[str] | None = 
                ) -> dict[str, dict[str, float]]:
     """For each candidate quantity q: the threshold q* and the share of points that
     'q <= q* exactly where the planar figures hold within 10 %' classifies right (balanced
-    accuracy, the mean of the hit rates of both classes)."""
-    rows = [r for r in rows if math.isfinite(r["ratio_speed"]) and math.isfinite(
-        r["ratio_efficiency"])]
+    accuracy, the mean of the hit rates of both classes), over the resolved points."""
+    rows = [r for r in rows if r["resolved"] and math.isfinite(r["ratio_speed"])
+            and math.isfinite(r["ratio_efficiency"])]
     names = names or ("lift_accel_g", "h_omega2_g", "froude", "inertia_friction")
     out = {}
     holds = np.array([r["holds"] for r in rows])

@@ -88,6 +88,9 @@ def _maps(rows: Rows, fig_dir: Path) -> list[str]:
             for r in sub:
                 k = combos.index((r["alpha"], r["h"]))
                 y = envs.index(r["env"]) + (k - (len(combos) - 1) / 2) * 0.8 / max(1, len(combos))
+                if not r["resolved"]:  # the 3D model's numerical floor is too high here
+                    ax.scatter(r["omega"], y, color="0.6", marker="x", s=30)
+                    continue
                 sc = ax.scatter(r["omega"], y, c=[r["ratio_speed"]], cmap="coolwarm",
                                 vmin=0.5, vmax=1.5, s=40, marker="s")
                 if r["holds"]:
@@ -96,8 +99,8 @@ def _maps(rows: Rows, fig_dir: Path) -> list[str]:
             ax.set_yticks(range(len(envs)), [f"({e})" for e in envs])
             ax.set_xlabel("omega [rad/s]")
             ax.set_title(f"{SHORT[gait]}, 3D {law}: speed ratio 3D/planar; ring: both within "
-                         f"10 %", fontsize=9)
-            if sub:
+                         f"10 %; grey x: unresolved", fontsize=9)
+            if any(r["resolved"] for r in sub):
                 fig.colorbar(sc, ax=ax, label="speed 3D / planar")
         paths.append(save(fig, fig_dir / f"validity_map_{SHORT[gait]}.png"))
     return paths
@@ -110,7 +113,7 @@ def _organiser_plot(rows: Rows, name: str, fig_dir: Path, threshold: float) -> s
     fig, axes = plt.subplots(1, 2, figsize=(11, 4), squeeze=False)
     for ax, law in zip(axes[0], LAWS, strict=True):
         for gait in GAITS3:
-            sub = [r for r in rows if r["gait"] == gait and r["law"] == law]
+            sub = [r for r in rows if r["gait"] == gait and r["law"] == law and r["resolved"]]
             q = np.array([r[f"{name}_3d"] for r in sub])
             dev = np.array([max(abs(r["ratio_speed"] - 1), abs(r["ratio_efficiency"] - 1))
                             for r in sub])
@@ -198,21 +201,30 @@ def write_report(rows: Rows, out_md: Path, fig_dir: Path, table: Path, quick: bo
               f"{', '.join(f'({e})' for e in g.envs)}",
               f"- omega: {', '.join(f'{w:g}' for w in g.omegas)} rad/s (log-spaced); alpha: "
               f"{', '.join(f'{a:g}' for a in g.alphas)} rad; {g.periods:g} periods",
-              "- lift height h (SW, SL, viscous law): "
-              f"{', '.join(f'{h * 1e3:g}' for h in g.heights)} mm; the Coulomb law at the "
-              "default h", "",
+              f"- lift height h: {LIFT_HEIGHT * 1e3:g} mm everywhere; also "
+              f"{', '.join(f'{h * 1e3:g}' for h in g.heights if h != LIFT_HEIGHT) or 'none'} mm "
+              f"for SW and SL under the viscous law in "
+              f"{', '.join(f'({e})' for e in g.height_envs) or 'no environment'}", "",
               f"{len(rows)} 3D points, each against the planar engine at the same (gait, "
               "environment, omega, alpha).", "", "## Where the planar figures hold", "",
               "A point holds when both the speed and the efficiency of the planar engine lie "
-              f"within {WITHIN:.0%} of the 3D model's.", "",
-              "| gait | law | points | hold | median speed ratio | median efficiency ratio |",
-              "|---|---|---|---|---|---|"]
+              f"within {WITHIN:.0%} of the 3D model's. A point is resolved when the 3D model's "
+              "numerical floor there, the CM speed of frictionless lateral undulation at the "
+              "same omega and alpha (zero in exact arithmetic; MuJoCo's semi-implicit Euler step "
+              "lets the horizontal momentum drift by O(dt omega^2)), is under half of that band "
+              "of the 3D speed; unresolved points (slippery environments at high omega, where "
+              "the net motion is small) are left out of the counts below and of the organiser "
+              "search.", "",
+              "| gait | law | points | resolved | hold | median speed ratio | "
+              "median efficiency ratio |",
+              "|---|---|---|---|---|---|---|"]
     for gait in GAITS3:
         for law in LAWS:
-            sub = [r for r in rows if r["gait"] == gait and r["law"] == law]
+            every = [r for r in rows if r["gait"] == gait and r["law"] == law]
+            sub = [r for r in every if r["resolved"]]
             if not sub:
                 continue
-            lines.append(f"| {SHORT[gait]} | {law} | {len(sub)} | "
+            lines.append(f"| {SHORT[gait]} | {law} | {len(every)} | {len(sub)} | "
                          f"{sum(r['holds'] for r in sub)} | "
                          f"{np.nanmedian([r['ratio_speed'] for r in sub]):.3f} | "
                          f"{np.nanmedian([r['ratio_efficiency'] for r in sub]):.3f} |")
@@ -271,8 +283,9 @@ SHOWS = [
     "- It cannot say which model is closer to a real robot: no measurement enters. Servo "
     "stiffness, lift height and transition time are assumptions of the 3D model (documented "
     "defaults, h varied here); the grid is coarse (a few omega per decade), so the critical "
-    "speeds are located only to within a grid step, and low omega (below 0.5 rad/s) is left "
-    "out because the 3D runs cost 1/omega.",
+    "speeds are located only to within a grid step, and omega below 1 rad/s is left out "
+    "because a 3D run costs 1/omega (so are the paper's LU-SW critical speeds of (a), (c), "
+    "(e), (g), 6.5e-3 to 5e-2 m/s, which lie below the speeds this grid reaches).",
 ]
 
 
