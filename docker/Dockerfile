@@ -22,11 +22,14 @@ RUN apt-get update \
       ros-jazzy-rmw-fastrtps-cpp ros-jazzy-rosbag2-storage-mcap \
  && rm -rf /var/lib/apt/lists/*
 
-# The rest from PyPI, keeping apt's numpy (the constraint stops pip from upgrading it).
+# The rest from PyPI, keeping apt's numpy (the constraint stops pip from upgrading it). MuJoCo
+# (snake_mujoco, the 3D counterpart) has cp312 manylinux wheels and runs headless.
 RUN python3 -c 'import numpy; print(f"numpy=={numpy.__version__}")' > /tmp/constraints.txt \
  && pip3 install --break-system-packages -c /tmp/constraints.txt \
       numpy scipy matplotlib 'Cython==3.3.2' 'osqp==1.1.3' 'rosbags==0.11.9' \
       'pytest-timeout==2.4.0' 'ruff==0.17.7' \
+      'mujoco==4.0.0' 'mujoco-core==4.0.0' 'mujoco-studio==4.0.0' 'glfw==2.11.1' \
+      'PyOpenGL==4.0.0' 'websockets==17.4' \
  && rm /tmp/constraints.txt
 
 WORKDIR /opt/snake
