@@ -64,10 +64,12 @@ def yaw_references(case: Case, times: np.ndarray, control_dt: float = CONTROL_DT
 
 def mask_pieces(case: Case) -> tuple[np.ndarray, np.ndarray]:
     """The breakpoints (P+1,) of the planar engine and the mask (P, n) of each piece, read as
-    the engine reads it (at INTERIOR of the piece)."""
+    the engine reads it (at INTERIOR of the piece). A mask with fewer than 3 grounded links
+    cannot stand: as in the planar engine, its lifted links drop (every link grounded)."""
     bp = case.breakpoints()
     masks = np.array([case.mask(a + INTERIOR * (b - a)) for a, b in zip(bp[:-1], bp[1:],
                                                                           strict=True)])
+    masks[masks.sum(axis=1) < 3] = True
     return bp, masks
 
 

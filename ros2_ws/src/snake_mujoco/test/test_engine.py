@@ -83,3 +83,16 @@ def test_bad_options_name_the_parameter() -> None:
         ModelOptions(law="dry")
     with pytest.raises(ValueError, match="dt"):
         ModelOptions(dt=0.5)
+
+
+def test_a_lifting_pattern_runs_in_3d() -> None:
+    """Any member of lifting_patterns drives the pitch joints (PatternCase's mask and
+    switches): its lifted links leave the floor, its grounded ones carry the weight."""
+    from snake_model.gait.lifting_patterns import PatternCase
+
+    case = PatternCase("sinus_lifting", 1.0, 2.0, 0.1, 0.5, periods=0.5, k_phi=0.92,
+                       phase=0.5)
+    s = simulate(case).summary()
+    assert s["status"] == "ok" and s["distance"] > 0
+    assert s["clearance_mean"] > 0.0 and s["lifted_touching"] < 0.2
+    assert s["E_pitch"] > 0
