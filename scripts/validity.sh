@@ -2,7 +2,7 @@
 # The validity study of the 3D counterpart (issue 16): the gaits through the planar engine and
 # the MuJoCo model over a grid of omega, alpha, lift height and friction law, into
 # docs/validity.md with its figures (snake_mujoco.validity_report).
-#   make validity            the full grid (800 3D points; minutes on 2 cores) -> docs/validity.md
+#   make validity            the full grid (280 3D points; minutes on 2 cores) -> docs/validity.md
 #   make validity QUICK=1    a small grid (36 points) -> runs/validity-quick/validity.md
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"

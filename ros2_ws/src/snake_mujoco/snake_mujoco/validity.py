@@ -59,7 +59,7 @@ class Grid:
 
 # a 3D run costs about t_end / dt = 2.1 periods 2 pi / (omega dt) steps: omega from 1 rad/s
 FULL = Grid(envs=tuple(ENVIRONMENTS), omegas=tuple(np.geomspace(1.0, 30.0, 5).round(4)),
-            alphas=(0.5, 1.0), heights=(0.0025, 0.005, 0.01), height_envs=("b", "f"))
+            alphas=(1.0,), heights=(0.0025, 0.005, 0.01), height_envs=("b", "f"))
 QUICK = Grid(envs=("a", "f"), omegas=(2.0, 6.3246, 20.0), alphas=(1.0,),
              heights=(LIFT_HEIGHT,))
 
