@@ -88,7 +88,7 @@ def test_bad_options_name_the_parameter() -> None:
 def test_a_lifting_pattern_runs_in_3d() -> None:
     """Any member of lifting_patterns drives the pitch joints (PatternCase's mask and
     switches): its lifted links leave the floor, its grounded ones carry the weight."""
-    from snake_model.gait.lifting_patterns import PatternCase
+    from snake_model.engine.case import PatternCase
 
     case = PatternCase("sinus_lifting", 1.0, 2.0, 0.1, 0.5, periods=0.5, k_phi=0.92,
                        phase=0.5)
