@@ -1,17 +1,8 @@
-from pathlib import Path
-
 from Cython.Build import cythonize
 from setuptools import Extension, find_packages, setup
 
 package_name = 'snake_model'
-HERE = Path(__file__).resolve().parent
 
-
-def _share(subdir, patterns):
-    """(share/<pkg>/<subdir>, files) for the files matching patterns, globbed at build time."""
-    found = {p for pat in patterns for p in HERE.glob(f'{subdir}/{pat}') if p.is_file()}
-    files = sorted(str(p.relative_to(HERE)) for p in found)
-    return [(f'share/{package_name}/{subdir}', files)] if files else []
 
 # The physics kernels, compiled ahead of time (Cython pure-Python mode: each .py also runs as
 # plain Python, for debugging, when the source folder comes first on sys.path).
@@ -31,8 +22,6 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
-        *_share('launch', ['*.launch.py', '*.launch.xml', '*.launch.yaml']),
-        *_share('config', ['*.yaml', '*.yml', '*.json', '*.toml']),
     ],
     install_requires=['setuptools'],
     zip_safe=False,
@@ -43,8 +32,4 @@ setup(
         'grounding rules, energy, the study definitions and the offline engine.'),
     license='Apache-2.0',
     extras_require={'test': ['pytest']},
-    entry_points={
-        'console_scripts': [
-        ],
-    },
 )
