@@ -86,6 +86,7 @@ class Run:
     lift_windows: int | None = None
     c_xo: float | None = None
     c_yo: float | None = None
+    friction: str = "viscous"  # the friction law (bags from before it was recorded: viscous)
     l: float = DEFAULT_HALF_LINK  # half link length [m]
     counts: dict[str, int] = field(default_factory=dict)  # messages per topic
     storage: str = ""
@@ -291,6 +292,15 @@ def _config(out: dict[str, list[Any]], settings: dict[str, Any]
             l if l is not None and l > 0 else DEFAULT_HALF_LINK)
 
 
+def _law(out: dict[str, list[Any]], settings: dict[str, Any]) -> str:
+    """The friction law: the run settings', else the one echoed in the recorded NormalForces,
+    else (bags from before either carried it) the paper's viscous law."""
+    law = settings.get("friction")
+    for m in out["normal_forces"][:1]:
+        law = law or getattr(m, "friction", None)
+    return str(law) if law else "viscous"
+
+
 def read_run(bag_path: str | os.PathLike[str]) -> Run:
     """Read a snake run's bag into a :class:`Run` (raises BagError naming the path)."""
     bag = resolve_bag(bag_path)
@@ -327,7 +337,8 @@ def read_run(bag_path: str | os.PathLike[str]) -> Run:
         theta_1=_interp(t, bt, byaw), cm=cm, masks=_masks(out, t, n), cm_t=ct, cm_xy=cxy,
         energy=_energy(_sorted(out["energy"]), nj), gait=gait, params=params,
         lift_phase=lift[0], lift_windows=lift[1],
-        c_xo=c_xo, c_yo=c_yo, l=l, counts=counts, storage=storage, settings=settings,
+        c_xo=c_xo, c_yo=c_yo, friction=_law(out, settings), l=l, counts=counts,
+        storage=storage, settings=settings,
         faults=_faults(out["status"]))
 
 

@@ -69,7 +69,7 @@ def run_figures(run: Run) -> dict[str, Any]:
         "alpha": run.params.get("alpha", nan), "omega": run.params.get("omega", nan),
         "T": run.params.get("t_shape", nan), "k_phi": run.params.get("k_phi", nan),
         **_pattern(run),
-        "links": run.n, "c_xo": run.c_xo, "c_yo": run.c_yo,
+        "links": run.n, "c_xo": run.c_xo, "c_yo": run.c_yo, "friction": run.friction,
         "t_end": t_end, "duration": duration, "distance": distance,
         "speed": distance / duration if duration > 0 else nan,
         "efficiency": energy_efficiency(distance, e_total) if math.isfinite(e_total) else nan,

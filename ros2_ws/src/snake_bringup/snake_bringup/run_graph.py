@@ -127,6 +127,12 @@ def main(argv: list[str] | None = None) -> int:
                     help='friction preset (default f unless --c-xo/--c-yo)')
     ap.add_argument('--c-xo', type=float, default=None)
     ap.add_argument('--c-yo', type=float, default=None)
+    ap.add_argument('--friction', choices=('viscous', 'coulomb'), default='viscous',
+                    help='friction law: viscous (the paper\'s) or coulomb (c_xo, c_yo read as '
+                    'friction coefficients)')
+    ap.add_argument('--slip-speed', type=float, default=None,
+                    help='coulomb: the regularisation\'s slip speed [m/s] (the simulator\'s '
+                    'default)')
     ap.add_argument('--T', type=float, default=2.0)
     ap.add_argument('--k-phi', type=float, default=0.0,
                     help='grounding threshold factor in (0, 1]; <= 0: the gait\'s (default)')
@@ -161,7 +167,8 @@ def main(argv: list[str] | None = None) -> int:
                       periods=a.periods, control_period=a.control_period, mode=a.mode,
                       run_dir=a.run_dir, domain_id=a.domain_id, storage=a.storage,
                       timeout=a.timeout, k_phi=a.k_phi, lift_phase=a.lift_phase,
-                      lift_windows=a.lift_windows)
+                      lift_windows=a.lift_windows, friction=a.friction,
+                      slip_speed=a.slip_speed)
     except ParameterError as exc:
         sys.stderr.write(f'launcher: error: {_flag(str(exc))}\n')
         return 2

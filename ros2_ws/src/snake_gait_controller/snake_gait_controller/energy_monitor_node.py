@@ -81,7 +81,7 @@ class EnergyMonitorNode(Node):
 
     def on_forces(self, data: bytes) -> None:
         m = deserialize_message(data, NormalForces)
-        self.run.on_normal_forces(m.fallback, m.c_xo, m.c_yo)
+        self.run.on_normal_forces(m.fallback, m.c_xo, m.c_yo, m.friction)
 
     def on_cm(self, data: bytes) -> None:
         m = deserialize_message(data, Odometry)

@@ -88,7 +88,7 @@ class RunMonitor:
         self.t_end: float | None = duration if duration > 0 else None
         self.energy = EnergyAccumulator(links - 1)
         self.segments: list[GaitSegment] = []
-        self.friction: tuple[float, float] | None = None
+        self.friction: tuple[float, float, str] | None = None  # c_xo, c_yo, law
         self.fallback_steps = 0
         self.cm: dict[int, tuple[float, float]] = {}
         self.cm_start: tuple[float, float] | None = None
@@ -119,9 +119,10 @@ class RunMonitor:
         if self.t_end is None and self.periods > 0:
             self.t_end = run_time(self.periods, seg.omega)
 
-    def on_normal_forces(self, fallback: bool, c_xo: float, c_yo: float) -> None:
+    def on_normal_forces(self, fallback: bool, c_xo: float, c_yo: float,
+                         friction: str = 'viscous') -> None:
         if self.friction is None:
-            self.friction = (c_xo, c_yo)
+            self.friction = (c_xo, c_yo, friction or 'viscous')
         self.fallback_steps += bool(fallback)
 
     def on_cm(self, stamp_ns: int, x: float, y: float) -> None:
@@ -182,9 +183,9 @@ class RunMonitor:
                 if first else {})
         if len(self.segments) > 1:  # run-time changes, each from its step on
             info['changes'] = [s.record() for s in self.segments[1:]]
-        c_xo, c_yo = self.friction or (None, None)
+        c_xo, c_yo, law = self.friction or (None, None, None)
         return {
-            **info, 'c_xo': c_xo, 'c_yo': c_yo,
+            **info, 'c_xo': c_xo, 'c_yo': c_yo, 'friction': law,
             'links': self.links, 'complete': complete, 'finite': finite,
             't_end': self.energy.t, **cols,
             'cm_start': list(self.cm_start) if self.cm_start else None,
@@ -197,6 +198,6 @@ class RunMonitor:
         """The run settings a bag carries (recorder.BagRecorder.set_settings)."""
         s = self.summary(complete)
         keep = ('gait', 'alpha', 'omega', 'T', 'k_phi', 'lift_phase', 'lift_windows', 'pattern',
-                'c_xo', 'c_yo', 'changes', 'links')
+                'c_xo', 'c_yo', 'friction', 'changes', 'links')
         return {**{k: s[k] for k in keep if k in s}, 'complete': complete,
                 'energy_reading': self.reading, **params}

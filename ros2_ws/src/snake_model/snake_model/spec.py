@@ -36,6 +36,11 @@ RANGES: dict[str, tuple[float, float]] = {
 # machine, so at most 10 to 25 minutes. The slowest case of the paper's study (omega = 0.01
 # rad/s in environment (h)) is bounded by 1.04e5 (snake_model.engine.case.Case.max_steps).
 MAX_STEPS = 500_000
+# The same under regularised Coulomb friction, whose step is bound by the slip speed (the
+# stiffness mu p / epsilon, friction.friction_rate): the compiled engine takes about 50 us a
+# step of a 16-link robot, so at most about 5 minutes; the bound takes every link's normal
+# force as the whole weight, 16 times the all-grounded one.
+MAX_STEPS_COULOMB = 5_000_000
 # A bound on the mask pieces per gait period: each link's criteria are at most three
 # comparisons of sinusoids of the phase, each with at most two roots per period.
 PIECES_PER_PERIOD_PER_LINK = 6

@@ -36,7 +36,8 @@ class SimulatorNode(Node):
         super().__init__('simulator')
         self.values = v = declare_parameters(self, simulator_params())
         self.robot = Robot(n=v['links'], m=v['mass'], l=v['half_length'])
-        self.physics = Physics(self.robot, 0.0, 0.0, v['k_p'], v['k_d'], v['integration_step'])
+        self.physics = Physics(self.robot, 0.0, 0.0, v['k_p'], v['k_d'], v['integration_step'],
+                               v['friction'], v['slip_speed'])
         self._apply_env()
         self.events_executor_safe = True  # wall timers only
         self.out = StatePublisher(self, self.physics)
@@ -56,7 +57,8 @@ class SimulatorNode(Node):
         self.add_post_set_parameters_callback(self._on_params_set)
         self.sim.status('ok', 'waiting for the first yaw targets')
         self.get_logger().info(
-            f"simulator n={self.robot.n} c_xo={self.physics.c_xo} c_yo={self.physics.c_yo} "
+            f"simulator n={self.robot.n} friction={v['friction']} c_xo={self.physics.c_xo} "
+            f"c_yo={self.physics.c_yo} "
             f"mode={v['mode']} k_p={v['k_p']} k_d={v['k_d']} h={v['integration_step']}")
 
     @property

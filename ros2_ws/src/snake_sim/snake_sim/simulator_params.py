@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from snake_model.physics.environments import ENVIRONMENTS
+from snake_model.physics.friction import DEFAULT_LAW, LAWS, SLIP_SPEED, SLIP_SPEED_RANGE
 from snake_ros_common.parameters import Param, counts_param, robot_params
 
 
@@ -11,8 +12,15 @@ def simulator_params() -> list[Param]:
         *robot_params(),
         Param('env', '', "friction preset a..h ('' : use c_xo, c_yo)",
               choices=('', *ENVIRONMENTS)),
-        Param('c_xo', 0.1, 'tangential viscous friction coefficient [s/m]', 0.0, 100.0),
-        Param('c_yo', 0.5, 'normal viscous friction coefficient [s/m]', 0.0, 100.0),
+        Param('friction', DEFAULT_LAW, 'friction law: viscous (the paper\'s; c_xo, c_yo in '
+              's/m) or coulomb (c_xo, c_yo are friction coefficients)', choices=tuple(LAWS),
+              read_only=True),
+        Param('slip_speed', SLIP_SPEED, "coulomb: the regularisation's slip speed epsilon "
+              '[m/s]', *SLIP_SPEED_RANGE, read_only=True),
+        Param('c_xo', 0.1, 'tangential friction coefficient (viscous [s/m], coulomb mu_x)',
+              0.0, 100.0),
+        Param('c_yo', 0.5, 'normal friction coefficient (viscous [s/m], coulomb mu_y)', 0.0,
+              100.0),
         Param('control_period', 0.01, 'control step (free-run) [s]', 0.0005, 1.0,
               read_only=True),
         Param('integration_step', 0.01, 'largest RK4 sub-step [s] (default: one sub-step per '

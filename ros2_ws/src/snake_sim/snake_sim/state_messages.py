@@ -79,6 +79,7 @@ class StatePublisher:
         set_stamp(nf.header.stamp, t)
         nf.step, nf.fallback, nf.c_xo, nf.c_yo = (k, step.fallback, self.physics.c_xo,
                                                   self.physics.c_yo)
+        nf.friction = self.physics.friction
         nf.p, nf.grounded = to_float_seq(contact.p), to_bool_list(step.grounded)
         self.pubs['/sim/normal_forces'].publish(nf)
         odoms = [(self.cmo, '/sim/cm_odom', cm, self.physics.cm_velocity(y), None, 0.0)]

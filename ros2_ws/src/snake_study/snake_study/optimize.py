@@ -166,9 +166,11 @@ def objectives(row: Mapping[str, str]) -> tuple[float, float] | None:
 def evaluate(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T: float = 2.0,
              links: int = 16, periods: float = 2.1, end_links: str = "serpenoid",
              k_phi: float | None = None, phase: float = 0.0, windows: int = 1,
-             energy_reading: str = DEFAULTS["energy_reading"], **_: Any) -> dict[str, Any]:
-    """Simulate one case; a lifting pattern that cannot stand somewhere in the period is a
-    row with status infeasible (and the phase and reason), without a simulation."""
+             energy_reading: str = DEFAULTS["energy_reading"], friction: str = "viscous",
+             slip_speed: float | None = None, **_: Any) -> dict[str, Any]:
+    """Simulate one case (on its friction law; viscous by default); a lifting pattern that
+    cannot stand somewhere in the period is a row with status infeasible (and the phase and
+    reason), without a simulation."""
     from snake_model.engine.case import Case
     from snake_model.engine.simulation import simulate
     from snake_model.gait.lifting_patterns import (
@@ -178,7 +180,8 @@ def evaluate(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T:
     )
     kw = {"gait": gait, "alpha": alpha, "omega": omega, "c_xo": c_xo, "c_yo": c_yo, "T": T,
           "links": links, "periods": periods, "end_links": end_links,
-          "energy_reading": energy_reading}
+          "energy_reading": energy_reading, "friction": friction,
+          **({} if slip_speed is None else {"slip_speed": float(slip_speed)})}
     if gait == "lateral_undulation":
         return simulate(Case(**kw)).summary()
     case = PatternCase(**kw, k_phi=k_phi, phase=float(phase), windows=int(windows))

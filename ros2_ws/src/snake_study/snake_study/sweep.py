@@ -25,6 +25,7 @@ import numpy as np
 from snake_model.spec import GAITS
 
 from snake_study.sweep_table import (  # noqa: F401 - the table API, re-exported
+    DEFAULT_FRICTION,
     INPUT_COLUMNS,
     OUTPUT_COLUMNS,
     CsvTable,
@@ -180,6 +181,7 @@ def _row(case: Mapping[str, Any], out: Any) -> dict[str, str]:
     res = flatten(out)
     row = {k: _fmt(v) for k, v in case.items()}
     row.update({k: _fmt(v) for k, v in res.items() if k not in case})
+    row.setdefault("friction", DEFAULT_FRICTION)  # a viscous case names no law: the default
     return row
 
 

@@ -17,8 +17,10 @@ from pathlib import Path
 
 INPUT_COLUMNS: tuple[str, ...] = (
     "case_id", "gait", "env", "c_xo", "c_yo", "omega", "alpha", "T", "links", "periods",
-    "end_links", "energy_reading",
+    "end_links", "energy_reading", "friction",
 )
+# the friction law of a row without one (a table from before the column): the paper's
+DEFAULT_FRICTION = "viscous"
 OUTPUT_COLUMNS: tuple[str, ...] = (
     "status", "speed", "efficiency", "E_total", "E_yaw", "E_pitch", "E_pitch_ratio",
     "E_yaw_work", "E_yaw_heat", "E_pitch_heat", "distance", "cm_start_x", "cm_start_y",
@@ -210,7 +212,10 @@ def read_table(path: str | os.PathLike[str],
         if len(row) != len(header):
             raise TableError(f"{path}: malformed row at line {i} ({len(row)} fields, the "
                              f"header has {len(header)})")
-        out.append(dict(zip(header, row, strict=True)))
+        record = dict(zip(header, row, strict=True))
+        if not record.get("friction"):
+            record["friction"] = DEFAULT_FRICTION  # tables from before the column: viscous
+        out.append(record)
     if torn:
         print(f"warning: {path}: left out a torn last row (no newline at the end)",
               file=sys.stderr)

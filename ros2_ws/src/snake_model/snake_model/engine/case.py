@@ -15,12 +15,21 @@ from snake_model.gait.grounding import (
     serpenoid_mask,
     switch_phases,
 )
+from snake_model.physics.friction import (
+    DEFAULT_LAW,
+    SLIP_SPEED,
+    Friction,
+    check_law,
+    check_slip_speed,
+    friction_rate,
+)
 from snake_model.physics.robot import Robot
 from snake_model.physics.tracking import STABILITY
 from snake_model.spec import (
     END_LINKS,
     GAITS,
     MAX_STEPS,
+    MAX_STEPS_COULOMB,
     PIECES_PER_PERIOD_PER_LINK,
     check_alpha,
     check_choice,
@@ -34,7 +43,9 @@ STEPS_PER_PERIOD = 128  # RK4 steps per gait period (more where friction needs i
 
 @dataclass(frozen=True)
 class Case:
-    """One simulation: gait, serpenoid parameters, friction environment and robot."""
+    """One simulation: gait, serpenoid parameters, friction environment and robot. The
+    environment is the law ``friction`` with c_xo, c_yo (s/m viscous, friction coefficients
+    under Coulomb) and Coulomb's slip speed (m/s)."""
 
     gait: str
     alpha: float
@@ -48,8 +59,12 @@ class Case:
     k_phi: float | None = None
     steps_per_period: int = STEPS_PER_PERIOD
     energy_reading: str = DEFAULT_READING
+    friction: str = DEFAULT_LAW
+    slip_speed: float = SLIP_SPEED
 
     def __post_init__(self) -> None:
+        check_law(self.friction)
+        check_slip_speed(self.slip_speed)
         check_choice("gait", self.gait, GAITS)
         check_choice("end_links", self.end_links, END_LINKS)
         check_reading(self.energy_reading)
@@ -65,14 +80,21 @@ class Case:
         if not isinstance(self.steps_per_period, int | np.integer):
             raise ValueError(f"steps_per_period must be an integer; got {self.steps_per_period!r}")
         check_range("steps_per_period", self.steps_per_period)
-        if self.max_steps() > MAX_STEPS:
+        budget = MAX_STEPS_COULOMB if self.environment.coulomb else MAX_STEPS
+        if self.max_steps() > budget:
+            what = "a larger slip_speed" if self.environment.coulomb else "a smaller c_yo"
             raise ValueError(
                 f"this case needs up to {self.max_steps():.3g} integration steps, more than the "
-                f"maximum {MAX_STEPS:,} (fewer periods, a larger omega or a smaller c_yo)")
+                f"maximum {budget:,} (fewer periods, a larger omega or {what})")
 
     @property
     def robot(self) -> Robot:
         return Robot(n=self.links)
+
+    @property
+    def environment(self) -> Friction:
+        """The friction environment: law, coefficients and slip speed."""
+        return Friction(self.friction, self.c_xo, self.c_yo, self.slip_speed)
 
     @property
     def k(self) -> float:
@@ -89,11 +111,13 @@ class Case:
 
     def max_steps(self) -> float:
         """An upper bound on the RK4 steps of the engine's rule: steps no longer than a period
-        over steps_per_period, nor than the friction cap STABILITY m / max(c_y), where
-        c_y = p c_yo and p is at most the weight n m g; plus one per piece (mask switches and
-        equilibrium jumps)."""
+        over steps_per_period, nor than the friction cap STABILITY over the fastest friction
+        rate (tracking.max_stable_step) with p at most the weight n m g; plus one per piece
+        (mask switches and equilibrium jumps)."""
         r = self.robot
-        h_cap = STABILITY * r.m / (self.c_yo * r.weight) if self.c_yo > 0 else math.inf
+        rate = friction_rate(self.friction, np.array([self.c_xo * r.weight]),
+                             np.array([self.c_yo * r.weight]), r.m, self.slip_speed)
+        h_cap = STABILITY / rate if rate > 0 else math.inf
         h = min(self.h_max, h_cap)
         pieces = PIECES_PER_PERIOD_PER_LINK * self.links * math.ceil(self.periods) + 1
         return self.t_end / h + pieces

@@ -14,6 +14,7 @@ import math
 import numpy as np
 
 from snake_model.physics.dynamics import as_buffer, base_velocity_at_rest, dynamics_of
+from snake_model.physics.friction import DEFAULT_LAW, SLIP_SPEED, Friction
 from snake_model.physics.integrator import rk4_steps
 from snake_model.physics.kinematics import (
     center_of_mass,
@@ -30,8 +31,10 @@ class Physics:
     """The integration of one control step: a thin shell over snake_sim's dynamics."""
 
     def __init__(self, robot: Robot, c_xo: float, c_yo: float, k_p: float, k_d: float,
-                 h_max: float) -> None:
+                 h_max: float, friction: str = DEFAULT_LAW, slip_speed: float = SLIP_SPEED
+                 ) -> None:
         self.robot, self.c_xo, self.c_yo = robot, c_xo, c_yo
+        self.friction, self.slip_speed = friction, slip_speed
         self.k_p, self.k_d, self.h_max = k_p, k_d, h_max
         self.fallback_p = np.full(robot.n, robot.m * robot.g)
 
@@ -40,8 +43,13 @@ class Physics:
         q = np.concatenate(([0.0, 0.0, alpha], phi))
         return np.concatenate((q, base_velocity_at_rest(q, phi_dot, self.robot), phi_dot))
 
+    @property
+    def environment(self) -> Friction:
+        """The friction environment (law, c_xo, c_yo, slip speed); c_xo, c_yo may be reset."""
+        return Friction(self.friction, self.c_xo, self.c_yo, self.slip_speed)
+
     def contact(self, p: np.ndarray) -> Contact:
-        return Contact.from_normal_forces(p, self.c_xo, self.c_yo, self.robot.l)
+        return Contact.of(p, self.environment, self.robot.l)
 
     def torques(self, y: np.ndarray, ref, contact: Contact) -> tuple[np.ndarray, np.ndarray]:
         """dy/dt and the yaw torques at y for the reference ref."""
@@ -73,8 +81,9 @@ class Physics:
         rows = [as_buffer(a).reshape(1, 1, -1)
                 for a in (contact.c_x, contact.c_y, contact.c_theta)]
         y = np.array(y, dtype=float).reshape(1, -1)
-        rk4_steps(dynamics_of(self.robot), y, h, n_sub, refs, index, self.k_p, self.k_d,
-                  *rows, taus, np.empty_like(taus), np.empty((0, 1, y.shape[1])))
+        dyn = dynamics_of(self.robot, contact.law, contact.epsilon)
+        rk4_steps(dyn, y, h, n_sub, refs, index, self.k_p, self.k_d, *rows, taus,
+                  np.empty_like(taus), np.empty((0, 1, y.shape[1])))
         if on_substep is not None:
             for i in range(1, n_sub):
                 on_substep(i * h)

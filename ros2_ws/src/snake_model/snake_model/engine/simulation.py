@@ -16,7 +16,7 @@ from snake_model.engine.case import STEPS_PER_PERIOD, Case
 from snake_model.engine.result import Result, center_of_mass_of_state, make_result
 from snake_model.gait.serpenoid import serpenoid
 from snake_model.physics.dynamics import base_velocity_at_rest, dynamics_of
-from snake_model.physics.environments import viscous_coefficients
+from snake_model.physics.friction import DEFAULT_LAW, SLIP_SPEED, coefficients
 from snake_model.physics.integrator import rk4_steps, rk4_weights
 from snake_model.physics.statics import EquilibriumSolver
 from snake_model.physics.tracking import Contact, closed_loop, max_stable_step
@@ -60,15 +60,16 @@ class _Stages:
             self.infeasible += 1
             eq = self.solver.solve(shape[i], np.ones(c.links, dtype=bool))
             p[i], tau_hat[i] = eq.p, eq.tau_hat
-        c_x, c_y, c_theta = viscous_coefficients(p[:, None, :], self.c_xo, self.c_yo,
-                                                 self.robot.l)
+        c_x, c_y, c_theta = coefficients(c.friction, p[:, None, :], self.c_xo, self.c_yo,
+                                         self.robot.l)
         return {"refs": np.stack((phi, phi_dot, phi_ddot), axis=1), "p": p, "tau_hat": tau_hat,
                 "c_x": c_x, "c_y": c_y, "c_theta": c_theta}
 
 
-def _contact(data: dict[str, np.ndarray], i: int) -> Contact:
+def _contact(data: dict[str, np.ndarray], i: int, case: Case) -> Contact:
     """The friction of stage time i of the stage data."""
-    return Contact(data["p"][i], data["c_x"][i], data["c_y"][i], data["c_theta"][i])
+    return Contact(data["p"][i], data["c_x"][i], data["c_y"][i], data["c_theta"][i],
+                   case.friction, case.slip_speed)
 
 
 def _stage_times(t0: float, h: float, first: int, count: int, t_last: float
@@ -109,7 +110,8 @@ def simulate(case: Case, record: bool = False, solver: EquilibriumSolver | None 
 def simulate_batch(cases: Sequence[Case], record: bool = False,
                    solver: EquilibriumSolver | None = None,
                    y0: np.ndarray | None = None) -> list[Result]:
-    """Integrate cases that differ only in friction (c_xo, c_yo) together.
+    """Integrate cases that differ only in their friction coefficients (c_xo, c_yo) together
+    (one law and slip speed).
 
     They share the serpenoid, the grounding pattern and so every equilibrium: one solve per stage
     time serves the whole batch, and the dynamics run on a stack of states. The step is the
@@ -123,7 +125,7 @@ def simulate_batch(cases: Sequence[Case], record: bool = False,
     k, n2 = robot.n - 1, robot.n + 2
     solver = solver or EquilibriumSolver(robot.n, robot.m, robot.l, robot.g)
     stages = _Stages(cases, solver)
-    dyn = dynamics_of(robot)
+    dyn = dynamics_of(robot, case.friction, case.slip_speed)  # the law, once per run
     full = initial_state(case) if y0 is None else np.asarray(y0, dtype=float)
     y = np.tile(full[:2 * n2], (len(cases), 1))
     # eq 41, integrated per joint and per term: yaw work, yaw heat, pitch heat
@@ -139,7 +141,7 @@ def simulate_batch(cases: Sequence[Case], record: bool = False,
         mask = case.mask(t0 + INTERIOR * (t1 - t0))
         window = case.equilibrium_window(t0, t1)  # one-sided limits at equilibrium jumps
         last = stages.at(np.array([t0]), mask, window)
-        h_cap = max_stable_step(_contact(last, 0), robot.m)  # the stiffest environment
+        h_cap = max_stable_step(_contact(last, 0, case), robot.m)  # the stiffest environment
         n_sub = max(1, int(np.ceil((t1 - t0) / min(h_max, h_cap) - 1e-9)))
         h = (t1 - t0) / n_sub
         t_last = t0
@@ -162,7 +164,7 @@ def simulate_batch(cases: Sequence[Case], record: bool = False,
             last, t_last = data, times[-1]
             steps += count
     if record:
-        _, tau = closed_loop(y, tuple(last["refs"][-1]), _contact(last, -1), robot)
+        _, tau = closed_loop(y, tuple(last["refs"][-1]), _contact(last, -1, case), robot)
         _record(series, np.array([case.t_end]), y[None], tau[None], last, np.array([-1]), mask,
                 n2)
     return [make_result(c, np.concatenate((y[b], e_work[b], e_heat[b], e_pitch[b])), cm_start[b],
@@ -205,10 +207,13 @@ def simulate_summary(
     periods: float = 2.1,
     end_links: str = "serpenoid",
     energy_reading: str = "joint",
+    friction: str = DEFAULT_LAW,
+    slip_speed: float = SLIP_SPEED,
 ) -> dict:
     """The `simulate --json` figures of one case (used by sweeps)."""
     case = Case(gait, alpha, omega, c_xo, c_yo, T=T, links=links, periods=periods,
-                end_links=end_links, energy_reading=energy_reading)
+                end_links=end_links, energy_reading=energy_reading, friction=friction,
+                slip_speed=slip_speed)
     return simulate(case).summary()
 
 

@@ -2,6 +2,8 @@
 cdef class Dynamics:
     cdef Py_ssize_t n
     cdef double m, l, J
+    cdef int law  # friction.VISCOUS or friction.COULOMB, fixed at construction
+    cdef double inv_eps  # 1 / Coulomb's slip speed epsilon
     cdef double[::1] s, c, w, X, Y, Fx, Fy, T, kx, ky, h, v, u  # contiguous: unit stride
     cdef double[:, ::1] cols
 

@@ -1,6 +1,7 @@
-"""Planar dynamics with anisotropic viscous friction (paper eqs 8-32) and the computed-torque
-yaw control (eqs 43-52), compiled by Cython at set-up (pure-Python mode: the same file runs
-uncompiled, slowly, for debugging).
+"""Planar dynamics with anisotropic friction (paper eqs 8-32: the viscous law of the paper, or
+regularised Coulomb friction, snake_model.physics.friction) and the computed-torque yaw control
+(eqs 43-52), compiled by Cython at set-up (pure-Python mode: the same file runs uncompiled,
+slowly, for debugging).
 
 Coordinates: qbar = [x_h, y_h, theta_1..theta_n] (eq 30), q = [x_h, y_h, theta_1,
 phi_1..phi_{n-1}] (eq 32), w = q[:3] the base, phi = q[3:] the yaw joints.
@@ -13,8 +14,9 @@ and to [0, u]; the whole derivative of a state is O(n).
 
 import cython
 import numpy as np
-from cython.cimports.libc.math import cos, sin
+from cython.cimports.libc.math import cos, sin, tanh
 
+from snake_model.physics.friction import COULOMB, DEFAULT_LAW, LAWS, SLIP_SPEED, VISCOUS
 from snake_model.physics.robot import Robot
 
 COMPILED: bool = cython.compiled  # False: this file runs as plain Python (debugging)
@@ -22,12 +24,17 @@ COMPILED: bool = cython.compiled  # False: this file runs as plain Python (debug
 
 @cython.cclass
 class Dynamics:
-    """The dynamics of one robot (n, m, l, J), with its work arrays. Not thread-safe.
-    Its C declarations (attributes, kernel signatures) are in dynamics.pxd."""
+    """The dynamics of one robot (n, m, l, J) on one friction law, with its work arrays. The
+    law (and Coulomb's slip speed epsilon) is fixed when the object is made, once per run: the
+    friction kernel takes that law's loop. Not thread-safe. Its C declarations (attributes,
+    kernel signatures) are in dynamics.pxd."""
 
-    def __init__(self, robot: Robot) -> None:
+    def __init__(self, robot: Robot, law: int = VISCOUS, epsilon: float = 1.0) -> None:
         n = robot.n
         self.n, self.m, self.l, self.J = n, robot.m, robot.l, robot.J
+        if law not in (VISCOUS, COULOMB) or not epsilon > 0.0:
+            raise ValueError(f"Dynamics: unknown friction law {law!r} or epsilon {epsilon!r}")
+        self.law, self.inv_eps = law, 1.0 / epsilon
         self.s, self.c, self.w = np.zeros(n), np.zeros(n), np.zeros(n)
         self.X, self.Y, self.Fx, self.Fy = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
         self.T, self.kx, self.ky = np.zeros(n), np.zeros(n), np.zeros(n)
@@ -158,6 +165,8 @@ class Dynamics:
         w2: cython.double
         f_par: cython.double
         f_perp: cython.double
+        e: cython.double = self.inv_eps
+        lr: cython.double = self.l * e
         self._jacobian(q_dot)  # X, Y: link velocities (eq 8); w: theta_dot
         for i in range(n):
             w2 = w[i] * w[i]
@@ -170,13 +179,22 @@ class Dynamics:
             run_y += b
             T[i] = 0.0
         self._transpose(kx, ky, T, W_out)  # eq 30: J^T M script-J ...
-        for i in range(n):
-            f_par = c_x[i] * (c[i] * X[i] + s[i] * Y[i])  # eq 12
-            f_perp = c_y[i] * (c[i] * Y[i] - s[i] * X[i])
-            Fx[i] = c[i] * f_par - s[i] * f_perp  # back to the world frame
-            Fy[i] = s[i] * f_par + c[i] * f_perp
-            T[i] = c_theta[i] * w[i]  # eq 15
-        self._transpose(Fx, Fy, T, C_out)  # eq 14
+        if self.law == 0:  # friction.VISCOUS (a C constant here, not the module's name)
+            for i in range(n):
+                f_par = c_x[i] * (c[i] * X[i] + s[i] * Y[i])  # eq 12
+                f_perp = c_y[i] * (c[i] * Y[i] - s[i] * X[i])
+                Fx[i] = c[i] * f_par - s[i] * f_perp  # back to the world frame
+                Fy[i] = s[i] * f_par + c[i] * f_perp
+                T[i] = c_theta[i] * w[i]  # eq 15
+        else:
+            for i in range(n):
+                # Coulomb (docs/model.md, eq C1): mu p tanh(v / epsilon) along and across
+                f_par = c_x[i] * tanh(e * (c[i] * X[i] + s[i] * Y[i]))
+                f_perp = c_y[i] * tanh(e * (c[i] * Y[i] - s[i] * X[i]))
+                Fx[i] = c[i] * f_par - s[i] * f_perp  # back to the world frame
+                Fy[i] = s[i] * f_par + c[i] * f_perp
+                T[i] = c_theta[i] * tanh(lr * w[i])  # eq C2: the tip speed l theta_dot
+        self._transpose(Fx, Fy, T, C_out)  # eq 14 (its Coulomb counterpart: eq C3)
 
     @cython.cfunc
     @cython.boundscheck(False)
@@ -333,12 +351,15 @@ def as_buffer(a, dtype=float) -> np.ndarray:
     return a if a.flags.writeable else a.copy()
 
 
-def dynamics_of(robot: Robot) -> Dynamics:
-    """The Dynamics of a robot, made once per (n, m, l)."""
-    key = (robot.n, robot.m, robot.l)
+def dynamics_of(robot: Robot, law: str = DEFAULT_LAW, epsilon: float = SLIP_SPEED) -> Dynamics:
+    """The Dynamics of a robot on a friction law (default: the paper's viscous law; epsilon is
+    Coulomb's slip speed), made once per (n, m, l, law, epsilon)."""
+    code = LAWS[law]
+    eps = epsilon if code == COULOMB else 1.0
+    key = (robot.n, robot.m, robot.l, code, eps)
     dyn = _CACHE.get(key)
     if dyn is None:
-        dyn = _CACHE[key] = Dynamics(robot)
+        dyn = _CACHE[key] = Dynamics(robot, code, eps)
     return dyn
 
 
@@ -346,9 +367,11 @@ def _rows(a, n: int, batch: int) -> np.ndarray:
     return np.broadcast_to(np.asarray(a, dtype=float), (batch, n)).copy()
 
 
-def equations_of_motion(q, q_dot, c_x, c_y, c_theta, robot: Robot):
-    """H, W diag(J q_dot) J q_dot and C q_dot of eq 32: H q_ddot + W_vec + C_vec = E tau.
-    q, q_dot may be (n+2,) or a stack (B, n+2)."""
+def equations_of_motion(q, q_dot, c_x, c_y, c_theta, robot: Robot, law: str = DEFAULT_LAW,
+                        epsilon: float = SLIP_SPEED):
+    """H, W diag(J q_dot) J q_dot and C q_dot of eq 32: H q_ddot + W_vec + C_vec = E tau (C q_dot
+    the friction of ``law``: eq 14, or eq C3 under Coulomb). q, q_dot may be (n+2,) or a stack
+    (B, n+2)."""
     q = np.asarray(q, dtype=float)
     single = q.ndim == 1
     q2 = np.atleast_2d(q)
@@ -357,7 +380,7 @@ def equations_of_motion(q, q_dot, c_x, c_y, c_theta, robot: Robot):
     cx, cy, ct = (_rows(a, robot.n, B) for a in (c_x, c_y, c_theta))
     H = np.zeros((B, n2, n2))
     W_vec, C_vec = np.zeros((B, n2)), np.zeros((B, n2))
-    dyn = dynamics_of(robot)
+    dyn = dynamics_of(robot, law, epsilon)
     for b in range(B):
         dyn.terms(as_buffer(q2[b]), qd2[b], cx[b], cy[b], ct[b], H[b], W_vec[b],
                   C_vec[b])
@@ -383,16 +406,17 @@ def _dynamics_for_size(n: int) -> Dynamics:
     return dynamics_of(Robot(n=n))  # torque_from_matrix uses no robot constant but n
 
 
-def friction_bar(theta, l: float, c_x, c_y, c_theta, qbar_dot) -> np.ndarray:
-    """Cbar qbar_dot = dR/dqbar_dot (eq 29) of the dissipation function of eqs 12-18, in the
-    link coordinates qbar: the q-space friction of the state q = [x_h, y_h, theta_1, phi]
-    with theta = theta(q), pulled back through J_qqbar^-T."""
+def friction_bar(theta, l: float, c_x, c_y, c_theta, qbar_dot, law: str = DEFAULT_LAW,
+                 epsilon: float = SLIP_SPEED) -> np.ndarray:
+    """Cbar qbar_dot = dR/dqbar_dot (eq 29) of the dissipation function of eqs 12-18 (or the
+    Coulomb friction of eq C3), in the link coordinates qbar: the q-space friction of the
+    state q = [x_h, y_h, theta_1, phi] with theta = theta(q), pulled back through J_qqbar^-T."""
     theta = np.asarray(theta, dtype=float)
     n = theta.size
     q = np.concatenate((np.zeros(2), [theta[0]], np.diff(theta)))
     qbar_dot = np.asarray(qbar_dot, dtype=float)
     q_dot = np.concatenate((qbar_dot[:2], [qbar_dot[2]], np.diff(qbar_dot[2:])))
-    dyn = dynamics_of(Robot(n=n, l=l))
+    dyn = dynamics_of(Robot(n=n, l=l), law, epsilon)
     W_vec, C_vec = np.zeros(n + 2), np.zeros(n + 2)
     dyn.terms(q, q_dot, *(as_buffer(a) for a in (c_x, c_y, c_theta)),
               np.zeros((n + 2, n + 2)), W_vec, C_vec)

@@ -1,6 +1,13 @@
-"""Friction environments of paper sec V.D and the per-link viscous coefficients of sec V."""
+"""Friction environments of paper sec V.D: (c_xo, c_yo) along and across the link.
 
-import numpy as np
+Under the viscous law (the paper's) they are in s/m; their Coulomb counterparts (friction
+coulomb) read the same numbers as friction coefficients mu_x, mu_y: the same along/across
+ratios, and magnitudes that lie in the measured range of dry friction (docs/model.md). The laws
+themselves are in snake_model.physics.friction."""
+
+from snake_model.physics.friction import viscous_coefficients
+
+__all__ = ["ENVIRONMENTS", "environment", "viscous_coefficients"]
 
 # (c_xo, c_yo) in s/m for the eight environments of sec V.D. The paper's list is garbled;
 # the ratios it states (1/3, 1/4, 1/5, 1/10 for (i)-(ii), ..., (vii)-(viii)) and Fig. 17 fix it.
@@ -22,11 +29,3 @@ def environment(name: str) -> tuple[float, float]:
         return ENVIRONMENTS[name]
     except KeyError:
         raise ValueError(f"env must be one of {', '.join(ENVIRONMENTS)}; got {name!r}") from None
-
-
-def viscous_coefficients(
-    p: np.ndarray, c_xo: float, c_yo: float, l: float
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Per-link c_x, c_y, c_theta proportional to the normal force p (sec V)."""
-    c_theta_o = l**2 * c_xo / 3.0  # c_theta_o = l^2 c_xo / 3, sec V
-    return p * c_xo, p * c_yo, p * c_theta_o

@@ -35,6 +35,32 @@ def add_energy_reading(parser: argparse.ArgumentParser) -> None:
                         "motor-side torque tau/r_m (motor: heat / r_m^2)")
 
 
+def add_friction(parser: argparse.ArgumentParser) -> None:
+    """``--friction viscous|coulomb`` (default viscous, the paper's law) and Coulomb's
+    ``--slip-speed`` (snake_model.physics.friction). For simulate, sweep and optimize."""
+    from snake_model.physics.friction import DEFAULT_LAW, LAWS, SLIP_SPEED
+    parser.add_argument("--friction", choices=tuple(LAWS), default=DEFAULT_LAW,
+                        help="ground friction law: viscous (the paper's, c_xo, c_yo in s/m) or "
+                        "coulomb (c_xo, c_yo read as friction coefficients)")
+    parser.add_argument("--slip-speed", type=float, default=SLIP_SPEED,
+                        help=f"coulomb: the regularisation's slip speed epsilon [m/s] "
+                        f"({SLIP_SPEED:g})")
+
+
+def friction_options(parser: Parser, args: argparse.Namespace) -> dict[str, Any]:
+    """The case keys of ``--friction`` and ``--slip-speed``: none for the viscous default (so
+    that the cases, and their ids, are those of the tables made before the law was a choice),
+    else the law and its slip speed; a bad slip speed is the parser's one-line error."""
+    from snake_model.physics.friction import DEFAULT_LAW, check_slip_speed
+    try:
+        slip_speed = check_slip_speed(args.slip_speed)
+    except ValueError as exc:
+        parser.error(f"--{exc}")
+    if args.friction == DEFAULT_LAW:
+        return {}
+    return {"friction": args.friction, "slip_speed": slip_speed}
+
+
 def add_study_options(parser: argparse.ArgumentParser, defaults: Mapping[str, Any],
                       run_help: str) -> None:
     """The options sweep and optimize share: where the cases run, the robot and the run
@@ -48,6 +74,7 @@ def add_study_options(parser: argparse.ArgumentParser, defaults: Mapping[str, An
     parser.add_argument("--end-links", default=defaults["end_links"],
                         help=f"end-link rule: {'|'.join(END_LINKS)} (serpenoid)")
     add_energy_reading(parser)
+    add_friction(parser)
     parser.add_argument("--no-progress", action="store_true", help="no progress output")
     parser.add_argument("--run", metavar="MODULE:FUNC", help=run_help)
 

@@ -13,7 +13,7 @@ from pathlib import Path
 
 from snake_model.spec import END_LINKS, ENV_NAMES, alpha_max
 
-from snake_study.cli.common import Parser, add_study_options, run_hook
+from snake_study.cli.common import Parser, add_study_options, friction_options, run_hook
 from snake_study.optimize import (
     ALPHA_RANGE,
     BATCH,
@@ -120,7 +120,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         p.error(f"--out must be a folder when several gaits or environments are given; "
                 f"got {a.out!r}")
     fixed = {"links": a.links, "periods": a.periods, "end_links": a.end_links,
-             "energy_reading": a.energy_reading}
+             "energy_reading": a.energy_reading, **friction_options(p, a)}
     plans = []
     for gait, env in searches:
         path = out / f"{gait}-{env}-{a.method}-{a.seed}.csv" if len(searches) > 1 else out

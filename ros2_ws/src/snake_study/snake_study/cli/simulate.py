@@ -7,10 +7,13 @@ import numpy as np
 from snake_model.engine.simulation import STEPS_PER_PERIOD, Case, Result, simulate
 from snake_model.gait.grounding import END_LINKS, GAITS
 from snake_model.physics.environments import ENVIRONMENTS, environment
+from snake_model.physics.friction import UNITS
 
 from snake_study.cli.common import (
     Parser,
     add_energy_reading,
+    add_friction,
+    friction_options,
     run_checked,
     strict_json,
     writable_file,
@@ -33,6 +36,7 @@ def build_parser() -> Parser:
     p.add_argument("--k-phi", type=float, help="grounding threshold factor (default per gait)")
     p.add_argument("--steps-per-period", type=int, default=STEPS_PER_PERIOD)
     add_energy_reading(p)
+    add_friction(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--out", metavar="FILE.npz", help="write the time series to this .npz file")
     return p
@@ -53,9 +57,11 @@ def case_from_args(parser: Parser, args) -> Case:
     for name, value in (("c_xo", c_xo), ("c_yo", c_yo), ("omega", args.omega)):
         if not (np.isfinite(value) and value > 0.0):
             parser.error(f"{name} must be > 0; got {value!r}")
+    friction_options(parser, args)  # --slip-speed checked: one line naming it
     return Case(args.gait, args.alpha, args.omega, c_xo, c_yo, T=args.T, links=args.links,
                 periods=args.periods, end_links=args.end_links, k_phi=args.k_phi,
-                steps_per_period=args.steps_per_period, energy_reading=args.energy_reading)
+                steps_per_period=args.steps_per_period, energy_reading=args.energy_reading,
+                friction=args.friction, slip_speed=args.slip_speed)
 
 
 def format_summary(result: Result) -> str:
@@ -63,7 +69,8 @@ def format_summary(result: Result) -> str:
     share = 100.0 * s["E_pitch_ratio"]
     return "\n".join([
         f"{c.gait}  alpha={c.alpha:g} rad  omega={c.omega:g} rad/s  T={c.T:g}  n={c.links}  "
-        f"(c_xo, c_yo)=({c.c_xo:g}, {c.c_yo:g}) s/m  {c.periods:g} periods  "
+        f"{c.friction} (c_xo, c_yo)=({c.c_xo:g}, {c.c_yo:g}) {UNITS[c.friction]}  "
+        f"{c.periods:g} periods  "
         f"end links: {c.end_links}",
         f"  speed       {s['speed']:.6g} m/s",
         f"  efficiency  {s['efficiency']:.6g} m/J",

@@ -10,7 +10,13 @@ from collections.abc import Sequence
 
 from snake_model.spec import END_LINKS, ENV_NAMES, GAITS, LINKS_RANGE, RANGES, alpha_max
 
-from snake_study.cli.common import Parser, add_study_options, run_hook, writable_file
+from snake_study.cli.common import (
+    Parser,
+    add_study_options,
+    friction_options,
+    run_hook,
+    writable_file,
+)
 from snake_study.sweep import (
     DEFAULTS,
     TableError,
@@ -105,7 +111,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     samples = sample_cases(a.samples, a.seed, tuple(a.omega_range), tuple(a.alpha_range),
                            omega_log=a.omega_log, grid=a.grid)
     cases = plan(gaits, envs, samples, links=a.links, periods=a.periods,
-                 end_links=a.end_links, energy_reading=a.energy_reading)
+                 end_links=a.end_links, energy_reading=a.energy_reading,
+                 **friction_options(p, a))
     run = run_hook(p, a.run)  # None: the real engine, batched over environments
     if run is None:
         _check_cases(p, cases)
