@@ -9,6 +9,9 @@ BASELINE, unpacked from git into a temporary folder), measured in one run, alter
 - the whole `simulate` process from a shell (env.sh sourced), first run and later runs.
 
 Run: `make bench` (or `python bench/bench_offline.py [ROUNDS]` after `source scripts/env.sh`).
+`--against-tree DIR` measures the compiled engine of another built checkout (its package
+sources with the kernels setup.sh copied beside them, e.g. /work/main) instead of the numpy
+engine: a side-by-side of two compiled engines, alternating.
 Targets (issue 7): check case <= 25 ms, whole process <= 0.3 s, solve <= 20 us,
 n = 64 within 4x of n = 16. Medians; this machine is shared and noisy.
 """
@@ -109,9 +112,15 @@ def main() -> None:
     ap = argparse.ArgumentParser(description="offline engine benchmark (make bench)")
     ap.add_argument("rounds", nargs="?", type=int, default=2,
                     metavar="ROUNDS", help="alternating rounds of both engines, 1-100 (2)")
-    rounds = ap.parse_args().rounds
+    ap.add_argument("--against-tree", metavar="DIR",
+                    help="a built checkout whose compiled engine is the 'before' column")
+    args = ap.parse_args()
+    rounds = args.rounds
     if not 1 <= rounds <= 100:
         ap.error(f"ROUNDS must be in [1, 100]; got {rounds}")
+    if args.against_tree:
+        side_by_side(Path(args.against_tree), rounds)
+        return
     with tempfile.TemporaryDirectory() as tmp:
         old_env = baseline_tree(Path(tmp))
         new_env = dict(os.environ)
@@ -176,6 +185,38 @@ def main() -> None:
         counts = [new_runs[0]["steps"][f"{gait}/{n}"] for n in LINKS]
         print(f"  {gait:20s}" + "".join(f"{f'{steps} / {pieces}':>16s}"
                                         for steps, pieces in counts))
+
+
+def tree_env(tree: Path) -> dict:
+    """The environment that imports the packages (sources and copied kernels) of ``tree``."""
+    env = dict(os.environ)
+    src = [str(p) for p in sorted((tree / "ros2_ws/src").iterdir()) if (p / p.name).is_dir()]
+    env["PYTHONPATH"] = os.pathsep.join([*src, env.get("PYTHONPATH", "")])
+    return env
+
+
+def side_by_side(tree: Path, rounds: int) -> None:
+    """This tree's compiled engine beside ``tree``'s, alternating, medians of every round."""
+    envs = {"this tree": tree_env(ROOT), str(tree): tree_env(tree)}
+    runs: dict[str, list[dict]] = {k: [] for k in envs}
+    for _ in range(rounds):
+        for name, env in envs.items():
+            runs[name].append(measure(env, 9))
+    print(f"offline engine, compiled: this tree ({ROOT}) vs {tree}; medians over {rounds} "
+          "alternating rounds (9 runs each)")
+    print(f"  {'figure':44s} {'this tree':>10s} {'other':>10s} {'ratio':>8s}")
+    new, old = runs["this tree"], runs[str(tree)]
+    for gait in GAITS:
+        ratio_line(f"check case, {gait} [ms]", statistics.median(r["check"][gait] for r in new),
+                   statistics.median(r["check"][gait] for r in old), "ms", None, 1e3)
+        ratio_line("  CPU time [ms]", statistics.median(r["cpu"][gait] for r in new),
+                   statistics.median(r["cpu"][gait] for r in old), "ms", None, 1e3)
+        for n in LINKS:
+            key = f"{gait}/{n}"
+            ratio_line(f"  CPU per simulated second, n = {n} [ms/s]",
+                       statistics.median(r["per_sim_s"][key] for r in new),
+                       statistics.median(r["per_sim_s"][key] for r in old), "ms/s", None, 1e3)
+    print("  (ratio: other / this tree; above 1 means this tree is faster)")
 
 
 if __name__ == "__main__":
