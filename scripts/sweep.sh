@@ -2,7 +2,9 @@
 # The paper's study (sec V.D): 1,500 random (omega, alpha) samples x 3 gaits x 8 environments,
 # then Pareto fronts, crossings and docs/results.md with its figures. Two smaller sweeps give
 # the evidence on where we differ: log-uniform omega samples (density at low speed), and
-# sidewinding / sinus-lifting under the other end-link conventions.
+# sidewinding / sinus-lifting under the other end-link conventions. A third compares Coulomb
+# friction with the paper's viscous law (fewer samples: the Coulomb step is bound by its slip
+# speed).
 #   make sweep            full study into runs/sweep/ (each table resumes if interrupted)
 #   make sweep QUICK=1    a small version into runs/sweep-quick/, in under two minutes
 set -euo pipefail
@@ -11,11 +13,17 @@ cd "$ROOT"
 # shellcheck disable=SC1091
 source "$ROOT/scripts/env.sh"
 
+# Coulomb friction (docs/results.md, "Coulomb friction: does the qualitative picture hold?"):
+# log-uniform omega samples under regularised Coulomb friction at slip speed ceps, the
+# low- and high-friction environments swept apart (a batch steps at its stiffest member's
+# step), and the viscous law on the same samples.
 if [[ "${QUICK:-0}" == "1" ]]; then
     out=runs/sweep-quick samples=60 dense=12 variant=20
+    coulomb=3 comega=(5 50) ceps=3e-3
     report="$ROOT/runs/sweep-quick/results.md" figures="$ROOT/runs/sweep-quick/figures"
 else
     out=runs/sweep samples=1500 dense=200 variant=300
+    coulomb=60 comega=(0.5 50) ceps=1e-3
     report="$ROOT/docs/results.md" figures="$ROOT/docs/figures"
 fi
 mkdir -p "$out" "$figures"
@@ -29,8 +37,15 @@ for conv in zero single; do
     sweep --out "$out/end-links-$conv.csv" --samples "$variant" \
         --gaits sidewinding,sinus_lifting --end-links "$conv"
 done
+for envs in a,c,e,g b,d,f,h; do
+    sweep --out "$out/coulomb.csv" --samples "$coulomb" --omega-log --omega-range "${comega[@]}" \
+        --envs "$envs" --friction coulomb --slip-speed "$ceps"
+done
+sweep --out "$out/coulomb-viscous.csv" --samples "$coulomb" --omega-log \
+    --omega-range "${comega[@]}"
 python -m snake_study.cli.report "$out/paper.csv" "$report" "$figures" \
     --dense "$out/dense.csv" --end-links "zero=$out/end-links-zero.csv" \
-    "single=$out/end-links-single.csv"
+    "single=$out/end-links-single.csv" --coulomb "$out/coulomb.csv" \
+    --coulomb-viscous "$out/coulomb-viscous.csv"
 echo "[sweep] $(( $(date +%s) - start )) s in all; tables in $out/"
 echo "[sweep] report: $report (figures in $figures)"

@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 from snake_model.spec import END_LINKS, PAPER_LU_SW_CRITICAL
 
+from snake_study.coulomb_report import coulomb_section
 from snake_study.energy_readings import under_reading
 from snake_study.fronts import (
     MIN_BAND_DECADES,
@@ -237,22 +238,29 @@ def _samples(rows: Rows) -> str:
 def write_results_report(table: str | os.PathLike[str] | Rows, out_md: str | os.PathLike[str],
                          fig_dir: str | os.PathLike[str], fmt: str = "png",
                          dense: str | os.PathLike[str] | None = None,
-                         end_links: Mapping[str, str | os.PathLike[str]] | None = None
+                         end_links: Mapping[str, str | os.PathLike[str]] | None = None,
+                         coulomb: str | os.PathLike[str] | None = None,
+                         coulomb_viscous: str | os.PathLike[str] | None = None
                          ) -> list[Claim]:
     """Write the markdown report (figures embedded, claims table, and the evidence on where
     and why we differ: extra ``dense`` samples, SW/SL tables under other ``end_links``
     conventions); returns the claims, each with its verdict under the ``joint`` reading and,
-    computed from the same rows, under ``motor`` (``ours_motor``, ``verdict_motor``)."""
+    computed from the same rows, under ``motor`` (``ours_motor``, ``verdict_motor``).
+    ``coulomb`` (a table under Coulomb friction) and ``coulomb_viscous`` (the viscous law on
+    its samples) add the section on Coulomb friction (coulomb_report)."""
     rows = load_table(table) if isinstance(table, (str, os.PathLike)) else table
     with cf.ProcessPoolExecutor(max_workers=2, initializer=worker_init,
                                 initargs=(os.getpid(),)) as pool:  # the figures, meanwhile
-        return _write(rows, table, pool, out_md, fig_dir, fmt, dense, end_links)
+        return _write(rows, table, pool, out_md, fig_dir, fmt, dense, end_links, coulomb,
+                      coulomb_viscous)
 
 
 def _write(rows: Rows, table: str | os.PathLike[str] | Rows, pool: cf.Executor,
            out_md: str | os.PathLike[str], fig_dir: str | os.PathLike[str], fmt: str,
            dense: str | os.PathLike[str] | None,
-           end_links: Mapping[str, str | os.PathLike[str]] | None) -> list[Claim]:
+           end_links: Mapping[str, str | os.PathLike[str]] | None,
+           coulomb: str | os.PathLike[str] | None = None,
+           coulomb_viscous: str | os.PathLike[str] | None = None) -> list[Claim]:
     """write_results_report's work, the two readings' figures drawn in ``pool``."""
     an = analyse(rows)
     figs_job = pool.submit(plot_all, rows, fig_dir, fmt, analysis=an)
@@ -310,6 +318,10 @@ def _write(rows: Rows, table: str | os.PathLike[str] | Rows, pool: cf.Executor,
                                  {k: os.path.relpath(v, md.parent) for k, v in
                                   motor_job.result().items()})
     lines += diff
+    if coulomb:
+        lines += coulomb_section(claims, load_table(coulomb),
+                                 load_table(coulomb_viscous) if coulomb_viscous else None,
+                                 evaluate_claims)
     lines += ["## Figures", ""]
     for name, path in figs_job.result().items():
         rel = os.path.relpath(path, md.parent)

@@ -1,0 +1,162 @@
+"""docs/results.md, "Coulomb friction: does the qualitative picture hold?": the sec V.D claims
+under regularised Coulomb friction beside the viscous ones, claim by claim.
+
+Three analyses are set side by side, every number computed from the tables: the full viscous
+study (the paper's sampling), the viscous law on the Coulomb table's own samples (the same
+(omega, alpha) draws, the same omega range: what the law alone changes), and the Coulomb
+table. Whether the Coulomb fronts are resolved is shown by the verdicts of half of its samples
+beside all of them.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from snake_study.fronts import LABEL, Rows, analyse
+
+Claim = dict[str, str]
+
+# What the Coulomb tables show, in words: written from the tables of this revision (make
+# sweep) and quoting no number; reread it against the tables when they change.
+DISCUSSION = [
+    "What drives the changes (the numbers are in the tables below):",
+    "",
+    "- **Friction no longer scales with speed.** A Coulomb force is mu p whatever the slip "
+    "speed, so the yaw work per distance does not fall as omega falls: lateral undulation "
+    "loses the advantage that makes it win every environment at the lowest speeds under the "
+    "viscous law (its viscous friction torques scale with omega). Under Coulomb friction "
+    "the slow end of every gait's front is set by the same two costs, the friction work per "
+    "distance (rate-independent) and the heat, which grows as 1/omega for the yaw and the "
+    "pitch joints alike.",
+    "- **The friction level is higher.** With the same numbers read as friction "
+    "coefficients (docs/model.md), the Coulomb forces at this robot's slip speeds are many "
+    "times the viscous ones; the pitch heat, which does not depend on friction, is then a "
+    "smaller share of the energy, and the claims that rest on it move.",
+    "- **Lateral undulation nearly sticks sideways.** Its links slip across the body by "
+    "about the slip speed epsilon, inside the regularisation band, so its transverse forces "
+    "and its yaw energy depend on epsilon more than any other figure (docs/model.md, the "
+    "convergence study): verdicts that rest on small LU/SW energy differences are the least "
+    "certain.",
+]
+
+
+def _verdicts(claims: Sequence[Claim]) -> dict[str, str]:
+    return {c["id"]: c["verdict"] for c in claims}
+
+
+def _samples(rows: Rows) -> dict[tuple[float, float], list[dict[str, Any]]]:
+    per: dict[tuple[float, float], list[dict[str, Any]]] = {}
+    for r in rows:
+        per.setdefault((float(r["omega"]), float(r["alpha"])), []).append(r)
+    return per
+
+
+def half(rows: Rows) -> Rows:
+    """The rows of every other (omega, alpha) sample, in the order of omega then alpha."""
+    per = _samples(rows)
+    keep = sorted(per)[::2]
+    return [r for k in keep for r in per[k]]
+
+
+def _count(rows: Rows, status: str = "ok") -> int:
+    return sum(r.get("status") == status for r in rows)
+
+
+def _range(rows: Rows, key: str) -> str:
+    vals = [float(r[key]) for r in rows if isinstance(r.get(key), float)
+            and math.isfinite(r[key])]
+    return f"{min(vals):.3g}-{max(vals):.3g}" if vals else "-"
+
+
+def _pitch_share(rows: Rows) -> str:
+    """Median E_pitch / E_total of the ok runs, per lifting gait."""
+    parts = []
+    for gait in ("sidewinding", "sinus_lifting"):
+        r = [float(x["E_pitch"]) / float(x["E_total"]) for x in rows
+             if x.get("gait") == gait and x.get("status") == "ok" and float(x["E_total"]) > 0]
+        parts.append(f"{LABEL[gait]} {np.median(r):.3f}" if r else f"{LABEL[gait]} -")
+    return ", ".join(parts)
+
+
+def _median_ratio(num: Rows, den: Rows, key: str) -> str:
+    """Median over the shared (gait, env, omega, alpha) runs of num[key] / den[key], per gait."""
+    index = {(r["gait"], r["env"], r["omega"], r["alpha"]): r for r in den
+             if r.get("status") == "ok"}
+    parts = []
+    for gait, lab in LABEL.items():
+        vals = []
+        for r in num:
+            d = index.get((r["gait"], r["env"], r["omega"], r["alpha"]))
+            if r.get("gait") == gait and r.get("status") == "ok" and d is not None:
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    vals.append(float(r[key]) / float(d[key]))
+        vals = [v for v in vals if math.isfinite(v)]
+        parts.append(f"{lab} x{np.median(vals):.3g}" if vals else f"{lab} -")
+    return ", ".join(parts)
+
+
+def coulomb_section(viscous_claims: Sequence[Claim], coulomb_rows: Rows,
+                    paired_rows: Rows | None, evaluate: Any) -> list[str]:
+    """The markdown lines of the section; ``evaluate`` is report.evaluate_claims (passed in:
+    the claims are defined once, there)."""
+    an_c = analyse(coulomb_rows)
+    claims_c = evaluate(an_c)
+    half_c = _verdicts(evaluate(analyse(half(coulomb_rows))))
+    paired = evaluate(analyse(paired_rows)) if paired_rows else None
+    paired_v = _verdicts(paired) if paired else {}
+    paired_ours = {c["id"]: c["ours"] for c in paired} if paired else {}
+    eps = sorted({str(r.get("slip_speed")) for r in coulomb_rows})
+    n_samples = len(_samples(coulomb_rows))
+    lines = ["## Coulomb friction: does the qualitative picture hold?", "",
+             "Sec III of the paper: \"although the quantitative properties of gait performance "
+             "change if Coulomb friction is considered, we have empirically confirmed that the "
+             "qualitative properties do not change\" (no data shown). Mehta et al. (T-RO 2008) "
+             "found serpentine gait parameters \"very dependant on the frictional model if "
+             "minimum power expenditure is desired\". Here every sec V.D claim is evaluated "
+             "on a Coulomb table (`--friction coulomb`: mu p tanh(v/epsilon) along and across "
+             "each link, the environments' numbers read as friction coefficients; "
+             "docs/model.md) beside the viscous study.", "",
+             f"Coulomb table: {len(coulomb_rows)} rows, {_count(coulomb_rows)} ok, "
+             f"{n_samples} (omega, alpha) samples per gait and environment, omega "
+             f"{_range(coulomb_rows, 'omega')} rad/s (log-uniform), slip speed epsilon "
+             f"{', '.join(eps)} m/s. It is smaller than the paper's study: the Coulomb step is "
+             "bound by epsilon (the regularised law's stiffness), which makes the slow runs "
+             "the costly ones, so its omega range starts above the paper's 0.01 rad/s.", ""]
+    if paired_rows:
+        lines += [f"Viscous on the same samples: {len(paired_rows)} rows, "
+                  f"{_count(paired_rows)} ok (the same draws, so the law is the only "
+                  "difference between its column and the Coulomb column).", ""]
+    lines += ["Median ratios over the shared runs, Coulomb / viscous: energy E_total "
+              + (_median_ratio(coulomb_rows, paired_rows, "E_total") if paired_rows else "-")
+              + "; speed " + (_median_ratio(coulomb_rows, paired_rows, "speed")
+                              if paired_rows else "-")
+              + ". Median pitch share E_pitch/E_total: Coulomb " + _pitch_share(coulomb_rows)
+              + (", viscous (same samples) " + _pitch_share(paired_rows) if paired_rows
+                 else "") + ".", "",
+              *DISCUSSION, "",
+              "| claim | viscous, full study | viscous, Coulomb's samples | Coulomb | "
+              "verdict: viscous full / same samples / Coulomb | Coulomb on half its samples |",
+              "|---|---|---|---|---|---|"]
+    same = changed = 0
+    for v, c in zip(viscous_claims, claims_c, strict=True):
+        pv = paired_v.get(c["id"], "-")
+        lines.append(f"| {c['claim']} | {v['ours']} | {paired_ours.get(c['id'], '-')} | "
+                     f"{c['ours']} | {v['verdict']} / {pv} / **{c['verdict']}** | "
+                     f"{half_c.get(c['id'], '-')} |")
+        ref = pv if paired_rows else v["verdict"]
+        if "no data" not in (ref, c["verdict"]):
+            same += ref == c["verdict"]
+            changed += ref != c["verdict"]
+    stable = sum(half_c.get(c["id"]) == c["verdict"] for c in claims_c)
+    held = sum(c["verdict"] == "holds" for c in claims_c)
+    lines += ["", f"Under Coulomb friction {held} of {len(claims_c)} claims hold. Against the "
+              f"viscous law on the same samples, {same} verdicts are the same and {changed} "
+              "change (claims without data on either side left out). Resolution: "
+              f"{stable} of {len(claims_c)} Coulomb verdicts are the same on half the samples "
+              "as on all of them; a verdict that changes between the two is not resolved by "
+              "this table.", ""]
+    return lines
