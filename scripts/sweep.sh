@@ -15,15 +15,16 @@ source "$ROOT/scripts/env.sh"
 
 # Coulomb friction (docs/results.md, "Coulomb friction: does the qualitative picture hold?"):
 # log-uniform omega samples under regularised Coulomb friction at slip speed ceps, the
-# low- and high-friction environments swept apart (a batch steps at its stiffest member's
-# step), and the viscous law on the same samples.
+# low-friction environments (a, c, e, g: clow samples from omega clo) and the high-friction
+# ones (b, d, f, h: chigh samples from omega chi; their step is ten times shorter) apart, the
+# viscous law on the same samples, and ceps_n samples of (a, c, e, g) at ceps and ceps_fine.
 if [[ "${QUICK:-0}" == "1" ]]; then
     out=runs/sweep-quick samples=60 dense=12 variant=20
-    coulomb=3 comega=(5 50) ceps=3e-3
+    clow=3 clo=5 chigh=2 chi=10 ceps=3e-3 ceps_n=2 ceps_fine=1e-3
     report="$ROOT/runs/sweep-quick/results.md" figures="$ROOT/runs/sweep-quick/figures"
 else
     out=runs/sweep samples=1500 dense=200 variant=300
-    coulomb=60 comega=(0.5 50) ceps=1e-3
+    clow=60 clo=0.5 chigh=16 chi=2 ceps=1e-3 ceps_n=10 ceps_fine=1e-4
     report="$ROOT/docs/results.md" figures="$ROOT/docs/figures"
 fi
 mkdir -p "$out" "$figures"
@@ -37,15 +38,22 @@ for conv in zero single; do
     sweep --out "$out/end-links-$conv.csv" --samples "$variant" \
         --gaits sidewinding,sinus_lifting --end-links "$conv"
 done
-for envs in a,c,e,g b,d,f,h; do
-    sweep --out "$out/coulomb.csv" --samples "$coulomb" --omega-log --omega-range "${comega[@]}" \
-        --envs "$envs" --friction coulomb --slip-speed "$ceps"
+coulomb() { sweep --omega-log --friction coulomb "$@"; }
+coulomb --out "$out/coulomb.csv" --samples "$clow" --omega-range "$clo" 50 --envs a,c,e,g \
+    --slip-speed "$ceps"
+coulomb --out "$out/coulomb-high.csv" --samples "$chigh" --omega-range "$chi" 50 \
+    --envs b,d,f,h --slip-speed "$ceps"
+sweep --out "$out/coulomb-viscous.csv" --samples "$clow" --omega-log --omega-range "$clo" 50
+sweep --out "$out/coulomb-viscous-high.csv" --samples "$chigh" --omega-log \
+    --omega-range "$chi" 50 --envs b,d,f,h
+for e in "$ceps_fine" "$ceps"; do
+    coulomb --out "$out/coulomb-epsilon.csv" --samples "$ceps_n" --omega-range "$chi" 50 \
+        --envs a,c,e,g --slip-speed "$e"
 done
-sweep --out "$out/coulomb-viscous.csv" --samples "$coulomb" --omega-log \
-    --omega-range "${comega[@]}"
 python -m snake_study.cli.report "$out/paper.csv" "$report" "$figures" \
     --dense "$out/dense.csv" --end-links "zero=$out/end-links-zero.csv" \
-    "single=$out/end-links-single.csv" --coulomb "$out/coulomb.csv" \
-    --coulomb-viscous "$out/coulomb-viscous.csv"
+    "single=$out/end-links-single.csv" --coulomb "$out/coulomb.csv" "$out/coulomb-high.csv" \
+    --coulomb-viscous "$out/coulomb-viscous.csv" "$out/coulomb-viscous-high.csv" \
+    --coulomb-epsilon "$out/coulomb-epsilon.csv"
 echo "[sweep] $(( $(date +%s) - start )) s in all; tables in $out/"
 echo "[sweep] report: $report (figures in $figures)"

@@ -21,8 +21,11 @@ import snake_model.physics.statics_kkt as s
 import snake_model.physics.integrator as i
 from snake_model.engine.simulation import Case, simulate
 r = simulate(Case("sidewinding", 1.0, 5.0, 0.1, 0.5, periods=0.15))
+c = simulate(Case("sidewinding", 1.0, 5.0, 0.1, 0.5, periods=0.05, friction="coulomb",
+                  slip_speed=1e-2))
 print(json.dumps({"compiled": [d.COMPILED, s.COMPILED, i.COMPILED], "speed": r.speed,
-                  "E_yaw": r.E_yaw, "E_pitch": r.E_pitch, "steps": r.steps}))
+                  "E_yaw": r.E_yaw, "E_pitch": r.E_pitch, "steps": r.steps,
+                  "coulomb_speed": c.speed, "coulomb_E_yaw": c.E_yaw, "coulomb_steps": c.steps}))
 """
 
 
@@ -50,7 +53,8 @@ def test_pure_python_mode_gives_the_same_run(tmp_path):
     compiled, plain = _run(None), _run(tmp_path)
     assert plain["compiled"] == [False, False, False]
     assert plain["steps"] == compiled["steps"]
-    for key in ("speed", "E_yaw", "E_pitch"):
+    assert plain["coulomb_steps"] == compiled["coulomb_steps"]
+    for key in ("speed", "E_yaw", "E_pitch", "coulomb_speed", "coulomb_E_yaw"):
         assert plain[key] == pytest.approx(compiled[key], rel=1e-12), key
 
 

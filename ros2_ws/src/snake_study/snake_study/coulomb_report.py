@@ -99,18 +99,71 @@ def _median_ratio(num: Rows, den: Rows, key: str) -> str:
     return ", ".join(parts)
 
 
+def _key(r: dict[str, Any]) -> tuple:
+    return (r.get("gait"), r.get("env"), r.get("omega"), r.get("alpha"))
+
+
+def same_runs(rows: Rows, like: Rows) -> Rows:
+    """The rows of ``rows`` whose (gait, env, omega, alpha) is among those of ``like``."""
+    keys = {_key(r) for r in like}
+    return [r for r in rows if _key(r) in keys]
+
+
+def epsilon_lines(rows: Rows, evaluate: Any) -> list[str]:
+    """The claims and the figures of one set of samples at two or more slip speeds."""
+    by_eps: dict[float, Rows] = {}
+    for r in rows:
+        by_eps.setdefault(float(r["slip_speed"]), []).append(r)
+    if len(by_eps) < 2:
+        return []
+    eps = sorted(by_eps)
+    fine, coarse = by_eps[eps[0]], by_eps[eps[-1]]
+    verdicts = {e: evaluate(analyse(by_eps[e])) for e in eps}
+    n = len(_samples(fine))
+    lines = ["### Does a verdict depend on the slip speed?", "",
+             f"The same {n} (omega, alpha) samples, omega {_range(fine, 'omega')} rad/s, in "
+             f"environments {', '.join(sorted({str(r['env']) for r in fine}))}, at epsilon "
+             f"{', '.join(f'{e:g}' for e in eps)} m/s. Median ratios over the shared runs, "
+             f"epsilon {eps[0]:g} / {eps[-1]:g}: efficiency "
+             + _median_ratio(fine, coarse, "efficiency") + "; speed "
+             + _median_ratio(fine, coarse, "speed") + ".", "",
+             "| claim | " + " | ".join(f"epsilon {e:g}" for e in eps) + " |",
+             "|---|" + "---|" * len(eps)]
+    for i, c in enumerate(verdicts[eps[0]]):
+        cells = " | ".join(f"{verdicts[e][i]['ours']} (**{verdicts[e][i]['verdict']}**)"
+                           for e in eps)
+        lines.append(f"| {c['claim']} | {cells} |")
+    same = sum(len({verdicts[e][i]["verdict"] for e in eps}) == 1
+               for i in range(len(verdicts[eps[0]])))
+    lines += ["", f"{same} of {len(verdicts[eps[0]])} verdicts are the same at every epsilon "
+              "on these samples.", ""]
+    return lines
+
+
 def coulomb_section(viscous_claims: Sequence[Claim], coulomb_rows: Rows,
-                    paired_rows: Rows | None, evaluate: Any) -> list[str]:
+                    paired_rows: Rows | None, evaluate: Any,
+                    epsilon_rows: Rows | None = None) -> list[str]:
     """The markdown lines of the section; ``evaluate`` is report.evaluate_claims (passed in:
-    the claims are defined once, there)."""
+    the claims are defined once, there). ``paired_rows`` are cut to the Coulomb table's runs;
+    ``epsilon_rows`` hold one set of samples at several slip speeds."""
+    if paired_rows:
+        paired_rows = same_runs(paired_rows, coulomb_rows)
     an_c = analyse(coulomb_rows)
     claims_c = evaluate(an_c)
     half_c = _verdicts(evaluate(analyse(half(coulomb_rows))))
     paired = evaluate(analyse(paired_rows)) if paired_rows else None
     paired_v = _verdicts(paired) if paired else {}
     paired_ours = {c["id"]: c["ours"] for c in paired} if paired else {}
-    eps = sorted({str(r.get("slip_speed")) for r in coulomb_rows})
-    n_samples = len(_samples(coulomb_rows))
+    eps = sorted({f"{float(r.get('slip_speed')):g}" for r in coulomb_rows})
+    per_env: dict[str, set[tuple[float, float]]] = {}
+    for r in coulomb_rows:
+        per_env.setdefault(str(r["env"]), set()).add((float(r["omega"]), float(r["alpha"])))
+    ranges: dict[str, list[str]] = {}
+    for env in sorted(per_env):
+        rows_e = [r for r in coulomb_rows if str(r["env"]) == env]
+        label = f"{len(per_env[env])} samples, omega {_range(rows_e, 'omega')} rad/s"
+        ranges.setdefault(label, []).append(env)
+    sampling = "; ".join(f"({', '.join(envs)}) {label}" for label, envs in ranges.items())
     lines = ["## Coulomb friction: does the qualitative picture hold?", "",
              "Sec III of the paper: \"although the quantitative properties of gait performance "
              "change if Coulomb friction is considered, we have empirically confirmed that the "
@@ -120,12 +173,12 @@ def coulomb_section(viscous_claims: Sequence[Claim], coulomb_rows: Rows,
              "on a Coulomb table (`--friction coulomb`: mu p tanh(v/epsilon) along and across "
              "each link, the environments' numbers read as friction coefficients; "
              "docs/model.md) beside the viscous study.", "",
-             f"Coulomb table: {len(coulomb_rows)} rows, {_count(coulomb_rows)} ok, "
-             f"{n_samples} (omega, alpha) samples per gait and environment, omega "
-             f"{_range(coulomb_rows, 'omega')} rad/s (log-uniform), slip speed epsilon "
-             f"{', '.join(eps)} m/s. It is smaller than the paper's study: the Coulomb step is "
-             "bound by epsilon (the regularised law's stiffness), which makes the slow runs "
-             "the costly ones, so its omega range starts above the paper's 0.01 rad/s.", ""]
+             f"Coulomb tables: {len(coulomb_rows)} rows, {_count(coulomb_rows)} ok; "
+             f"(omega, alpha) samples per gait, omega log-uniform: {sampling}; slip speed "
+             f"epsilon {', '.join(eps)} m/s. They are smaller than the paper's study: the "
+             "Coulomb step is bound by epsilon m / (mu_y p) (the regularised law's "
+             "stiffness), so the slow runs and the high-friction environments are the costly "
+             "ones, and the omega ranges start above the paper's 0.01 rad/s.", ""]
     if paired_rows:
         lines += [f"Viscous on the same samples: {len(paired_rows)} rows, "
                   f"{_count(paired_rows)} ok (the same draws, so the law is the only "
@@ -159,4 +212,6 @@ def coulomb_section(viscous_claims: Sequence[Claim], coulomb_rows: Rows,
               f"{stable} of {len(claims_c)} Coulomb verdicts are the same on half the samples "
               "as on all of them; a verdict that changes between the two is not resolved by "
               "this table.", ""]
+    if epsilon_rows:
+        lines += epsilon_lines(epsilon_rows, evaluate)
     return lines

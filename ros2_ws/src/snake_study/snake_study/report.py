@@ -239,28 +239,31 @@ def write_results_report(table: str | os.PathLike[str] | Rows, out_md: str | os.
                          fig_dir: str | os.PathLike[str], fmt: str = "png",
                          dense: str | os.PathLike[str] | None = None,
                          end_links: Mapping[str, str | os.PathLike[str]] | None = None,
-                         coulomb: str | os.PathLike[str] | None = None,
-                         coulomb_viscous: str | os.PathLike[str] | None = None
+                         coulomb: Sequence[str | os.PathLike[str]] = (),
+                         coulomb_viscous: Sequence[str | os.PathLike[str]] = (),
+                         coulomb_epsilon: str | os.PathLike[str] | None = None
                          ) -> list[Claim]:
     """Write the markdown report (figures embedded, claims table, and the evidence on where
     and why we differ: extra ``dense`` samples, SW/SL tables under other ``end_links``
     conventions); returns the claims, each with its verdict under the ``joint`` reading and,
     computed from the same rows, under ``motor`` (``ours_motor``, ``verdict_motor``).
-    ``coulomb`` (a table under Coulomb friction) and ``coulomb_viscous`` (the viscous law on
-    its samples) add the section on Coulomb friction (coulomb_report)."""
+    ``coulomb`` (tables under Coulomb friction), ``coulomb_viscous`` (the viscous law on
+    their samples) and ``coulomb_epsilon`` (samples at several slip speeds) add the section on
+    Coulomb friction (coulomb_report)."""
     rows = load_table(table) if isinstance(table, (str, os.PathLike)) else table
     with cf.ProcessPoolExecutor(max_workers=2, initializer=worker_init,
                                 initargs=(os.getpid(),)) as pool:  # the figures, meanwhile
         return _write(rows, table, pool, out_md, fig_dir, fmt, dense, end_links, coulomb,
-                      coulomb_viscous)
+                      coulomb_viscous, coulomb_epsilon)
 
 
 def _write(rows: Rows, table: str | os.PathLike[str] | Rows, pool: cf.Executor,
            out_md: str | os.PathLike[str], fig_dir: str | os.PathLike[str], fmt: str,
            dense: str | os.PathLike[str] | None,
            end_links: Mapping[str, str | os.PathLike[str]] | None,
-           coulomb: str | os.PathLike[str] | None = None,
-           coulomb_viscous: str | os.PathLike[str] | None = None) -> list[Claim]:
+           coulomb: Sequence[str | os.PathLike[str]] = (),
+           coulomb_viscous: Sequence[str | os.PathLike[str]] = (),
+           coulomb_epsilon: str | os.PathLike[str] | None = None) -> list[Claim]:
     """write_results_report's work, the two readings' figures drawn in ``pool``."""
     an = analyse(rows)
     figs_job = pool.submit(plot_all, rows, fig_dir, fmt, analysis=an)
@@ -319,9 +322,10 @@ def _write(rows: Rows, table: str | os.PathLike[str] | Rows, pool: cf.Executor,
                                   motor_job.result().items()})
     lines += diff
     if coulomb:
-        lines += coulomb_section(claims, load_table(coulomb),
-                                 load_table(coulomb_viscous) if coulomb_viscous else None,
-                                 evaluate_claims)
+        lines += coulomb_section(
+            claims, [r for t in coulomb for r in load_table(t)],
+            [r for t in coulomb_viscous for r in load_table(t)] or None, evaluate_claims,
+            load_table(coulomb_epsilon) if coulomb_epsilon else None)
     lines += ["## Figures", ""]
     for name, path in figs_job.result().items():
         rel = os.path.relpath(path, md.parent)

@@ -10,8 +10,8 @@ from snake_study.cli.common import Parser, run_checked, writable_file, writable_
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """`report TABLE OUT_MD FIG_DIR [--dense T] [--end-links NAME=T ...] [--coulomb T
-    [--coulomb-viscous T]] [--format F]`."""
+    """`report TABLE OUT_MD FIG_DIR [--dense T] [--end-links NAME=T ...] [--coulomb T ...
+    [--coulomb-viscous T ...] [--coulomb-epsilon T]] [--format F]`."""
     p = Parser(prog="report", description="Write docs/results.md from sweep tables.")
     p.add_argument("table")
     p.add_argument("out_md")
@@ -19,9 +19,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--dense", help="extra samples (e.g. log-uniform omega) to add to the fronts")
     p.add_argument("--end-links", nargs="*", default=[], metavar="NAME=TABLE",
                    help="SW/SL tables under another end-link convention")
-    p.add_argument("--coulomb", metavar="TABLE", help="the study under Coulomb friction")
-    p.add_argument("--coulomb-viscous", metavar="TABLE",
-                   help="the viscous law on the Coulomb table's samples")
+    p.add_argument("--coulomb", nargs="*", default=[], metavar="TABLE",
+                   help="the study under Coulomb friction (one or more tables)")
+    p.add_argument("--coulomb-viscous", nargs="*", default=[], metavar="TABLE",
+                   help="the viscous law on the Coulomb tables' samples")
+    p.add_argument("--coulomb-epsilon", metavar="TABLE",
+                   help="Coulomb samples at several slip speeds")
     p.add_argument("--format", default="png", choices=("png", "svg", "pdf"))
     a = p.parse_args(argv)
     variants = {}
@@ -33,14 +36,16 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     def run() -> int:
         from snake_study.report import write_results_report
-        for path in (a.table, a.dense, a.coulomb, a.coulomb_viscous, *variants.values()):
+        for path in (a.table, a.dense, *a.coulomb, *a.coulomb_viscous, a.coulomb_epsilon,
+                     *variants.values()):
             if path is not None and not Path(path).is_file():
                 p.error(f"{path!r} is not a sweep table file")
         writable_folder(p, "fig_dir", a.fig_dir)
         writable_file(p, "out_md", a.out_md, make_folders=True)
         claims = write_results_report(a.table, a.out_md, a.fig_dir, fmt=a.format,
                                       dense=a.dense, end_links=variants,
-                                      coulomb=a.coulomb, coulomb_viscous=a.coulomb_viscous)
+                                      coulomb=a.coulomb, coulomb_viscous=a.coulomb_viscous,
+                                      coulomb_epsilon=a.coulomb_epsilon)
         held = {r: sum(c[key] == "holds" for c in claims)
                 for r, key in (("joint", "verdict"), ("motor", "verdict_motor"))}
         print(f"report: {a.out_md}: " + ", ".join(
