@@ -7,10 +7,13 @@ import numpy as np
 from snake_model.engine.simulation import STEPS_PER_PERIOD, Case, Result, simulate
 from snake_model.gait.grounding import END_LINKS, GAITS
 from snake_model.physics.environments import ENVIRONMENTS, environment
+from snake_model.physics.friction import UNITS
 
 from snake_study.cli.common import (
     Parser,
     add_energy_reading,
+    add_friction,
+    friction_options,
     run_checked,
     strict_json,
     writable_file,
@@ -33,6 +36,7 @@ def build_parser() -> Parser:
     p.add_argument("--k-phi", type=float, help="grounding threshold factor (default per gait)")
     p.add_argument("--steps-per-period", type=int, default=STEPS_PER_PERIOD)
     add_energy_reading(p)
+    add_friction(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--out", metavar="FILE.npz", help="write the time series to this .npz file")
     p.add_argument("--engine", choices=ENGINES, default="planar",
@@ -45,10 +49,9 @@ ENGINES = ("planar", "mujoco")
 
 
 def add_mujoco_options(p: Parser) -> None:
-    """The 3D model's options (snake_mujoco; used with --engine mujoco only)."""
+    """The 3D model's options (snake_mujoco; used with --engine mujoco only). ``--friction``
+    is both engines': under coulomb the 3D model uses MuJoCo's pair friction."""
     g = p.add_argument_group("3D model (--engine mujoco; docs/model.md, the 3D section)")
-    g.add_argument("--friction", choices=("viscous", "coulomb"), default="viscous",
-                   help="viscous (the paper's law, default) or coulomb (MuJoCo's pair friction)")
     g.add_argument("--dt", type=float, help="MuJoCo time step [s] (1e-3)")
     g.add_argument("--timeconst", type=float, help="contact time constant [s] (2e-3)")
     g.add_argument("--lift-height", type=float, help="lift height h of lifted links [m] (0.005)")
@@ -69,9 +72,6 @@ def case_from_args(parser: Parser, args) -> Case:
         for name in ("dt", "timeconst", "lift_height", "transition", "mu"):
             if getattr(args, name) is not None:
                 parser.error(f"--{name.replace('_', '-')} applies to --engine mujoco only")
-        if args.friction != "viscous":
-            parser.error("--friction applies to --engine mujoco only (the planar model is "
-                         "viscous)")
     if args.env is not None:
         c_xo, c_yo = environment(args.env)
         if (args.c_xo is not None and args.c_xo != c_xo) or (
@@ -86,9 +86,11 @@ def case_from_args(parser: Parser, args) -> Case:
     for name, value in (("c_xo", c_xo), ("c_yo", c_yo), ("omega", args.omega)):
         if not (np.isfinite(value) and value > 0.0):
             parser.error(f"{name} must be > 0; got {value!r}")
+    friction_options(parser, args)  # --slip-speed checked: one line naming it
     return Case(args.gait, args.alpha, args.omega, c_xo, c_yo, T=args.T, links=args.links,
                 periods=args.periods, end_links=args.end_links, k_phi=args.k_phi,
-                steps_per_period=args.steps_per_period, energy_reading=args.energy_reading)
+                steps_per_period=args.steps_per_period, energy_reading=args.energy_reading,
+                friction=args.friction, slip_speed=args.slip_speed)
 
 
 def format_summary(result: Result) -> str:
@@ -96,7 +98,8 @@ def format_summary(result: Result) -> str:
     share = 100.0 * s["E_pitch_ratio"]
     return "\n".join([
         f"{c.gait}  alpha={c.alpha:g} rad  omega={c.omega:g} rad/s  T={c.T:g}  n={c.links}  "
-        f"(c_xo, c_yo)=({c.c_xo:g}, {c.c_yo:g}) s/m  {c.periods:g} periods  "
+        f"{c.friction} (c_xo, c_yo)=({c.c_xo:g}, {c.c_yo:g}) {UNITS[c.friction]}  "
+        f"{c.periods:g} periods  "
         f"end links: {c.end_links}",
         f"  speed       {s['speed']:.6g} m/s",
         f"  efficiency  {s['efficiency']:.6g} m/J",
