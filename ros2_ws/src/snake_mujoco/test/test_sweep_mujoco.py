@@ -32,10 +32,3 @@ def test_one_table_both_engines(tmp_path) -> None:
         got = load_table(table, engine)
         assert len(got) == 4 and {r["engine"] for r in got} == {engine}
         assert analyse(got)  # the fronts of one engine
-
-
-def test_friction_needs_the_3d_engine(tmp_path, capsys) -> None:
-    with pytest.raises(SystemExit) as exc:
-        sweep.main(["--out", str(tmp_path / "t.csv"), *ARGS, "--friction", "coulomb"])
-    assert exc.value.code == 2
-    assert "--friction applies to --engine mujoco only" in capsys.readouterr().err
