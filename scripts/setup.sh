@@ -113,9 +113,14 @@ if [[ ${SNAKE_FORCE_BUILD:-0} != 1 && -f $SRC_STAMP && "$(cat "$SRC_STAMP")" == 
 else
     say "colcon build of ros2_ws"
     rm -f "$SRC_STAMP"
-    # Compiled kernels of an earlier build would shadow a module that is no longer compiled.
-    find "$WS/src" "$WS/build" "$WS/install" -name '*.cpython-*.so' -path '*snake_*' -delete \
-        2>/dev/null || true
+    # Compiled kernels of an earlier build would shadow a module that is no longer compiled;
+    # their build records go with them, and the kernels' generated C (Cython regenerates it
+    # from the .py only when the .py is newer, by timestamp, which a checkout can defeat).
+    find "$WS/src" "$WS/build" "$WS/install" \( -name '*.cpython-*.so' -o -name '*.so.build.json' \) \
+        -path '*snake_*' -delete 2>/dev/null || true
+    for c in "$WS"/src/snake_model/snake_model/physics/*.c; do
+        [[ -f ${c%.c}.py ]] && rm -f "$c"
+    done
     (
         # Build against the venv only: no other ROS install, no stale overlays.
         unset COLCON_PREFIX_PATH AMENT_CURRENT_PREFIX PYTHONPATH PYTHONDONTWRITEBYTECODE
@@ -132,6 +137,9 @@ fi
 KERNEL_DIR=snake_model/snake_model/physics
 for so in "$WS"/install/snake_model/lib/python3.*/site-packages/snake_model/physics/*.so; do
     [[ -e $so ]] || die "colcon build made no compiled kernel (Cython) in $(dirname "$so")"
-    cmp -s "$so" "$WS/src/$KERNEL_DIR/$(basename "$so")" || cp "$so" "$WS/src/$KERNEL_DIR/"
+    for f in "$so" "$so.build.json"; do
+        [[ -e $f ]] || die "no build record $f (snake_model/setup.py writes it beside the kernel)"
+        cmp -s "$f" "$WS/src/$KERNEL_DIR/$(basename "$f")" || cp "$f" "$WS/src/$KERNEL_DIR/"
+    done
 done
 say "done: source scripts/env.sh to use it"
