@@ -4,7 +4,7 @@ SHELL := /bin/bash
 QUICK ?= 0
 RUFF_PATHS := $(wildcard ros2_ws/src tests bench scripts conftest.py)
 
-.PHONY: setup demo test bench sweep optimize lint
+.PHONY: setup demo test bench sweep optimize lint mutants
 
 setup:
 	bash scripts/setup.sh
@@ -23,6 +23,10 @@ sweep: setup
 
 optimize: setup
 	QUICK=$(QUICK) bash scripts/optimize.sh
+
+# Mutation testing (slow; run on demand like bench): make mutants [GROUPS="energy bag"]
+mutants: setup
+	bash scripts/mutants.sh $(GROUPS)
 
 lint: setup
 	.venv/bin/ruff check $(RUFF_PATHS)

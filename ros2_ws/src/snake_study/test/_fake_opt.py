@@ -22,3 +22,10 @@ def slow_evaluate(**kw: Any) -> dict[str, Any]:
     """fake_evaluate that takes 20 ms, for kill-and-resume tests."""
     time.sleep(0.02)
     return fake_evaluate(**kw)
+
+
+def gated_evaluate(**kw: Any) -> dict[str, Any]:
+    """fake_evaluate behind the kill-midway gate (_work_gate.claim_or_block)."""
+    from _work_gate import claim_or_block
+    claim_or_block(kw)
+    return fake_evaluate(**kw)

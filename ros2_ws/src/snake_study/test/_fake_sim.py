@@ -46,3 +46,10 @@ def extra_key_run(**kw: Any) -> dict[str, Any]:
     if kw["gait"] == "sidewinding":
         out["n_grounded"] = 4
     return out
+
+
+def gated_run(**kw: Any) -> dict[str, Any]:
+    """fake_run behind the kill-midway gate (_work_gate.claim_or_block)."""
+    from _work_gate import claim_or_block
+    claim_or_block(kw)
+    return fake_run(**kw)

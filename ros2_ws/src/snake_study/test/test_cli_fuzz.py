@@ -6,12 +6,13 @@ from __future__ import annotations
 
 import json
 import math
-import time
 
 import pytest
+from _work_gate import integration_steps
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from snake_model.engine import case as case_module
+from snake_model.engine.case import MAX_STEPS
 from snake_study.cli import analyze, fronts, recover, statics
 from snake_study.cli import report as report_cli
 from snake_study.cli import simulate as simulate_cli
@@ -20,7 +21,6 @@ from snake_study.cli import sweep as sweep_cli
 FUZZ = settings(max_examples=40, deadline=None, derandomize=True,
                 suppress_health_check=[HealthCheck.function_scoped_fixture,
                                        HealthCheck.too_slow])
-CASE_S = 20.0  # the bound on any one fuzz case [s]
 
 numbers = st.one_of(
     st.floats(allow_nan=True, allow_infinity=True).map(repr),
@@ -32,13 +32,14 @@ junk = st.text(max_size=12)
 
 
 def call(main, argv: list[str], capsys) -> tuple[int, str, str]:
-    t0 = time.monotonic()
-    try:
-        code = main(argv)
-    except SystemExit as exc:
-        code = exc.code if isinstance(exc.code, int) else 2
+    """Run one CLI case; its work is bounded by the engine's step limit (counted, no clock)."""
+    with integration_steps() as work:
+        try:
+            code = main(argv)
+        except SystemExit as exc:
+            code = exc.code if isinstance(exc.code, int) else 2
     out, err = capsys.readouterr()
-    assert time.monotonic() - t0 < CASE_S, f"{argv} took too long"
+    assert work["steps"] <= MAX_STEPS, f"{argv} integrated {work['steps']} steps"
     assert "Traceback" not in err and "Traceback" not in out, (argv, err)
     if code == 2:
         assert len(err.strip().splitlines()) == 1, (argv, err)

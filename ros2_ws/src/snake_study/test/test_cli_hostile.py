@@ -14,6 +14,7 @@ import time
 from pathlib import Path
 
 import pytest
+from _work_gate import gate_env, integration_steps, wait_for_rows
 from snake_study.cli import fronts, simulate, statics
 from snake_study.cli import sweep as sweep_cli
 from snake_study.sweep import table_lock
@@ -23,13 +24,14 @@ BASE = ["--gait", "sidewinding", "--alpha", "1.0", "--omega", "5", "--env", "f"]
 
 
 def run(main, argv, capsys):
-    t0 = time.monotonic()
-    try:
-        code = main(argv)
-    except SystemExit as exc:
-        code = exc.code
+    """(exit code, stdout, stderr, RK4 steps integrated)."""
+    with integration_steps() as work:
+        try:
+            code = main(argv)
+        except SystemExit as exc:
+            code = exc.code
     out, err = capsys.readouterr()
-    return code, out, err, time.monotonic() - t0
+    return code, out, err, work["steps"]
 
 
 def one_error(err: str, needle: str) -> bool:
@@ -56,9 +58,9 @@ def test_simulate_unbounded_or_overflowing_input_refused_at_once(argv, needle, c
             "--c-yo", "0.5"]
     if any(a.startswith("--c-") for a in argv):
         base = base[:6]
-    code, out, err, wall = run(simulate.main, base + argv, capsys)
+    code, out, err, steps = run(simulate.main, base + argv, capsys)
     assert code == 2 and one_error(err, needle), err
-    assert out == "" and wall < 5.0
+    assert out == "" and steps == 0  # refused before any integration
 
 
 def test_t_message_names_t_not_an_empty_alpha_range(capsys):
@@ -167,10 +169,13 @@ def test_second_sweep_on_a_table_gets_a_clear_error(tmp_path, capsys):
 
 
 def _sweep_process(tmp_path: Path, *extra: str) -> subprocess.Popen:
-    env = {**os.environ, "PYTHONPATH": f"{HERE}{os.pathsep}{os.environ.get('PYTHONPATH', '')}"}
+    """A sweep whose first GATE cases finish and whose others wait at the gate until the
+    test signals it (_work_gate): it is still running when the test acts."""
+    env = {**os.environ, "PYTHONPATH": f"{HERE}{os.pathsep}{os.environ.get('PYTHONPATH', '')}",
+           **gate_env(tmp_path / "gate", GATE)}
     cmd = [sys.executable, "-m", "snake_study.cli.sweep", "--out",
            str(tmp_path / "t.csv"), "--samples", "400", "--workers", "2", "--chunk-size", "1",
-           "--no-progress", "--run", "_fake_sim:slow_run", *extra]
+           "--no-progress", "--run", "_fake_sim:gated_run", *extra]
     # SIGINT as a terminal leaves it (a test run from a background job inherits it ignored)
     return subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
@@ -188,18 +193,12 @@ def _children(pid: int) -> list[int]:
     return out
 
 
-def _wait_rows(path: Path, timeout: float = 30.0) -> None:
-    t0 = time.monotonic()
-    while time.monotonic() - t0 < timeout:
-        if path.exists() and path.read_text().count("\n") > 3:
-            return
-        time.sleep(0.05)
-    pytest.fail("the sweep wrote no rows")
+GATE = 4
 
 
 def test_ctrl_c_on_a_sweep_exits_130_without_traceback(tmp_path):
     proc = _sweep_process(tmp_path)
-    _wait_rows(tmp_path / "t.csv")
+    wait_for_rows(tmp_path / "t.csv", GATE, proc)
     kids = _children(proc.pid)
     proc.send_signal(signal.SIGINT)
     for k in kids:  # a terminal's Ctrl-C reaches the whole foreground group
@@ -208,8 +207,15 @@ def test_ctrl_c_on_a_sweep_exits_130_without_traceback(tmp_path):
     _, err = proc.communicate(timeout=30)
     assert proc.returncode == 130 and b"Traceback" not in err, err.decode()
     assert b"interrupted" in err
-    time.sleep(0.5)
-    assert not [k for k in kids if _running(k)]
+    assert not _still_running(kids)
+
+
+def _still_running(kids: list[int], limit_s: float = 60.0) -> list[int]:
+    """The kids still running once all are gone or limit_s (a hang guard) has passed."""
+    deadline = time.monotonic() + limit_s
+    while time.monotonic() < deadline and any(_running(k) for k in kids):
+        time.sleep(0.05)
+    return [k for k in kids if _running(k)]
 
 
 def _running(pid: int) -> bool:
@@ -221,15 +227,12 @@ def _running(pid: int) -> bool:
 
 def test_sweep_workers_die_with_a_killed_sweep(tmp_path):
     proc = _sweep_process(tmp_path)
-    _wait_rows(tmp_path / "t.csv")
+    wait_for_rows(tmp_path / "t.csv", GATE, proc)
     kids = _children(proc.pid)
     assert kids
     proc.kill()
     proc.wait(timeout=10)
-    t0 = time.monotonic()
-    while time.monotonic() - t0 < 10 and any(_running(k) for k in kids):
-        time.sleep(0.05)
-    alive = [k for k in kids if _running(k)]
+    alive = _still_running(kids)
     for k in alive:
         with contextlib.suppress(ProcessLookupError):
             os.kill(k, signal.SIGKILL)

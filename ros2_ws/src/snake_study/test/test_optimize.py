@@ -8,11 +8,11 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
 from _fake_opt import fake_evaluate
+from _work_gate import gate_env, integration_steps, wait_for_rows
 from snake_study.cli import optimize as cli
 from snake_study.optimize import (
     METHODS,
@@ -33,8 +33,6 @@ def _search(method="optuna", search="sidewinding", budget=30, seed=0):
 
 
 def _run(tmp_path, name, **kw):
-    if kw.get("method") == "pymoo":
-        pytest.importorskip("pymoo")  # optional: requirements.txt pins optuna only
     out = tmp_path / name
     with cf.ThreadPoolExecutor(2) as ex:
         stats = run_optimize(_search(**kw), out, executor=ex, run=fake_evaluate, progress=False)
@@ -92,9 +90,9 @@ def test_infeasible_patterns_are_rows_and_the_search_goes_on(tmp_path):
 
 
 def test_real_infeasible_pattern_is_reported_without_simulating():
-    t0 = time.monotonic()
-    out = evaluate("sidewinding", 1.0, 5.0, 0.1, 0.5, k_phi=0.3, phase=1.0, windows=1)
-    assert time.monotonic() - t0 < 1.0  # a pre-screen, not a 0.25 s simulation
+    with integration_steps() as work:
+        out = evaluate("sidewinding", 1.0, 5.0, 0.1, 0.5, k_phi=0.3, phase=1.0, windows=1)
+    assert work["steps"] == 0  # a pre-screen, not a simulation
     assert out["status"] == "infeasible"
     assert "fewer than 3 grounded links" in out["error"] and 0 <= out["infeasible_psi"] < 7
 
@@ -115,25 +113,22 @@ def test_real_search_rows(tmp_path):
 
 
 def test_kill_midway_then_resume(tmp_path):
-    budget = 60
+    budget, gate = 60, 20  # 20 trials pass the gate (5 batches of 4), the rest wait there
     out = tmp_path / "k.csv"
     args = ["--out", str(out), "--gait", "pattern", "--env", "f", "--budget", str(budget),
             "--batch", "4", "--workers", "2", "--no-progress", "--run",
-            "_fake_opt:slow_evaluate"]
+            "_fake_opt:gated_evaluate"]
     code = f"import sys; from snake_study.cli.optimize import main; main({args!r})"
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(HERE), str(PKG), *sys.path])}
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(HERE), str(PKG), *sys.path]),
+           **gate_env(tmp_path / "gate", gate)}
     proc = subprocess.Popen([sys.executable, "-c", code], env=env, start_new_session=True)
     try:
-        deadline = time.monotonic() + 60
-        while time.monotonic() < deadline:
-            if out.exists() and out.read_text().count("\n") > 20:
-                break
-            time.sleep(0.01)
+        wait_for_rows(out, gate, proc)
     finally:
         os.killpg(proc.pid, signal.SIGKILL)  # the search and its pool workers, mid-run
         proc.wait()
     n_before = len(read_table(out))
-    assert 10 < n_before < budget
+    assert n_before == gate
     assert cli.main([*args[:-2], "--run", "_fake_opt:fake_evaluate"]) == 0
     resumed = _by_trial(out)
     ref = tmp_path / "ref.csv"

@@ -9,7 +9,6 @@ import re
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -21,6 +20,7 @@ PKG = HERE.parent
 if str(HERE) not in sys.path:  # --import-mode=importlib: make _fake_sim importable (and pickleable)
     sys.path.insert(0, str(HERE))
 from _fake_sim import extra_key_run, fake_run, flaky_run  # noqa: E402
+from _work_gate import gate_env, wait_for_rows  # noqa: E402
 
 
 def small_plan(n=6, seed=1, gaits=sw.GAITS, envs=("a", "h")):
@@ -141,27 +141,28 @@ def _check_exactly_once(out, cases):
 
 def test_kill_midway_then_resume(tmp_path):
     cases = small_plan(40, gaits=["sidewinding"], envs=["a", "b"])
+    # 7 kinematics groups (each the case in env a and in env b) pass the gate; the rest wait
+    groups = {sw.kinematics_key(c) for c in cases}
+    assert len(cases) == 2 * len(groups)
+    gate = 7
     out = tmp_path / "t.csv"
     code = (
-        "import sys; from _fake_sim import slow_run\n"
+        "import sys; from _fake_sim import gated_run\n"
         "from snake_study import sweep\n"
         "cases = sweep.plan(['sidewinding'], ['a', 'b'], sweep.sample_cases(40, 1))\n"
-        f"sweep.run_sweep(cases, {str(out)!r}, workers=2, run=slow_run, chunk_size=1,"
+        f"sweep.run_sweep(cases, {str(out)!r}, workers=2, run=gated_run, chunk_size=1,"
         " progress=False)\n"
     )
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(HERE), str(PKG), *sys.path])}
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(HERE), str(PKG), *sys.path]),
+           **gate_env(tmp_path / "gate", gate)}
     proc = subprocess.Popen([sys.executable, "-c", code], env=env, start_new_session=True)
     try:
-        deadline = time.monotonic() + 60
-        while time.monotonic() < deadline:
-            if out.exists() and out.read_text().count("\n") > 15:
-                break
-            time.sleep(0.01)
+        wait_for_rows(out, 2 * gate, proc)
     finally:
         os.killpg(proc.pid, signal.SIGKILL)   # the sweep and its pool workers, mid-run
         proc.wait()
     n_before = len(rows_of(out))
-    assert 10 < n_before < len(cases)
+    assert n_before == 2 * gate
     st = sw.run_sweep(cases, out, workers=2, run=fake_run, progress=False)
     assert st["skipped"] == n_before and st["done"] == len(cases) - n_before
     _check_exactly_once(out, cases)

@@ -1,0 +1,135 @@
+"""Mutation testing of the modules that compute the study's answers (make mutants).
+
+    python scripts/mutants.py [GROUP ...]      (GROUP: physics energy gait bag recover study;
+                                                default: all; scripts/mutants.sh runs it niced)
+
+Each group is a list of source files and the narrowest set of test files that should catch a
+wrong answer in them. For each group a scratch copy of the packages is made (the work tree is
+never touched) in the layout mutmut needs (src/<package>/..., tests/<package>/...), mutmut
+(pinned in requirements.txt) mutates the group's files there and runs the tests that reach
+each mutant, one child at a time. The counts go to docs/mutation.md's table by hand; this
+prints them and writes runs/mutants/<group>.json with every surviving mutant's name.
+
+The compiled kernels: mutmut mutates only undecorated functions, and a compiled .so would run
+instead of a mutated .py. So for the physics group the scratch copy has no .so (the kernels run
+as plain Python, Cython's pure-Python mode) and the function decorators of Cython's shadow
+module (@cython.ccall, cfunc, inline, boundscheck, wraparound, cdivision: no-ops in plain
+Python) are removed from the copy, so that the kernel functions are mutated too. Every other
+group runs with the compiled kernels, as the tests do.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+SRC = ROOT / "ros2_ws" / "src"
+PACKAGES = ["snake_model", "snake_ros_common", "snake_bags", "snake_study"]
+
+M, B, S = "snake_model", "snake_bags", "snake_study"
+GROUPS: dict[str, dict[str, list[str]]] = {
+    "physics": {
+        "mutate": [f"{M}/physics/{m}.py" for m in
+                   ("dynamics", "statics_chain", "statics_kkt", "integrator", "statics",
+                    "kinematics", "tracking", "environments", "robot")],
+        "tests": [f"{M}/test_{t}.py" for t in
+                  ("dynamics", "statics", "statics_chain", "integrator", "physics_laws")],
+    },
+    "energy": {"mutate": [f"{M}/energy.py"],
+               "tests": [f"{M}/test_energy.py", f"{M}/test_energy_laws.py"]},
+    "gait": {"mutate": [f"{M}/gait/grounding.py", f"{M}/gait/lifting_patterns.py"],
+             "tests": [f"{M}/test_grounding.py", f"{M}/test_lifting_patterns.py",
+                       f"{M}/test_pattern_geometry.py"]},
+    "bag": {"mutate": [f"{B}/bag_analysis.py"],
+            "tests": [f"{B}/test_bag_analysis.py", f"{B}/test_bag_readings.py"]},
+    "recover": {"mutate": [f"{B}/recover.py"],
+                "tests": [f"{B}/test_recover.py", f"{B}/test_recover_counts.py"]},
+    "study": {"mutate": [f"{S}/fronts.py", f"{S}/pareto.py"],
+              "tests": [f"{S}/test_fronts.py", f"{S}/test_pareto.py",
+                        f"{S}/test_fronts_data.py"]},
+}
+# The scratch copy's packages only: nothing of ros2_ws/install (PYTHONPATH) may shadow them.
+ENV = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "AMENT_PREFIX_PATH")}
+CYTHON_DECORATOR = re.compile(
+    r"^\s*@cython\.(ccall|cfunc|inline|boundscheck|wraparound|cdivision)\b.*\n", re.M)
+
+
+def scratch_tree(group: str, dest: Path) -> list[str]:
+    """The scratch copy for ``group``; returns the test files that exist."""
+    spec = GROUPS[group]
+    if dest.exists():
+        shutil.rmtree(dest)
+    (dest / "src").mkdir(parents=True)
+    pure = group == "physics"
+    skip = ["__pycache__", "*.c", "*.egg-info"] + (["*.so", "*.build.json"] if pure else [])
+    for pkg in PACKAGES:
+        shutil.copytree(SRC / pkg / pkg, dest / "src" / pkg,
+                        ignore=shutil.ignore_patterns(*skip))
+        if (SRC / pkg / "test").is_dir():
+            shutil.copytree(SRC / pkg / "test", dest / "tests" / pkg,
+                            ignore=shutil.ignore_patterns("__pycache__"))
+    if pure:
+        for path in (dest / "src" / M / "physics").glob("*.py"):
+            path.write_text(CYTHON_DECORATOR.sub("", path.read_text()))
+    tests = [f"tests/{t}" for t in spec["tests"] if (dest / "tests" / t).exists()]
+    test_dirs = sorted({str(Path(t).parent) for t in tests})
+    ini = ("[tool.pytest.ini_options]\npythonpath = " + json.dumps(["src", *test_dirs]) + "\n"
+           'addopts = "-p no:cacheprovider"\ntimeout = 600\n'
+           'markers = ["slow", "ros", "integration", "ros_in_process"]\n\n')
+    (dest / "pyproject.toml").write_text(
+        ini + "[tool.mutmut]\n"
+        'source_paths = ["src"]\n'
+        f"only_mutate = {json.dumps(['src/' + m for m in spec['mutate']])}\n"
+        f"pytest_add_cli_args_test_selection = {json.dumps(tests)}\n"
+        'pytest_add_cli_args = ["-q", "-x"]\n'
+        "use_git_change_detection = false\n")
+    return tests
+
+
+def counts(dest: Path) -> dict:
+    out = subprocess.run([sys.executable, "-m", "mutmut", "results", "--all", "true"],
+                         cwd=dest, capture_output=True, text=True, env=ENV)
+    status: dict[str, list[str]] = {}
+    for line in out.stdout.splitlines():
+        if ":" in line:
+            name, st = line.rsplit(":", 1)
+            status.setdefault(st.strip(), []).append(name.strip())
+    return status
+
+
+def main(argv: list[str]) -> int:
+    groups = argv or list(GROUPS)
+    base = Path(os.environ.get("MUTANTS_DIR", "/tmp/snake-mutants"))
+    report = ROOT / "runs" / "mutants"
+    report.mkdir(parents=True, exist_ok=True)
+    for group in groups:
+        dest = base / group
+        tests = scratch_tree(group, dest)
+        t0 = time.monotonic()
+        run = subprocess.run([sys.executable, "-m", "mutmut", "run", "--max-children", "1"],
+                             cwd=dest, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                             text=True, env=ENV)
+        status = counts(dest)
+        n = {k: len(v) for k, v in status.items()}
+        killed = n.get("killed", 0) + n.get("timeout", 0)
+        total = sum(n.values())
+        summary = {"group": group, "tests": tests, "seconds": round(time.monotonic() - t0),
+                   "counts": n, "killed_or_timeout": killed, "total": total,
+                   "survived": status.get("survived", []),
+                   "no_tests": status.get("no tests", []), "rc": run.returncode}
+        (report / f"{group}.json").write_text(json.dumps(summary, indent=1) + "\n")
+        print(f"[mutants] {group}: {killed}/{total} killed {n} in {summary['seconds']} s"
+              + ("" if run.returncode == 0 else f" (mutmut exit {run.returncode}: "
+                 f"{run.stderr.strip().splitlines()[-1:]})"), flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
