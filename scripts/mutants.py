@@ -8,7 +8,8 @@ wrong answer in them. For each group a scratch copy of the packages is made (the
 never touched) in the layout mutmut needs (src/<package>/..., tests/<package>/...), mutmut
 (pinned in requirements.txt) mutates the group's files there and runs the tests that reach
 each mutant, one child at a time. The counts go to docs/mutation.md's table by hand; this
-prints them and writes runs/mutants/<group>.json with every surviving mutant's name.
+prints them and writes runs/mutants/<group>.json (or $MUTANTS_REPORT/) with every surviving
+mutant's name, and mutmut's output to <group>.log beside it.
 
 The compiled kernels: mutmut mutates only undecorated functions, and a compiled .so would run
 instead of a mutated .py. So for the physics group the scratch copy has no .so (the kernels run
@@ -29,9 +30,12 @@ import sys
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+# MUTANTS_ROOT: measure another checkout of the repo (e.g. the tests before a change) with
+# this script's groups; its kernels' .so must be there (or the kernels run as plain Python).
+ROOT = Path(os.environ.get("MUTANTS_ROOT") or Path(__file__).resolve().parents[1])
 SRC = ROOT / "ros2_ws" / "src"
-PACKAGES = ["snake_model", "snake_ros_common", "snake_bags", "snake_study"]
+PACKAGES = ["snake_model", "snake_ros_common", "snake_bags", "snake_study",
+            "snake_gait_controller"]
 
 M, B, S = "snake_model", "snake_bags", "snake_study"
 GROUPS: dict[str, dict[str, list[str]]] = {
@@ -47,7 +51,7 @@ GROUPS: dict[str, dict[str, list[str]]] = {
     "gait": {"mutate": [f"{M}/gait/grounding.py", f"{M}/gait/lifting_patterns.py"],
              "tests": [f"{M}/test_grounding.py", f"{M}/test_lifting_patterns.py",
                        f"{M}/test_pattern_geometry.py"]},
-    "bag": {"mutate": [f"{B}/bag_analysis.py"],
+    "bag": {"mutate": [f"{B}/bag_analysis.py", f"{B}/run_figures.py"],
             "tests": [f"{B}/test_bag_analysis.py", f"{B}/test_bag_readings.py"]},
     "recover": {"mutate": [f"{B}/recover.py"],
                 "tests": [f"{B}/test_recover.py", f"{B}/test_recover_counts.py"]},
@@ -55,8 +59,12 @@ GROUPS: dict[str, dict[str, list[str]]] = {
               "tests": [f"{S}/test_fronts.py", f"{S}/test_pareto.py",
                         f"{S}/test_fronts_data.py"]},
 }
-# The scratch copy's packages only: nothing of ros2_ws/install (PYTHONPATH) may shadow them.
-ENV = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "AMENT_PREFIX_PATH")}
+# The scratch copy's packages only: their installed copies (ros2_ws/install/<package>, on
+# PYTHONPATH) must not shadow them; the rest (snake_msgs, the venv's ROS) stays.
+ENV = dict(os.environ)
+ENV["PYTHONPATH"] = os.pathsep.join(
+    p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep)
+    if p and not any(f"/install/{pkg}/" in p for pkg in PACKAGES))
 CYTHON_DECORATOR = re.compile(
     r"^\s*@cython\.(ccall|cfunc|inline|boundscheck|wraparound|cdivision)\b.*\n", re.M)
 
@@ -107,15 +115,17 @@ def counts(dest: Path) -> dict:
 def main(argv: list[str]) -> int:
     groups = argv or list(GROUPS)
     base = Path(os.environ.get("MUTANTS_DIR", "/tmp/snake-mutants"))
-    report = ROOT / "runs" / "mutants"
+    report = Path(os.environ.get("MUTANTS_REPORT")
+                  or Path(__file__).resolve().parents[1] / "runs" / "mutants")
     report.mkdir(parents=True, exist_ok=True)
+    failed = False
     for group in groups:
         dest = base / group
         tests = scratch_tree(group, dest)
         t0 = time.monotonic()
-        run = subprocess.run([sys.executable, "-m", "mutmut", "run", "--max-children", "1"],
-                             cwd=dest, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                             text=True, env=ENV)
+        with open(report / f"{group}.log", "w") as log:
+            run = subprocess.run([sys.executable, "-m", "mutmut", "run", "--max-children", "1"],
+                                 cwd=dest, stdout=log, stderr=subprocess.STDOUT, env=ENV)
         status = counts(dest)
         n = {k: len(v) for k, v in status.items()}
         killed = n.get("killed", 0) + n.get("timeout", 0)
@@ -126,9 +136,13 @@ def main(argv: list[str]) -> int:
                    "no_tests": status.get("no tests", []), "rc": run.returncode}
         (report / f"{group}.json").write_text(json.dumps(summary, indent=1) + "\n")
         print(f"[mutants] {group}: {killed}/{total} killed {n} in {summary['seconds']} s"
-              + ("" if run.returncode == 0 else f" (mutmut exit {run.returncode}: "
-                 f"{run.stderr.strip().splitlines()[-1:]})"), flush=True)
-    return 0
+              + ("" if run.returncode == 0 else f" (mutmut exit {run.returncode}: see "
+                 f"{report / (group + '.log')})"), flush=True)
+        if set(n) <= {"not checked"}:
+            print(f"[mutants] {group}: FAILED, no mutant was run: the tests do not pass in the "
+                  f"scratch copy {dest} (see the log)", file=sys.stderr)
+            failed = True
+    return 1 if failed else 0
 
 
 if __name__ == "__main__":
