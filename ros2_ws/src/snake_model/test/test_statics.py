@@ -245,9 +245,34 @@ def test_per_link_form_matches_matrix_form():
     grounded = np.ones(n, bool)
     r = equilibrium_residual(phi, grounded, (p, tau, nr, f), M, L, G)
     assert r == pytest.approx(np.abs(mat).max(), abs=1e-13)
-    grounded[2] = False  # p_3 != 0 on a lifted link counts too
-    r = equilibrium_residual(phi, grounded, (p, tau, nr, f), M, L, G)
-    assert r >= abs(p[2])
+    # p_3 != 0 on a lifted link counts too. On random arrays the residual of eqs 34-36 alone
+    # may exceed |p_3|, so check it where eqs 34-36 hold: an equilibrium with every link
+    # grounded, link 3 then declared lifted, leaves exactly p_3 as the residual.
+    phi_eq = 0.4 * np.sin(np.arange(n - 1))
+    eq = EquilibriumSolver(n, M, L, G).solve(phi_eq, grounded)
+    assert eq.solved and eq.p[2] > 0.1 * MG
+    assert equilibrium_residual(phi_eq, grounded, eq, M, L, G) < 1e-12
+    lifted = grounded.copy()
+    lifted[2] = False
+    assert equilibrium_residual(phi_eq, lifted, eq, M, L, G) == pytest.approx(eq.p[2], rel=1e-9)
+
+
+def test_pitch_torques_that_load_a_lifted_link_are_refused():
+    """normal_forces_from_pitch_torques (what the simulator checks received torques with):
+    torques of the all-grounded equilibrium under a mask that lifts link 3 put p_3 on a lifted
+    link, and the residual says so (it is p_3); under their own mask it is rounding."""
+    n = 9
+    phi = 0.4 * np.sin(np.arange(n - 1))
+    grounded = np.ones(n, bool)
+    eq = EquilibriumSolver(n, M, L, G).solve(phi, grounded)
+    p, r = normal_forces_from_pitch_torques(phi, grounded, eq.tau_hat, M, L, G)
+    assert r < 1e-12 and p == pytest.approx(eq.p, abs=1e-12)
+    assert p.sum() == pytest.approx(n * MG)  # the weight, carried by the grounded links
+    lifted = grounded.copy()
+    lifted[2] = False
+    p, r = normal_forces_from_pitch_torques(phi, lifted, eq.tau_hat, M, L, G)
+    assert r == pytest.approx(eq.p[2], rel=1e-9) and eq.p[2] > 0.1 * MG
+    assert p[2] == 0.0 and p[3] == pytest.approx(eq.p[3])
 
 
 def test_normal_forces_from_pitch_torques():

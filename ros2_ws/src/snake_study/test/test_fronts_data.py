@@ -1,0 +1,136 @@
+"""fronts.analyse and pareto on study data worked by hand: fronts that share only part of their
+speed range, varied pitch ratios (median != mean), ties, touching ranges, narrow bands.
+
+Env a (c_xo 0.1, c_yo 0.5) and env b (c_yo doubled). LU's front is e = 1/v on [0.01, 1] in
+both. SW's is e = k / v^2 on [0.1, 10] (log-log slope -2, above LU below the crossing at
+v_c = k): k = 0.5 in a, 0.2 in b. So in a the envelope is LU on [0.01, 0.1] (alone), SW on
+[0.1, 0.5], LU on [0.5, 1], SW on [1, 10] (alone); in b the crossing is at 0.2.
+"""
+
+import math
+
+import numpy as np
+import pytest
+from snake_study import fronts
+from snake_study.pareto import efficiency_gain, front_crossings, front_winners, pareto_front
+
+ENV = {"a": (0.1, 0.5), "b": (0.1, 1.0)}
+LOG2, LOG5 = math.log10(2.0), math.log10(5.0)
+
+
+def row(gait, env, v, e, e_pitch=0.0, e_total=1.0, status="ok"):
+    return {"gait": gait, "env": env, "c_xo": ENV[env][0], "c_yo": ENV[env][1], "speed": v,
+            "efficiency": e, "E_pitch": e_pitch, "E_total": e_total, "omega": 1.0,
+            "alpha": 0.5, "status": status}
+
+
+def study_rows():
+    rows = []
+    for env, k, ratios in (("a", 0.5, (0.1, 0.2, 0.6)), ("b", 0.2, (0.3, 0.3, 0.1))):
+        rows += [row("lateral_undulation", env, v, 1.0 / v) for v in (0.01, 1.0)]
+        rows.append(row("lateral_undulation", env, 0.5, 0.5))  # dominated (below 1/v = 2)
+        rows += [row("sidewinding", env, v, k / v**2, e_pitch=r * 4.0, e_total=4.0)
+                 for v, r in zip((0.1, 1.0, 10.0), ratios, strict=True)]
+        rows.append(row("sidewinding", env, 2.0, 9.0, status="error"))  # not an ok row
+    return rows
+
+
+@pytest.fixture(scope="module")
+def an():
+    return fronts.analyse(study_rows())
+
+
+def test_envelope_bands_and_crossing_by_hand(an):
+    a = an["envs"]["a"]
+    assert a["n_points"] == {"LU": 3, "SW": 3} and a["n_rows"] == 7
+    assert a["fronts"]["LU"]["speed"] == [0.01, 1.0]
+    wins = [(pytest.approx(lo), pytest.approx(hi), w) for lo, hi, w in a["winners"]]
+    assert wins == [(0.01, 0.1, "LU"), (0.1, 0.5, "SW"), (0.5, 1.0, "LU"), (1.0, 10.0, "SW")]
+    assert a["crossings"]["LU-SW"]["speeds"] == [pytest.approx(0.5)]
+    assert a["coverage_decades"] == {"LU": pytest.approx(1 + LOG2),
+                                     "SW": pytest.approx(LOG5 + 1)}
+    b = an["envs"]["b"]
+    assert b["crossings"]["LU-SW"]["speeds"] == [pytest.approx(0.2)]
+
+
+def test_best_over_the_common_speed_range(an):
+    # common range [0.1, 1] (the highest lower end, the lowest upper end of the fronts):
+    # a: SW 0.699 decades against LU 0.301; widening it down to 0.01 would give LU the lead.
+    assert an["envs"]["a"]["best_common"] == "SW"
+    # b: LU 0.699 against SW 0.301; widening it up to 10 would give SW the lead.
+    assert an["envs"]["b"]["best_common"] == "LU"
+    assert an["envs"]["a"]["best_coverage"] == "SW"  # 1.699 decades against 1.301
+    # b: LU wins [0.01, 0.1] alone and [0.2, 1]: 1.699; SW [0.1, 0.2] and [1, 10]: 1.301
+    assert an["envs"]["b"]["best_coverage"] == "LU"
+    assert an["envs"]["b"]["coverage_decades"] == {"LU": pytest.approx(1 + math.log10(5)),
+                                                   "SW": pytest.approx(LOG2 + 1)}
+
+
+def test_pitch_trend_is_the_median_of_varied_ratios(an):
+    tr = an["pitch_trend"]["SW"]
+    assert tr["a"]["median_ratio"] == pytest.approx(0.2)  # (0.1, 0.2, 0.6): the mean is 0.3
+    assert tr["a"]["spearman_speed"] == pytest.approx(1.0)
+    assert tr["b"]["median_ratio"] == pytest.approx(0.3)  # (0.3, 0.3, 0.1): a tie
+    # ranks (1, 2, 3) against (2.5, 2.5, 1): r = -1.5 / sqrt(2 * 1.5)
+    assert tr["b"]["spearman_speed"] == pytest.approx(-1.5 / math.sqrt(3.0))
+    assert an["envs"]["a"]["fronts"]["SW"]["E_pitch_ratio"] == pytest.approx([0.1, 0.2, 0.6])
+    assert "SL" not in an["pitch_trend"] or an["pitch_trend"]["SL"] == {}
+
+
+def test_c_yo_doubling_gain(an):
+    gains = an["cyo_doubling"]["a->b"]
+    assert gains["LU"]["median"] == pytest.approx(1.0)
+    assert gains["SW"]["median"] == pytest.approx(0.4)  # 0.2 / 0.5 at every speed
+    assert fronts.doubling_pairs(fronts.environments_of(study_rows())) == [("a", "b")]
+
+
+def test_efficiency_gain_median_min_max_by_hand():
+    lo = (np.array([1.0, 10.0, 100.0]), np.array([8.0, 4.0, 1.0]))
+    hi = (np.array([1.0, 10.0, 100.0]), np.array([16.0, 5.0, 4.0]))  # ratios 2, 1.25, 4
+    g = efficiency_gain(lo, hi)
+    assert g == {"median": pytest.approx(2.0), "min": pytest.approx(1.25),
+                 "max": pytest.approx(4.0), "n": 3, "lo": 1.0, "hi": 100.0}
+    none = efficiency_gain(lo, (np.array([200.0]), np.array([1.0])))
+    assert none["n"] == 0 and math.isnan(none["median"])
+
+
+def test_fronts_touching_at_one_speed():
+    a = (np.array([0.1, 1.0]), np.array([10.0, 1.0]))
+    b = (np.array([1.0, 10.0]), np.array([5.0, 0.5]))
+    cross, bands = front_crossings(a, b, names=("A", "B"))
+    assert cross.size == 0 and bands == [(1.0, 1.0, "B")]  # the one common speed, B above
+    g = efficiency_gain(a, b)
+    assert g["n"] == 1 and g["median"] == pytest.approx(5.0) and g["lo"] == g["hi"] == 1.0
+
+
+def test_merge_bands_minimum_width():
+    w = fronts.MIN_BAND_DECADES
+    assert w == 0.02  # 5 % in speed
+    narrow = [(1.0, 10.0, "A"), (10.0, 10.4, "B"), (10.4, 100.0, "A")]  # 0.017 decades
+    assert fronts.merge_bands(narrow) == [(1.0, 100.0, "A")]
+    wide = [(1.0, 10.0, "A"), (10.0, 10.5, "B"), (10.5, 100.0, "A")]  # 0.0212 decades
+    assert fronts.merge_bands(wide) == wide
+    exact = [(1.0, 10.0, "A"), (10.0, 10.5, "B"), (10.5, 100.0, "A")]
+    assert fronts.merge_bands(exact, min_decades=math.log10(10.5 / 10.0)) == exact  # kept
+    edge = [(1.0, 1.01, "B"), (1.01, 100.0, "A")]  # an end band is never merged away
+    assert fronts.merge_bands(edge) == edge
+    # two narrow inner bands: the narrowest (B, 0.0086) goes first, to its left neighbour,
+    # then C (0.0167) too
+    two = [(1.0, 10.0, "A"), (10.0, 10.2, "B"), (10.2, 10.6, "C"), (10.6, 100.0, "D")]
+    assert fronts.merge_bands(two) == [(1.0, 10.6, "A"), (10.6, 100.0, "D")]
+
+
+def test_pareto_ties_by_hand():
+    s = np.array([1.0, 1.0, 2.0, 2.0, 3.0, 0.5, np.nan])
+    e = np.array([5.0, 5.0, 5.0, 4.0, 1.0, 9.0, 99.0])
+    # (2, 5) beats both (1, 5) (same efficiency, faster) and (2, 4); (0.5, 9), (3, 1) stand
+    assert pareto_front(s, e).tolist() == [5, 2, 4]
+    assert pareto_front(np.array([1.0, 1.0]), np.array([2.0, 2.0])).tolist() == [0]
+
+
+def test_winners_with_a_tie():
+    a = (np.array([1.0, 10.0]), np.array([10.0, 1.0]))
+    bands = front_winners({"A": a, "B": a})
+    assert bands == [(1.0, 10.0, "tie")]
+    bands = front_winners({"A": a, "B": (np.array([1.0, 10.0]), np.array([20.0, 2.0]))})
+    assert bands == [(1.0, 10.0, "B")]
