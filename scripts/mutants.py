@@ -1,7 +1,9 @@
 """Mutation testing of the modules that compute the study's answers (make mutants).
 
-    python scripts/mutants.py [GROUP ...]      (GROUP: physics energy gait bag recover study;
-                                                default: all; scripts/mutants.sh runs it niced)
+    python scripts/mutants.py [GROUP ...]      (GROUP: physics energy gait bag recover study,
+                                                default: these; physics-all: the whole physics
+                                                package, hours; scripts/mutants.sh runs it
+                                                niced)
 
 Each group is a list of source files and the narrowest set of test files that should catch a
 wrong answer in them. For each group a scratch copy of the packages is made (the work tree is
@@ -39,12 +41,27 @@ PACKAGES = ["snake_model", "snake_ros_common", "snake_bags", "snake_study",
 
 M, B, S = "snake_model", "snake_bags", "snake_study"
 GROUPS: dict[str, dict[str, list[str]]] = {
+    # The physics kernels run as plain Python here (see above), 10-100 times slower than
+    # compiled: the whole of snake_model/physics (about 2,000 mutants) takes hours on two
+    # cores. "physics" is the equilibrium check and the integration rule in full (the
+    # functions the issue names, by mutant-name patterns); "physics-all" is everything.
     "physics": {
+        "mutate": [f"{M}/physics/{m}.py" for m in ("statics_chain", "statics", "integrator")],
+        "tests": [f"{M}/test_{t}.py" for t in ("statics", "statics_chain", "integrator")],
+        "only": [f"snake_model.physics.{f}__mutmut_*" for f in (
+            "statics_chain.x_walk", "statics_chain.x_residual", "statics_chain.x__step",
+            "statics.x_equilibrium_residual", "statics.x__residual",
+            "statics.x_normal_forces_from_pitch_torques", "statics.x_equilibrium_matrices",
+            "integrator.x_rk4_weights", "integrator.x_rk4_steps")],
+        "pytest": ["-k", "not 64"],
+    },
+    "physics-all": {
         "mutate": [f"{M}/physics/{m}.py" for m in
                    ("dynamics", "statics_chain", "statics_kkt", "integrator", "statics",
                     "kinematics", "tracking", "environments", "robot")],
         "tests": [f"{M}/test_{t}.py" for t in
-                  ("dynamics", "statics", "statics_chain", "integrator", "physics_laws")],
+                  ("dynamics", "statics", "statics_chain", "integrator")],
+        "pytest": ["-k", "not 64"],
     },
     "energy": {"mutate": [f"{M}/energy.py"],
                "tests": [f"{M}/test_energy.py", f"{M}/test_energy_laws.py"]},
@@ -75,7 +92,7 @@ def scratch_tree(group: str, dest: Path) -> list[str]:
     if dest.exists():
         shutil.rmtree(dest)
     (dest / "src").mkdir(parents=True)
-    pure = group == "physics"
+    pure = group.startswith("physics")
     skip = ["__pycache__", "*.c", "*.egg-info"] + (["*.so", "*.build.json"] if pure else [])
     for pkg in PACKAGES:
         shutil.copytree(SRC / pkg / pkg, dest / "src" / pkg,
@@ -83,6 +100,8 @@ def scratch_tree(group: str, dest: Path) -> list[str]:
         if (SRC / pkg / "test").is_dir():
             shutil.copytree(SRC / pkg / "test", dest / "tests" / pkg,
                             ignore=shutil.ignore_patterns("__pycache__"))
+    # the message definitions, where the tests and bag_analysis look for them (parents[2])
+    shutil.copytree(SRC / "snake_msgs" / "msg", dest / "snake_msgs" / "msg")
     if pure:
         for path in (dest / "src" / M / "physics").glob("*.py"):
             path.write_text(CYTHON_DECORATOR.sub("", path.read_text()))
@@ -96,7 +115,8 @@ def scratch_tree(group: str, dest: Path) -> list[str]:
         'source_paths = ["src"]\n'
         f"only_mutate = {json.dumps(['src/' + m for m in spec['mutate']])}\n"
         f"pytest_add_cli_args_test_selection = {json.dumps(tests)}\n"
-        'pytest_add_cli_args = ["-q", "-x"]\n'
+        f"pytest_add_cli_args = {json.dumps(['-q', '-x', *spec.get('pytest', [])])}\n"
+        'also_copy = ["snake_msgs"]\n'
         "use_git_change_detection = false\n")
     return tests
 
@@ -113,7 +133,7 @@ def counts(dest: Path) -> dict:
 
 
 def main(argv: list[str]) -> int:
-    groups = argv or list(GROUPS)
+    groups = argv or [g for g in GROUPS if g != "physics-all"]
     base = Path(os.environ.get("MUTANTS_DIR", "/tmp/snake-mutants"))
     report = Path(os.environ.get("MUTANTS_REPORT")
                   or Path(__file__).resolve().parents[1] / "runs" / "mutants")
@@ -123,10 +143,19 @@ def main(argv: list[str]) -> int:
         dest = base / group
         tests = scratch_tree(group, dest)
         t0 = time.monotonic()
+        # Children the tests start (a killed recorder, a sweep) import the mutated code too.
+        # mutants/src is made (empty) beforehand: Python caches "no finder" for a sys.path
+        # entry missing at start-up, which would hide mutmut's own entry for it.
+        (dest / "mutants" / "src").mkdir(parents=True, exist_ok=True)
+        env = {**ENV, "PYTHONPATH": os.pathsep.join(
+            [str(dest / "mutants" / "src"), *ENV["PYTHONPATH"].split(os.pathsep)]).rstrip(":")}
         with open(report / f"{group}.log", "w") as log:
-            run = subprocess.run([sys.executable, "-m", "mutmut", "run", "--max-children", "1"],
-                                 cwd=dest, stdout=log, stderr=subprocess.STDOUT, env=ENV)
+            run = subprocess.run([sys.executable, "-m", "mutmut", "run", "--max-children", "1",
+                                  *GROUPS[group].get("only", [])],
+                                 cwd=dest, stdout=log, stderr=subprocess.STDOUT, env=env)
         status = counts(dest)
+        if GROUPS[group].get("only"):  # the mutants outside the patterns were not run
+            status.pop("not checked", None)
         n = {k: len(v) for k, v in status.items()}
         killed = n.get("killed", 0) + n.get("timeout", 0)
         total = sum(n.values())
