@@ -68,13 +68,19 @@ GROUPS: dict[str, dict[str, list[str]]] = {
     "gait": {"mutate": [f"{M}/gait/grounding.py", f"{M}/gait/lifting_patterns.py"],
              "tests": [f"{M}/test_grounding.py", f"{M}/test_lifting_patterns.py",
                        f"{M}/test_pattern_geometry.py"]},
+    # Left out of the selections: the plots and the CLIs (seconds each, per mutant: they draw
+    # figures and check no values the others miss) and the recorder killed mid-run (a child
+    # writing 4,000 messages; the byte-level recover tests cover what it checks of recover.py).
     "bag": {"mutate": [f"{B}/bag_analysis.py", f"{B}/run_figures.py"],
-            "tests": [f"{B}/test_bag_analysis.py", f"{B}/test_bag_readings.py"]},
+            "tests": [f"{B}/test_bag_analysis.py", f"{B}/test_bag_readings.py"],
+            "pytest": ["-k", "not plot and not cli"]},
     "recover": {"mutate": [f"{B}/recover.py"],
-                "tests": [f"{B}/test_recover.py", f"{B}/test_recover_counts.py"]},
+                "tests": [f"{B}/test_recover.py", f"{B}/test_recover_counts.py"],
+                "pytest": ["-k", "not killed_recording"]},
     "study": {"mutate": [f"{S}/fronts.py", f"{S}/pareto.py"],
               "tests": [f"{S}/test_fronts.py", f"{S}/test_pareto.py",
-                        f"{S}/test_fronts_data.py"]},
+                        f"{S}/test_fronts_data.py"],
+              "pytest": ["-k", "not report_and_plots and not test_cli"]},
 }
 # The scratch copy's packages only: their installed copies (ros2_ws/install/<package>, on
 # PYTHONPATH) must not shadow them; the rest (snake_msgs, the venv's ROS) stays.

@@ -115,3 +115,35 @@ def test_not_an_mcap_and_nothing_to_recover(tmp_path):
     (folder / "extra.db3").write_bytes(b"")
     with pytest.raises(RecoverError, match="expected one .mcap or .db3 file, found 2"):
         recover(folder)
+
+
+def test_sqlite3_recording_without_metadata_keeps_every_committed_row(tmp_path):
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    store = make_typestore()
+    String = store.types[MSGTYPE]
+    folder = tmp_path / "bag"
+    with Writer(folder, version=9, storage_plugin=StoragePlugin.SQLITE3) as w:
+        chat = w.add_connection("/chat", MSGTYPE, typestore=store)
+        other = w.add_connection("/other", MSGTYPE, typestore=store)
+        for t in (30, 10, 20):  # written out of order: recovered in time order
+            w.write(chat, t, store.serialize_cdr(String(data=f"m{t}"), MSGTYPE))
+        w.write(other, 15, store.serialize_cdr(String(data="o"), MSGTYPE))
+    (folder / "metadata.yaml").unlink()  # what a killed recorder leaves
+    got = recover(folder, store)
+    assert got.counts == {"/chat": 3, "/other": 1} and got.chunks == 0
+    assert got.dropped_bytes == 0 and list(folder.glob("*.db3.damaged"))
+    with AnyReader([folder]) as reader:
+        seen = [(c.topic, t, reader.deserialize(d, c.msgtype).data)
+                for c, t, d in reader.messages()]
+    assert seen == [("/chat", 10, "m10"), ("/other", 15, "o"), ("/chat", 20, "m20"),
+                    ("/chat", 30, "m30")]
+    with pytest.raises(RecoverError, match="has a metadata.yaml already"):
+        recover(folder, store)
+
+
+def test_sqlite3_that_is_not_a_database(tmp_path):
+    folder = tmp_path / "bag"
+    folder.mkdir()
+    (folder / "bag_0.db3").write_bytes(b"not sqlite" * 100)
+    with pytest.raises(RecoverError, match="not a rosbag2 sqlite3 database"):
+        recover(folder, make_typestore())
