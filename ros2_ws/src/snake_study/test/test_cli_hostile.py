@@ -124,9 +124,9 @@ def sweep_argv(tmp_path: Path, *extra: str) -> list[str]:
     (["--energy-reading", "x"], "--energy-reading"),
 ])
 def test_sweep_unbounded_input_refused_before_any_run(extra, needle, tmp_path, capsys):
-    code, _, err, wall = run(sweep_cli.main, sweep_argv(tmp_path, *extra), capsys)
-    assert code == 2 and one_error(err, needle) and wall < 5.0
-    assert not (tmp_path / "t.csv").exists()
+    code, _, err, steps = run(sweep_cli.main, sweep_argv(tmp_path, *extra), capsys)
+    assert code == 2 and one_error(err, needle) and steps == 0
+    assert not (tmp_path / "t.csv").exists()  # no case ran, in this process or a worker
 
 
 def test_sweep_case_over_the_step_budget_refused_before_any_run(tmp_path, capsys):
