@@ -38,6 +38,7 @@ def test_eq41_terms_by_hand():
 
 def test_efficiency_eq56():
     assert en.energy_efficiency(3.0, 2.0) == 1.5
+    assert en.energy_efficiency(1.0, 0.5) == 2.0  # under a joule is energy too
     assert math.isnan(en.energy_efficiency(3.0, 0.0))
     assert math.isnan(en.energy_efficiency(3.0, -1.0))
 
