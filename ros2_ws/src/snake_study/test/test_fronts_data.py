@@ -35,7 +35,7 @@ def study_rows():
     return rows
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture  # per test, not per module: mutmut maps a function to the tests that call it
 def an():
     return fronts.analyse(study_rows())
 
@@ -114,8 +114,12 @@ def test_merge_bands_minimum_width():
     assert fronts.merge_bands(exact, min_decades=math.log10(10.5 / 10.0)) == exact  # kept
     edge = [(1.0, 1.01, "B"), (1.01, 100.0, "A")]  # an end band is never merged away
     assert fronts.merge_bands(edge) == edge
-    # two narrow inner bands: the narrowest (B, 0.0086) goes first, to its left neighbour,
-    # then C (0.0167) too
+    # the narrowest inner band goes first, to its left neighbour: C (0.0042) into B, which
+    # is then 0.0212 decades wide and stays
+    three = [(1.0, 10.0, "A"), (10.0, 10.4, "B"), (10.4, 10.5, "C"), (10.5, 100.0, "D")]
+    assert fronts.merge_bands(three) == [(1.0, 10.0, "A"), (10.0, 10.5, "B"),
+                                         (10.5, 100.0, "D")]
+    # two narrow inner bands: B (0.0086) goes first, then C (0.0167) too
     two = [(1.0, 10.0, "A"), (10.0, 10.2, "B"), (10.2, 10.6, "C"), (10.6, 100.0, "D")]
     assert fronts.merge_bands(two) == [(1.0, 10.6, "A"), (10.6, 100.0, "D")]
 
@@ -134,3 +138,70 @@ def test_winners_with_a_tie():
     assert bands == [(1.0, 10.0, "tie")]
     bands = front_winners({"A": a, "B": (np.array([1.0, 10.0]), np.array([20.0, 2.0]))})
     assert bands == [(1.0, 10.0, "B")]
+
+
+def test_clip_to_the_common_range():
+    bands = [(1.0, 2.0, "A"), (2.0, 5.0, "B"), (5.0, 9.0, "A")]
+    assert fronts._clip(bands, 2.0, 4.0) == [(2.0, 4.0, "B")]  # A only touches it at 2
+    assert fronts._clip(bands, 1.5, 6.0) == [(1.5, 2.0, "A"), (2.0, 5.0, "B"), (5.0, 6.0, "A")]
+    assert fronts._clip(bands, 9.0, 10.0) == []
+
+
+def test_points_keeps_the_ok_positive_finite_rows():
+    rows = [
+        {**row("sidewinding", "a", "x", 1.0)},  # speed not a number: skipped, not the end
+        row("sidewinding", "a", 0.0, 1.0),  # zero speed
+        row("sidewinding", "a", 1.0, 0.0),  # zero efficiency
+        row("sidewinding", "a", 1e200, 1e200),  # speed x efficiency overflows
+        row("sidewinding", "a", 0.3, 2.0, status="error"),
+        row("sidewinding", "a", 0.2, 3.0),
+        row("crawl", "a", 0.4, 1.5),  # an unknown gait keeps its own name
+    ]
+    del rows[-2]["omega"]  # a missing column is NaN
+    pts = fronts.points(rows)
+    assert list(pts["a"]) == ["SW", "crawl"]
+    assert pts["a"]["SW"]["speed"].tolist() == [0.2]
+    assert pts["a"]["SW"]["efficiency"].tolist() == [3.0]
+    assert np.isnan(pts["a"]["SW"]["omega"][0]) and pts["a"]["SW"]["alpha"].tolist() == [0.5]
+    assert pts["a"]["crawl"]["speed"].tolist() == [0.4]
+
+
+def test_front_of_without_energy_is_quiet():
+    import warnings
+    pts = {"speed": np.array([1.0, 2.0]), "efficiency": np.array([2.0, 1.0]),
+           "E_pitch": np.array([0.0, 1.0]), "E_total": np.array([0.0, 0.0]),
+           "omega": np.ones(2), "alpha": np.ones(2)}
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # 0/0 and 1/0 give NaN and inf, without a warning
+        f = fronts.front_of(pts)
+    assert np.isnan(f["E_pitch_ratio"][0]) and np.isinf(f["E_pitch_ratio"][1])
+
+
+def test_load_table_numbers_blanks_and_bad_friction(tmp_path):
+    import csv
+
+    from snake_study.sweep_table import TableError
+    cols = ["case_id", "gait", "env", "c_xo", "c_yo", "status", "speed", "efficiency",
+            "E_pitch", "E_total", "omega", "alpha", "error"]
+
+    def write(rows):
+        path = tmp_path / "t.csv"
+        with open(path, "w", newline="") as f:
+            w = csv.DictWriter(f, cols)
+            w.writeheader()
+            for i, r in enumerate(rows):
+                w.writerow({"case_id": f"{i:016x}", **r})
+        return path
+
+    good = {**row("sidewinding", "a", 0.2, 3.0), "error": ""}
+    rows = fronts.load_table(write([good, {**good, "speed": "", "error": "boom"}]))
+    assert rows[0]["speed"] == 0.2 and rows[0]["c_yo"] == 0.5 and rows[0]["gait"] == "sidewinding"
+    assert math.isnan(rows[1]["speed"]) and rows[1]["error"] == "boom"
+    with pytest.raises(TableError, match="line 3: c_xo and c_yo must be numbers"):
+        fronts.load_table(write([good, {**good, "c_yo": "lots"}]))
+    with pytest.raises(TableError, match="line 2: c_xo and c_yo must be numbers"):
+        fronts.load_table(write([{**good, "c_xo": "x"}]))
+    path = tmp_path / "short.csv"
+    path.write_text("case_id,gait,env\n0,sidewinding,a\n")
+    with pytest.raises(TableError):
+        fronts.load_table(path)  # the required columns are missing
