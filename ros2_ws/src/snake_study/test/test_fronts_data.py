@@ -14,7 +14,7 @@ import pytest
 from snake_study import fronts
 from snake_study.pareto import efficiency_gain, front_crossings, front_winners, pareto_front
 
-ENV = {"a": (0.1, 0.5), "b": (0.1, 1.0)}
+ENV = {"a": (0.1, 0.5), "b": (0.1, 1.0), "c": (0.2, 0.5)}
 LOG2, LOG5 = math.log10(2.0), math.log10(5.0)
 
 
@@ -27,11 +27,14 @@ def row(gait, env, v, e, e_pitch=0.0, e_total=1.0, status="ok"):
 def study_rows():
     rows = []
     for env, k, ratios in (("a", 0.5, (0.1, 0.2, 0.6)), ("b", 0.2, (0.3, 0.3, 0.1))):
-        rows += [row("lateral_undulation", env, v, 1.0 / v) for v in (0.01, 1.0)]
+        rows += [row("lateral_undulation", env, v, 1.0 / v) for v in (0.01, 0.1, 1.0)]
         rows.append(row("lateral_undulation", env, 0.5, 0.5))  # dominated (below 1/v = 2)
         rows += [row("sidewinding", env, v, k / v**2, e_pitch=r * 4.0, e_total=4.0)
                  for v, r in zip((0.1, 1.0, 10.0), ratios, strict=True)]
         rows.append(row("sidewinding", env, 2.0, 9.0, status="error"))  # not an ok row
+    # SL in b only, far below the others (never a winner), not in a: no doubling gain for it
+    rows += [row("sinus_lifting", "b", v, 1e-3 / v) for v in (0.1, 1.0, 10.0)]
+    rows.append(row("sidewinding", "c", 0.5, 1.0, status="error"))  # c: no ok row at all
     return rows
 
 
@@ -42,8 +45,9 @@ def an():
 
 def test_envelope_bands_and_crossing_by_hand(an):
     a = an["envs"]["a"]
-    assert a["n_points"] == {"LU": 3, "SW": 3} and a["n_rows"] == 7
-    assert a["fronts"]["LU"]["speed"] == [0.01, 1.0]
+    assert a["n_points"] == {"LU": 4, "SW": 3} and a["n_rows"] == 8
+    assert (a["c_xo"], a["c_yo"]) == (0.1, 0.5) and an["envs"]["b"]["c_yo"] == 1.0
+    assert a["fronts"]["LU"]["speed"] == [0.01, 0.1, 1.0]
     wins = [(pytest.approx(lo), pytest.approx(hi), w) for lo, hi, w in a["winners"]]
     assert wins == [(0.01, 0.1, "LU"), (0.1, 0.5, "SW"), (0.5, 1.0, "LU"), (1.0, 10.0, "SW")]
     assert a["crossings"]["LU-SW"]["speeds"] == [pytest.approx(0.5)]
@@ -51,6 +55,14 @@ def test_envelope_bands_and_crossing_by_hand(an):
                                      "SW": pytest.approx(LOG5 + 1)}
     b = an["envs"]["b"]
     assert b["crossings"]["LU-SW"]["speeds"] == [pytest.approx(0.2)]
+    assert [w for _, _, w in b["winners"]] == ["LU", "SW", "LU", "SW"]  # SL never on top
+
+
+def test_an_environment_without_ok_rows(an):
+    c = an["envs"]["c"]
+    assert c["n_rows"] == 1 and c["n_points"] == {} and c["fronts"] == {}
+    assert c["winners"] == [] and c["crossings"] == {} and c["coverage_decades"] == {}
+    assert c["best_coverage"] is None and c["best_common"] is None and c["best_peak"] is None
 
 
 def test_best_over_the_common_speed_range(an):
@@ -74,11 +86,14 @@ def test_pitch_trend_is_the_median_of_varied_ratios(an):
     # ranks (1, 2, 3) against (2.5, 2.5, 1): r = -1.5 / sqrt(2 * 1.5)
     assert tr["b"]["spearman_speed"] == pytest.approx(-1.5 / math.sqrt(3.0))
     assert an["envs"]["a"]["fronts"]["SW"]["E_pitch_ratio"] == pytest.approx([0.1, 0.2, 0.6])
-    assert "SL" not in an["pitch_trend"] or an["pitch_trend"]["SL"] == {}
+    sl = an["pitch_trend"]["SL"]  # SL in b only, no pitch energy: a constant ratio
+    assert list(sl) == ["b"] and sl["b"]["median_ratio"] == 0.0
+    assert math.isnan(sl["b"]["spearman_speed"])
 
 
 def test_c_yo_doubling_gain(an):
     gains = an["cyo_doubling"]["a->b"]
+    assert set(gains) == {"LU", "SW"}  # the gaits of both environments only
     assert gains["LU"]["median"] == pytest.approx(1.0)
     assert gains["SW"]["median"] == pytest.approx(0.4)  # 0.2 / 0.5 at every speed
     assert fronts.doubling_pairs(fronts.environments_of(study_rows())) == [("a", "b")]
