@@ -123,6 +123,9 @@ def scratch_tree(group: str, dest: Path) -> list[str]:
         f"pytest_add_cli_args_test_selection = {json.dumps(tests)}\n"
         f"pytest_add_cli_args = {json.dumps(['-q', '-x', *spec.get('pytest', [])])}\n"
         'also_copy = ["snake_msgs"]\n'
+        # a mutant that loops forever (merge_bands' while) is cut at 5x its tests' time, not
+        # mutmut's 15x: minutes each on a loaded machine; reported apart from the killed ones
+        "timeout_multiplier = 5.0\ntimeout_constant = 5.0\n"
         "use_git_change_detection = false\n")
     return tests
 
@@ -163,7 +166,7 @@ def main(argv: list[str]) -> int:
         if GROUPS[group].get("only"):  # the mutants outside the patterns were not run
             status.pop("not checked", None)
         n = {k: len(v) for k, v in status.items()}
-        killed = n.get("killed", 0) + n.get("timeout", 0)
+        killed = n.get("killed", 0) + n.get("timeout", 0)  # a timeout is a caught mutant
         total = sum(n.values())
         summary = {"group": group, "tests": tests, "seconds": round(time.monotonic() - t0),
                    "counts": n, "killed_or_timeout": killed, "total": total,
