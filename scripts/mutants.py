@@ -67,20 +67,35 @@ GROUPS: dict[str, dict[str, list[str]]] = {
                "tests": [f"{M}/test_energy.py", f"{M}/test_energy_laws.py"]},
     "gait": {"mutate": [f"{M}/gait/grounding.py", f"{M}/gait/lifting_patterns.py"],
              "tests": [f"{M}/test_grounding.py", f"{M}/test_lifting_patterns.py",
-                       f"{M}/test_pattern_geometry.py"]},
+                       f"{M}/test_pattern_geometry.py"],
+             "only": [f"snake_model.gait.{f}__mutmut_*" for f in (
+                 "grounding.x_switch_phases", "grounding.x__sinusoid_roots",
+                 "grounding.x_grounded_links", "grounding.x_equilibrium_jump_phases",
+                 "lifting_patterns.xǁLiftingPatternǁswitch_phases",
+                 "lifting_patterns.xǁLiftingPatternǁlifting_wave")]},
     # Left out of the selections: the plots and the CLIs (seconds each, per mutant: they draw
     # figures and check no values the others miss) and the recorder killed mid-run (a child
     # writing 4,000 messages; the byte-level recover tests cover what it checks of recover.py).
+    # bag, study, gait: 800-1,100 mutants each, 10-90 min a group on this machine; by default
+    # the functions that compute the figures the issue names (mutant-name patterns). Set
+    # MUTANTS_ALL=1 for every function of the group's files.
     "bag": {"mutate": [f"{B}/bag_analysis.py", f"{B}/run_figures.py"],
             "tests": [f"{B}/test_bag_analysis.py", f"{B}/test_bag_readings.py"],
-            "pytest": ["-k", "not plot and not cli"]},
+            "pytest": ["-k", "not plot and not cli"],
+            "only": [f"snake_bags.{f}__mutmut_*" for f in (
+                "bag_analysis.x__yaw_of", "bag_analysis.x__odom", "bag_analysis.x__interp",
+                "run_figures.x_joint_state_energy", "run_figures.x_run_figures")]},
     "recover": {"mutate": [f"{B}/recover.py"],
                 "tests": [f"{B}/test_recover.py", f"{B}/test_recover_counts.py"],
                 "pytest": ["-k", "not killed_recording"]},
     "study": {"mutate": [f"{S}/fronts.py", f"{S}/pareto.py"],
               "tests": [f"{S}/test_fronts.py", f"{S}/test_pareto.py",
                         f"{S}/test_fronts_data.py"],
-              "pytest": ["-k", "not report_and_plots and not test_cli"]},
+              "pytest": ["-k", "not report_and_plots and not test_cli"],
+              "only": [f"snake_study.{f}__mutmut_*" for f in (
+                  "fronts.x_analyse", "fronts.x_merge_bands", "fronts.x__clip",
+                  "fronts.x__coverage", "fronts.x_front_of", "fronts.x_points",
+                  "pareto.x_efficiency_gain", "pareto.x_pareto_front", "pareto.x__overlap")]},
 }
 # The scratch copy's packages only: their installed copies (ros2_ws/install/<package>, on
 # PYTHONPATH) must not shadow them; the rest (snake_msgs, the venv's ROS) stays.
@@ -130,6 +145,13 @@ def scratch_tree(group: str, dest: Path) -> list[str]:
     return tests
 
 
+def only(group: str) -> list[str]:
+    """The group's mutant-name patterns (none: every mutant of its files)."""
+    if os.environ.get("MUTANTS_ALL") == "1" and group != "physics":
+        return []
+    return GROUPS[group].get("only", [])
+
+
 def counts(dest: Path) -> dict:
     out = subprocess.run([sys.executable, "-m", "mutmut", "results", "--all", "true"],
                          cwd=dest, capture_output=True, text=True, env=ENV)
@@ -160,15 +182,16 @@ def main(argv: list[str]) -> int:
             [str(dest / "mutants" / "src"), *ENV["PYTHONPATH"].split(os.pathsep)]).rstrip(":")}
         with open(report / f"{group}.log", "w") as log:
             run = subprocess.run([sys.executable, "-m", "mutmut", "run", "--max-children", "1",
-                                  *GROUPS[group].get("only", [])],
+                                  *only(group)],
                                  cwd=dest, stdout=log, stderr=subprocess.STDOUT, env=env)
         status = counts(dest)
-        if GROUPS[group].get("only"):  # the mutants outside the patterns were not run
+        if only(group):  # the mutants outside the patterns were not run
             status.pop("not checked", None)
         n = {k: len(v) for k, v in status.items()}
         killed = n.get("killed", 0) + n.get("timeout", 0)  # a timeout is a caught mutant
         total = sum(n.values())
-        summary = {"group": group, "tests": tests, "seconds": round(time.monotonic() - t0),
+        summary = {"group": group, "tests": tests, "only": only(group),
+                   "seconds": round(time.monotonic() - t0),
                    "counts": n, "killed_or_timeout": killed, "total": total,
                    "survived": status.get("survived", []),
                    "no_tests": status.get("no tests", []), "rc": run.returncode}
