@@ -177,7 +177,7 @@ def test_sqlite3_recording_without_metadata_keeps_every_committed_row(tmp_path):
             w.write(chat, t, store.serialize_cdr(String(data=f"m{t}"), MSGTYPE))
         w.write(other, 15, store.serialize_cdr(String(data="o"), MSGTYPE))
     (folder / "metadata.yaml").unlink()  # what a killed recorder leaves
-    got = recover(folder, store)
+    got = recover(folder)  # the recorder's typestore by default
     assert got.counts == {"/chat": 3, "/other": 1} and got.chunks == 0
     assert got.dropped_bytes == 0 and list(folder.glob("*.db3.damaged"))
     assert [p.suffix for p in folder.iterdir() if p.suffix in (".mcap", ".db3")] == [".db3"]
