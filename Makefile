@@ -4,7 +4,7 @@ SHELL := /bin/bash
 QUICK ?= 0
 RUFF_PATHS := $(wildcard ros2_ws/src tests bench scripts conftest.py)
 
-.PHONY: setup demo test bench sweep optimize validity lint
+.PHONY: setup demo test bench sweep optimize validity lint mutants
 
 setup:
 	bash scripts/setup.sh
@@ -26,6 +26,10 @@ optimize: setup
 
 validity: setup
 	QUICK=$(QUICK) bash scripts/validity.sh
+
+# Mutation testing (slow; run on demand like bench): make mutants [GROUPS="energy bag"]
+mutants: setup
+	bash scripts/mutants.sh $(GROUPS)
 
 lint: setup
 	.venv/bin/ruff check $(RUFF_PATHS)

@@ -1,0 +1,210 @@
+"""Mutation testing of the modules that compute the study's answers (make mutants).
+
+    python scripts/mutants.py [GROUP ...]      (GROUP: physics energy gait bag recover study,
+                                                default: these; physics-all: the whole physics
+                                                package, hours; scripts/mutants.sh runs it
+                                                niced)
+
+Each group is a list of source files and the narrowest set of test files that should catch a
+wrong answer in them. For each group a scratch copy of the packages is made (the work tree is
+never touched) in the layout mutmut needs (src/<package>/..., tests/<package>/...), mutmut
+(pinned in requirements.txt) mutates the group's files there and runs the tests that reach
+each mutant, one child at a time. The counts go to docs/mutation.md's table by hand; this
+prints them and writes runs/mutants/<group>.json (or $MUTANTS_REPORT/) with every surviving
+mutant's name, and mutmut's output to <group>.log beside it.
+
+The compiled kernels: mutmut mutates only undecorated functions, and a compiled .so would run
+instead of a mutated .py. So for the physics group the scratch copy has no .so (the kernels run
+as plain Python, Cython's pure-Python mode) and the function decorators of Cython's shadow
+module (@cython.ccall, cfunc, inline, boundscheck, wraparound, cdivision: no-ops in plain
+Python) are removed from the copy, so that the kernel functions are mutated too. Every other
+group runs with the compiled kernels, as the tests do.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+# MUTANTS_ROOT: measure another checkout of the repo (e.g. the tests before a change) with
+# this script's groups; its kernels' .so must be there (or the kernels run as plain Python).
+ROOT = Path(os.environ.get("MUTANTS_ROOT") or Path(__file__).resolve().parents[1])
+SRC = ROOT / "ros2_ws" / "src"
+PACKAGES = ["snake_model", "snake_ros_common", "snake_bags", "snake_study",
+            "snake_gait_controller"]
+
+M, B, S = "snake_model", "snake_bags", "snake_study"
+GROUPS: dict[str, dict[str, list[str]]] = {
+    # The physics kernels run as plain Python here (see above), 10-100 times slower than
+    # compiled: the whole of snake_model/physics (about 2,000 mutants) takes hours on two
+    # cores. "physics" is the equilibrium check and the integration rule in full (the
+    # functions the issue names, by mutant-name patterns); "physics-all" is everything.
+    "physics": {
+        "mutate": [f"{M}/physics/{m}.py" for m in ("statics_chain", "statics", "integrator")],
+        "tests": [f"{M}/test_{t}.py" for t in ("statics", "statics_chain", "integrator")],
+        "only": [f"snake_model.physics.{f}__mutmut_*" for f in (
+            "statics_chain.x_walk", "statics_chain.x_residual", "statics_chain.x__step",
+            "statics.x_equilibrium_residual", "statics.x__residual",
+            "statics.x_normal_forces_from_pitch_torques", "statics.x_equilibrium_matrices",
+            "integrator.x_rk4_weights", "integrator.x_rk4_steps")],
+        "pytest": ["-k", "not 64"],
+    },
+    "physics-all": {
+        "mutate": [f"{M}/physics/{m}.py" for m in
+                   ("dynamics", "statics_chain", "statics_kkt", "integrator", "statics",
+                    "kinematics", "tracking", "environments", "robot")],
+        "tests": [f"{M}/test_{t}.py" for t in
+                  ("dynamics", "statics", "statics_chain", "integrator")],
+        "pytest": ["-k", "not 64"],
+    },
+    "energy": {"mutate": [f"{M}/energy.py"],
+               "tests": [f"{M}/test_energy.py", f"{M}/test_energy_laws.py"]},
+    "gait": {"mutate": [f"{M}/gait/grounding.py", f"{M}/gait/lifting_patterns.py"],
+             "tests": [f"{M}/test_grounding.py", f"{M}/test_lifting_patterns.py",
+                       f"{M}/test_pattern_geometry.py"],
+             "only": [f"snake_model.gait.{f}__mutmut_*" for f in (
+                 "grounding.x_switch_phases", "grounding.x__sinusoid_roots",
+                 "grounding.x_grounded_links", "grounding.x_equilibrium_jump_phases",
+                 "lifting_patterns.xǁLiftingPatternǁswitch_phases",
+                 "lifting_patterns.xǁLiftingPatternǁlifting_wave")]},
+    # Left out of the selections: the plots and the CLIs (seconds each, per mutant: they draw
+    # figures and check no values the others miss) and the recorder killed mid-run (a child
+    # writing 4,000 messages; the byte-level recover tests cover what it checks of recover.py).
+    # bag, study, gait: 800-1,100 mutants each, 10-90 min a group on this machine; by default
+    # the functions that compute the figures the issue names (mutant-name patterns). Set
+    # MUTANTS_ALL=1 for every function of the group's files.
+    "bag": {"mutate": [f"{B}/bag_analysis.py", f"{B}/run_figures.py"],
+            "tests": [f"{B}/test_bag_analysis.py", f"{B}/test_bag_readings.py"],
+            "pytest": ["-k", "not plot and not cli"],
+            "only": [f"snake_bags.{f}__mutmut_*" for f in (
+                "bag_analysis.x__yaw_of", "bag_analysis.x__odom", "bag_analysis.x__interp",
+                "run_figures.x_joint_state_energy", "run_figures.x_run_figures")]},
+    "recover": {"mutate": [f"{B}/recover.py"],
+                "tests": [f"{B}/test_recover.py", f"{B}/test_recover_counts.py"],
+                "pytest": ["-k", "not killed_recording"]},
+    "study": {"mutate": [f"{S}/fronts.py", f"{S}/pareto.py"],
+              "tests": [f"{S}/test_fronts.py", f"{S}/test_pareto.py",
+                        f"{S}/test_fronts_data.py"],
+              "pytest": ["-k", "not report_and_plots and not test_cli"],
+              "only": [f"snake_study.{f}__mutmut_*" for f in (
+                  "fronts.x_analyse", "fronts.x_merge_bands", "fronts.x__clip",
+                  "fronts.x__coverage", "fronts.x_front_of", "fronts.x_points",
+                  "pareto.x_efficiency_gain", "pareto.x_pareto_front", "pareto.x__overlap")]},
+}
+# The scratch copy's packages only: their installed copies (ros2_ws/install/<package>, on
+# PYTHONPATH) must not shadow them; the rest (snake_msgs, the venv's ROS) stays.
+ENV = dict(os.environ)
+ENV["PYTHONPATH"] = os.pathsep.join(
+    p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep)
+    if p and not any(f"/install/{pkg}/" in p for pkg in PACKAGES))
+CYTHON_DECORATOR = re.compile(
+    r"^\s*@cython\.(ccall|cfunc|inline|boundscheck|wraparound|cdivision)\b.*\n", re.M)
+
+
+def scratch_tree(group: str, dest: Path) -> list[str]:
+    """The scratch copy for ``group``; returns the test files that exist."""
+    spec = GROUPS[group]
+    if dest.exists():
+        shutil.rmtree(dest)
+    (dest / "src").mkdir(parents=True)
+    pure = group.startswith("physics")
+    skip = ["__pycache__", "*.c", "*.egg-info"] + (["*.so", "*.build.json"] if pure else [])
+    for pkg in PACKAGES:
+        shutil.copytree(SRC / pkg / pkg, dest / "src" / pkg,
+                        ignore=shutil.ignore_patterns(*skip))
+        if (SRC / pkg / "test").is_dir():
+            shutil.copytree(SRC / pkg / "test", dest / "tests" / pkg,
+                            ignore=shutil.ignore_patterns("__pycache__"))
+    # the message definitions, where the tests and bag_analysis look for them (parents[2])
+    shutil.copytree(SRC / "snake_msgs" / "msg", dest / "snake_msgs" / "msg")
+    if pure:
+        for path in (dest / "src" / M / "physics").glob("*.py"):
+            path.write_text(CYTHON_DECORATOR.sub("", path.read_text()))
+    tests = [f"tests/{t}" for t in spec["tests"] if (dest / "tests" / t).exists()]
+    test_dirs = sorted({str(Path(t).parent) for t in tests})
+    ini = ("[tool.pytest.ini_options]\npythonpath = " + json.dumps(["src", *test_dirs]) + "\n"
+           'addopts = "-p no:cacheprovider"\ntimeout = 600\n'
+           'markers = ["slow", "ros", "integration", "ros_in_process"]\n\n')
+    (dest / "pyproject.toml").write_text(
+        ini + "[tool.mutmut]\n"
+        'source_paths = ["src"]\n'
+        f"only_mutate = {json.dumps(['src/' + m for m in spec['mutate']])}\n"
+        f"pytest_add_cli_args_test_selection = {json.dumps(tests)}\n"
+        f"pytest_add_cli_args = {json.dumps(['-q', '-x', *spec.get('pytest', [])])}\n"
+        'also_copy = ["snake_msgs"]\n'
+        # a mutant that loops forever (merge_bands' while) is cut at 5x its tests' time, not
+        # mutmut's 15x: minutes each on a loaded machine; reported apart from the killed ones
+        "timeout_multiplier = 5.0\ntimeout_constant = 5.0\n"
+        "use_git_change_detection = false\n")
+    return tests
+
+
+def only(group: str) -> list[str]:
+    """The group's mutant-name patterns (none: every mutant of its files)."""
+    if os.environ.get("MUTANTS_ALL") == "1" and group != "physics":
+        return []
+    return GROUPS[group].get("only", [])
+
+
+def counts(dest: Path) -> dict:
+    out = subprocess.run([sys.executable, "-m", "mutmut", "results", "--all", "true"],
+                         cwd=dest, capture_output=True, text=True, env=ENV)
+    status: dict[str, list[str]] = {}
+    for line in out.stdout.splitlines():
+        if ":" in line:
+            name, st = line.rsplit(":", 1)
+            status.setdefault(st.strip(), []).append(name.strip())
+    return status
+
+
+def main(argv: list[str]) -> int:
+    groups = argv or [g for g in GROUPS if g != "physics-all"]
+    base = Path(os.environ.get("MUTANTS_DIR", "/tmp/snake-mutants"))
+    report = Path(os.environ.get("MUTANTS_REPORT")
+                  or Path(__file__).resolve().parents[1] / "runs" / "mutants")
+    report.mkdir(parents=True, exist_ok=True)
+    failed = False
+    for group in groups:
+        dest = base / group
+        tests = scratch_tree(group, dest)
+        t0 = time.monotonic()
+        # Children the tests start (a killed recorder, a sweep) import the mutated code too.
+        # mutants/src is made (empty) beforehand: Python caches "no finder" for a sys.path
+        # entry missing at start-up, which would hide mutmut's own entry for it.
+        (dest / "mutants" / "src").mkdir(parents=True, exist_ok=True)
+        env = {**ENV, "PYTHONPATH": os.pathsep.join(
+            [str(dest / "mutants" / "src"), *ENV["PYTHONPATH"].split(os.pathsep)]).rstrip(":")}
+        with open(report / f"{group}.log", "w") as log:
+            run = subprocess.run([sys.executable, "-m", "mutmut", "run", "--max-children", "1",
+                                  *only(group)],
+                                 cwd=dest, stdout=log, stderr=subprocess.STDOUT, env=env)
+        status = counts(dest)
+        if only(group):  # the mutants outside the patterns were not run
+            status.pop("not checked", None)
+        n = {k: len(v) for k, v in status.items()}
+        killed = n.get("killed", 0) + n.get("timeout", 0)  # a timeout is a caught mutant
+        total = sum(n.values())
+        summary = {"group": group, "tests": tests, "only": only(group),
+                   "seconds": round(time.monotonic() - t0),
+                   "counts": n, "killed_or_timeout": killed, "total": total,
+                   "survived": status.get("survived", []),
+                   "no_tests": status.get("no tests", []), "rc": run.returncode}
+        (report / f"{group}.json").write_text(json.dumps(summary, indent=1) + "\n")
+        print(f"[mutants] {group}: {killed}/{total} killed {n} in {summary['seconds']} s"
+              + ("" if run.returncode == 0 else f" (mutmut exit {run.returncode}: see "
+                 f"{report / (group + '.log')})"), flush=True)
+        if set(n) <= {"not checked"}:
+            print(f"[mutants] {group}: FAILED, no mutant was run: the tests do not pass in the "
+                  f"scratch copy {dest} (see the log)", file=sys.stderr)
+            failed = True
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
