@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 from snake_ros_common import topics
+from snake_ros_common.run_checks import StepLedger, run_faults
 from snake_ros_common.topics import resolve
 
 from snake_bags.recorder import SETTINGS_KEY, SETTINGS_TOPIC
@@ -93,7 +94,9 @@ class Run:
     counts: dict[str, int] = field(default_factory=dict)  # messages per topic
     storage: str = ""
     settings: dict[str, Any] = field(default_factory=dict)  # as the recorder wrote them
-    faults: list[str] = field(default_factory=list)  # /sim/status errors, e.g. refused commands
+    # why the run is not clean (run_checks.run_faults: what the monitor saw, as the bag's
+    # settings say, /sim/status errors, conflicting commands in the bag); [] when clean
+    faults: list[str] = field(default_factory=list)
 
     @property
     def complete(self) -> bool:
@@ -154,20 +157,27 @@ def _default_typestore() -> Any:
     return store
 
 
+_COMMANDS = ("yaw_targets", "grounding_mask", "pitch_torques")
+
+
 def _read_messages(bag: Path) -> tuple[dict[str, list[Any]], dict[str, int], str,
-                                       dict[str, Any]]:
+                                       dict[str, Any], StepLedger]:
     from rosbags.highlevel import AnyReader
 
     want = {TOPICS[k]: k for k in _READ}
     out: dict[str, list[Any]] = {k: [] for k in _READ}
     counts: dict[str, int] = {}
+    ledger = StepLedger(keep=10**9)  # the same conflict check as the monitor's, on the bytes
     try:
         with AnyReader([bag], default_typestore=_default_typestore()) as reader:
             for c in reader.connections:
                 counts[c.topic] = counts.get(c.topic, 0) + int(c.msgcount)
             conns = [c for c in reader.connections if c.topic in want]
             for c, _t, raw in reader.messages(connections=conns):
-                out[want[c.topic]].append(reader.deserialize(raw, c.msgtype))
+                msg = reader.deserialize(raw, c.msgtype)
+                out[want[c.topic]].append(msg)
+                if want[c.topic] in _COMMANDS:
+                    ledger.add(c.topic, int(msg.step), bytes(raw))
             storage = "mcap" if any(bag.glob("*.mcap")) else "sqlite3"
             custom = [getattr(getattr(getattr(r, "storage", None), "metadata", None), "custom",
                               None) for r in reader.readers]
@@ -175,7 +185,7 @@ def _read_messages(bag: Path) -> tuple[dict[str, list[Any]], dict[str, int], str
         raise
     except Exception as exc:  # rosbags raises several unrelated types for a bad bag
         raise BagError(f"{bag}: cannot read bag: {exc}") from exc
-    return out, counts, storage, _settings(custom, out["settings"])
+    return out, counts, storage, _settings(custom, out["settings"]), ledger
 
 
 def _settings(custom: list[dict[str, str] | None], msgs: list[Any]) -> dict[str, Any]:
@@ -297,7 +307,11 @@ def _config(out: dict[str, list[Any]], settings: dict[str, Any]
 def read_run(bag_path: str | os.PathLike[str]) -> Run:
     """Read a snake run's bag into a :class:`Run` (raises BagError naming the path)."""
     bag = resolve_bag(bag_path)
-    out, counts, storage, settings = _read_messages(bag)
+    out, counts, storage, settings, ledger = _read_messages(bag)
+    t_end = _as_float(settings.get("t_end"))
+    if t_end is not None:  # a free run steps on past its end: the run is what the monitor took
+        for key in ("joint_states", "cm_odom", "base_odom", "energy"):
+            out[key] = [m for m in out[key] if _stamp(m) <= t_end + 1e-9]
     try:
         js = _joint_states(_sorted(out["joint_states"]))
     except ValueError as exc:
@@ -331,12 +345,13 @@ def read_run(bag_path: str | os.PathLike[str]) -> Run:
         energy=_energy(_sorted(out["energy"]), nj), gait=gait, params=params,
         lift_phase=lift[0], lift_windows=lift[1],
         c_xo=c_xo, c_yo=c_yo, l=l, counts=counts, storage=storage, settings=settings,
-        faults=_faults(out["status"]))
+        faults=run_faults({**settings, "faults": [*(settings.get("faults") or []),
+                                                   *_faults(out["status"]), *ledger.faults()]}))
 
 
 def _faults(status: list[Any]) -> list[str]:
     """The distinct /sim/status messages at level ERROR (rosbags gives a byte as int or bytes),
-    e.g. the simulator's refusal of conflicting commands."""
+    e.g. the simulator's refusal of conflicting commands or of a foreign publisher."""
     level = [m.level if isinstance(m.level, int) else m.level[0] for m in status]
     return list(dict.fromkeys(str(m.message) for m, lv in zip(status, level, strict=True)
                               if lv == 2))

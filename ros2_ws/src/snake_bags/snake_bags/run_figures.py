@@ -76,8 +76,11 @@ def run_figures(run: Run) -> dict[str, Any]:
         "E_yaw": e_yaw, "E_pitch": e_pitch, "E_total": e_total,
         "E_pitch_ratio": e_pitch / e_total if e_total > 0 else nan,
         "energy_reading": run.settings.get("energy_reading", DEFAULT_READING),
-        "complete": run.complete, "clean": run.complete and not run.faults,
+        "complete": run.complete, "clean": not run.faults,
         "faults": list(run.faults),
+        "status": run.settings.get("status", "unknown"),
+        "infeasible_steps": run.settings.get("infeasible_steps"),
+        "changes": list(run.settings.get("changes") or []),  # run-time changes, by step
         "E_yaw_joint_states": ey_js, "E_pitch_joint_states": ep_js,
         "distance_monitor": float(es.distance[-1]) if es.t.size else nan,
         "speed_monitor": float(es.speed[-1]) if es.t.size else nan,

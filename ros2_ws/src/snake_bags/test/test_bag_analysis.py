@@ -362,8 +362,9 @@ def test_faults_are_the_distinct_status_errors() -> None:
 
 def test_a_run_with_faults_is_not_clean(bag: Path, capsys) -> None:
     from dataclasses import replace
-    run = read_run(bag)
-    assert run.faults == [] and run_figures(run)["faults"] == []
+    run = read_run(bag)  # recorded without settings: not complete, so not clean (run_checks)
+    assert run.faults == ["the run was cut short: the summary is not complete"]
+    assert run_figures(run)["clean"] is False
     f = run_figures(replace(run, faults=["conflicting commands refused"],
                             settings={**run.settings, "complete": True}))
     assert f["complete"] is True and f["clean"] is False

@@ -72,7 +72,8 @@ def graph_params(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float
                    'wait_for': 'simulator' + monitor},
         'energy_monitor': {'links': int(links), 'use_sim_time': False,
                            'bag_path': str(bag_path), 'storage': storage,
-                           'duration': duration,
+                           'duration': duration, 'control_period': float(control_period),
+                           'mode': mode,
                            **({'summary_path': str(summary_path)} if summary_path else {})},
     }
 

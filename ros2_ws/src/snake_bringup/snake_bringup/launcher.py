@@ -36,6 +36,7 @@ import time
 from pathlib import Path
 
 from snake_ros_common.parameters import ParameterError
+from snake_ros_common.run_checks import run_faults
 
 from snake_bringup.domains import domain
 from snake_bringup.graph_params import NODES, check_graph_params, graph_params
@@ -86,14 +87,6 @@ def new_run_dir(parent: Path = Path('runs')) -> Path:
     """A new, unique run folder runs/<date>-<time>-<random> (two runs in one second differ)."""
     parent.mkdir(parents=True, exist_ok=True)
     return Path(tempfile.mkdtemp(prefix=time.strftime('%Y%m%d-%H%M%S-'), dir=parent))
-
-
-def _faults(summary: dict, codes: dict[str, int]) -> list[str]:
-    faults = [] if summary.get('complete') is True else [
-        'the run was cut short: the summary is not complete']
-    faults += [f'{name} exit {rc}' + (' (conflicting commands refused)' if rc == 3 else '')
-               for name, rc in codes.items() if rc > 0]
-    return faults
 
 
 def run_graph(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T: float = 2.0,
@@ -179,7 +172,7 @@ def run_graph(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T
     summary.update(run_dir=str(run_dir), bag=str(bag_path), summary_path=str(summary_path),
                    logs={k: str(v) for k, v in logs.items()}, domain_id=dom, wall_time=wall,
                    returncodes=codes, published={k: _read_counts(v) for k, v in counts.items()})
-    faults = _faults(summary, codes)
+    faults = run_faults(summary, codes)  # the one definition of a clean run
     summary['clean'] = not faults
     if faults:
         summary['faults'] = faults

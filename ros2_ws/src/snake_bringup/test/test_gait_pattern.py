@@ -75,8 +75,13 @@ def test_every_value_the_table_takes_is_a_member_of_the_family(gait, k_phi, phas
     v = values(gait=gait, k_phi=k_phi, lift_phase=phase, lift_windows=windows)
     for p in gait_params():
         p.check(v[p.name])
-    check_gait_values(v)
     g = GaitGenerator.from_params(v)
+    try:
+        check_gait_values(v)
+    except ParameterError as exc:  # issue 20 item 4: a rule that grounds no link is refused
+        assert 'grounds no link' in str(exc) and '\n' not in str(exc)
+        assert not any(g.next().grounded.any() for _ in range(200))
+        return
     assert g.next().grounded.shape == (N,)
     if (phase, windows) != (0.0, 1):
         assert g.pattern == LiftingPattern(g.k_phi, gait == 'sidewinding', phase, windows)

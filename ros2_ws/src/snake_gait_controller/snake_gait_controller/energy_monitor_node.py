@@ -10,37 +10,30 @@ import signal
 import time
 from pathlib import Path
 
-from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import JointState
 from snake_bags.recorder import BagRecorder
-from snake_model.spec import GAITS
-from snake_msgs.msg import EnergyState, NormalForces, YawTargets
-from snake_ros_common.commands import Target
+from snake_msgs.msg import EnergyState
+from snake_ros_common.discovery import PublisherWatch
 from snake_ros_common.message_fields import float_array
 from snake_ros_common.node_runner import counted_publisher, run_node, topic_loggers
 from snake_ros_common.parameters import ParameterError, declare_parameters
 from snake_ros_common.topics import CM_ODOM, JOINT_STATES, NORMAL_FORCES, YAW_TARGETS
+from snake_ros_common.topics import TOPICS as TABLE
 
-from snake_gait_controller.monitor_interface import (
-    ENERGY_TOPIC,
-    ENERGY_TYPE,
-    RELIABLE,
-    TOPICS,
-    fill_energy_state,
-    monitor_params,
-)
-from snake_gait_controller.run_monitor import GaitSegment, RunMonitor, write_json
+from snake_gait_controller import monitor_interface as mi
+from snake_gait_controller.run_monitor import RunMonitor, write_json
 
 
 class EnergyMonitorNode(Node):
     """Feeds a RunMonitor, publishes /energy/state, records the bag."""
     def __init__(self) -> None:
         super().__init__('energy_monitor')
-        v = self.values = declare_parameters(self, monitor_params())
-        self.run = RunMonitor(v['links'], v['energy_reading'], v['duration'], v['periods'])
+        v = self.values = declare_parameters(self, mi.monitor_params())
+        self.run = RunMonitor(v['links'], v['energy_reading'], v['duration'], v['periods'],
+                              v['control_period'], v['mode'])
         try:
             self.bag = BagRecorder(v['bag_path'], v['storage']) if v['bag_path'] else None
         except (FileExistsError, FileNotFoundError, ValueError) as exc:
@@ -48,15 +41,17 @@ class EnergyMonitorNode(Node):
         path = v['summary_path'] or (v['bag_path'] and
                                      str(Path(v['bag_path']).resolve().parent / 'summary.json'))
         self.summary_path = Path(path) if path else None
-        self.wall, self.msg, self.logs = [None, None], EnergyState(), topic_loggers(self, TOPICS)
+        self.wall, self.msg, self.logs = [None, None], EnergyState(), topic_loggers(self, mi.TOPICS)
         self.write_summary(complete=False)  # a run cut short, however, never reads as complete
         self.events_executor_safe = True  # one wall (steady) timer, no sim-time timer
-        self.pub = counted_publisher(self, EnergyState, ENERGY_TOPIC, RELIABLE)
+        self.pub = counted_publisher(self, EnergyState, mi.ENERGY_TOPIC, mi.RELIABLE)
         handlers = {JOINT_STATES: self.on_joint_states, CM_ODOM: self.on_cm,
                     YAW_TARGETS: self.on_targets, NORMAL_FORCES: self.on_forces}
-        for topic, (cls, name, qos) in TOPICS.items():
-            self.create_subscription(cls, topic, self._recorder(topic, name, handlers.get(topic)),
-                                     qos, raw=True)
+        subs = {topic: self.create_subscription(cls, topic, self._recorder(
+            topic, name, handlers.get(topic)), qos, raw=True)
+            for topic, (cls, name, qos) in mi.TOPICS.items()}
+        self.watch = PublisherWatch(self, TABLE, lambda why: self.run.fault(why) and
+                                    self.get_logger().error(why), subs)
         self.finishing = self.stop_requested = self.interrupted = False
         for sig in (signal.SIGINT, signal.SIGTERM):
             signal.signal(sig, self._on_signal)
@@ -67,30 +62,24 @@ class EnergyMonitorNode(Node):
         def callback(data: bytes) -> None:
             if self.bag is not None:
                 self.bag.write(resolved, type_name, data, time.time_ns())
-            if handler is not None:
-                try:
+            try:
+                if topic in mi.COMMANDS and (why := mi.command_step(self.run, topic, data)):
+                    self.logs[topic].error(why, throttle_duration_sec=2.0)
+                if handler is not None:
                     handler(data)
-                except (ValueError, RuntimeError, TypeError) as exc:  # bad field, stamp, bytes
-                    self.logs[topic].warning(f'dropped {resolved}: {exc}',
-                                             throttle_duration_sec=2.0)
+            except (ValueError, RuntimeError, TypeError) as exc:  # bad field, stamp, bytes
+                self.logs[topic].warning(f'dropped {resolved}: {exc}', throttle_duration_sec=2.0)
         return callback
 
     def on_targets(self, data: bytes) -> None:
-        m = deserialize_message(data, YawTargets)
-        seg = GaitSegment.of_targets(m)
-        if self.run.changes_gait(seg):  # a run-time change counts only from a valid message
-            Target(m, self.run.links, GAITS)
-        self.run.on_targets(seg)
+        mi.feed(self.run, YAW_TARGETS, data)
         self._check_end()
 
     def on_forces(self, data: bytes) -> None:
-        m = deserialize_message(data, NormalForces)
-        self.run.on_normal_forces(m.fallback, m.c_xo, m.c_yo)
+        mi.feed(self.run, NORMAL_FORCES, data)
 
     def on_cm(self, data: bytes) -> None:
-        m = deserialize_message(data, Odometry)
-        st, p = m.header.stamp, m.pose.pose.position
-        self.run.on_cm(st.sec * 1_000_000_000 + st.nanosec, p.x, p.y)
+        mi.feed(self.run, CM_ODOM, data)
         self._check_end()
 
     def on_joint_states(self, data: bytes) -> None:
@@ -102,10 +91,10 @@ class EnergyMonitorNode(Node):
                                        velocity[:k], effort[k:]):
             return
         self.wall = [self.wall[0] or time.monotonic(), time.monotonic()]
-        raw = serialize_message(fill_energy_state(self.msg, self.run, st))  # once: pub + bag
+        raw = serialize_message(mi.fill_energy_state(self.msg, self.run, st))  # once: pub + bag
         self.pub.publish(raw)
         if self.bag is not None:
-            self.bag.write(self.pub.topic_name, ENERGY_TYPE, raw, time.time_ns())
+            self.bag.write(self.pub.topic_name, mi.ENERGY_TYPE, raw, time.time_ns())
         self._check_end()
 
     def _check_end(self) -> None:
@@ -116,6 +105,7 @@ class EnergyMonitorNode(Node):
 
     def _finish(self) -> None:
         self._drain.cancel()
+        self.watch.finish()
         self.write_summary(complete=True)
         self.close()
         self.get_logger().info(f'run complete at t={self.run.energy.t:.6f} s')

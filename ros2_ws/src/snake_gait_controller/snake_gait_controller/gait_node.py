@@ -24,11 +24,12 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from snake_model.gait.gait_generator import GaitGenerator, StepTarget
 from snake_msgs.msg import GroundingMask, NormalForces, YawTargets
-from snake_ros_common.discovery import missing_subscribers, node_names
+from snake_ros_common.discovery import PublisherWatch, missing_subscribers, node_names
 from snake_ros_common.message_fields import set_stamp, to_bool_list, to_float_seq
 from snake_ros_common.node_runner import counted_publisher, run_node
 from snake_ros_common.parameters import declare_parameters
 from snake_ros_common.qos import COMMAND_QOS, PROGRESS_QOS
+from snake_ros_common.run_checks import CONFLICT_EXIT
 from snake_ros_common.topics import GROUNDING_MASK, NORMAL_FORCES, YAW_TARGETS
 
 from snake_gait_controller.gait_params import check_gait_values, gait_params
@@ -57,9 +58,11 @@ class GaitNode(Node):
         wall = Clock(clock_type=ClockType.STEADY_TIME)
         self._discovery = self.create_timer(0.02, self.try_start, clock=wall)
         self._waited = 0
+        self.exit_code = 0
         if v['mode'] == 'lockstep':
-            self.create_subscription(NormalForces, NORMAL_FORCES, self.on_progress,
-                                     PROGRESS_QOS)
+            sub = self.create_subscription(NormalForces, NORMAL_FORCES, self.on_progress,
+                                           PROGRESS_QOS)
+            self.watch = PublisherWatch(self, [NORMAL_FORCES], self._foreign, {NORMAL_FORCES: sub})
         else:
             # sim time stands still until the simulator steps, and it steps once it has
             # targets: steps 0..lookahead go out from try_start (wall timer), then this timer
@@ -71,6 +74,10 @@ class GaitNode(Node):
             f"k_phi={self.gen.k_phi} lift_phase={v['lift_phase']} "
             f"lift_windows={v['lift_windows']} links={v['links']} dt={v['control_period']} "
             f"mode={v['mode']}")
+
+    def _foreign(self, why: str) -> None:
+        self.exit_code = CONFLICT_EXIT
+        self.get_logger().error(why)
 
     # --- run-time parameter changes take effect on the next unpublished step ---
     def on_params_set(self, params) -> None:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 
+from snake_model.gait.gait_generator import never_grounds
 from snake_model.gait.grounding import END_LINKS, GAITS
 from snake_model.gait.lifting_patterns import MAX_WINDOWS
 from snake_model.physics.robot import N_LINKS_RANGE
@@ -60,3 +61,10 @@ def check_gait_values(v: dict) -> None:
     if v['k_phi'] > 0.0 and not v['k_phi'] <= 1.0:
         raise ParameterError(f"parameter 'k_phi' must be in (0, 1] (or <= 0: default); "
                              f"got {v['k_phi']!r}")
+    if never_grounds(v):  # issue 20 item 4: no step of such a run could stand
+        k_phi = v['k_phi'] if v['k_phi'] > 0 else 'the gait\'s'
+        raise ParameterError(
+            f"parameter 'k_phi' (with lift_phase={v['lift_phase']!r}, lift_windows="
+            f"{v['lift_windows']!r}): the rule grounds no link at any step (k_phi={k_phi}, "
+            f"gait {v['gait']}, alpha={v['alpha']!r}): no equilibrium; raise k_phi toward 1 "
+            f"or choose another lifting pattern")

@@ -4,20 +4,29 @@ and the EnergyState it publishes from a RunMonitor."""
 from diagnostic_msgs.msg import DiagnosticStatus
 from nav_msgs.msg import Odometry
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from snake_bags.recorder import STORAGES
 from snake_model.energy import READINGS
 from snake_model.physics.robot import N_LINKS_RANGE
+from snake_model.spec import GAITS
 from snake_msgs.msg import EnergyState, GroundingMask, NormalForces, PitchTorques, YawTargets
+from snake_ros_common.commands import Target
 from snake_ros_common.message_fields import to_float_seq
 from snake_ros_common.parameters import Param, counts_param
 from snake_ros_common.qos import COMMAND_QOS
-from snake_ros_common.topics import ENERGY_STATE
+from snake_ros_common.topics import (
+    ENERGY_STATE,
+    GROUNDING_MASK,
+    NORMAL_FORCES,
+    PITCH_TORQUES,
+    YAW_TARGETS,
+)
 from snake_ros_common.topics import TOPICS as TABLE
 from visualization_msgs.msg import MarkerArray
 
-from snake_gait_controller.run_monitor import RunMonitor
+from snake_gait_controller.run_monitor import GaitSegment, RunMonitor
 
 # recording: deeper than the publishers' queues, so a slow write loses nothing;
 # commands and status are transient-local (COMMAND_QOS), as published
@@ -40,6 +49,37 @@ TOPICS = {name: (_CLASSES[t.type], t.type, _RECORD_QOS[t.qos]) for name, t in TA
 ENERGY_TOPIC, ENERGY_TYPE = ENERGY_STATE, TABLE[ENERGY_STATE].type
 
 
+COMMANDS = {YAW_TARGETS: YawTargets, GROUNDING_MASK: GroundingMask, PITCH_TORQUES: PitchTorques}
+
+
+def command_step(run: RunMonitor, topic: str, data: bytes) -> str | None:
+    """A command message (raw) into the run's ledger: why it conflicts, or None. Infeasible
+    pitch torques are counted (a result, as offline)."""
+    m = deserialize_message(data, COMMANDS[topic])
+    if topic == PITCH_TORQUES:
+        run.on_torques(m.step, m.status == PitchTorques.STATUS_SOLVED)
+    why = run.on_command(topic, m.step, data)
+    return None if why is None else f'{why}: a second, different command; run not clean'
+
+
+def feed(run: RunMonitor, topic: str, data: bytes) -> None:
+    """A YawTargets, NormalForces or CM Odometry message (raw) into the run (ValueError,
+    InvalidFieldError for a bad one: dropped)."""
+    if topic == YAW_TARGETS:
+        m = deserialize_message(data, YawTargets)
+        seg = GaitSegment.of_targets(m)
+        if run.changes_gait(seg):  # a run-time change counts only from a valid message
+            Target(m, run.links, GAITS)
+        run.on_targets(seg)
+    elif topic == NORMAL_FORCES:
+        m = deserialize_message(data, NormalForces)
+        run.on_normal_forces(m.fallback, m.c_xo, m.c_yo, m.step)
+    else:
+        m = deserialize_message(data, Odometry)
+        st, p = m.header.stamp, m.pose.pose.position
+        run.on_cm(st.sec * 1_000_000_000 + st.nanosec, p.x, p.y)
+
+
 def monitor_params() -> list[Param]:
     lo, hi = N_LINKS_RANGE
     return [
@@ -53,6 +93,10 @@ def monitor_params() -> list[Param]:
               read_only=True),
         Param('periods', 0.0, 'run length in gait periods 2 pi/omega (0: endless)', 0.0, 1e6,
               read_only=True),
+        Param('control_period', 0.0, 'the step grid dt [s] the state stamps must be on '
+              '(0: not checked)', 0.0, 1.0, read_only=True),
+        Param('mode', 'lockstep', 'the simulator\'s stepping (what fallback it allows)',
+              choices=('lockstep', 'free_run'), read_only=True),
         Param('summary_path', '', "summary JSON file; '': summary.json beside the bag",
               read_only=True),
         Param('drain_time', 0.3, 'wall seconds to collect in-flight messages at the end '

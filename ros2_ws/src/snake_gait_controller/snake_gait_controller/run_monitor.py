@@ -21,6 +21,9 @@ from snake_model.energy import (
 )
 from snake_model.gait.grounding import K_PHI
 from snake_model.spec import paper_rule, run_time
+from snake_ros_common.run_checks import GRID_TOL, StepLedger, grid_time, run_faults
+
+MAX_FAULTS = 20  # distinct fault lines kept (each is counted apart)
 
 
 def write_json(path: Path, obj: dict[str, Any]) -> None:
@@ -82,9 +85,15 @@ class RunMonitor:
     """
 
     def __init__(self, links: int, reading: str = DEFAULT_READING, duration: float = 0.0,
-                 periods: float = 0.0) -> None:
+                 periods: float = 0.0, control_period: float = 0.0,
+                 mode: str = 'lockstep') -> None:
         self.links, self.reading = links, check_reading(reading)
-        self.periods = periods
+        self.periods, self.dt, self.mode = periods, control_period, mode
+        self.faults: list[str] = []  # what makes the run not clean, as seen here
+        self.ledger = StepLedger()
+        self.fallback_at: set[int] = set()
+        self.infeasible_at: set[int] = set()
+        self.cm_samples = 0
         self.t_end: float | None = duration if duration > 0 else None
         self.energy = EnergyAccumulator(links - 1)
         self.segments: list[GaitSegment] = []
@@ -96,6 +105,35 @@ class RunMonitor:
         self.end_stamp: int | None = None  # ns stamp of the joint-state sample at t_end
 
     # --- inputs ---
+    def fault(self, why: str) -> bool:
+        """Record a fault (once per line); True when it is new."""
+        if why in self.faults or len(self.faults) >= MAX_FAULTS:
+            return False
+        self.faults.append(why)
+        return True
+
+    def on_command(self, topic: str, step: int, raw: bytes) -> str | None:
+        """Any command message (its step and bytes): a second, different one for a step is a
+        conflict, whoever sent it (returns why)."""
+        why = self.ledger.add(topic, step, raw)
+        self.ledger.prune_below(self.energy.samples)
+        return why
+
+    def on_torques(self, step: int, solved: bool) -> None:
+        if not solved:
+            self.infeasible_at.add(int(step))
+
+    def _on_grid(self, what: str, i: int, stamp_ns: int) -> None:
+        """ValueError (and a fault) unless sample i of ``what`` is stamped on the step grid."""
+        if self.dt <= 0:
+            return
+        want = grid_time(i, self.dt, self.t_end if self.mode == 'lockstep' else None)
+        if abs(stamp_ns * 1e-9 - want) > GRID_TOL:
+            self.fault(f'{what} off the step grid (sample {i} stamped {stamp_ns * 1e-9:.9f} s, '
+                       f'not {want:.9f} s): another publisher? run not clean')
+            raise ValueError(f'header.stamp: {stamp_ns * 1e-9:.9f} s is not sample {i} of the '
+                             f'step grid ({want:.9f} s)')
+
     def changes_gait(self, seg: GaitSegment) -> bool:
         """True when a YawTargets after the first carries other gait labels than the current
         segment (only those are validated whole: changes are rare)."""
@@ -119,15 +157,24 @@ class RunMonitor:
         if self.t_end is None and self.periods > 0:
             self.t_end = run_time(self.periods, seg.omega)
 
-    def on_normal_forces(self, fallback: bool, c_xo: float, c_yo: float) -> None:
+    def on_normal_forces(self, fallback: bool, c_xo: float, c_yo: float,
+                         step: int | None = None) -> None:
         if self.friction is None:
             self.friction = (c_xo, c_yo)
-        self.fallback_steps += bool(fallback)
+        if step is None:
+            self.fallback_steps += bool(fallback)
+        elif fallback and step not in self.fallback_at:  # a step counts once
+            self.fallback_at.add(int(step))
+            self.fallback_steps += 1
 
     def on_cm(self, stamp_ns: int, x: float, y: float) -> None:
         """A CM sample (ValueError when not finite)."""
         if not (math.isfinite(x) and math.isfinite(y)):
             raise ValueError('pose.position: non-finite')
+        if self.dt > 0 and self.end_stamp is not None and stamp_ns > self.end_stamp:
+            return  # after the end (free-run steps on)
+        self._on_grid('/sim/cm_odom', self.cm_samples, stamp_ns)
+        self.cm_samples += 1
         self.cm_latest = (x, y)
         if self.cm_start is None:
             self.cm_start = self.cm_latest
@@ -141,6 +188,7 @@ class RunMonitor:
             return False
         if not all(np.isfinite(v).all() for v in (tau, phi_dot, tau_hat)):
             raise ValueError('effort, velocity: non-finite')
+        self._on_grid('/sim/joint_states', self.energy.samples, stamp_ns)
         t = stamp_ns * 1e-9
         self.energy.add(t, tau, phi_dot, tau_hat)
         if self.t_end is not None and t >= self.t_end - 1e-9:
@@ -183,20 +231,32 @@ class RunMonitor:
         if len(self.segments) > 1:  # run-time changes, each from its step on
             info['changes'] = [s.record() for s in self.segments[1:]]
         c_xo, c_yo = self.friction or (None, None)
-        return {
+        steps = max(self.energy.samples - 1, 0)
+        infeasible = len(self.infeasible_at)
+        fallback = (len(self.fallback_at - self.infeasible_at) if self.fallback_at
+                    else self.fallback_steps)
+        out = {
             **info, 'c_xo': c_xo, 'c_yo': c_yo,
             'links': self.links, 'complete': complete, 'finite': finite,
             't_end': self.energy.t, **cols,
             'cm_start': list(self.cm_start) if self.cm_start else None,
             'cm_end': list(cm_end) if cm_end else None,
-            'steps': max(self.energy.samples - 1, 0), 'fallback_steps': self.fallback_steps,
+            'steps': steps, 'mode': self.mode,
+            # infeasible steps are a result (as offline); other fallback steps a fault
+            'fallback_steps': fallback,
+            'infeasible_steps': infeasible,
+            'status': ('non-finite' if not finite else 'infeasible' if infeasible else 'ok'),
+            'faults': [*self.faults, *self.ledger.faults()],
             'e_yaw': e_yaw.tolist(), 'e_pitch': e_pitch.tolist(), **extra,
         }
+        out['clean'] = not run_faults(out)
+        return out
 
     def settings(self, complete: bool, **params: Any) -> dict[str, Any]:
         """The run settings a bag carries (recorder.BagRecorder.set_settings)."""
         s = self.summary(complete)
         keep = ('gait', 'alpha', 'omega', 'T', 'k_phi', 'lift_phase', 'lift_windows', 'pattern',
-                'c_xo', 'c_yo', 'changes', 'links')
+                'c_xo', 'c_yo', 'changes', 'links', 't_end', 'steps', 'mode', 'fallback_steps',
+                'infeasible_steps', 'status', 'faults', 'clean')
         return {**{k: s[k] for k in keep if k in s}, 'complete': complete,
                 'energy_reading': self.reading, **params}

@@ -21,13 +21,13 @@ from snake_model.physics.robot import Robot
 from snake_model.physics.statics import EquilibriumSolver
 from snake_msgs.msg import GroundingMask, PitchTorques, YawTargets
 from snake_ros_common.commands import Mask, StepCommands, Target
-from snake_ros_common.discovery import missing_subscribers, node_names
+from snake_ros_common.discovery import PublisherWatch, missing_subscribers, node_names
 from snake_ros_common.message_fields import InvalidFieldError, set_stamp, to_bool_list, to_float_seq
 from snake_ros_common.node_runner import counted_publisher, run_node
 from snake_ros_common.parameters import Param, counts_param, declare_parameters, robot_params
 from snake_ros_common.qos import COMMAND_QOS
+from snake_ros_common.run_checks import CONFLICT_EXIT
 from snake_ros_common.topics import GROUNDING_MASK, PITCH_TORQUES, YAW_TARGETS
-from snake_sim.stepping import CONFLICT_EXIT
 
 KEEP = 500  # unpaired steps kept at most
 
@@ -44,9 +44,11 @@ class TorqueNode(Node):
         self.solver = EquilibriumSolver(r.n, r.m, r.l, r.g)
         self.events_executor_safe = True  # no timers
         self.pub = counted_publisher(self, PitchTorques, PITCH_TORQUES, COMMAND_QOS)
-        self.create_subscription(YawTargets, YAW_TARGETS, self.on_targets, COMMAND_QOS)
-        self.create_subscription(GroundingMask, GROUNDING_MASK, self.on_mask,
-                                 COMMAND_QOS)
+        subs = {YAW_TARGETS: self.create_subscription(YawTargets, YAW_TARGETS, self.on_targets,
+                                                      COMMAND_QOS),
+                GROUNDING_MASK: self.create_subscription(GroundingMask, GROUNDING_MASK,
+                                                         self.on_mask, COMMAND_QOS)}
+        self.watch = PublisherWatch(self, subs, self._fault, subs)
         self.targets = StepCommands(YAW_TARGETS)
         self.masks = StepCommands(GROUNDING_MASK)
         self.solved_steps: set[int] = set()
@@ -66,11 +68,14 @@ class TorqueNode(Node):
         for step in sorted(self.targets.by_step):
             self._pair(step)
 
+    def _fault(self, why: str) -> None:
+        self.exit_code = CONFLICT_EXIT
+        self.get_logger().error(why, throttle_duration_sec=2.0)
+
     def _store(self, store: StepCommands, command) -> bool:
         why = store.add(command)
         if why is not None:
-            self.exit_code = CONFLICT_EXIT
-            self.get_logger().error(why, throttle_duration_sec=2.0)
+            self._fault(why)
         return why is None
 
     def on_targets(self, msg: YawTargets) -> None:
@@ -103,16 +108,18 @@ class TorqueNode(Node):
                 d.prune_below(step - KEEP)
             self.solved_steps = {s for s in self.solved_steps if s >= step - KEEP}
         t0 = time.perf_counter()
-        eq = self.solver.solve(target.phi_hold, mask.grounded, target.ref[1])
+        eq = self.solver.solve(target.phi_hold, mask.grounded, target.ref[1]) \
+            if mask.grounded.any() else None  # no link grounded: no equilibrium (infeasible)
         out = PitchTorques(step=step)
         set_stamp(out.header.stamp, target.t)
         out.phi, out.grounded = to_float_seq(target.phi_hold), to_bool_list(mask.grounded)
-        if eq.solved:
+        if eq is not None and eq.solved:
             out.status = PitchTorques.STATUS_SOLVED
             out.tau_hat, out.n_roll = to_float_seq(eq.tau_hat), to_float_seq(eq.n_roll)
             out.f, out.p = to_float_seq(eq.f), to_float_seq(eq.p)
         else:
-            out.status, out.reason = PitchTorques.STATUS_INFEASIBLE, eq.reason or 'infeasible'
+            out.status, out.reason = PitchTorques.STATUS_INFEASIBLE, (
+                eq.reason if eq is not None else 'no link grounded') or 'infeasible'
             self.get_logger().warning(f'step {step}: infeasible: {out.reason}',
                                       throttle_duration_sec=2.0)
         out.solve_time = time.perf_counter() - t0

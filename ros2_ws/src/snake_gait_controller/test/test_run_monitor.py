@@ -107,3 +107,50 @@ def test_fuzz_monitor_inputs(events):
     if s["complete"]:  # never with a non-finite figure
         assert all(math.isfinite(s[k]) for k in ("E_total", "E_yaw", "E_pitch", "distance",
                                                  "speed"))
+
+
+def test_a_foreign_sample_stamped_at_t_end_neither_ends_nor_fakes_the_run():
+    """Issue 20 item 1: one joint state and one CM sample stamped t_end (the CM 100 m away),
+    sent after t = 0.5 s of a 1 s run, are off the step grid: refused, the run goes on to its
+    real end with the real CM, and the summary says it is not clean."""
+    mon = RunMonitor(4, periods=1.0, control_period=0.01)
+    mon.on_targets(GaitSegment(0, "sidewinding", 1.0, 2 * math.pi, 2.0, 1.0))
+    feed(mon, 50)
+    with pytest.raises(ValueError, match="step grid"):
+        mon.on_cm(NS, 100.0, 0.0)
+    with pytest.raises(ValueError, match="step grid"):
+        mon.on_joint_state(NS, np.full(3, 0.2), np.full(3, 1.0), np.full(3, 0.1))
+    assert not mon.ended
+    for i in range(50, 101):
+        stamp = round(i * 0.01 * NS)
+        mon.on_cm(stamp, 0.001 * i, 0.0)
+        mon.on_joint_state(stamp, np.full(3, 0.2), np.full(3, 1.0), np.full(3, 0.1))
+    assert mon.ended
+    s = mon.summary(complete=True)
+    assert s["distance"] == pytest.approx(0.1) and s["complete"] is True
+    assert s["clean"] is False and any("off the step grid" in f for f in s["faults"])
+
+
+def test_conflicting_commands_seen_by_the_monitor_make_the_run_not_clean():
+    """Issue 20 item 2: a second, different mask for a step (a hostile one published ahead
+    of the gait's) is a fault in the summary, whoever took which."""
+    mon = RunMonitor(4, duration=0.02, control_period=0.01)
+    assert mon.on_command("gait/grounding_mask", 5, b"\x01\x01\x01\x01") is None
+    assert mon.on_command("gait/grounding_mask", 5, b"\x01\x00\x01\x01") is not None
+    feed(mon, 3)
+    s = mon.summary(complete=True)
+    assert s["clean"] is False and "conflicting gait/grounding_mask" in s["faults"][0]
+
+
+def test_infeasible_steps_are_a_result_and_other_fallback_a_fault():
+    mon = RunMonitor(4, duration=0.03, control_period=0.01)
+    mon.on_torques(1, solved=False)
+    for k in range(4):
+        mon.on_normal_forces(k == 1, 0.1, 0.5, k)
+        mon.on_normal_forces(k == 1, 0.1, 0.5, k)  # a step counts once
+    feed(mon, 4)
+    s = mon.summary(complete=True)
+    assert (s["status"], s["infeasible_steps"], s["fallback_steps"]) == ("infeasible", 1, 0)
+    assert s["clean"] is True
+    mon.on_normal_forces(True, 0.1, 0.5, 2)  # torques missing: a fault in lockstep
+    assert mon.summary(complete=True)["clean"] is False

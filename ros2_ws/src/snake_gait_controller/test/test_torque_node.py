@@ -46,7 +46,7 @@ def test_a_pair_is_answered_with_the_weight_carried() -> None:
     gen = generator(gait='sinus_lifting')
     s0 = gen.next()
     y, m = step_messages(s0)
-    with Harness(TorqueNode) as h:
+    with Harness(TorqueNode, peer='gait') as h:  # the gait's name: the topics' own publisher
         out, yaw, mask = _wired(h)
         mask.publish(m)  # the mask first: the pair is answered whichever comes last
         yaw.publish(y)
@@ -71,14 +71,14 @@ def _malformed(y: YawTargets, m: GroundingMask) -> tuple[list, list]:
     bad_y[1].phi = bad_y[1].phi[:-1]  # n - 2 angles
     bad_y[2].gait = 'crawling'
     bad_m = [GroundingMask(step=0, gait=m.gait, grounded=list(m.grounded)[:-1]),
-             GroundingMask(step=0, gait=m.gait, grounded=[False] * len(m.grounded))]
+             GroundingMask(step=0, gait='crawling', grounded=list(m.grounded))]
     return bad_y, bad_m
 
 
 def test_malformed_commands_are_dropped_and_a_later_valid_pair_answered() -> None:
     y, m = step_messages(generator().next())
     bad_y, bad_m = _malformed(y, m)
-    with Harness(counting(TorqueNode, 'on_targets', 'on_mask')) as h:
+    with Harness(counting(TorqueNode, 'on_targets', 'on_mask'), peer='gait') as h:
         out, yaw, mask = _wired(h)
         for msg in bad_y:
             yaw.publish(msg)
@@ -99,7 +99,7 @@ def test_malformed_commands_are_dropped_and_a_later_valid_pair_answered() -> Non
 def test_a_second_different_command_for_a_step_is_refused() -> None:
     y, m = step_messages(generator().next())
     y2, m2 = step_messages(generator(alpha=1.2).next())  # step 0 of another shape
-    with Harness(counting(TorqueNode, 'on_targets', 'on_mask')) as h:
+    with Harness(counting(TorqueNode, 'on_targets', 'on_mask'), peer='gait') as h:
         out, yaw, mask = _wired(h)
         yaw.publish(y)
         mask.publish(m)
@@ -146,3 +146,28 @@ def test_bad_start_parameter_is_one_line_and_exit_2(capfd) -> None:
     lines = [ln for ln in err.splitlines() if 'mass' in ln]
     assert len(lines) == 1 and lines[0].startswith('error: ') and '(0, 1000]' in lines[0], err
     assert 'Traceback' not in err
+
+
+def test_a_mask_that_grounds_no_link_is_answered_infeasible() -> None:
+    """Issue 20 item 4: no grounded link is a step with no equilibrium, answered
+    STATUS_INFEASIBLE (the simulator marks the step infeasible), never silence (a hang)."""
+    y, m = step_messages(generator().next())
+    m.grounded = [False] * len(m.grounded)
+    with Harness(TorqueNode, peer='gait') as h:
+        out, yaw, mask = _wired(h)
+        yaw.publish(y)
+        mask.publish(m)
+        h.spin_until(lambda: out, 'PitchTorques 0')
+        (pt,) = out
+        assert pt.status == PitchTorques.STATUS_INFEASIBLE and pt.reason == 'no link grounded'
+        assert not pt.p and not pt.tau_hat and h.node.exit_code == 0
+
+
+def test_a_publisher_other_than_the_gait_makes_the_node_exit_3() -> None:
+    """Issue 20 item 2: only the gait may publish the commands; any other node on the topic
+    (here the harness's peer, 'test_peer') is a fault, whatever it sends."""
+    y, m = step_messages(generator().next())
+    with Harness(TorqueNode) as h:
+        out, yaw, mask = _wired(h)
+        mask.publish(m)
+        h.spin_until(lambda: h.node.exit_code == 3, 'the foreign publisher seen')

@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from snake_model.gait.lifting_patterns import MAX_WINDOWS
 from snake_model.physics.statics import equilibrium_residual
 
 from snake_ros_common.message_fields import (
@@ -60,7 +61,10 @@ def _gait(value: str, gaits: tuple[str, ...] | None) -> str:
 class Target:
     """A validated YawTargets message for a robot of n links (gaits: allowed gait names)."""
 
-    __slots__ = ('step', 't', 'dt', 'last', 'gait', 'alpha', 'omega', 'ref', 'phi_hold')
+    __slots__ = ('step', 't', 'dt', 'last', 'gait', 'alpha', 'omega', 't_shape', 'phase',
+                 'k_phi', 'lift_phase', 'lift_windows', 'ref', 'phi_hold')
+    SCALARS = ('step', 't', 'dt', 'last', 'gait', 'alpha', 'omega', 't_shape', 'phase', 'k_phi',
+               'lift_phase', 'lift_windows')
 
     def __init__(self, msg, n: int, gaits: tuple[str, ...] | None = None) -> None:
         k = n - 1
@@ -82,17 +86,26 @@ class Target:
             value = finite_scalar(getattr(msg, name), name)
             if not value > lo:
                 raise InvalidFieldError(name, f'must be > 0; got {value!r}')
-        finite_scalar(msg.phase, 'phase')
-        if not finite_scalar(msg.k_phi, 'k_phi') <= 1.0:
+        self.t_shape = finite_scalar(msg.t_shape, 't_shape')
+        self.phase = finite_scalar(msg.phase, 'phase')
+        self.k_phi = finite_scalar(msg.k_phi, 'k_phi')
+        if not self.k_phi <= 1.0:
             raise InvalidFieldError('k_phi', f'must be <= 1; got {msg.k_phi!r}')
+        self.lift_phase = finite_scalar(msg.lift_phase, 'lift_phase')
+        if not 0.0 <= self.lift_phase < 2.0 * math.pi:
+            raise InvalidFieldError('lift_phase', f'must be in [0, 2 pi) rad; got '
+                                    f'{self.lift_phase!r}')
+        self.lift_windows = int(msg.lift_windows)
+        if not 1 <= self.lift_windows <= MAX_WINDOWS:
+            raise InvalidFieldError('lift_windows', f'must be in [1, {MAX_WINDOWS}]; got '
+                                    f'{self.lift_windows}')
         self.ref = (_angles(msg.phi, k, 'phi'), float_array(msg.phi_dot, k, 'phi_dot'),
                     float_array(msg.phi_ddot, k, 'phi_ddot'))
         self.phi_hold = _angles(msg.phi_hold, k, 'phi_hold')
 
     def same(self, other: Target) -> bool:
-        """True when other commands exactly the same step."""
-        return (self.step, self.t, self.dt, self.last, self.gait, self.alpha, self.omega) == (
-            other.step, other.t, other.dt, other.last, other.gait, other.alpha, other.omega) \
+        """True when other commands exactly the same step: every field alike."""
+        return all(getattr(self, f) == getattr(other, f) for f in self.SCALARS) \
             and all(np.array_equal(a, b) for a, b in zip((*self.ref, self.phi_hold),
                                                          (*other.ref, other.phi_hold), strict=True))
 
@@ -105,12 +118,13 @@ class Mask:
     def __init__(self, msg, n: int, gaits: tuple[str, ...] | None = None) -> None:
         self.step = _step(msg.step)
         self.gait = _gait(msg.gait, gaits)
+        # no link grounded is a valid mask with no equilibrium: the torque node answers it
+        # STATUS_INFEASIBLE (a result, as offline), never silence
         self.grounded = bool_array(msg.grounded, n, 'grounded')
-        if not self.grounded.any():
-            raise InvalidFieldError('grounded', 'no link grounded')
 
     def same(self, other: Mask) -> bool:
-        return self.step == other.step and np.array_equal(self.grounded, other.grounded)
+        return (self.step, self.gait) == (other.step, other.gait) and np.array_equal(
+            self.grounded, other.grounded)
 
 
 class Torques:

@@ -106,7 +106,12 @@ def run_node(node_factory, args=None) -> int:
     seconds more, to take the messages delivered before the signal (a recorder keeps them).
     On the way out (end of run, SIGINT, SIGTERM) the publish counts go to ``counts_path``.
     """
-    rclpy.init(args=args)
+    try:
+        rclpy.init(args=args)
+    except Exception as exc:  # noqa: BLE001 - RCLError etc.: bad --ros-args, no log folder
+        first = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
+        sys.stderr.write(f'error: cannot start ROS 2 (rclpy.init): {first}\n')
+        return 2
     node = None
     stop = {'signal': None}
 

@@ -91,9 +91,8 @@ def test_masks() -> None:
     m.grounded = [True] * 3
     with pytest.raises(InvalidFieldError, match='grounded: expected 16'):
         Mask(m, N)
-    m.grounded = [False] * N
-    with pytest.raises(InvalidFieldError, match='no link grounded'):
-        Mask(m, N)
+    m.grounded = [False] * N  # issue 20 item 4: a valid mask, answered infeasible, not dropped
+    assert not Mask(m, N).grounded.any()
 
 
 def test_pitch_torques_are_checked_against_the_equilibrium() -> None:
@@ -203,3 +202,31 @@ def test_fuzz_masks_valid_or_refused(grounded, step) -> None:
         assert exc.field == 'grounded'
         return
     assert mask.grounded.shape == (N,) and mask.grounded.any()
+
+
+@pytest.mark.parametrize('field, value', [('k_phi', 0.5), ('lift_phase', 1.0), ('lift_windows', 2),
+                                          ('t_shape', 3.0), ('phase', 9.0)])
+def test_a_republished_target_with_other_metadata_is_a_conflict(field, value) -> None:
+    """Issue 20 item 3: the same phi with another k_phi, lift_phase, lift_windows, t_shape or
+    phase is another command for the step: refused and counted, not taken as a repeat."""
+    from snake_ros_common.commands import StepCommands
+    store = StepCommands('gait/yaw_targets')
+    assert store.add(Target(yaw_targets(), N)) is None
+    assert store.add(Target(yaw_targets(), N)) is None  # an identical repeat: harmless
+    other = yaw_targets()
+    setattr(other, field, value)
+    assert store.add(Target(other, N)) is not None and store.conflicts == 1
+
+
+@pytest.mark.parametrize('field, value, match', [
+    ('lift_phase', -0.1, r'lift_phase: must be in \[0, 2 pi\)'),
+    ('lift_phase', 2 * math.pi, r'lift_phase: must be in \[0, 2 pi\)'),
+    ('lift_phase', math.nan, 'lift_phase'),
+    ('lift_windows', 0, r'lift_windows: must be in \[1, 4\]'),
+    ('lift_windows', 5, r'lift_windows: must be in \[1, 4\]'),
+])
+def test_lifting_pattern_fields_are_validated(field, value, match) -> None:
+    m = yaw_targets()
+    setattr(m, field, value)
+    with pytest.raises(InvalidFieldError, match=match):
+        Target(m, N)

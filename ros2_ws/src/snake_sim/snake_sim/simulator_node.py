@@ -18,7 +18,7 @@ from snake_model.physics.environments import ENVIRONMENTS
 from snake_model.physics.robot import Robot
 from snake_msgs.msg import PitchTorques, YawTargets
 from snake_ros_common.commands import Target, Torques
-from snake_ros_common.discovery import missing_subscribers, node_names
+from snake_ros_common.discovery import PublisherWatch, missing_subscribers, node_names
 from snake_ros_common.node_runner import run_node, topic_loggers
 from snake_ros_common.parameters import declare_parameters
 from snake_ros_common.qos import COMMAND_QOS
@@ -44,9 +44,11 @@ class SimulatorNode(Node):
         self.sim = Stepper(self.physics, v, self.out, self.get_logger(), topic_loggers(
             self, (YAW_TARGETS, PITCH_TORQUES)),
             lambda: self.count_publishers(PITCH_TORQUES) > 0)
-        self.create_subscription(YawTargets, YAW_TARGETS, self.on_targets, COMMAND_QOS)
-        self.create_subscription(PitchTorques, PITCH_TORQUES, self.on_torques,
-                                 COMMAND_QOS)
+        subs = {YAW_TARGETS: self.create_subscription(YawTargets, YAW_TARGETS, self.on_targets,
+                                                      COMMAND_QOS),
+                PITCH_TORQUES: self.create_subscription(PitchTorques, PITCH_TORQUES,
+                                                        self.on_torques, COMMAND_QOS)}
+        self.watch = PublisherWatch(self, subs, self.sim.foreign, subs)
         self.create_service(Trigger, RESET, self.on_reset)
         self.state_matched, self.started = False, time.monotonic()
         wall, self._tick = Clock(clock_type=ClockType.STEADY_TIME), None

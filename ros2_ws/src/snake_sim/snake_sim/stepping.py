@@ -24,11 +24,13 @@ from snake_model.engine.control_step import Physics
 from snake_model.physics.reference import taylor
 from snake_ros_common.commands import Target
 from snake_ros_common.message_fields import InvalidFieldError
+from snake_ros_common.run_checks import CONFLICT_EXIT
 from snake_ros_common.topics import resolve
 
 from snake_sim.lockstep import FALLBACK_WARN, Commands
 
-CONFLICT_EXIT = 3  # exit code of a run in which conflicting commands were refused
+__all__ = ['CONFLICT_EXIT', 'Stepper']
+
 
 
 class Stepper:
@@ -76,6 +78,13 @@ class Stepper:
             self.topic_logs.get(topic, self.log).warning(f'dropped {resolve(topic)}: {why}',
                                                          throttle_duration_sec=2.0)
         return None
+
+    def foreign(self, why: str) -> None:
+        """A foreign publisher on an input topic (discovery.PublisherWatch): the run is not
+        clean, whatever it sent (its messages may be among those taken)."""
+        self.exit_code = CONFLICT_EXIT
+        self.log.error(why)
+        self.status('error', why)
 
     def on_target(self, target: Target) -> None:
         """A new valid target: the first one (step 0) sets the initial state."""

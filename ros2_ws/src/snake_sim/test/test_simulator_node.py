@@ -147,7 +147,10 @@ def test_malformed_commands_are_dropped_and_a_step_goes_out_once_its_commands_ar
         assert np.array_equal(nf.p, pt.p) and list(nf.grounded) == list(pt.grounded)
         assert (nf.c_xo, nf.c_yo) == (0.1, 0.5)
         assert np.array_equal(np.asarray(js.position)[:R.n - 1], y0.phi)  # the initial state
-        assert sim.k == 1 and sim.exit_code == 0 and h.node.exit_code == 0
+        assert sim.k == 1
+        # the harness's peer ('test_peer') published both inputs: foreign to the topic table
+        # (issue 20 item 1), the run is not clean, and /sim/status says so
+        h.spin_until(lambda: sim.exit_code == 3, 'the foreign publisher seen')
         res = h.call(Trigger, '/sim/reset', Trigger.Request())
         assert res.success and 'step 1' in res.message
 

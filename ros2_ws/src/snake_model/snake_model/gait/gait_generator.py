@@ -122,3 +122,20 @@ class GaitGenerator:
         self.psi += self.omega * dt
         self.next_step += 1
         return s
+
+
+def never_grounds(v: dict, samples: int = 1024) -> bool:
+    """True when the rule of the gait node's values ``v`` (gait_params) grounds no link at any
+    control step of a gait period: no step of such a run has an equilibrium, so the graph
+    refuses the rule up front (offline it is all infeasible steps). A rule that grounds no
+    link at some steps only runs: those steps are infeasible (a result, as offline). Periods
+    of more than ``samples`` steps are sampled at ``samples`` phases (the masks of a settled
+    shape depend on the phase only)."""
+    period = 2.0 * math.pi / v['omega']
+    dt = v['control_period']
+    steps = math.ceil(period / dt - 1e-9)
+    if steps > samples:
+        dt, steps = period / samples, samples
+    gen = GaitGenerator(v['gait'], v['alpha'], v['omega'], v['T'], v['links'], dt, v['k_phi'],
+                        v['end_links'], 0.0, 0.0, v['lift_phase'], v['lift_windows'])
+    return not any(gen.next().grounded.any() for _ in range(steps))

@@ -91,9 +91,12 @@ def _analyze(a: Any, p: Parser) -> int:
         print(f"analyze: warning: incomplete run (cut short, or recorded without its settings): "
               f"{', '.join(cut)}", file=sys.stderr)
     for r in rows:
-        if r["faults"]:  # the last report of the simulator says how many, and since when
-            print(f"analyze: warning: run {r['run']} not clean: {r['faults'][-1]} "
-                  f"({len(r['faults'])} error reports on /sim/status)", file=sys.stderr)
+        if r["faults"] and r["complete"]:  # run_checks.run_faults: as the run saw them
+            print(f"analyze: warning: run {r['run']} not clean: {'; '.join(r['faults'])}",
+                  file=sys.stderr)
+        for c in r["changes"]:
+            print(f"analyze: run {r['run']}: run-time change from step {c.get('step')}: "
+                  + ", ".join(f"{k}={v}" for k, v in c.items() if k != "step"), file=sys.stderr)
     if a.plot:
         from snake_study.plots import plot_run, plot_runs_scatter
         out = Path(a.out) if a.out else None

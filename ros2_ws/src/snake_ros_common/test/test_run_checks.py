@@ -1,0 +1,52 @@
+"""The one definition of a clean run (issue 20): foreign publishers, conflicts by step, the step
+grid, fallback by mode, exit codes."""
+
+from __future__ import annotations
+
+from snake_ros_common.run_checks import (
+    StepLedger,
+    clean,
+    fallback_fault,
+    foreign_publisher,
+    grid_time,
+    run_faults,
+)
+
+
+def test_only_the_table_publisher_counts() -> None:
+    assert foreign_publisher('sim/joint_states', 'simulator', '/') is None
+    why = foreign_publisher('sim/joint_states', 'hostile', '/')
+    assert 'foreign publisher /hostile on /sim/joint_states (only simulator' in why
+    assert foreign_publisher('gait/grounding_mask', 'gait', '/other') is not None  # other ns
+    assert foreign_publisher('gait/grounding_mask', 'gait', '/snake', 'snake') is None
+    assert foreign_publisher('sim/cm_odom', '_CREATED_BY_BARE_DDS_APP_', '/') is not None
+
+
+def test_a_second_different_message_for_a_step_is_a_conflict() -> None:
+    led = StepLedger()
+    assert led.add('/gait/grounding_mask', 3, b'abc') is None
+    assert led.add('/gait/grounding_mask', 3, b'abc') is None  # a transient-local replay
+    assert led.add('/gait/grounding_mask', 3, b'abd') is not None
+    assert led.add('/gait/grounding_mask', 4, b'abd') is None
+    assert led.faults() == ['1 conflicting /gait/grounding_mask (first at step 3): a second, '
+                            'different command for a step']
+
+
+def test_grid() -> None:
+    assert grid_time(3, 0.01, None) == 0.03
+    assert grid_time(200, 0.01, 1.2566) == 1.2566
+
+
+def test_clean_is_one_definition() -> None:
+    ok = {'complete': True, 'faults': [], 'fallback_steps': 0, 'steps': 100, 'mode': 'lockstep'}
+    assert clean(ok) and run_faults(ok) == []
+    assert not clean({**ok, 'complete': False})
+    assert not clean({**ok, 'faults': ['foreign publisher /x on /sim/cm_odom']})
+    assert not clean(ok, {'simulator': 3})
+    assert 'conflicting or foreign' in run_faults(ok, {'torque': 3})[0]
+    # issue 20 item 5: fallback beyond what the mode allows is a fault
+    assert not clean({**ok, 'fallback_steps': 1})
+    free = {**ok, 'mode': 'free_run'}
+    assert clean({**free, 'fallback_steps': 5}) and not clean({**free, 'fallback_steps': 154})
+    assert fallback_fault('free_run', 154, 126).startswith('154 of 126 steps fell back')
+    assert clean({**ok, 'infeasible_steps': 40, 'status': 'infeasible'})  # a result
