@@ -12,9 +12,9 @@ pytestmark = [needs_graph, pytest.mark.ros]
 
 BAD = [  # node, override, parameter, allowed range as printed
     ('gait', 'alpha:=9.0', 'alpha', '(0, 2)'),  # links/(4T) = 16/(4*2)
-    ('gait', 'omega:=0.0', 'omega', '(0, 100]'),
+    ('gait', 'omega:=0.0', 'omega', '[0.001, 1000]'),
     ('gait', 'lift_phase:=6.3', 'lift_phase', '[0, 6.28319)'),
-    ('simulator', 'c_yo:=-1.0', 'c_yo', '[0, 100]'),
+    ('simulator', 'c_yo:=-1.0', 'c_yo', '(0, 100]'),
     ('simulator', 'env:=z', 'env', "'h'"),
     ('torque', 'links:=2', 'links', '[4, 64]'),
 ]

@@ -82,7 +82,7 @@ def mask_of(step: int) -> np.ndarray:
 
 def write_bag(path: Path, storage: StoragePlugin, friction: str | None = "normal_forces",
               gait: str = "sinus_lifting", speed: float = V, tau_hat: float = TAU_HAT,
-              settings: dict | None = None) -> Path:
+              settings: dict | None = None, hostile_mask_step: int | None = None) -> Path:
     """Write the synthetic run (see the module docstring) into the bag folder ``path``.
 
     ``friction``: where c_xo = 0.01, c_yo = 0.02 are recorded ("normal_forces" fields, "status"
@@ -142,6 +142,9 @@ def write_bag(path: Path, storage: StoragePlugin, friction: str | None = "normal
                 phi_hold=z, time=t, dt=DT if k < STEPS else 0.0, last=k == STEPS))
             put("/gait/grounding_mask", t, msg("GroundingMask", header=hdr(t), step=k,
                                                gait=gait, grounded=mask_of(k)))
+            if k == hostile_mask_step:  # a second, different mask for the step
+                put("/gait/grounding_mask", t, msg("GroundingMask", header=hdr(t), step=k,
+                                                   gait=gait, grounded=np.ones(N, dtype=bool)))
             put("/torque/pitch_torques", t, msg(
                 "PitchTorques", header=hdr(t), step=k, phi=z, grounded=mask_of(k),
                 tau_hat=z + tau_hat, n_roll=z, f=z, p=np.ones(N), solve_time=1e-4))
@@ -369,3 +372,42 @@ def test_a_run_with_faults_is_not_clean(bag: Path, capsys) -> None:
                             settings={**run.settings, "complete": True}))
     assert f["complete"] is True and f["clean"] is False
     assert f["faults"] == ["conflicting commands refused"]
+
+
+CLEAN = {"complete": True, "faults": [], "mode": "lockstep", "fallback_steps": 0, "steps": 10}
+
+
+def test_analyze_reads_the_faults_the_run_saw(tmp_path: Path, capsys) -> None:
+    """Issue 20 item 2: the faults the monitor saw (a foreign publisher, a conflicting mask)
+    are in the bag's settings and analyze reports them: the same run_checks definition."""
+    why = "foreign publisher /hostile on /gait/grounding_mask (only gait may publish it)"
+    b = write_bag(tmp_path / "bag", StoragePlugin.MCAP, settings={**CLEAN, "faults": [why]})
+    run = read_run(b)
+    assert run.complete and run.faults == [why]
+    assert main([str(b), "--json"]) == 0
+    out, err = capsys.readouterr()
+    assert json.loads(out)["clean"] is False and why in err
+
+
+def test_analyze_finds_a_conflicting_mask_in_the_bag(tmp_path: Path, capsys) -> None:
+    b = write_bag(tmp_path / "bag", StoragePlugin.MCAP, settings=CLEAN, hostile_mask_step=4)
+    run = read_run(b)
+    assert run.complete and len(run.faults) == 1
+    assert run.faults[0].startswith("1 conflicting /gait/grounding_mask (first at step 4)")
+    assert run_figures(run)["clean"] is False
+    assert read_run(write_bag(tmp_path / "ok", StoragePlugin.MCAP, settings=CLEAN)).faults == []
+
+
+def test_analyze_reads_no_sample_past_the_runs_end(tmp_path: Path) -> None:
+    """Issue 20 item 5: a free run steps on past t_end; the run is what the monitor took."""
+    b = write_bag(tmp_path / "bag", StoragePlugin.MCAP, settings={**CLEAN, "t_end": 0.5})
+    run = read_run(b)
+    assert run.t[-1] == pytest.approx(0.5) and run_figures(run)["t_end"] == pytest.approx(0.5)
+
+
+def test_analyze_lists_run_time_changes(tmp_path: Path, capsys) -> None:
+    change = {"step": 40, "gait": "sidewinding", "alpha": 0.7, "omega": 2.0, "T": 1.0,
+              "k_phi": 0.3}
+    b = write_bag(tmp_path / "bag", StoragePlugin.MCAP, settings={**CLEAN, "changes": [change]})
+    assert main([str(b)]) == 0
+    assert "run-time change from step 40: gait=sidewinding, alpha=0.7" in capsys.readouterr().err

@@ -171,6 +171,10 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         sys.stderr.write('launcher: interrupted: the nodes were stopped\n')
         return 130
+    if s.get('status') == 'infeasible':  # a result, as offline: said, not an error
+        sys.stderr.write(f"launcher: status infeasible: {s.get('infeasible_steps')} of "
+                         f"{s.get('steps')} steps had no equilibrium (no grounded link, or "
+                         f"none that holds the shape): all links grounded there, as offline\n")
     if a.json:
         print(json.dumps(s))
     else:

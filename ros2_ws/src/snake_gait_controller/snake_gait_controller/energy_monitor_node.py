@@ -65,7 +65,7 @@ class EnergyMonitorNode(Node):
             try:
                 if topic in mi.COMMANDS and (why := mi.command_step(self.run, topic, data)):
                     self.logs[topic].error(why, throttle_duration_sec=2.0)
-                if handler is not None:
+                elif handler is not None:  # a conflicting command is never acted on
                     handler(data)
             except (ValueError, RuntimeError, TypeError) as exc:  # bad field, stamp, bytes
                 self.logs[topic].warning(f'dropped {resolved}: {exc}', throttle_duration_sec=2.0)

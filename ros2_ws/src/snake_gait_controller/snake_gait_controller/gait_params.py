@@ -15,7 +15,7 @@ from snake_model.gait.gait_generator import never_grounds
 from snake_model.gait.grounding import END_LINKS, GAITS
 from snake_model.gait.lifting_patterns import MAX_WINDOWS
 from snake_model.physics.robot import N_LINKS_RANGE
-from snake_model.spec import alpha_max
+from snake_model.spec import RANGES, alpha_max
 from snake_ros_common.parameters import Param, ParameterError, counts_param
 
 
@@ -26,8 +26,8 @@ def gait_params() -> list[Param]:
               choices=GAITS),
         Param('alpha', 1.0, 'winding angle alpha [rad], < links/(4T)', 0.0, 16.0, lo_open=True,
               hi_open=True),
-        Param('omega', 5.0, 'bending angular frequency [rad/s]', 0.0, 100.0, lo_open=True),
-        Param('T', 2.0, 'spatial frequency: waves per body length', 0.0, 8.0, lo_open=True),
+        Param('omega', 5.0, 'bending angular frequency [rad/s]', *RANGES['omega']),
+        Param('T', 2.0, 'spatial frequency: waves per body length', *RANGES['T']),
         Param('k_phi', 0.0, 'grounding threshold factor; <= 0: the gait default', -1.0, 1.0),
         Param('lift_phase', 0.0, 'lifting pattern: phase offset delta of the lifting wave '
               '[rad]; 0: the paper\'s criteria', 0.0, 2.0 * math.pi, hi_open=True),
@@ -58,9 +58,10 @@ def check_gait_values(v: dict) -> None:
     if not 0.0 < v['alpha'] < a_hi:
         raise ParameterError(f"parameter 'alpha' must be in (0, {a_hi:g}) rad "
                              f"(links/(4T), so that |phi| < pi/2); got {v['alpha']!r}")
-    if v['k_phi'] > 0.0 and not v['k_phi'] <= 1.0:
-        raise ParameterError(f"parameter 'k_phi' must be in (0, 1] (or <= 0: default); "
-                             f"got {v['k_phi']!r}")
+    lo, hi = RANGES['k_phi']
+    if v['k_phi'] > 0.0 and not lo <= v['k_phi'] <= hi:
+        raise ParameterError(f"parameter 'k_phi' must be in [{lo:g}, {hi:g}] (or <= 0: the "
+                             f"gait's default); got {v['k_phi']!r}")
     if never_grounds(v):  # issue 20 item 4: no step of such a run could stand
         k_phi = v['k_phi'] if v['k_phi'] > 0 else 'the gait\'s'
         raise ParameterError(

@@ -24,13 +24,16 @@ RANGES: dict[str, tuple[float, float]] = {
     "omega": (1e-3, 1e3),  # bending frequency [rad/s]
     "T": (0.05, 64.0),  # serpenoid periods along the body
     "periods": (1e-3, 1e3),  # gait periods simulated
-    "c_xo": (0.0, 100.0),  # friction constants [s/m]
+    "c_xo": (0.0, 100.0),  # friction constants [s/m], 0 excluded (OPEN_LOW)
     "c_yo": (0.0, 100.0),
     "k_phi": (1e-3, 1.0),  # grounding threshold factor
     "steps_per_period": (8, 100_000),
     "mass": (1e-3, 1e3),  # link mass [kg] (Table I: 5/16)
     "half_length": (1e-3, 10.0),  # half link length [m] (Table I: 1/32)
 }
+
+# quantities whose range is open at its lower end: (lo, hi]
+OPEN_LOW: frozenset[str] = frozenset({"c_xo", "c_yo"})
 
 # Most RK4 steps one simulation may take: 1 to 3 ms each with today's engine on this 2-core
 # machine, so at most 10 to 25 minutes. The slowest case of the paper's study (omega = 0.01
@@ -70,9 +73,12 @@ def alpha_max(links: int, T: float) -> float:
 def check_range(name: str, value: float, unit: str = "") -> float:
     """``value`` if it is finite and inside RANGES[name], else ValueError naming both."""
     lo, hi = RANGES[name]
-    if not (isinstance(value, int | float) and math.isfinite(value) and lo <= value <= hi):
+    low_ok = (lo < value) if name in OPEN_LOW else (lo <= value)
+    if not (isinstance(value, int | float) and math.isfinite(value) and low_ok
+            and value <= hi):
+        left = "(" if name in OPEN_LOW else "["
         sign = "> 0 and " if lo > 0 else ""
-        raise ValueError(f"{name} must be {sign}in [{lo:g}, {hi:g}]{unit}; got {value!r}")
+        raise ValueError(f"{name} must be {sign}in {left}{lo:g}, {hi:g}]{unit}; got {value!r}")
     return value
 
 

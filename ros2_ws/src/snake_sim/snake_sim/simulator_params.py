@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from snake_model.physics.environments import ENVIRONMENTS
+from snake_model.spec import OPEN_LOW, RANGES
 from snake_ros_common.parameters import Param, counts_param, robot_params
 
 
@@ -11,8 +12,10 @@ def simulator_params() -> list[Param]:
         *robot_params(),
         Param('env', '', "friction preset a..h ('' : use c_xo, c_yo)",
               choices=('', *ENVIRONMENTS)),
-        Param('c_xo', 0.1, 'tangential viscous friction coefficient [s/m]', 0.0, 100.0),
-        Param('c_yo', 0.5, 'normal viscous friction coefficient [s/m]', 0.0, 100.0),
+        Param('c_xo', 0.1, 'tangential viscous friction coefficient [s/m]', *RANGES['c_xo'],
+              lo_open='c_xo' in OPEN_LOW),
+        Param('c_yo', 0.5, 'normal viscous friction coefficient [s/m]', *RANGES['c_yo'],
+              lo_open='c_yo' in OPEN_LOW),
         Param('control_period', 0.01, 'control step (free-run) [s]', 0.0005, 1.0,
               read_only=True),
         Param('integration_step', 0.01, 'largest RK4 sub-step [s] (default: one sub-step per '

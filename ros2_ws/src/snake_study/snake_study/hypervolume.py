@@ -8,13 +8,21 @@ import numpy as np
 from snake_study.pareto import pareto_front
 
 REF_MARGIN = 0.1  # decades below the worst front point, so every front point counts
+# the largest speed [m/s] and efficiency [m/J] a table row may claim: a 0.5 m snake on viscous
+# friction moves at mm/s to m/s; a larger value (1e308 in an edited table) is no result
+PLAUSIBLE = (1e3, 1e6)
+
+
+def plausible(speed: float, efficiency: float) -> bool:
+    """Whether a row's (speed, efficiency) can be a result: both in (0, PLAUSIBLE]."""
+    return bool(0 < speed <= PLAUSIBLE[0] and 0 < efficiency <= PLAUSIBLE[1])
 
 
 def log_points(speed: np.ndarray, efficiency: np.ndarray) -> np.ndarray:
-    """(k, 2) array of (log10 speed, log10 efficiency) over the points with both > 0."""
+    """(k, 2) array of (log10 speed, log10 efficiency) over the plausible points."""
     s = np.asarray(speed, dtype=float).ravel()
     e = np.asarray(efficiency, dtype=float).ravel()
-    ok = np.isfinite(s) & np.isfinite(e) & (s > 0) & (e > 0)
+    ok = (s > 0) & (e > 0) & (s <= PLAUSIBLE[0]) & (e <= PLAUSIBLE[1])  # NaN: False
     return np.column_stack((np.log10(s[ok]), np.log10(e[ok])))
 
 

@@ -18,6 +18,7 @@ pattern of `lifting_patterns` (k_phi, direction test, phase offset, windows per 
 from __future__ import annotations
 
 import concurrent.futures as cf
+import json
 import math
 import os
 import sys
@@ -27,19 +28,26 @@ from pathlib import Path
 from typing import Any
 
 from snake_model.gait.grounding import K_PHI
+from snake_model.spec import RANGES
 
+from snake_study.hypervolume import plausible
 from snake_study.samplers import SAMPLERS
 from snake_study.sweep import (
     DEFAULTS,
+    MAX_SEED,
     PROGRESS_INTERVAL_S,
     CsvTable,
     case_id,
     dask_executor,
+    kill_workers,
+    local_pool,
     read_table,
     run_sweep,
 )
+from snake_study.sweep_table import table_lock
 
 METHODS = ("optuna", "hybrid", "pymoo", "random")
+NEEDS = {"optuna": "optuna", "hybrid": "optuna", "pymoo": "pymoo"}  # method -> module
 SEARCHES = ("lateral_undulation", "sidewinding", "sinus_lifting", "pattern")
 OMEGA_RANGE = (0.01, 50.0)  # rad/s, the paper's sampling range
 ALPHA_RANGE = (0.01, 1.4)  # rad
@@ -48,6 +56,8 @@ K_PHI_OVERSHOOT = 0.1  # k_phi is searched this far above its range and clipped 
 # that the top of the range (k_phi = 1, the paper's sidewinding threshold) has a finite share
 WINDOWS_MAX = 2
 BATCH = 10
+MAX_BUDGET = 100_000  # simulations of one search at most (about a day on this machine)
+MAX_BATCH = 1000
 
 
 @dataclass(frozen=True)
@@ -107,8 +117,24 @@ class Search:
             raise ValueError(f"search must be one of {', '.join(SEARCHES)}; got {self.search!r}")
         if self.method not in METHODS:
             raise ValueError(f"method must be one of {', '.join(METHODS)}; got {self.method!r}")
-        if self.budget < 1 or self.batch < 1:
-            raise ValueError("budget and batch must be >= 1")
+        for name, value, hi in (("budget", self.budget, MAX_BUDGET),
+                                 ("batch", self.batch, MAX_BATCH), ("seed", self.seed, MAX_SEED)):
+            lo = 0 if name == "seed" else 1
+            if not (isinstance(value, int) and lo <= value <= hi):
+                raise ValueError(f"{name} must be an integer in [{lo}, {hi}]; got {value!r}")
+        for name, (lo, hi), (rlo, rhi) in (("omega", self.omega_range, RANGES["omega"]),
+                                           ("k_phi", self.k_phi_range, RANGES["k_phi"])):
+            if not (math.isfinite(lo) and math.isfinite(hi) and rlo <= lo < hi <= rhi):
+                raise ValueError(f"{name}_range must satisfy {rlo:g} <= LO < HI <= {rhi:g} "
+                                 f"(the engine's range, spec.RANGES); got {lo:g} {hi:g}")
+
+    def settings(self) -> dict[str, Any]:
+        """Every setting that shapes a row of the table (the budget only says how many)."""
+        return {"search": self.search, "env": self.env, "c_xo": self.c_xo, "c_yo": self.c_yo,
+                "method": self.method, "seed": self.seed, "batch": self.batch,
+                "omega_range": list(self.omega_range), "alpha_range": list(self.alpha_range),
+                "k_phi_range": list(self.k_phi_range), "windows_max": self.windows_max,
+                "fixed": dict(sorted(self.fixed.items()))}
 
     @property
     def variables(self) -> tuple[Variable, ...]:
@@ -155,7 +181,7 @@ def objectives(row: Mapping[str, str]) -> tuple[float, float] | None:
         s, e = float(row["speed"]), float(row["efficiency"])
     except (KeyError, TypeError, ValueError):
         return None
-    if row.get("status") != "ok" or not (s > 0 and e > 0 and math.isfinite(s * e)):
+    if row.get("status") != "ok" or not plausible(s, e):  # 1e308 is no result
         return None
     return math.log10(s), math.log10(e)
 
@@ -200,16 +226,36 @@ def _coerce(v: str) -> Any:
         return v
 
 
+def settings_path(path: str | os.PathLike[str]) -> Path:
+    """The search settings beside a table: TABLE.csv -> TABLE.csv.search.json."""
+    return Path(path).with_name(Path(path).name + ".search.json")
+
+
 def check_table(search: Search, path: str | os.PathLike[str]) -> None:
-    """Refuse a table that holds rows of another search (resume only the same search)."""
+    """Refuse a table of another search: every setting that shapes a row must be the one the
+    table was started with (its .search.json; older tables: the rows' own columns)."""
     if not Path(path).exists() or not CsvTable(path).done:
         return
-    first = read_table(path)[0]
-    want = {"search": search.search, "env": search.env, "method": search.method,
-            "seed": str(search.seed)}
-    got = {k: first.get(k, "") for k in want}
-    if got != want:
-        raise ValueError(f"{path} holds another search ({got}); use a new --out")
+    want = json.loads(json.dumps(search.settings()))
+    side = settings_path(path)
+    if side.exists():
+        try:
+            got = json.loads(side.read_text())
+        except (OSError, ValueError) as exc:
+            raise ValueError(f"{side}: not readable search settings ({exc})") from None
+    else:
+        first = read_table(path)[0]
+        got = {**want, **{k: _coerce(first.get(k, "")) for k in ("search", "env", "method")},
+               "seed": _coerce(first.get("seed", "")),
+               "fixed": {k: _coerce(first.get(k, "")) if isinstance(v, int | float)
+                         else first.get(k, "") for k, v in want["fixed"].items()}}
+        want = {**want, "seed": float(search.seed),
+                "fixed": {k: float(v) if isinstance(v, int | float) else v
+                          for k, v in want["fixed"].items()}}
+    diff = sorted(k for k in set(want) | set(got) if want.get(k) != got.get(k))
+    if diff:
+        what = ", ".join(f"{k} {got.get(k)!r} (now {want.get(k)!r})" for k in diff)
+        raise ValueError(f"{path} holds another search: {what}; use a new --out")
 
 
 def run_optimize(
@@ -223,15 +269,34 @@ def run_optimize(
 ) -> dict[str, int]:
     """Run ``search`` into ``table_path`` (resumed); returns counts: total (the budget),
     skipped (already in the table), done (this call), errors, infeasible."""
-    check_table(search, table_path)
-    sampler = SAMPLERS[search.method](search)
-    closer: Callable[[], None] | None = None
-    if executor is None:
-        if scheduler is not None:
-            executor, closer = dask_executor(scheduler)
-        else:
-            executor = cf.ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1)
-            closer = executor.shutdown
+    with table_lock(table_path):  # one lock for the whole search, every batch
+        check_table(search, table_path)
+        sampler = SAMPLERS[search.method](search)
+        closer: Callable[[], None] | None = None
+        if executor is None:
+            if scheduler is not None:
+                executor, closer = dask_executor(scheduler)
+            else:
+                executor = local_pool(workers)
+                closer = executor.shutdown
+        side = settings_path(table_path)
+        if not side.exists() or not (Path(table_path).exists() and CsvTable(table_path).done):
+            side.write_text(json.dumps(search.settings()) + "\n")  # what the rows come from
+        try:
+            return _search(search, sampler, table_path, executor, run, progress)
+        except BaseException:
+            if closer is not None:
+                kill_workers(executor)  # our own pool: its workers go now
+                closer = None
+            raise
+        finally:
+            if closer is not None:
+                closer()
+
+
+def _search(search: Search, sampler: Any, table_path: str | os.PathLike[str],
+            executor: cf.Executor, run: Callable[..., Mapping[str, Any]] | None,
+            progress: bool) -> dict[str, int]:
     stats = {"total": search.budget, "skipped": 0, "done": 0, "errors": 0, "infeasible": 0}
     done = len(CsvTable(table_path).done) if Path(table_path).exists() else 0
     from tqdm import tqdm  # the sweep's progress bar: a bar on a terminal, else plain lines
@@ -245,7 +310,7 @@ def run_optimize(
             params = sampler.ask(min(search.batch, search.budget - trial))
             cases = [search.case(p, trial + i) for i, p in enumerate(params)]
             st = run_sweep(cases, table_path, executor=executor, run=run or evaluate,
-                           progress=False, chunk_size=1)
+                           progress=False, chunk_size=1, locked=True)
             rows = {r["case_id"]: r for r in read_table(table_path)}
             got = [rows[c["case_id"]] for c in cases]
             stats["skipped"] += st["skipped"]
@@ -257,8 +322,6 @@ def run_optimize(
             trial += len(cases)
     finally:
         bar.close()
-        if closer is not None:
-            closer()
     return stats
 
 

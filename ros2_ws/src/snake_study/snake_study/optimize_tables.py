@@ -13,7 +13,7 @@ import numpy as np
 from snake_model.spec import GAITS
 
 from snake_study.fronts import load_table
-from snake_study.hypervolume import REF_MARGIN, hypervolume, log_points
+from snake_study.hypervolume import REF_MARGIN, hypervolume, log_points, plausible
 from snake_study.pareto import _log_eval, pareto_front
 
 Rows = list[dict[str, Any]]
@@ -49,7 +49,7 @@ def load(paths: Sequence[str | os.PathLike[str]]) -> Rows:
 
 def ok_rows(rows: Rows) -> Rows:
     return [r for r in rows if r.get("status") == "ok"
-            and float(r["speed"]) > 0 and float(r["efficiency"]) > 0]
+            and plausible(float(r["speed"]), float(r["efficiency"]))]
 
 
 def log_front(rows: Rows) -> np.ndarray:

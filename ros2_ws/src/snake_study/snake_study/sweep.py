@@ -221,8 +221,19 @@ def dask_executor(scheduler: str) -> tuple[cf.Executor, Callable[[], None]]:
         raise RuntimeError(
             "scheduler= needs Dask: install the 'dask' extra (pip install 'dask[distributed]')"
         ) from exc
-    client = Client(scheduler)
+    try:
+        client = Client(scheduler, timeout=SCHEDULER_TIMEOUT_S)
+    except Exception as exc:  # noqa: BLE001 - OSError, TimeoutError, a peer that is no Dask
+        raise RuntimeError(f"cannot connect to the Dask scheduler at {scheduler}: "
+                           f"{type(exc).__name__}: {_first_line(exc)}") from None
     return client.get_executor(), client.close
+
+
+SCHEDULER_TIMEOUT_S = 20  # seconds to connect to a Dask scheduler
+
+
+def _first_line(exc: BaseException) -> str:
+    return (str(exc).strip().splitlines() or [""])[0][:200]
 
 
 def _duration(case: Mapping[str, Any]) -> float:
@@ -249,6 +260,7 @@ def _chunks(cases: list[dict[str, Any]], size: int) -> list[list[dict[str, Any]]
 
 
 PR_SET_PDEATHSIG = 1
+MAX_SEED = 2**32 - 1  # every seed of the study (PCG64 here, optuna's and pymoo's samplers)
 
 
 def worker_init(parent: int) -> None:
@@ -258,6 +270,33 @@ def worker_init(parent: int) -> None:
         ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
     if os.getppid() != parent:  # the sweep died before prctl
         os._exit(1)
+
+
+def _result(fut: cf.Future, executor: cf.Executor) -> list[dict[str, str]]:
+    """A chunk's rows; a lost scheduler or broken pool is one RuntimeError line (the rows
+    written so far stay in the table). The cases' own failures are rows already."""
+    try:
+        return fut.result()
+    except (KeyboardInterrupt, SystemExit):
+        raise
+    except BaseException as exc:  # noqa: BLE001 - CancelledError, CommClosedError, ...
+        where = "the local workers" if isinstance(executor, cf.ProcessPoolExecutor) else \
+            "the Dask scheduler"
+        raise RuntimeError(f"lost {where} ({type(exc).__name__}: {_first_line(exc)}); the rows "
+                           "written so far are kept: rerun to resume") from None
+
+
+def local_pool(workers: int | None) -> cf.ProcessPoolExecutor:
+    """Local worker processes that die with their parent (worker_init), however it ends."""
+    return cf.ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1,
+                                  initializer=worker_init, initargs=(os.getpid(),))
+
+
+def kill_workers(executor: cf.Executor) -> None:
+    """Stop a local pool's workers now (Ctrl-C, an error): no wait on a broken pool."""
+    if isinstance(executor, cf.ProcessPoolExecutor):
+        _kill_workers(executor)
+        executor.shutdown(wait=False, cancel_futures=True)
 
 
 def _kill_workers(executor: cf.ProcessPoolExecutor) -> None:
@@ -276,6 +315,7 @@ def run_sweep(
     scheduler: str | None = None,
     chunk_size: int | None = None,
     progress_interval: float = PROGRESS_INTERVAL_S,
+    locked: bool = False,
 ) -> dict[str, int]:
     """Run every case not yet in ``table_path``, appending one row per finished simulation.
 
@@ -284,8 +324,12 @@ def run_sweep(
 
     ``executor`` (not shut down here) wins over ``scheduler`` (a Dask address), which wins
     over a fresh ``ProcessPoolExecutor(workers or os.cpu_count())``. Returns counts: total,
-    skipped (already in the table), done (this call), errors (this call).
+    skipped (already in the table), done (this call), errors (this call). ``locked``: the
+    caller holds the table's lock already (optimize: one lock for the whole search).
     """
+    if locked:
+        return _run_locked(cases, CsvTable(table_path), executor, workers, run, progress,
+                           scheduler, chunk_size, progress_interval)
     with table_lock(table_path):
         return _run_locked(cases, CsvTable(table_path), executor, workers, run, progress,
                            scheduler, chunk_size, progress_interval)
@@ -315,8 +359,7 @@ def _run_locked(cases: Sequence[Mapping[str, Any]], table: CsvTable,
         if scheduler is not None:
             executor, closer = dask_executor(scheduler)
         else:
-            pool = cf.ProcessPoolExecutor(max_workers=nw, initializer=worker_init,
-                                          initargs=(os.getpid(),))
+            pool = local_pool(nw)
             executor, closer = pool, pool.shutdown
     from tqdm import tqdm
 
@@ -335,11 +378,11 @@ def _run_locked(cases: Sequence[Mapping[str, Any]], table: CsvTable,
                 break
             finished, inflight = cf.wait(inflight, return_when=cf.FIRST_COMPLETED)
             for fut in finished:
-                for row in fut.result():
+                for row in _result(fut, executor):
                     table.append(row)
                     stats["done"] += 1
                     stats["errors"] += row.get("status") == "error"
-                bar.update(len(fut.result()))
+                bar.update(len(_result(fut, executor)))
     except BaseException:  # Ctrl-C, a failing table: stop the local workers now
         if isinstance(executor, cf.ProcessPoolExecutor) and closer is not None:
             _kill_workers(executor)  # their futures fail as the pool breaks: no cancel

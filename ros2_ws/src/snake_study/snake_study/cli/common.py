@@ -145,3 +145,17 @@ def strict_json(obj: Any) -> Any:
     if isinstance(obj, (list, tuple)):
         return [strict_json(v) for v in obj]
     return obj
+
+
+def check_scheduler(parser: Parser, address: str | None) -> None:
+    """The one check of a Dask scheduler address, before any work: tcp://HOST:PORT, a host
+    name or IPv4 address (or [IPv6]) and a port in [1, 65535]; else the parser's one line."""
+    import re
+
+    if address is None:
+        return
+    m = re.fullmatch(r"tcp://(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9](?:[A-Za-z0-9.-]{0,252})):(\d{1,5})",
+                     address)
+    if m is None or not 1 <= int(m.group(2)) <= 65535:
+        parser.error(f"--scheduler must be an address tcp://HOST:PORT (port in [1, 65535]); "
+                     f"got {address!r}")

@@ -10,9 +10,16 @@ from collections.abc import Sequence
 
 from snake_model.spec import END_LINKS, ENV_NAMES, GAITS, LINKS_RANGE, RANGES, alpha_max
 
-from snake_study.cli.common import Parser, add_study_options, run_hook, writable_file
+from snake_study.cli.common import (
+    Parser,
+    add_study_options,
+    check_scheduler,
+    run_hook,
+    writable_file,
+)
 from snake_study.sweep import (
     DEFAULTS,
+    MAX_SEED,
     TableError,
     TableLockedError,
     plan,
@@ -54,6 +61,8 @@ def _validate(p: argparse.ArgumentParser, a: argparse.Namespace) -> None:
     T = DEFAULTS["T"]
     if not 1 <= a.samples <= MAX_SAMPLES:
         p.error(f"--samples must be an integer in [1, {MAX_SAMPLES}]; got {a.samples}")
+    if not 0 <= a.seed <= MAX_SEED:
+        p.error(f"--seed must be an integer in [0, {MAX_SEED}]; got {a.seed}")
     if not LINKS_RANGE[0] <= a.links <= LINKS_RANGE[1]:
         p.error(f"--links must be an integer in [{LINKS_RANGE[0]}, {LINKS_RANGE[1]}]; "
                 f"got {a.links}")
@@ -76,8 +85,7 @@ def _validate(p: argparse.ArgumentParser, a: argparse.Namespace) -> None:
         p.error(f"--workers must be an integer in [1, 1024]; got {a.workers}")
     if a.chunk_size is not None and a.chunk_size < 1:
         p.error(f"--chunk-size must be an integer >= 1; got {a.chunk_size}")
-    if a.scheduler is not None and not a.scheduler.startswith(("tcp://", "tls://", "inproc://")):
-        p.error(f"--scheduler must be an address like tcp://HOST:PORT; got {a.scheduler!r}")
+    check_scheduler(p, a.scheduler)
     for opt, vals, allowed in (("--gaits", a.gaits, GAITS), ("--envs", a.envs, ENV_NAMES)):
         bad = [v for v in _names(vals, ()) if v not in allowed]
         if bad:

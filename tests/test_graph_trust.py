@@ -1,0 +1,186 @@
+"""Nobody else's message counts (issue 20): a foreign publisher on the run's topics, whatever it
+sends and whenever, makes the run not clean -- in the summary, the launcher's exit code and
+``analyze``, which agree -- and never changes the run's figures; a rule whose steps ground no
+link gives infeasible steps, a run that ends with that status, never a hang.
+
+Each attack runs in a node of the test process named ``hostile``, on the run's private domain;
+it waits for discovery (its publisher matched with the run's subscribers), never for a time.
+"""
+
+from __future__ import annotations
+
+import json
+import threading
+from pathlib import Path
+
+import pytest
+from _graph_tools import CHECK, Probe, launcher, needs_graph, stamp_ns
+
+pytestmark = [needs_graph, pytest.mark.ros, pytest.mark.integration]
+
+PERIODS = 20.0  # 2,513 steps of the check case: time for the hostile node to be discovered
+
+
+def _latched(depth: int = 1000):
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    return QoSProfile(depth=depth, reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+def _run_with(tmp_path: Path, domain: int, attack) -> tuple[dict, list]:
+    """Run the check case through the launcher's run_graph while ``attack(probe, sent)`` sets
+    up the hostile node; return (the summary of the UncleanRunError or the run, sent)."""
+    from snake_bringup.launcher import UncleanRunError, run_graph
+    probe = Probe(domain, 'hostile')
+    sent: list = []
+    attack(probe, sent)
+    result: dict = {}
+
+    def run() -> None:
+        try:
+            result['summary'] = run_graph(**CHECK, periods=PERIODS, run_dir=tmp_path / 'run',
+                                          domain_id=domain, timeout=500)
+        except Exception as exc:  # noqa: BLE001 - inspected below
+            result['error'] = exc
+    t = threading.Thread(target=run)
+    try:
+        t.start()
+        t.join(560)
+    finally:
+        probe.close()
+    assert sent, f'the hostile node never got to send: {result}'
+    exc = result.get('error')
+    assert isinstance(exc, UncleanRunError), result
+    return exc.summary, sent
+
+
+def _analyze_agrees(tmp_path: Path, summary: dict) -> list[str]:
+    """analyze reads the bag: not clean, with the faults the monitor saw."""
+    from snake_bags.bag_analysis import read_run
+    from snake_bags.run_figures import run_figures
+    run = read_run(tmp_path / 'run' / 'bag')
+    row = run_figures(run)
+    assert row['clean'] is False and row['complete'] is True, row['faults']
+    monitor_saw = [f for f in summary['faults'] if ' exit ' not in f]
+    assert set(monitor_saw) <= set(row['faults']), (monitor_saw, row['faults'])
+    return row['faults']
+
+
+@pytest.mark.timeout(600)
+def test_a_foreign_state_publisher_does_not_fake_a_run(tmp_path, domain) -> None:
+    """Issue 20 item 1: one /sim/joint_states and one /sim/cm_odom stamped at t_end, the CM
+    100 m away, sent once the real run passed t = 1 s: the run is not clean (launcher and
+    analyze), it ends at its own end with its own figures."""
+    from nav_msgs.msg import Odometry
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from sensor_msgs.msg import JointState
+    from snake_model.spec import run_time
+    from snake_ros_common.message_fields import set_stamp
+    t_end = run_time(PERIODS, CHECK['omega'])
+    state_qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+
+    def attack(probe: Probe, sent: list) -> None:
+        js_pub = probe.node.create_publisher(JointState, '/sim/joint_states', state_qos)
+        cm_pub = probe.node.create_publisher(Odometry, '/sim/cm_odom', state_qos)
+
+        def on_state(msg) -> None:
+            # once the monitor takes this node's messages (the count includes this node's own
+            # subscription) and the real run passed t = 1 s
+            if sent or stamp_ns(msg.header.stamp) < 1_000_000_000 or min(
+                    js_pub.get_subscription_count(), cm_pub.get_subscription_count()) < 2:
+                return
+            fake = JointState(name=list(msg.name), position=list(msg.position),
+                              velocity=list(msg.velocity), effort=list(msg.effort))
+            set_stamp(fake.header.stamp, t_end)
+            odom = Odometry()
+            set_stamp(odom.header.stamp, t_end)
+            odom.pose.pose.position.x = 100.0
+            cm_pub.publish(odom)
+            js_pub.publish(fake)
+            sent.append(stamp_ns(msg.header.stamp))
+        probe.node.create_subscription(JointState, '/sim/joint_states', on_state, state_qos)
+        probe.node.create_subscription(Odometry, '/sim/cm_odom', lambda m: None, state_qos)
+
+    s, _ = _run_with(tmp_path, domain, attack)
+    assert any('foreign publisher /hostile' in f for f in s['faults']), s['faults']
+    assert s['complete'] is True and s['t_end'] == pytest.approx(t_end, abs=1e-9)
+    assert s['distance'] < 10.0 and s['speed'] < 1.0, s  # the real run's, not the fake's
+    faults = _analyze_agrees(tmp_path, s)
+    assert any('foreign publisher /hostile' in f for f in faults)
+
+
+@pytest.mark.timeout(600)
+def test_a_hostile_mask_ahead_of_the_gait_is_a_fault_everywhere(tmp_path, domain) -> None:
+    """Issue 20 item 2: masks with every link grounded, published ahead of the gait for 40
+    steps: the torque node, the monitor, the launcher and analyze all say not clean."""
+    from snake_msgs.msg import GroundingMask, YawTargets
+
+    def attack(probe: Probe, sent: list) -> None:
+        pub = probe.node.create_publisher(GroundingMask, '/gait/grounding_mask', _latched())
+
+        def on_targets(msg) -> None:
+            # the torque node and the monitor take the masks: 2 subscribers
+            if sent or msg.step < 20 or pub.get_subscription_count() < 2:
+                return
+            for k in range(msg.step + 60, msg.step + 100):
+                pub.publish(GroundingMask(step=k, gait=msg.gait, grounded=[True] * 16))
+                sent.append(k)
+        probe.node.create_subscription(YawTargets, '/gait/yaw_targets', on_targets,
+                                       _latched())
+
+    s, _ = _run_with(tmp_path, domain, attack)
+    assert any('foreign publisher /hostile on /gait/grounding_mask' in f
+               for f in s['faults']), s['faults']
+    assert s['returncodes']['torque'] == 3, s['returncodes']
+    _analyze_agrees(tmp_path, s)
+
+
+@pytest.mark.timeout(600)
+def test_a_republished_target_with_other_metadata_is_a_conflict(tmp_path, domain) -> None:
+    """Issue 20 item 3: the gait's own YawTargets republished with the same phi but another
+    k_phi and lifting pattern: conflicts, not run-time changes; the run is not clean."""
+    from snake_msgs.msg import YawTargets
+
+    def attack(probe: Probe, sent: list) -> None:
+        pub = probe.node.create_publisher(YawTargets, '/gait/yaw_targets', _latched())
+
+        def on_targets(msg) -> None:
+            # simulator, torque, monitor and this node's own subscription: 4
+            if len(sent) >= 42 or msg.step in sent or pub.get_subscription_count() < 4:
+                return
+            msg.k_phi, msg.lift_phase, msg.lift_windows = 0.5, 1.0, 2
+            pub.publish(msg)
+            sent.append(msg.step)
+        probe.node.create_subscription(YawTargets, '/gait/yaw_targets', on_targets,
+                                       _latched())
+
+    s, _ = _run_with(tmp_path, domain, attack)
+    assert any('foreign publisher /hostile on /gait/yaw_targets' in f for f in s['faults'])
+    assert 'changes' not in s, s.get('changes')  # none happened
+    assert s['k_phi'] == 1.0 and s['lift_windows'] == 1
+    _analyze_agrees(tmp_path, s)
+
+
+@pytest.mark.timeout(300)
+def test_a_rule_with_steps_that_ground_no_link_ends_infeasible(tmp_path, domain) -> None:
+    """Issue 20 item 4: sinus lifting with 4 windows at phase 6.28 grounds no link at 2 steps
+    of 3: those steps are infeasible (all links grounded, as offline), the run ends with that
+    status and says so; no hang."""
+    p = launcher(['--gait', 'sinus_lifting', '--alpha', '0.7', '--omega', '2',
+                  '--lift-windows', '4', '--lift-phase', '6.28', '--k-phi', '0.5',
+                  '--periods', '0.5', '--run-dir', str(tmp_path / 'run'),
+                  '--domain-id', str(domain), '--json', '--timeout', '250'])
+    out, err = p.communicate(timeout=280)
+    assert p.returncode == 0, err[-3000:]
+    s = json.loads(out.strip().splitlines()[-1])
+    assert s['status'] == 'infeasible' and s['clean'] is True
+    assert 0 < s['infeasible_steps'] <= s['steps'] and s['fallback_steps'] == 0
+    assert 'infeasible' in err, err
+
+
+def test_a_rule_that_never_grounds_a_link_is_refused_up_front(tmp_path) -> None:
+    p = launcher(['--k-phi', '0.01', '--run-dir', str(tmp_path / 'run')])
+    out, err = p.communicate(timeout=120)
+    assert p.returncode == 2 and err.count('\n') == 1, err
+    assert err.startswith('launcher: error: --k-phi:') and 'grounds no link' in err
+    assert not (tmp_path / 'run').exists()
