@@ -28,11 +28,35 @@ import time
 from pathlib import Path
 from typing import Any
 
+from binascii import crc32
+
 from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.rosbag2.storage_mcap import McapWriter
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from snake_ros_common.topics import RUN_SETTINGS, TOPICS, resolve
 
 STORAGES = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}
+CHUNK_CRC_AT = 1 + 8 + 24  # a chunk record: opcode, length, start, end, size, then its CRC
+
+
+class CrcMcapWriter(McapWriter):
+    """rosbags' MCAP writer with each chunk's CRC-32 of its uncompressed records (rosbags
+    writes 0, 'not computed', so damage inside a chunk would go unseen); readers check it."""
+
+    def close_chunk(self) -> None:
+        crc = crc32(self.chunk.bio.getvalue())
+        start = self.bio.tell()
+        super().close_chunk()
+        end = self.bio.tell()
+        self.bio.seek(start + CHUNK_CRC_AT)
+        self.bio.write(crc.to_bytes(4, 'little'))
+        self.bio.seek(end)
+
+
+class CrcWriter(Writer):
+    """rosbags' Writer, MCAP chunks with their CRCs."""
+
+    STORAGE_PLUGINS = {**Writer.STORAGE_PLUGINS, StoragePlugin.MCAP: CrcMcapWriter}
 SETTINGS_TOPIC, SETTINGS_TYPE = resolve(RUN_SETTINGS), TOPICS[RUN_SETTINGS].type
 SETTINGS_KEY = 'snake_run_settings'
 COMMIT_INTERVAL_S = 0.5
@@ -80,7 +104,7 @@ class BagRecorder:
             raise FileExistsError(f'bag path {self.path} exists (give a new directory)')
         self.typestore = typestore if typestore is not None else make_typestore(packages)
         self.storage = storage
-        self._writer = Writer(self.path, version=9, storage_plugin=STORAGES[storage])
+        self._writer = CrcWriter(self.path, version=9, storage_plugin=STORAGES[storage])
         self._writer.open()
         self._connections: dict[str, object] = {}
         self.counts: dict[str, int] = {}

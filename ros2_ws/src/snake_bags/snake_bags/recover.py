@@ -77,18 +77,23 @@ def scan_mcap(path: Path) -> tuple[dict[int, tuple[str, str]], list[tuple[int, i
             messages.append((cid, log_time, body[22:]))
 
     records, end = _records(data, len(MAGIC))
+    damaged = 0  # bytes of chunks whose CRC or compression fails: left out, counted
     for op, body in records:
         if op == OP_CHUNK:
             _t0, _t1, size, crc = struct.unpack_from("<QQQI", body, 0)
             compression, at = _string(body, 28)
             (n,) = struct.unpack_from("<Q", body, at)
-            inner = decompress(body[at + 8:at + 8 + n], compression, size, crc)
+            try:
+                inner = decompress(body[at + 8:at + 8 + n], compression, size, crc)
+            except Exception:  # noqa: BLE001 - rosbags' ReaderError, zstd/lz4 errors
+                damaged += len(body)
+                continue
             for iop, ibody in _records(inner, 0)[0]:
                 handle(iop, ibody)
             chunks += 1
         else:
             handle(op, body)
-    return channels, messages, chunks, len(data) - end
+    return channels, messages, chunks, len(data) - end + damaged
 
 
 def scan_sqlite3(path: Path) -> tuple[dict[int, tuple[str, str]], list[tuple[int, int, bytes]]]:
@@ -128,6 +133,9 @@ def recover(bag: str | Path, typestore: Any = None) -> Recovered:
         plugin = StoragePlugin.SQLITE3
     store = typestore if typestore is not None else make_typestore()
     known = {cid: tm for cid, tm in channels.items() if tm[1] in store.fielddefs}
+    if not any(cid in known for cid, _t, _d in messages):  # nothing to rebuild: say so
+        raise RecoverError(f"{src}: no message could be recovered ({src.stat().st_size} bytes, "
+                           f"{chunks} complete chunks); the file is left as it is")
     counts: dict[str, int] = {}
     with tempfile.TemporaryDirectory(dir=folder.parent, prefix=".recover-") as tmp:
         out = Path(tmp) / folder.name

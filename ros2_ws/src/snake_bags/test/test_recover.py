@@ -83,3 +83,56 @@ def test_settings_in_metadata_at_close(tmp_path: Path) -> None:
         custom = reader.readers[0].storage.metadata.custom
     assert json.loads(custom[SETTINGS_KEY]) == {'gait': 'sidewinding', 'complete': True,
                                                 'energy_reading': 'motor'}
+
+
+def test_recover_on_a_magic_only_mcap_is_an_error_leaving_it_in_place(tmp_path, capsys) -> None:
+    """Issue 20 item 8: 'success with 0 messages' and the original renamed, before."""
+    from snake_bags.recover import MAGIC
+    bag = tmp_path / 'bag'
+    bag.mkdir()
+    (bag / 'bag_0.mcap').write_bytes(MAGIC)
+    with pytest.raises(SystemExit) as e:
+        recover_cli.main([str(bag)])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert e.value.code == 2 and len(err) == 1 and 'no message could be recovered' in err[0]
+    assert sorted(p.name for p in bag.iterdir()) == ['bag_0.mcap']
+
+
+def test_chunks_carry_their_crc_and_damage_inside_one_is_found(tmp_path) -> None:
+    """Issue 20 item 8: rosbags wrote every chunk's CRC as 0, so a flipped byte inside a chunk
+    was read back silently; the recorder writes it, the reader and recover check it."""
+    import struct
+    from binascii import crc32
+
+    from rosbags.rosbag2 import ReaderError
+    from snake_bags.recover import MAGIC, OP_CHUNK, _records, scan_mcap
+    with BagRecorder(tmp_path / 'b', 'mcap') as rec:
+        String = rec.typestore.types['std_msgs/msg/String']
+        for k in range(3000):  # several chunks
+            rec.write('/pad', 'std_msgs/msg/String', String(data=f'{k:08d}' * 100), 10 + k)
+    (mcap,) = (tmp_path / 'b').glob('*.mcap')
+    data = bytearray(mcap.read_bytes())
+    chunks, at = [], len(MAGIC)
+    for op, body in _records(bytes(data), len(MAGIC))[0]:
+        if op == OP_CHUNK:
+            chunks.append(at)
+        at += 9 + len(body)
+    assert len(chunks) > 2
+    for start in chunks:
+        body_at = start + 9
+        _t0, _t1, size, crc = struct.unpack_from('<QQQI', data, body_at)
+        (clen,) = struct.unpack_from('<I', data, body_at + 28)
+        assert data[body_at + 32:body_at + 32 + clen] == b''  # records stored uncompressed
+        n_at = body_at + 32 + clen
+        (n,) = struct.unpack_from('<Q', data, n_at)
+        assert n == size and crc == crc32(bytes(data[n_at + 8:n_at + 8 + n])) != 0
+    # flip one byte inside the second chunk's records
+    body_at = chunks[1] + 9
+    (clen,) = struct.unpack_from('<I', data, body_at + 28)
+    data[body_at + 32 + clen + 8 + 100] ^= 0xFF
+    mcap.write_bytes(bytes(data))
+    with pytest.raises(ReaderError, match='(?i)crc|checksum'), AnyReader([tmp_path / 'b']) as r:
+        for _ in r.messages():
+            pass
+    channels, messages, good, dropped = scan_mcap(mcap)
+    assert good == len(chunks) - 1 and dropped > 0 and messages
