@@ -155,7 +155,7 @@ def test_a_republished_target_with_other_metadata_is_a_conflict(tmp_path, domain
                                        _latched())
 
     s, _ = _run_with(tmp_path, domain, attack)
-    assert any('foreign publisher /hostile on /gait/yaw_targets' in f for f in s['faults'])
+    assert any('foreign publisher /hostile on /gait/yaw_targets' in f for f in s['faults']), s
     assert 'changes' not in s, s.get('changes')  # none happened
     assert s['k_phi'] == 1.0 and s['lift_windows'] == 1
     _analyze_agrees(tmp_path, s)

@@ -25,10 +25,9 @@ import json
 import os
 import threading
 import time
+from binascii import crc32
 from pathlib import Path
 from typing import Any
-
-from binascii import crc32
 
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.rosbag2.storage_mcap import McapWriter
