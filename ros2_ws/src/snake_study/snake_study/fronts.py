@@ -39,11 +39,22 @@ REQUIRED = ("gait", "env", "c_xo", "c_yo", "status", *FIELDS)
 def load_table(path: str | os.PathLike[str]) -> Rows:
     """Sweep rows (sweep.read_table) with numeric columns as floats (empty cells NaN)."""
     from snake_study.sweep_table import TableError, read_table
-    rows = [{k: (math.nan if v == "" else _num(v)) for k, v in r.items()}
-            for r in read_table(path, REQUIRED)]
-    for i, r in enumerate(rows, start=2):
+    raw = read_table(path, REQUIRED)
+    rows = [{k: (math.nan if v == "" else _num(v)) for k, v in r.items()} for r in raw]
+    from snake_model.spec import GAITS
+    seen: dict[str, int] = {}
+    for i, (r, text) in enumerate(zip(rows, raw, strict=True), start=2):
         if not (isinstance(r["c_xo"], float) and isinstance(r["c_yo"], float)):
             raise TableError(f"{path}: line {i}: c_xo and c_yo must be numbers")
+        if r["gait"] not in GAITS:
+            raise TableError(f"{path}: line {i}: gait must be one of {', '.join(GAITS)}; "
+                             f"got {r['gait']!r}")
+        cid = text.get("case_id")
+        if cid is not None and str(cid) in seen:  # a row counted twice would weigh twice
+            raise TableError(f"{path}: line {i}: case_id {cid} already on line "
+                             f"{seen[str(cid)]}")
+        if cid is not None:
+            seen[str(cid)] = i
     return rows
 
 

@@ -246,6 +246,12 @@ def test_sweep_workers_die_with_a_killed_sweep(tmp_path):
      "no rows"),
     (b"case_id,gait,env,c_xo,c_yo,status,speed,efficiency,E_pitch,E_total,omega,alpha\n"
      b"1,sidewinding,a,x,0.1,ok,1,1,0,1,1,1\n", "c_xo and c_yo must be numbers"),
+    # issue 20 item 8: an unknown gait, a case counted twice
+    (b"case_id,gait,env,c_xo,c_yo,status,speed,efficiency,E_pitch,E_total,omega,alpha\n"
+     b"1,flying,a,0.1,0.1,ok,1,1,0,1,1,1\n", "gait must be one of"),
+    (b"case_id,gait,env,c_xo,c_yo,status,speed,efficiency,E_pitch,E_total,omega,alpha\n"
+     b"7,sidewinding,a,0.1,0.1,ok,1,1,0,1,1,1\n7,sidewinding,a,0.1,0.1,ok,1,1,0,1,1,1\n",
+     "line 3: case_id 7 already on line 2"),
 ])
 def test_fronts_on_foreign_or_broken_tables(content, needle, tmp_path, capsys):
     (tmp_path / "t.csv").write_bytes(content)
