@@ -77,7 +77,7 @@ def read_settings(name: str) -> dict[str, Any]:
     path = find_settings(name)
     try:
         data = yaml.safe_load(path.read_text())
-    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+    except (OSError, UnicodeDecodeError, yaml.YAMLError, RecursionError) as exc:  # deep nesting
         raise ValueError(f'{path}: not a readable YAML file ({type(exc).__name__})') from None
     if not isinstance(data, dict):
         raise ValueError(f'{path}: must be a YAML mapping of option: value')

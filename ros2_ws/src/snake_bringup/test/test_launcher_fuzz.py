@@ -63,3 +63,28 @@ def test_launcher_arguments_never_traceback(values, tmp_path_factory, monkeypatc
     assert 'Traceback' not in err and len(err.strip().splitlines()) == 1, err
     if code == 1:
         assert 'hidden by the test' in err
+
+
+@FUZZ
+@given(text=st.one_of(
+    st.text(max_size=300),
+    st.integers(1, 5000).map(lambda n: '[' * n + ']' * n),  # deep nesting: RecursionError
+    st.integers(1, 3000).map(lambda n: 'a: ' + '{b: ' * n + '1' + '}' * n),
+    st.dictionaries(st.sampled_from(['alpha', 'omega', 'periods', 'k_phi', 'lift_phase',
+                                     'lift-windows', 'gait', 'settings', 'nope', 'c_xo']),
+                    NUM, max_size=4).map(lambda d: '\n'.join(f'{k}: {v}' for k, v in d.items()))))
+def test_settings_files_never_traceback(text, tmp_path_factory, monkeypatch, capsys) -> None:
+    """Issue 20 item 8: a settings file, whatever it holds, is one line and exit 1 or 2."""
+    def unfindable(pkg, exe):
+        raise FileNotFoundError(f'{pkg}/{exe} hidden by the test')
+    monkeypatch.setattr(launcher, 'find_executable', unfindable)
+    folder = tmp_path_factory.mktemp('settings')
+    (folder / 's.yaml').write_text(text)
+    argv = ['--run-dir', str(folder / 'run'), '--settings', str(folder / 's.yaml')]
+    try:
+        code = run_graph_cli.main(argv)
+    except SystemExit as exc:
+        code = exc.code
+    err = capsys.readouterr().err
+    assert code in (1, 2), (text[:200], code, err)
+    assert 'Traceback' not in err and len(err.strip().splitlines()) == 1, err

@@ -46,3 +46,16 @@ def test_executor_choice(monkeypatch) -> None:
 def test_node_names() -> None:
     assert node_names(' simulator, torque,,') == ['simulator', 'torque']
     assert node_names('') == []
+
+
+def test_rclpy_init_errors_are_one_line_and_exit_2(capfd) -> None:
+    """Issue 20 item 8: a node started by hand with '-p x:=' (or a read-only HOME) printed
+    rclpy.init's RCLError traceback: run_node called it outside its error handling."""
+    from rclpy.signals import uninstall_signal_handlers
+    from snake_gait_controller import torque_node
+    try:
+        assert torque_node.main(['torque', '--ros-args', '-p', 'x:=']) == 2
+    finally:
+        uninstall_signal_handlers()
+    err = capfd.readouterr().err
+    assert 'Traceback' not in err and 'error: cannot start ROS 2 (rclpy.init):' in err, err

@@ -142,3 +142,68 @@ def test_fuzz_analyze_recover_report_paths(args, capsys, tmp_path_factory, monke
         assert code in (0, 2)
     code, _, _ = call(report_cli.main, [*args, "a", "b", "c"][:3], capsys)
     assert code == 2
+
+
+@FUZZ
+@given(flags=st.dictionaries(
+    st.sampled_from(["--budget", "--seed", "--batch", "--links", "--periods", "--workers",
+                     "--windows-max", "--method", "--gait", "--env", "--energy-reading",
+                     "--scheduler", "--end-links"]), st.one_of(numbers, junk), max_size=4),
+    omega=st.tuples(numbers, numbers), alpha=st.tuples(numbers, numbers),
+    k_phi=st.tuples(numbers, numbers))
+def test_fuzz_optimize(flags, omega, alpha, k_phi, capsys, tmp_path_factory, monkeypatch):
+    """Issue 20 items 5-6: optimize's every argument -- no traceback, one line for exit 2,
+    nothing runs for a bad one; an accepted search is one the engine would run."""
+    from snake_study.cli import optimize as opt_cli
+    from snake_study.optimize import Search
+    ran = []
+
+    def fake_run_optimize(search, path, **k):
+        assert isinstance(search, Search)
+        lo, hi = search.omega_range
+        case_module.Case("sidewinding", 0.5 * sum(search.alpha_range), lo, 0.1, 0.5)
+        case_module.Case("sidewinding", 0.5 * sum(search.alpha_range), hi, 0.1, 0.5)
+        ran.append(search)
+        return {"total": search.budget, "skipped": 0, "done": 0, "errors": 0, "infeasible": 0}
+
+    monkeypatch.setattr(opt_cli, "run_optimize", fake_run_optimize)
+    monkeypatch.setattr(opt_cli, "_executor", lambda a: (None, lambda: None))
+    out = tmp_path_factory.mktemp("opt") / "t.csv"
+    argv = ["--out", str(out), "--gait", "sidewinding", "--env", "f", "--no-progress",
+            f"--omega-range={omega[0]}", omega[1], f"--alpha-range={alpha[0]}", alpha[1],
+            f"--k-phi-range={k_phi[0]}", k_phi[1]]
+    for k, v in flags.items():
+        argv.append(f"{k}={v}")
+    code, _, _ = call(opt_cli.main, argv, capsys)
+    assert code in (0, 1, 2)
+    assert (code == 0) == bool(ran)
+
+
+@FUZZ
+@given(address=st.one_of(
+    junk, st.sampled_from(["tcp://", "tcp://:::", "inproc://x", "tls://127.0.0.1:1",
+                           "tcp://127.0.0.1:0", "tcp://127.0.0.1:65536", "tcp://[::1]:",
+                           "tcp://host:-1", "tcp://a b:1", "tcp://127.0.0.1:8786/x"]),
+    st.builds(lambda h, p: f"tcp://{h}:{p}", junk, st.integers(-10, 10**6))))
+def test_fuzz_scheduler_address(address, capsys, tmp_path_factory, monkeypatch):
+    """One check of the address for sweep and optimize: refused (exit 2, one line) or a
+    well-formed tcp://HOST:PORT handed to Dask."""
+    import re
+
+    from snake_study.cli import optimize as opt_cli
+    from snake_study.cli.common import check_scheduler
+    from snake_study.cli.common import Parser as P
+    p = P(prog="x")
+    try:
+        check_scheduler(p, address)
+        ok = True
+    except SystemExit as exc:
+        ok = False
+        assert exc.code == 2
+    err = capsys.readouterr().err
+    assert ok or (len(err.strip().splitlines()) == 1 and "--scheduler" in err), err
+    if ok:
+        m = re.fullmatch(r"tcp://(.+):(\d+)", address)
+        assert m and 1 <= int(m.group(2)) <= 65535 and " " not in m.group(1)
+    assert opt_cli.check_scheduler is check_scheduler and sweep_cli.check_scheduler is \
+        check_scheduler  # one check, shared
