@@ -191,9 +191,9 @@ def test_fuzz_scheduler_address(address, capsys, tmp_path_factory, monkeypatch):
     import re
 
     from snake_study.cli import optimize as opt_cli
-    from snake_study.cli.common import Parser as P
+    from snake_study.cli.common import Parser
     from snake_study.cli.common import check_scheduler
-    p = P(prog="x")
+    p = Parser(prog="x")
     try:
         check_scheduler(p, address)
         ok = True
