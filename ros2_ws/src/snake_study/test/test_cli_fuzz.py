@@ -191,8 +191,7 @@ def test_fuzz_scheduler_address(address, capsys, tmp_path_factory, monkeypatch):
     import re
 
     from snake_study.cli import optimize as opt_cli
-    from snake_study.cli.common import Parser
-    from snake_study.cli.common import check_scheduler
+    from snake_study.cli.common import Parser, check_scheduler
     p = Parser(prog="x")
     try:
         check_scheduler(p, address)
