@@ -184,3 +184,24 @@ def test_a_rule_that_never_grounds_a_link_is_refused_up_front(tmp_path) -> None:
     assert p.returncode == 2 and err.count('\n') == 1, err
     assert err.startswith('launcher: error: --k-phi:') and 'grounds no link' in err
     assert not (tmp_path / 'run').exists()
+
+
+@pytest.mark.timeout(300)
+def test_a_free_run_reads_as_what_it_was(tmp_path, domain) -> None:
+    """Issue 20 item 5: a free run with 154 fallback steps in 126 read as clean (rc 0) and
+    analyze read joint states past t_end. Now the exit code, the summary and analyze agree
+    on clean (fallback within the mode's share) and on t_end, whatever the machine's load."""
+    from snake_bags.bag_analysis import read_run
+    from snake_bags.run_figures import run_figures
+    from snake_ros_common.run_checks import FALLBACK_ALLOWED
+    run_dir = tmp_path / 'run'
+    p = launcher(['--mode', 'free_run', '--periods', '1', '--run-dir', str(run_dir),
+                  '--domain-id', str(domain), '--timeout', '250'])
+    _, err = p.communicate(timeout=280)
+    s = json.loads((run_dir / 'summary.json').read_text())
+    assert s['complete'] is True, err[-2000:]
+    allowed = int(FALLBACK_ALLOWED['free_run'] * s['steps'])
+    assert (p.returncode == 0) == s['clean'] == (s['fallback_steps'] <= allowed), (s, err)
+    assert s['fallback_steps'] <= s['steps'] + 1
+    row = run_figures(read_run(run_dir / 'bag'))
+    assert row['clean'] == s['clean'] and row['t_end'] == pytest.approx(s['t_end'], abs=1e-9)
