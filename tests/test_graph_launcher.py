@@ -182,7 +182,8 @@ def test_a_second_publisher_is_refused_and_the_run_is_not_clean(tmp_path, domain
     exc = result.get('error')
     assert isinstance(exc, UncleanRunError), result
     faults = exc.summary['faults']
-    assert any('conflicting commands refused' in f for f in faults), faults
+    assert any('conflicting or foreign commands refused' in f for f in faults), faults
+    assert any('foreign publisher /hostile on /gait/yaw_targets' in f for f in faults), faults
     assert exc.summary['clean'] is False
     on_disk = json.loads((tmp_path / 'run' / 'summary.json').read_text())
     assert on_disk['clean'] is False and on_disk['faults'] == faults
@@ -190,7 +191,8 @@ def test_a_second_publisher_is_refused_and_the_run_is_not_clean(tmp_path, domain
     msgs, _ = read_bag(tmp_path / 'run' / 'bag')
     levels = [m.level if isinstance(m.level, int) else m.level[0] for m in msgs['/sim/status']]
     errors = [m.message for m, lv in zip(msgs['/sim/status'], levels, strict=True) if lv == 2]
-    assert errors and 'conflicting' in errors[0], levels
+    assert any('conflicting' in e for e in errors) and any(
+        'foreign publisher /hostile' in e for e in errors), errors
     assert math.isfinite(exc.summary['speed'])
     gait_log = (tmp_path / 'run' / 'logs' / 'gait.log').read_text()
     assert 'dropped /sim/normal_forces: step 1000000000000 was never published' in gait_log
