@@ -103,6 +103,7 @@ def test_a_foreign_state_publisher_does_not_fake_a_run(tmp_path, domain) -> None
 
     s, _ = _run_with(tmp_path, domain, attack)
     assert any('foreign publisher /hostile' in f for f in s['faults']), s['faults']
+    assert s['returncodes']['simulator'] == 3, s['returncodes']  # and /sim/status said so
     assert s['complete'] is True and s['t_end'] == pytest.approx(t_end, abs=1e-9)
     assert s['distance'] < 10.0 and s['speed'] < 1.0, s  # the real run's, not the fake's
     faults = _analyze_agrees(tmp_path, s)

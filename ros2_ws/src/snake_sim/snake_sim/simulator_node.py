@@ -22,7 +22,7 @@ from snake_ros_common.discovery import PublisherWatch, missing_subscribers, node
 from snake_ros_common.node_runner import run_node, topic_loggers
 from snake_ros_common.parameters import declare_parameters
 from snake_ros_common.qos import COMMAND_QOS
-from snake_ros_common.topics import PITCH_TORQUES, RESET, YAW_TARGETS
+from snake_ros_common.topics import PITCH_TORQUES, RESET, TOPICS, YAW_TARGETS
 from std_srvs.srv import Trigger
 
 from snake_sim.simulator_params import simulator_params
@@ -48,7 +48,8 @@ class SimulatorNode(Node):
                                                       COMMAND_QOS),
                 PITCH_TORQUES: self.create_subscription(PitchTorques, PITCH_TORQUES,
                                                         self.on_torques, COMMAND_QOS)}
-        self.watch = PublisherWatch(self, subs, self.sim.foreign, subs)
+        # every topic of the run: a foreign publisher anywhere is an ERROR on /sim/status
+        self.watch = PublisherWatch(self, TOPICS, self.sim.foreign, subs)
         self.create_service(Trigger, RESET, self.on_reset)
         self.state_matched, self.started = False, time.monotonic()
         wall, self._tick = Clock(clock_type=ClockType.STEADY_TIME), None
