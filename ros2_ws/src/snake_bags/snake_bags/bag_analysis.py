@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 from snake_ros_common import topics
-from snake_ros_common.run_checks import StepLedger, run_faults
+from snake_ros_common.run_checks import StepLedger, command_key, run_faults
 from snake_ros_common.topics import resolve
 
 from snake_bags.recorder import SETTINGS_KEY, SETTINGS_TOPIC
@@ -177,7 +177,7 @@ def _read_messages(bag: Path) -> tuple[dict[str, list[Any]], dict[str, int], str
                 msg = reader.deserialize(raw, c.msgtype)
                 out[want[c.topic]].append(msg)
                 if want[c.topic] in _COMMANDS:
-                    ledger.add(c.topic, int(msg.step), bytes(raw))
+                    ledger.add(c.topic, int(msg.step), command_key(c.topic, msg, raw))
             storage = "mcap" if any(bag.glob("*.mcap")) else "sqlite3"
             custom = [getattr(getattr(getattr(r, "storage", None), "metadata", None), "custom",
                               None) for r in reader.readers]

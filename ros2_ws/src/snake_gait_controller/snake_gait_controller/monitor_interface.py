@@ -16,6 +16,7 @@ from snake_ros_common.commands import Target
 from snake_ros_common.message_fields import to_float_seq
 from snake_ros_common.parameters import Param, counts_param
 from snake_ros_common.qos import COMMAND_QOS
+from snake_ros_common.run_checks import command_key
 from snake_ros_common.topics import (
     ENERGY_STATE,
     GROUNDING_MASK,
@@ -58,7 +59,7 @@ def command_step(run: RunMonitor, topic: str, data: bytes) -> str | None:
     m = deserialize_message(data, COMMANDS[topic])
     if topic == PITCH_TORQUES:
         run.on_torques(m.step, m.status == PitchTorques.STATUS_SOLVED)
-    why = run.on_command(topic, m.step, data)
+    why = run.on_command(topic, m.step, command_key(topic, m, data))
     return None if why is None else f'{why}: a second, different command; run not clean'
 
 

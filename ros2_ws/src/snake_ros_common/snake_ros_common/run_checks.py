@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from snake_ros_common.topics import TOPICS, resolve
+from snake_ros_common.topics import PITCH_TORQUES, TOPICS, resolve
 
 # the share of steps that may fall back (torques missing) in each mode: none in lockstep, where
 # the simulator waits for them; free-run steps on a wall timer, and its first steps may come
@@ -42,6 +42,17 @@ def grid_time(i: int, dt: float, t_end: float | None) -> float:
     """The stamp of the i-th state sample of a run with control period dt ending at t_end."""
     t = i * dt
     return min(t, t_end) if t_end is not None else t
+
+
+def command_key(topic: str, msg, raw: bytes) -> bytes:
+    """What must be alike for two messages of a command topic and step to be one command: the
+    bytes, except for PitchTorques' solve_time (a restarted torque node solves the steps of the
+    gait's transient-local history again, alike but for the time it took)."""
+    if not topic.endswith(PITCH_TORQUES):
+        return bytes(raw)
+    fields = (msg.step, msg.status, msg.reason, *(list(getattr(msg, f)) for f in (
+        'phi', 'grounded', 'tau_hat', 'n_roll', 'f', 'p')))
+    return repr(fields).encode()
 
 
 class StepLedger:

@@ -50,3 +50,18 @@ def test_clean_is_one_definition() -> None:
     assert clean({**free, 'fallback_steps': 5}) and not clean({**free, 'fallback_steps': 154})
     assert fallback_fault('free_run', 154, 126).startswith('154 of 126 steps fell back')
     assert clean({**ok, 'infeasible_steps': 40, 'status': 'infeasible'})  # a result
+
+
+def test_a_torque_solved_again_is_the_same_command() -> None:
+    """A restarted torque node solves the gait's history again: alike but for solve_time."""
+    from types import SimpleNamespace as M
+
+    from snake_ros_common.run_checks import command_key
+    a = M(step=3, status=0, reason='', phi=[0.1], grounded=[True, False], tau_hat=[0.2],
+          n_roll=[0.0], f=[0.0], p=[1.0, 0.0], solve_time=1e-4)
+    b = M(**{**vars(a), 'solve_time': 3e-4})
+    c = M(**{**vars(a), 'grounded': [True, True]})
+    key = command_key
+    assert key('/torque/pitch_torques', a, b'x') == key('/torque/pitch_torques', b, b'y')
+    assert key('/torque/pitch_torques', a, b'x') != key('/torque/pitch_torques', c, b'x')
+    assert key('/gait/grounding_mask', a, b'x') == b'x'
