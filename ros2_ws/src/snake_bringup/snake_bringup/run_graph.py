@@ -77,7 +77,7 @@ def read_settings(name: str) -> dict[str, Any]:
     path = find_settings(name)
     try:
         data = yaml.safe_load(path.read_text())
-    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+    except (OSError, UnicodeDecodeError, yaml.YAMLError, RecursionError) as exc:  # deep nesting
         raise ValueError(f'{path}: not a readable YAML file ({type(exc).__name__})') from None
     if not isinstance(data, dict):
         raise ValueError(f'{path}: must be a YAML mapping of option: value')
@@ -178,6 +178,10 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         sys.stderr.write('launcher: interrupted: the nodes were stopped\n')
         return 130
+    if s.get('status') == 'infeasible':  # a result, as offline: said, not an error
+        sys.stderr.write(f"launcher: status infeasible: {s.get('infeasible_steps')} of "
+                         f"{s.get('steps')} steps had no equilibrium (no grounded link, or "
+                         f"none that holds the shape): all links grounded there, as offline\n")
     if a.json:
         print(json.dumps(s))
     else:

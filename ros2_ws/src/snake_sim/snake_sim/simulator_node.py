@@ -18,11 +18,11 @@ from snake_model.physics.environments import ENVIRONMENTS
 from snake_model.physics.robot import Robot
 from snake_msgs.msg import PitchTorques, YawTargets
 from snake_ros_common.commands import Target, Torques
-from snake_ros_common.discovery import missing_subscribers, node_names
+from snake_ros_common.discovery import PublisherWatch, missing_subscribers, node_names
 from snake_ros_common.node_runner import run_node, topic_loggers
 from snake_ros_common.parameters import declare_parameters
 from snake_ros_common.qos import COMMAND_QOS
-from snake_ros_common.topics import PITCH_TORQUES, RESET, YAW_TARGETS
+from snake_ros_common.topics import PITCH_TORQUES, RESET, TOPICS, YAW_TARGETS
 from std_srvs.srv import Trigger
 
 from snake_sim.simulator_params import simulator_params
@@ -45,9 +45,12 @@ class SimulatorNode(Node):
         self.sim = Stepper(self.physics, v, self.out, self.get_logger(), topic_loggers(
             self, (YAW_TARGETS, PITCH_TORQUES)),
             lambda: self.count_publishers(PITCH_TORQUES) > 0)
-        self.create_subscription(YawTargets, YAW_TARGETS, self.on_targets, COMMAND_QOS)
-        self.create_subscription(PitchTorques, PITCH_TORQUES, self.on_torques,
-                                 COMMAND_QOS)
+        subs = {YAW_TARGETS: self.create_subscription(YawTargets, YAW_TARGETS, self.on_targets,
+                                                      COMMAND_QOS),
+                PITCH_TORQUES: self.create_subscription(PitchTorques, PITCH_TORQUES,
+                                                        self.on_torques, COMMAND_QOS)}
+        # every topic of the run: a foreign publisher anywhere is an ERROR on /sim/status
+        self.watch = PublisherWatch(self, TOPICS, self.sim.foreign, subs)
         self.create_service(Trigger, RESET, self.on_reset)
         self.state_matched, self.started = False, time.monotonic()
         wall, self._tick = Clock(clock_type=ClockType.STEADY_TIME), None

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from snake_model.physics.environments import ENVIRONMENTS
 from snake_model.physics.friction import DEFAULT_LAW, LAWS, SLIP_SPEED, SLIP_SPEED_RANGE
+from snake_model.spec import OPEN_LOW, RANGES
 from snake_ros_common.parameters import Param, counts_param, robot_params
 
 
@@ -18,9 +19,9 @@ def simulator_params() -> list[Param]:
         Param('slip_speed', SLIP_SPEED, "coulomb: the regularisation's slip speed epsilon "
               '[m/s]', *SLIP_SPEED_RANGE, read_only=True),
         Param('c_xo', 0.1, 'tangential friction coefficient (viscous [s/m], coulomb mu_x)',
-              0.0, 100.0),
-        Param('c_yo', 0.5, 'normal friction coefficient (viscous [s/m], coulomb mu_y)', 0.0,
-              100.0),
+              *RANGES['c_xo'], lo_open='c_xo' in OPEN_LOW),
+        Param('c_yo', 0.5, 'normal friction coefficient (viscous [s/m], coulomb mu_y)',
+              *RANGES['c_yo'], lo_open='c_yo' in OPEN_LOW),
         Param('control_period', 0.01, 'control step (free-run) [s]', 0.0005, 1.0,
               read_only=True),
         Param('integration_step', 0.01, 'largest RK4 sub-step [s] (default: one sub-step per '

@@ -45,8 +45,8 @@ def one_error(err: str, needle: str) -> bool:
     (["--omega", "0.001", "--periods", "1000", "--c-xo", "0.1", "--c-yo", "100"],
      "integration steps"),
     (["--omega=1e308"], "omega"),
-    (["--c-xo=1e308", "--c-yo", "0.5"], "c_xo must be in [0, 100]"),
-    (["--c-xo", "0.1", "--c-yo=1e308"], "c_yo must be in [0, 100]"),
+    (["--c-xo=1e308", "--c-yo", "0.5"], "c_xo must be in (0, 100]"),
+    (["--c-xo", "0.1", "--c-yo=1e308"], "c_yo must be in (0, 100]"),
     (["--c-xo=nan", "--c-yo", "0.5"], "c_xo"),
     (["--T=1e308"], "T must be > 0 and in [0.05, 64]"),
     (["--k-phi=inf"], "k_phi"),
@@ -249,6 +249,12 @@ def test_sweep_workers_die_with_a_killed_sweep(tmp_path):
      "no rows"),
     (b"case_id,gait,env,c_xo,c_yo,status,speed,efficiency,E_pitch,E_total,omega,alpha\n"
      b"1,sidewinding,a,x,0.1,ok,1,1,0,1,1,1\n", "c_xo and c_yo must be numbers"),
+    # issue 20 item 8: an unknown gait, a case counted twice
+    (b"case_id,gait,env,c_xo,c_yo,status,speed,efficiency,E_pitch,E_total,omega,alpha\n"
+     b"1,flying,a,0.1,0.1,ok,1,1,0,1,1,1\n", "gait must be one of"),
+    (b"case_id,gait,env,c_xo,c_yo,status,speed,efficiency,E_pitch,E_total,omega,alpha\n"
+     b"7,sidewinding,a,0.1,0.1,ok,1,1,0,1,1,1\n7,sidewinding,a,0.1,0.1,ok,1,1,0,1,1,1\n",
+     "line 3: case_id 7 already on line 2"),
 ])
 def test_fronts_on_foreign_or_broken_tables(content, needle, tmp_path, capsys):
     (tmp_path / "t.csv").write_bytes(content)
