@@ -12,6 +12,7 @@ import array
 import math
 
 import numpy as np
+from snake_model import description
 
 
 class InvalidFieldError(ValueError):
@@ -90,5 +91,6 @@ def yaw_quaternion(theta: float) -> tuple[float, float, float, float]:
 
 
 def joint_names(n: int) -> list[str]:
-    """JointState names of /sim/joint_states: yaw_1..yaw_{n-1}, pitch_1..pitch_{n-1}."""
-    return [f'yaw_{i}' for i in range(1, n)] + [f'pitch_{i}' for i in range(1, n)]
+    """JointState names of /sim/joint_states and joint_states: the URDF's joints,
+    yaw_1..yaw_{n-1}, pitch_1..pitch_{n-1} (snake_model.description)."""
+    return description.joint_names(n)
