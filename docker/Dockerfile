@@ -32,11 +32,13 @@ RUN python3 -c 'import numpy; print(f"numpy=={numpy.__version__}")' > /tmp/const
 WORKDIR /opt/snake
 COPY . /opt/snake
 # Drop build outputs a host checkout may have brought along (the compiled kernels too), then
-# build the workspace: colcon compiles snake_model's Cython kernels against this Python 3.12.
+# build the workspace: colcon compiles snake_model's Cython kernels against this Python 3.12;
+# the system's tf2_msgs (ros:jazzy has it) replaces the workspace's message-only stand-in.
 RUN rm -rf .venv ros2_ws/build ros2_ws/install ros2_ws/log \
  && rm -f ros2_ws/src/*/*/*.so ros2_ws/src/*/*/*.c \
  && . /opt/ros/jazzy/setup.sh \
  && cd ros2_ws \
- && colcon build --base-paths src --event-handlers summary+ --cmake-args -DBUILD_TESTING=OFF
+ && colcon build --base-paths src --event-handlers summary+ --packages-skip tf2_msgs \
+      --cmake-args -DBUILD_TESTING=OFF
 
 CMD ["bash", "scripts/demo.sh"]

@@ -106,9 +106,15 @@ _snake_env_main() {
         echo "env.sh: $ws/local_setup.sh is missing: run 'bash scripts/setup.sh' first" >&2
         return 1
     fi
-    local pkg
-    for pkg in snake_msgs snake_model snake_ros_common snake_bags snake_study snake_sim \
-        snake_gait_controller snake_bringup; do
+    local pkg pkgs
+    # tf2_msgs: the workspace's message-only package where no ROS install has it (the venv);
+    # a system install brings its own (the Dockerfile builds with --packages-skip tf2_msgs).
+    pkgs="snake_msgs snake_model snake_ros_common snake_bags snake_study snake_sim"
+    pkgs="$pkgs snake_gait_controller snake_bringup"
+    if [ "${SNAKE_USE_SYSTEM_ROS:-0}" != 1 ] || [ -d "$ws/tf2_msgs" ]; then
+        pkgs="tf2_msgs $pkgs"
+    fi
+    for pkg in $pkgs; do
         if [ ! -f "$ws/$pkg/share/$pkg/package.dsv" ]; then
             echo "env.sh: $ws/$pkg is not built: run 'bash scripts/setup.sh'" >&2
             return 1
