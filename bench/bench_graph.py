@@ -38,7 +38,8 @@ NODES = ('simulator', 'gait', 'torque', 'energy_monitor')
 SUBSCRIBERS = {  # topic -> subscriptions in the lockstep graph (the monitor records every one)
     '/clock': 1, '/sim/joint_states': 1, '/sim/normal_forces': 2, '/sim/base_odom': 1,
     '/sim/cm_odom': 1, '/sim/markers': 1, '/sim/status': 1, '/gait/yaw_targets': 3,
-    '/gait/grounding_mask': 2, '/torque/pitch_torques': 2, '/energy/state': 0}
+    '/gait/grounding_mask': 2, '/torque/pitch_torques': 2, '/energy/state': 0,
+    '/joint_states': 1, '/tf': 1, '/tf_static': 1, '/robot_description': 1}
 CORES = os.cpu_count() or 1
 
 

@@ -16,7 +16,8 @@ pytestmark = [needs_graph, pytest.mark.ros, pytest.mark.integration]
 NODES = ('simulator', 'gait', 'torque', 'energy_monitor')
 TOPICS = {'/clock', '/gait/yaw_targets', '/gait/grounding_mask', '/torque/pitch_torques',
           '/sim/joint_states', '/sim/normal_forces', '/sim/base_odom', '/sim/cm_odom',
-          '/sim/markers', '/sim/status', '/energy/state'}
+          '/sim/markers', '/sim/status', '/energy/state', '/joint_states', '/tf', '/tf_static',
+          '/robot_description'}
 
 
 def _merge(published: dict) -> dict[str, int]:
@@ -37,11 +38,13 @@ def test_bag_opens_and_is_consistent(check_run) -> None:
     assert {t: len(m) for t, m in msgs.items()} == counts  # metadata = what is in it
     assert counts == check_run['summary']['counts']  # = what the monitor wrote
     steps = check_run['summary']['steps']
-    for t in TOPICS - {'/sim/markers', '/sim/status', '/clock', '/sim/base_odom'}:
+    for t in TOPICS - {'/sim/markers', '/sim/status', '/clock', '/sim/base_odom', '/tf_static',
+                       '/robot_description'}:
         assert counts[t] == steps + 1, t
     assert counts['/sim/base_odom'] == len(decimated_stamps(  # every 0.05 s of sim time
         [stamp_ns(m.header.stamp) for m in msgs['/sim/joint_states']],
         sim_param_default('base_odom_period')))
+    assert counts['/tf_static'] == counts['/robot_description'] == 1  # latched, once
 
 
 @pytest.mark.timeout(400)

@@ -17,6 +17,7 @@
   <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>std_srvs</exec_depend>
+  <exec_depend>tf2_msgs</exec_depend>
   <depend>snake_msgs</depend>
   <exec_depend>snake_model</exec_depend>
   <exec_depend>snake_ros_common</exec_depend>

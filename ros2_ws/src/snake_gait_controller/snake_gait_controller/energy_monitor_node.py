@@ -42,7 +42,8 @@ class EnergyMonitorNode(Node):
         v = self.values = declare_parameters(self, monitor_params())
         self.run = RunMonitor(v['links'], v['energy_reading'], v['duration'], v['periods'])
         try:
-            self.bag = BagRecorder(v['bag_path'], v['storage']) if v['bag_path'] else None
+            self.bag = (BagRecorder(v['bag_path'], v['storage'], namespace=self.get_namespace())
+                        if v['bag_path'] else None)
         except (FileExistsError, FileNotFoundError, ValueError) as exc:
             raise ParameterError(f"parameter 'bag_path': {exc}") from None
         path = v['summary_path'] or (v['bag_path'] and

@@ -12,15 +12,18 @@ from snake_model.physics.robot import N_LINKS_RANGE
 from snake_msgs.msg import EnergyState, GroundingMask, NormalForces, PitchTorques, YawTargets
 from snake_ros_common.message_fields import to_float_seq
 from snake_ros_common.parameters import Param, counts_param
-from snake_ros_common.qos import COMMAND_QOS
+from snake_ros_common.qos import COMMAND_QOS, LATCHED_QOS
 from snake_ros_common.topics import ENERGY_STATE
 from snake_ros_common.topics import TOPICS as TABLE
+from std_msgs.msg import String
+from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import MarkerArray
 
 from snake_gait_controller.run_monitor import RunMonitor
 
 # recording: deeper than the publishers' queues, so a slow write loses nothing;
-# commands and status are transient-local (COMMAND_QOS), as published
+# commands and status are transient-local (COMMAND_QOS), as published; robot_description
+# and tf_static latched (transient local, depth 1), as robot_state_publisher publishes them
 RELIABLE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=500,
                       reliability=ReliabilityPolicy.RELIABLE)
 BEST_EFFORT = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=500,
@@ -30,9 +33,10 @@ _CLASSES = {'rosgraph_msgs/msg/Clock': ClockMsg, 'snake_msgs/msg/YawTargets': Ya
             'snake_msgs/msg/PitchTorques': PitchTorques, 'sensor_msgs/msg/JointState': JointState,
             'snake_msgs/msg/NormalForces': NormalForces, 'nav_msgs/msg/Odometry': Odometry,
             'visualization_msgs/msg/MarkerArray': MarkerArray,
-            'diagnostic_msgs/msg/DiagnosticStatus': DiagnosticStatus}
+            'diagnostic_msgs/msg/DiagnosticStatus': DiagnosticStatus,
+            'std_msgs/msg/String': String, 'tf2_msgs/msg/TFMessage': TFMessage}
 _RECORD_QOS = {'clock': BEST_EFFORT, 'command': COMMAND_QOS, 'status': COMMAND_QOS,
-               'state': RELIABLE}
+               'state': RELIABLE, 'tf': RELIABLE, 'latched': LATCHED_QOS}
 
 # topic (relative) -> (python type, ROS type name, QoS): everything the other nodes publish
 TOPICS = {name: (_CLASSES[t.type], t.type, _RECORD_QOS[t.qos]) for name, t in TABLE.items()

@@ -3,7 +3,9 @@
 Commands (targets, masks, pitch torques) are reliable and transient-local, deep enough for the
 whole lookahead; state topics are reliable; /sim/status is latched; /clock is best-effort
 depth 1, what rclpy's TimeSource subscribes with; the gait takes the simulator's progress
-(/sim/normal_forces) reliable, depth 1.
+(/sim/normal_forces) reliable, depth 1. robot_description and tf_static are latched as
+robot_state_publisher and tf2_ros' StaticTransformBroadcaster publish them (reliable, transient
+local, depth 1); tf as tf2_ros' TransformBroadcaster (reliable, volatile, depth 100).
 """
 
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -23,3 +25,8 @@ CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
 # and the simulator waited for every target.
 PROGRESS_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                           reliability=ReliabilityPolicy.RELIABLE)
+LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                         reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+TF_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
+                    reliability=ReliabilityPolicy.RELIABLE)

@@ -44,7 +44,10 @@ def test_every_recorded_topic_matches_its_publisher():
                  **dict.fromkeys(("/gait/yaw_targets", "/gait/grounding_mask",
                                   "/torque/pitch_torques"), qos.COMMAND_QOS),
                  **dict.fromkeys(("/sim/joint_states", "/sim/normal_forces", "/sim/base_odom",
-                                  "/sim/cm_odom", "/sim/markers"), qos.STATE_QOS)}
+                                  "/sim/cm_odom", "/sim/markers", "/joint_states"),
+                                 qos.STATE_QOS),
+                 "/tf": qos.TF_QOS,
+                 **dict.fromkeys(("/robot_description", "/tf_static"), qos.LATCHED_QOS)}
     assert {resolve(t) for t in mi.TOPICS} == set(published)  # names resolved in the root ns
     for topic, (_, _, sub) in mi.TOPICS.items():
         assert _compatible(published[resolve(topic)], sub), topic
@@ -53,3 +56,13 @@ def test_every_recorded_topic_matches_its_publisher():
 def test_a_mismatch_is_detected():
     # the check above can fail: a reliable subscriber of a best-effort publisher never matches
     assert not _compatible(qos.CLOCK_QOS, qos.COMMAND_QOS)
+
+
+def test_latched_and_tf_as_robot_state_publisher_and_tf2_ros():
+    # robot_state_publisher / StaticTransformBroadcaster: reliable, transient local, depth 1;
+    # TransformBroadcaster: reliable, volatile, depth 100
+    assert (qos.LATCHED_QOS.depth, qos.LATCHED_QOS.durability) == (
+        1, DurabilityPolicy.TRANSIENT_LOCAL)
+    assert qos.LATCHED_QOS.reliability == ReliabilityPolicy.RELIABLE
+    assert (qos.TF_QOS.depth, qos.TF_QOS.durability) == (100, DurabilityPolicy.VOLATILE)
+    assert qos.TF_QOS.reliability == ReliabilityPolicy.RELIABLE

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from snake_model.description import DEFAULT_LIFT_HEIGHT
 from snake_model.physics.environments import ENVIRONMENTS
 from snake_ros_common.parameters import Param, counts_param, robot_params
 
@@ -33,6 +34,11 @@ def simulator_params() -> list[Param]:
         Param('base_odom_period', 0.05, 'sim seconds between /sim/base_odom (also at the '
               "run's closing state; 0: every control step, like /sim/joint_states, "
               '/sim/normal_forces and /sim/cm_odom)', 0.0, 60.0),
+        Param('lift_height', DEFAULT_LIFT_HEIGHT, 'tf: a link the mask lifts is drawn this '
+              'high above the ground [m] (0: every link on the ground)', 0.0, 1.0,
+              read_only=True),
+        Param('publish_tf', True, "tf: every joint's frames (false: odom -> base_link only, "
+              'for a robot_state_publisher fed by joint_states)', read_only=True),
         Param('max_ahead', 1000, 'commands (targets, masks, torques) for steps more than this '
               'many steps ahead of the simulator are dropped, with a throttled warning', 1,
               1_000_000),

@@ -1,9 +1,12 @@
 """The simulator's state topics: one publisher each, messages allocated once and filled in place.
 
 At the start t_k of every control step: /clock, /sim/normal_forces (contact of step k),
-/sim/cm_odom and /sim/joint_states (efforts of step k at t_k) every step, /sim/base_odom every
-``base_odom_period``, /sim/markers every ``marker_period`` sim seconds (both also at the run's
-closing state); /clock also at every RK4 sub-step; /sim/status on change. The two decimated
+/sim/cm_odom and /sim/joint_states (efforts of step k at t_k) every step, the same JointState on
+joint_states and the frames on tf (robot_messages.py: robot_description and tf_static once),
+/sim/base_odom every ``base_odom_period``, /sim/markers every ``marker_period`` sim seconds
+(both also at the run's closing state); /clock also at every RK4 sub-step; /sim/status on
+change. Frames per REP 105: the odometry and markers in ``odom``, the base odometry's child
+``base_link`` (snake_model.description). The two decimated
 topics are for visualisation and the head's trajectory, off the lockstep path: each message
 every step is one more publish and delivery per step (bench/bench_graph.py).
 """
@@ -16,6 +19,7 @@ from geometry_msgs.msg import Point
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
+from snake_model.description import BASE_LINK, ODOM
 from snake_model.engine.control_step import Physics
 from snake_model.physics.kinematics import joint_positions, link_angles
 from snake_msgs.msg import NormalForces
@@ -36,9 +40,12 @@ from snake_ros_common.topics import (
     JOINT_STATES,
     MARKERS,
     NORMAL_FORCES,
+    ROBOT_JOINT_STATES,
     STATUS,
 )
 from visualization_msgs.msg import Marker, MarkerArray
+
+from snake_sim.robot_messages import RobotPublisher
 
 
 class StatePublisher:
@@ -47,16 +54,20 @@ class StatePublisher:
     def __init__(self, node, physics: Physics) -> None:
         self.node, self.physics, self.n = node, physics, physics.robot.n
         topics = ((CLOCK, ClockMsg, CLOCK_QOS), (JOINT_STATES, JointState, STATE_QOS),
+                  (ROBOT_JOINT_STATES, JointState, STATE_QOS),
                   (NORMAL_FORCES, NormalForces, STATE_QOS),
                   (BASE_ODOM, Odometry, STATE_QOS), (CM_ODOM, Odometry, STATE_QOS),
                   (MARKERS, MarkerArray, STATE_QOS),
                   (STATUS, DiagnosticStatus, STATUS_QOS))
         self.pubs = {t: counted_publisher(node, cls, t, qos) for t, cls, qos in topics}
+        v = node.values
+        self.robot_out = RobotPublisher(node, physics.robot, v['lift_height'], v['publish_tf'])
+        self.pubs.update(self.robot_out.pubs)
         self.js = JointState(name=joint_names(self.n))
         self.nf, self.clock = NormalForces(), ClockMsg()
         self.base, self.cmo = Odometry(), Odometry()
-        for o, child in ((self.base, 'head'), (self.cmo, 'cm')):
-            o.header.frame_id, o.child_frame_id = 'world', child
+        for o, child in ((self.base, BASE_LINK), (self.cmo, 'cm')):
+            o.header.frame_id, o.child_frame_id = ODOM, child
         self._zeros = np.zeros(self.n - 1)
         self.next_marker_t = self.next_base_t = 0.0
         self.markers: MarkerArray | None = None  # built on first use, then refilled
@@ -111,6 +122,8 @@ class StatePublisher:
         js.velocity = to_float_seq(np.concatenate((y[n2 + 3:2 * n2], self._zeros)))
         js.effort = to_float_seq(np.concatenate((tau, step.tau_hat)))
         self.pubs[JOINT_STATES].publish(js)
+        self.pubs[ROBOT_JOINT_STATES].publish(js)
+        self.robot_out.publish(t, y, step.grounded)
         if v['marker_period'] > 0 and (last or t >= self.next_marker_t - 1e-9):
             self.next_marker_t = t + v['marker_period']
             self.publish_markers(t, y, cm, step.grounded)
@@ -146,13 +159,13 @@ class StatePublisher:
         arr = MarkerArray()
         for mid, (width, rgb) in enumerate(((0.02, (0.1, 0.6, 0.1)), (0.008, (0.9, 0.4, 0.0)))):
             m = Marker(ns='body', id=mid, type=Marker.LINE_LIST, action=Marker.ADD)
-            m.header.frame_id = 'world'
+            m.header.frame_id = ODOM
             m.scale.x = width
             m.color.r, m.color.g, m.color.b, m.color.a = (*rgb, 1.0)
             m.pose.orientation.w = 1.0
             arr.markers.append(m)
         c = Marker(ns='cm', id=2, type=Marker.SPHERE, action=Marker.ADD)
-        c.header.frame_id = 'world'
+        c.header.frame_id = ODOM
         c.pose.orientation.w = 1.0
         c.scale.x = c.scale.y = c.scale.z = 0.03
         c.color.r, c.color.b, c.color.a = 0.2, 0.9, 1.0

@@ -23,7 +23,8 @@ class _Pub:
 
 class _Node:
     def __init__(self) -> None:
-        self.values = {'base_odom_period': 0.05, 'marker_period': 0.1}
+        self.values = {'base_odom_period': 0.05, 'marker_period': 0.1, 'lift_height': 0.02,
+                       'publish_tf': True}
         self.pubs: dict[str, _Pub] = {}
 
     def create_publisher(self, msg_type, topic, qos) -> _Pub:
@@ -89,3 +90,40 @@ def test_markers_are_refilled_for_each_mask_and_pose() -> None:
             assert m.header.stamp.nanosec == round(1e8 * i) % 10**9
         assert (sphere.pose.position.x, sphere.pose.position.y) == tuple(physics.cm(y))
         assert (body.id, lifted.id, sphere.id, body.type) == (0, 1, 2, body.LINE_LIST)
+
+
+def test_robot_description_tf_and_joint_states() -> None:
+    import xml.etree.ElementTree as ET
+
+    from snake_model import description
+    node = _Node()
+    robot = Robot(n=N)
+    physics = Physics(robot, 0.1, 0.5, 400.0, 40.0, 0.01)
+    out = StatePublisher(node, physics)
+    (urdf,) = node.pubs['/robot_description'].sent  # once, on construction
+    assert urdf.data == description.urdf(robot) and ET.fromstring(urdf.data).tag == 'robot'
+    (static,) = node.pubs['/tf_static'].sent
+    assert [(t.header.frame_id, t.child_frame_id) for t in static.transforms] == \
+        description.static_frames()
+    phi = np.linspace(-0.3, 0.3, N - 1)
+    y = physics.initial_state(0.3, phi, np.zeros(N - 1))
+    grounded = np.array([True, False, True, True, False, True])
+    step = StepContact(np.where(grounded, 1.0, 0.0), grounded, np.zeros(N - 1), False)
+    for k in range(2):
+        out.publish(k, 0.01 * k, y, np.zeros(N - 1), physics.contact(step.p), step)
+    tf = node.pubs['/tf'].sent
+    assert len(tf) == 2 and len(tf[-1].transforms) == 2 * N - 1
+    assert [(t.header.frame_id, t.child_frame_id) for t in tf[-1].transforms] == \
+        description.dynamic_frames(N)
+    assert {(t.header.stamp.sec, t.header.stamp.nanosec) for t in tf[-1].transforms} == {
+        (0, 10_000_000)}
+    poses = description.frame_poses(y[0], y[1], y[2], phi, description.link_heights(
+        grounded, 0.02), robot.l)
+    for t, (x, yy, z, yaw) in zip(tf[-1].transforms, poses, strict=True):
+        tr, q = t.transform.translation, t.transform.rotation
+        assert (tr.x, tr.y, tr.z) == pytest.approx((x, yy, z), abs=1e-15)
+        assert 2 * np.arctan2(q.z, q.w) == pytest.approx(yaw, abs=1e-12)
+    std, sim = node.pubs['/joint_states'].sent, node.pubs['/sim/joint_states'].sent
+    assert std == sim and std[-1].name == description.joint_names(N)
+    base = node.pubs['/sim/base_odom'].sent[-1]
+    assert (base.header.frame_id, base.child_frame_id) == ('odom', 'base_link')
