@@ -14,6 +14,7 @@
   <exec_depend>snake_bags</exec_depend>
   <exec_depend>launch</exec_depend>
   <exec_depend>launch_ros</exec_depend>
+  <exec_depend>rviz2</exec_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>

@@ -37,6 +37,8 @@ setup(
         ('share/' + package_name, ['package.xml']),
         *_share('launch', ['*.launch.py', '*.launch.xml', '*.launch.yaml']),
         *_share('config', ['*.yaml', '*.yml', '*.json', '*.toml']),
+        *_share('rviz', ['*.rviz']),
+        *_share('foxglove', ['*.json']),
     ],
     install_requires=['setuptools'],
     zip_safe=False,
