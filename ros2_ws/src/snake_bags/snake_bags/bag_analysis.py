@@ -4,7 +4,9 @@ Pure functions on top of ``rosbags`` (no rclpy). ``read_run`` aligns every serie
 header stamps (simulation time) of ``/sim/joint_states`` and reads the run settings the
 recorder wrote (metadata custom data, else the last settings message) and the simulator's
 /sim/status errors (``faults``). Its figures: run_figures.py. A run whose settings do not say
-``complete`` is reported as incomplete.
+``complete`` is reported as incomplete. A bag recorded under a namespace (two snakes in one
+graph) is read the same: the snake's namespace is the one its ``sim/joint_states`` carries
+(``Run.namespace``); a bag holding several snakes is refused, naming them.
 """
 
 from __future__ import annotations
@@ -23,21 +25,17 @@ from snake_ros_common.topics import resolve
 
 from snake_bags.recorder import SETTINGS_KEY, SETTINGS_TOPIC
 
-# key -> the topic's name in a bag of a run in the root namespace
-TOPICS = {
-    "clock": resolve(topics.CLOCK),
-    "yaw_targets": resolve(topics.YAW_TARGETS),
-    "grounding_mask": resolve(topics.GROUNDING_MASK),
-    "pitch_torques": resolve(topics.PITCH_TORQUES),
-    "joint_states": resolve(topics.JOINT_STATES),
-    "normal_forces": resolve(topics.NORMAL_FORCES),
-    "base_odom": resolve(topics.BASE_ODOM),
-    "cm_odom": resolve(topics.CM_ODOM),
-    "markers": resolve(topics.MARKERS),
-    "status": resolve(topics.STATUS),
-    "energy": resolve(topics.ENERGY_STATE),
-    "settings": SETTINGS_TOPIC,
+# key -> the topic's relative name (snake_ros_common.topics)
+NAMES = {
+    "clock": topics.CLOCK, "yaw_targets": topics.YAW_TARGETS,
+    "grounding_mask": topics.GROUNDING_MASK, "pitch_torques": topics.PITCH_TORQUES,
+    "joint_states": topics.JOINT_STATES, "normal_forces": topics.NORMAL_FORCES,
+    "base_odom": topics.BASE_ODOM, "cm_odom": topics.CM_ODOM, "markers": topics.MARKERS,
+    "status": topics.STATUS, "energy": topics.ENERGY_STATE, "settings": topics.RUN_SETTINGS,
 }
+# key -> the topic's name in a bag of a run in the root namespace
+TOPICS = {k: resolve(name) for k, name in NAMES.items()}
+assert TOPICS["settings"] == SETTINGS_TOPIC
 _READ = ("yaw_targets", "grounding_mask", "pitch_torques", "joint_states", "normal_forces",
          "base_odom", "cm_odom", "status", "energy", "settings")
 DEFAULT_HALF_LINK = 1.0 / 32.0  # Robot().l (snake_model.physics.robot), when the bag does not say
@@ -94,6 +92,7 @@ class Run:
     storage: str = ""
     settings: dict[str, Any] = field(default_factory=dict)  # as the recorder wrote them
     faults: list[str] = field(default_factory=list)  # /sim/status errors, e.g. refused commands
+    namespace: str = ""  # the snake's ROS namespace ('' : the root)
 
     @property
     def complete(self) -> bool:
@@ -155,16 +154,17 @@ def _default_typestore() -> Any:
 
 
 def _read_messages(bag: Path) -> tuple[dict[str, list[Any]], dict[str, int], str,
-                                       dict[str, Any]]:
+                                       dict[str, Any], str]:
     from rosbags.highlevel import AnyReader
 
-    want = {TOPICS[k]: k for k in _READ}
     out: dict[str, list[Any]] = {k: [] for k in _READ}
     counts: dict[str, int] = {}
     try:
         with AnyReader([bag], default_typestore=_default_typestore()) as reader:
             for c in reader.connections:
                 counts[c.topic] = counts.get(c.topic, 0) + int(c.msgcount)
+            ns = bag_namespace(counts, bag)
+            want = {resolve(NAMES[k], ns): k for k in _READ}
             conns = [c for c in reader.connections if c.topic in want]
             for c, _t, raw in reader.messages(connections=conns):
                 out[want[c.topic]].append(reader.deserialize(raw, c.msgtype))
@@ -175,7 +175,17 @@ def _read_messages(bag: Path) -> tuple[dict[str, list[Any]], dict[str, int], str
         raise
     except Exception as exc:  # rosbags raises several unrelated types for a bad bag
         raise BagError(f"{bag}: cannot read bag: {exc}") from exc
-    return out, counts, storage, _settings(custom, out["settings"])
+    return out, counts, storage, _settings(custom, out["settings"]), ns
+
+
+def bag_namespace(topic_names, bag: Any = "bag") -> str:
+    """The namespace of the one snake whose ``sim/joint_states`` is among ``topic_names`` ('':
+    the root, also when none is); BagError when there are several."""
+    found = sorted({ns for t in topic_names
+                    if (ns := topics.namespace_of(t, topics.JOINT_STATES)) is not None})
+    if len(found) > 1:
+        raise BagError(f"{bag}: several snakes in one bag (namespaces {', '.join(found)})")
+    return found[0] if found else ""
 
 
 def _settings(custom: list[dict[str, str] | None], msgs: list[Any]) -> dict[str, Any]:
@@ -297,7 +307,7 @@ def _config(out: dict[str, list[Any]], settings: dict[str, Any]
 def read_run(bag_path: str | os.PathLike[str]) -> Run:
     """Read a snake run's bag into a :class:`Run` (raises BagError naming the path)."""
     bag = resolve_bag(bag_path)
-    out, counts, storage, settings = _read_messages(bag)
+    out, counts, storage, settings, ns = _read_messages(bag)
     try:
         js = _joint_states(_sorted(out["joint_states"]))
     except ValueError as exc:
@@ -331,7 +341,7 @@ def read_run(bag_path: str | os.PathLike[str]) -> Run:
         energy=_energy(_sorted(out["energy"]), nj), gait=gait, params=params,
         lift_phase=lift[0], lift_windows=lift[1],
         c_xo=c_xo, c_yo=c_yo, l=l, counts=counts, storage=storage, settings=settings,
-        faults=_faults(out["status"]))
+        faults=_faults(out["status"]), namespace=ns)
 
 
 def _faults(status: list[Any]) -> list[str]:

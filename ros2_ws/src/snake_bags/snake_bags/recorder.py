@@ -10,8 +10,9 @@
 * ``close()`` is idempotent and leaves a complete bag (metadata.yaml written); the energy
   monitor calls it on SIGINT/SIGTERM.
 * Run settings (``set_settings``): one JSON object, written as a std_msgs/String message on
-  ``SETTINGS_TOPIC`` each time it is set (so a bag cut short by SIGKILL keeps the latest), and
-  into metadata.yaml's custom_data (``SETTINGS_KEY``) at close. bag_analysis reads them.
+  ``SETTINGS_TOPIC`` (under the recorder's ``namespace``) each time it is set (so a bag cut
+  short by SIGKILL keeps the latest), and into metadata.yaml's custom_data (``SETTINGS_KEY``)
+  at close. bag_analysis reads them.
 * sqlite3 storage commits at least every ``COMMIT_INTERVAL_S``, so a killed recorder leaves
   the rows written until then (``recover`` rebuilds the metadata).
 
@@ -72,7 +73,7 @@ class BagRecorder:
     """A rosbag2 (version 9) being written; thread- and signal-safe close."""
 
     def __init__(self, path: str | Path, storage: str = 'mcap', typestore=None,
-                 packages: tuple[str, ...] = ('snake_msgs',)) -> None:
+                 packages: tuple[str, ...] = ('snake_msgs',), namespace: str = '') -> None:
         if storage not in STORAGES:
             raise ValueError(f"storage must be one of {', '.join(STORAGES)}; got {storage!r}")
         self.path = Path(path)
@@ -80,6 +81,7 @@ class BagRecorder:
             raise FileExistsError(f'bag path {self.path} exists (give a new directory)')
         self.typestore = typestore if typestore is not None else make_typestore(packages)
         self.storage = storage
+        self.settings_topic = resolve(RUN_SETTINGS, namespace)  # beside the snake's topics
         self._writer = Writer(self.path, version=9, storage_plugin=STORAGES[storage])
         self._writer.open()
         self._connections: dict[str, object] = {}
@@ -120,7 +122,7 @@ class BagRecorder:
         """Merge ``settings`` into the run settings and record them (see module docstring)."""
         self.settings.update(settings)
         msg = self.typestore.types[SETTINGS_TYPE](data=json.dumps(self.settings))
-        self.write(SETTINGS_TOPIC, SETTINGS_TYPE, msg, timestamp_ns)
+        self.write(self.settings_topic, SETTINGS_TYPE, msg, timestamp_ns)
 
     def close(self) -> None:
         with self._lock:

@@ -1,28 +1,41 @@
-"""ros2 launch snake_bringup snake.launch.py gait:=sidewinding env:=f bag:=/tmp/run1
+"""ros2 launch snake_bringup snake.launch.py gait:=sidewinding env:=f bag:=/tmp/run1 rviz:=true
 
 The four nodes of the gait simulator (full ROS 2 Jazzy install with launch_ros). Arguments:
 gait, alpha, omega, T, env (a..h), links, periods, control_period, mode, bag (directory to
 create; '' records nothing), storage (mcap|sqlite3), and the grounding rule k_phi, lift_phase,
 lift_windows (a lifting pattern; defaults: the paper's criterion of the gait; the best
-pattern found for (f): the values of config/best_pattern_f.yaml as name:=value arguments).
+pattern found for (f): the values of config/best_pattern_f.yaml as name:=value arguments),
+namespace (every node and topic in it: two snakes share a domain under two namespaces) and
+rviz (true: RViz2 with rviz/snake.rviz, its topics remapped into the namespace).
 The node parameters come from graph_params.graph_params, the builder launcher.py uses, and
 are checked the same way before anything starts. The energy monitor ends the run after
 ``periods`` gait periods and writes summary.json beside the bag; the other nodes then stop.
 """
 
+from pathlib import Path
+
+from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, EmitEvent, OpaqueFunction, RegisterEventHandler
 from launch.event_handlers import OnProcessExit
 from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
-from snake_bringup.graph_params import NODES, check_graph_params, graph_params
+from snake_bringup.graph_params import (
+    NODES,
+    check_graph_params,
+    check_namespace,
+    graph_params,
+    node_remaps,
+)
 from snake_model.physics.environments import ENVIRONMENTS
+from snake_ros_common.topics import TOPICS, resolve
 
 ARGS = {
     'gait': 'sidewinding', 'alpha': '1.0', 'omega': '5.0', 'T': '2.0', 'env': 'f',
     'links': '16', 'periods': '2.1', 'control_period': '0.01', 'mode': 'lockstep',
     'bag': '', 'storage': 'mcap', 'k_phi': '0.0', 'lift_phase': '0.0', 'lift_windows': '1',
+    'namespace': '', 'rviz': 'false',
 }
 
 
@@ -36,9 +49,17 @@ def _nodes(context):
                           lift_phase=float(a['lift_phase']),
                           lift_windows=int(a['lift_windows']))
     check_graph_params(params, periods)
-    nodes = {name: Node(package=pkg, executable=exe, name=name, output='screen',
-                        parameters=[params[name]]) for name, pkg, exe in NODES}
-    return [*nodes.values(),
+    ns = check_namespace(a['namespace'])
+    nodes = {name: Node(package=pkg, executable=exe, name=name, namespace=ns, output='screen',
+                        parameters=[params[name]], remappings=node_remaps(ns, params[name]))
+             for name, pkg, exe in NODES}
+    views = []
+    if a['rviz'].lower() in ('true', '1', 'yes'):
+        config = Path(get_package_share_directory('snake_bringup')) / 'rviz' / 'snake.rviz'
+        views.append(Node(package='rviz2', executable='rviz2', arguments=['-d', str(config)],
+                          output='screen', remappings=[(resolve(t), resolve(t, ns))
+                                                       for t in TOPICS] if ns else []))
+    return [*nodes.values(), *views,
             RegisterEventHandler(OnProcessExit(target_action=nodes['energy_monitor'],
                                                on_exit=[EmitEvent(event=Shutdown())]))]
 

@@ -8,6 +8,7 @@ period), so a run with a huge ``periods`` or a tiny ``omega`` is refused up fron
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 
 from snake_gait_controller.gait_params import check_gait_values, gait_params
@@ -75,6 +76,28 @@ def graph_params(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float
                            'duration': duration,
                            **({'summary_path': str(summary_path)} if summary_path else {})},
     }
+
+
+_NAMESPACE = re.compile(r'(/[A-Za-z_][A-Za-z0-9_]*)*')
+
+
+def check_namespace(namespace: str) -> str:
+    """The ROS namespace of a run, fully qualified ('' : the root; 'snake1' -> '/snake1');
+    ParameterError unless its tokens are ROS names (letters, digits, '_', not a digit first)."""
+    ns = '/' + str(namespace).strip('/') if str(namespace).strip('/') else ''
+    if not _NAMESPACE.fullmatch(ns):
+        raise ParameterError(f"parameter 'namespace' must be a ROS namespace ('/'-separated "
+                             f"names of letters, digits and '_'); got {namespace!r}")
+    return ns
+
+
+def node_remaps(namespace: str, params: dict) -> list[tuple[str, str]]:
+    """The remappings of a node with ``params`` in ``namespace`` (check_namespace'd): none in
+    the root; under a namespace a node with use_sim_time reads the snake's own clock, as
+    rclpy's TimeSource subscribes to the absolute /clock (topics.py)."""
+    if namespace and params.get('use_sim_time'):
+        return [('/clock', f'{namespace}/clock')]
+    return []
 
 
 def _number(value, kind: type):

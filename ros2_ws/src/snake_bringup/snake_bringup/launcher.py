@@ -38,7 +38,13 @@ from pathlib import Path
 from snake_ros_common.parameters import ParameterError
 
 from snake_bringup.domains import domain
-from snake_bringup.graph_params import NODES, check_graph_params, graph_params
+from snake_bringup.graph_params import (
+    NODES,
+    check_graph_params,
+    check_namespace,
+    graph_params,
+    node_remaps,
+)
 from snake_bringup.processes import command, find_executable, start, stop_processes
 
 __all__ = ['GraphError', 'UncleanRunError', 'find_executable', 'graph_params', 'ros_args',
@@ -67,11 +73,16 @@ def _value(v) -> str:
     return str(v)
 
 
-def ros_args(params: dict) -> list[str]:
-    """['--ros-args', '-p', 'name:=value', ...] (floats always with a decimal point)."""
+def ros_args(params: dict, namespace: str = '', remaps=()) -> list[str]:
+    """['--ros-args', '-p', 'name:=value', ...] (floats always with a decimal point), then
+    the namespace ('-r __ns:=/ns') and remappings ('-r from:=to') where given."""
     out = ['--ros-args']
     for name, value in params.items():
         out += ['-p', f'{name}:={_value(value)}']
+    if namespace:
+        out += ['-r', f'__ns:={namespace}']
+    for old, new in remaps:
+        out += ['-r', f'{old}:={new}']
     return out
 
 
@@ -101,8 +112,13 @@ def run_graph(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T
               mode: str = 'lockstep', run_dir: str | Path | None = None,
               domain_id: int | None = None, storage: str = 'mcap', timeout: float = 180.0,
               stop_timeout: float = 5.0, extra_params: dict[str, dict] | None = None,
-              k_phi: float = 0.0, lift_phase: float = 0.0, lift_windows: int = 1) -> dict:
+              k_phi: float = 0.0, lift_phase: float = 0.0, lift_windows: int = 1,
+              namespace: str = '') -> dict:
     """Run one case through the graph; return the energy monitor's summary.
+
+    ``namespace``: every node in it (topics and services are relative: topics.py), so snakes
+    of other namespaces may share the domain ``domain_id``; the bag then holds this snake's
+    topics only, under the namespace.
 
     ``k_phi``, ``lift_phase``, ``lift_windows``: the grounding rule, a lifting pattern of the
     family (lifting_patterns; graph_params.graph_params); the defaults are the paper's.
@@ -122,6 +138,7 @@ def run_graph(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T
     params = graph_params(gait, alpha, omega, c_xo, c_yo, T, links, periods, control_period,
                           mode, 'bag', 'summary.json', storage, **rule)
     check_graph_params(params, periods)
+    namespace = check_namespace(namespace)
     try:
         run_dir = (new_run_dir() if run_dir is None else Path(run_dir)).resolve()
         run_dir.mkdir(parents=True, exist_ok=True)
@@ -153,7 +170,8 @@ def run_graph(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T
         t0 = time.monotonic()
         try:
             for name, _, _ in NODES:
-                cmd = [*command(exes[name]), *ros_args(params[name])]
+                cmd = [*command(exes[name]), *ros_args(
+                    params[name], namespace, node_remaps(namespace, params[name]))]
                 (log_dir / f'{name}.cmd').write_text(' '.join(cmd) + '\n')
                 with open(logs[name], 'wb') as log:
                     procs[name] = start(cmd, env, log)
@@ -178,6 +196,7 @@ def run_graph(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T
     summary = json.loads(summary_path.read_text())
     summary.update(run_dir=str(run_dir), bag=str(bag_path), summary_path=str(summary_path),
                    logs={k: str(v) for k, v in logs.items()}, domain_id=dom, wall_time=wall,
+                   namespace=namespace,
                    returncodes=codes, published={k: _read_counts(v) for k, v in counts.items()})
     faults = _faults(summary, codes)
     summary['clean'] = not faults

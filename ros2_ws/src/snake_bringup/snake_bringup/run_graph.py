@@ -141,6 +141,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--storage', choices=('mcap', 'sqlite3'), default='mcap')
     ap.add_argument('--run-dir', default=None)
     ap.add_argument('--domain-id', type=_domain_id, default=None, help='in [0, 232]')
+    ap.add_argument('--namespace', default='',
+                    help="ROS namespace of the snake's nodes and topics (default: the root)")
     ap.add_argument('--timeout', type=float, default=180.0)
     ap.add_argument('--json', action='store_true', help='print the summary as one JSON line')
     ap.add_argument('--settings', metavar='FILE', help='options from a YAML file (see above)')
@@ -161,7 +163,7 @@ def main(argv: list[str] | None = None) -> int:
                       periods=a.periods, control_period=a.control_period, mode=a.mode,
                       run_dir=a.run_dir, domain_id=a.domain_id, storage=a.storage,
                       timeout=a.timeout, k_phi=a.k_phi, lift_phase=a.lift_phase,
-                      lift_windows=a.lift_windows)
+                      lift_windows=a.lift_windows, namespace=a.namespace)
     except ParameterError as exc:
         sys.stderr.write(f'launcher: error: {_flag(str(exc))}\n')
         return 2
