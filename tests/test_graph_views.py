@@ -157,3 +157,17 @@ def test_foxglove_layout_names_what_the_bag_has(check_run) -> None:
         'speed', 'e_yaw_total', 'e_pitch_total', 'p'}
     assert topics <= set(types), topics - set(types)
     assert frames <= _frames(msgs), frames - _frames(msgs)
+
+
+@pytest.mark.timeout(400)
+def test_the_views_render_headless_from_the_bag(check_run, tmp_path: Path) -> None:
+    """snake_bags.view_render (the README's pictures): every URDF link placed from the bag's
+    tf in odom, both pictures written."""
+    from snake_bags.view_render import frames_in, read_view, render
+    from snake_model import description
+    v = read_view(check_run['summary']['bag'])
+    world = frames_in(description.ODOM, v.static, v.tf[-1][1])
+    assert {description.link_name(i) for i in range(1, 17)} <= set(world)
+    paths = render(check_run['summary']['bag'], tmp_path)
+    assert [p.name for p in paths] == ['view_rviz.png', 'view_foxglove.png']
+    assert all(p.stat().st_size > 10_000 for p in paths)
