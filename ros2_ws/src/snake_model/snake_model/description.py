@@ -126,19 +126,21 @@ def urdf(robot: Robot, radius: float | None = None, name: str = 'snake',
 # ----------------------------------------------------------------- frames of a state (TF)
 
 
-def static_frames(prefix: str = '') -> list[tuple[str, str]]:
-    """(parent, child) of the fixed transforms: base_link -> link_1 (identity)."""
-    return [(prefix + BASE_LINK, prefix + link_name(1))]
+def static_frames(n: int, prefix: str = '', joints: bool = True) -> list[tuple[str, str]]:
+    """(parent, child) of the fixed transforms, all identities: base_link -> link_1 (the fixed
+    joint) and, with ``joints``, every pitch joint yaw_i_link -> link_{i+1} (the planar model
+    keeps them at 0: they are fixed, so tf_static carries them and tf only the yaw joints)."""
+    out = [(prefix + BASE_LINK, prefix + link_name(1))]
+    if joints:
+        out += [(prefix + yaw_link(i), prefix + link_name(i + 1)) for i in range(1, n)]
+    return out
 
 
 def dynamic_frames(n: int, prefix: str = '') -> list[tuple[str, str]]:
     """(parent, child) of the moving transforms, in :func:`frame_poses` order: odom ->
-    base_link, then per joint i: link_i -> yaw_i_link, yaw_i_link -> link_{i+1}."""
+    base_link, then each yaw joint link_i -> yaw_i_link."""
     out = [(ODOM, prefix + BASE_LINK)]  # odom is world-fixed, shared (REP 105)
-    for i in range(1, n):
-        out += [(prefix + link_name(i), prefix + yaw_link(i)),
-                (prefix + yaw_link(i), prefix + link_name(i + 1))]
-    return out
+    return out + [(prefix + link_name(i), prefix + yaw_link(i)) for i in range(1, n)]
 
 
 def link_heights(grounded, lift_height: float = DEFAULT_LIFT_HEIGHT) -> np.ndarray:
@@ -147,14 +149,12 @@ def link_heights(grounded, lift_height: float = DEFAULT_LIFT_HEIGHT) -> np.ndarr
 
 
 def frame_poses(x_h: float, y_h: float, theta_1: float, phi, z, l: float) -> np.ndarray:
-    """(2n-1, 4) [x, y, z, yaw] of each :func:`dynamic_frames` transform in its parent:
-    odom -> base_link at the head (x_h, y_h, z_1) turned theta_1; link_i -> yaw_i_link at
-    x = 2 l turned phi_i (the yaw joint); yaw_i_link -> link_{i+1} raised z_{i+1} - z_i (the
-    pitch joints stay at 0 in the planar model). ``z``: :func:`link_heights`."""
+    """(n, 4) [x, y, z, yaw] of each :func:`dynamic_frames` transform in its parent: odom ->
+    base_link at the head (x_h, y_h, z_1) turned theta_1; link_i -> yaw_i_link at x = 2 l
+    turned phi_i (the yaw joint) and raised z_{i+1} - z_i, so that link_{i+1}, on the fixed
+    pitch joint, sits at z_{i+1}. ``z``: :func:`link_heights`."""
     phi, z = np.asarray(phi, dtype=float), np.asarray(z, dtype=float)
-    k = phi.size
-    out = np.zeros((2 * k + 1, 4))
+    out = np.zeros((phi.size + 1, 4))
     out[0] = (x_h, y_h, z[0], theta_1)
-    out[1::2, 0], out[1::2, 3] = 2.0 * l, phi
-    out[2::2, 2] = np.diff(z)
+    out[1:, 0], out[1:, 2], out[1:, 3] = 2.0 * l, np.diff(z), phi
     return out

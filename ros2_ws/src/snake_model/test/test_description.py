@@ -62,13 +62,21 @@ def test_frame_prefix_and_radius() -> None:
         d.urdf(Robot(), radius=0.0)
 
 
-def _compose(poses: np.ndarray, frames: list[tuple[str, str]]) -> dict[str, np.ndarray]:
-    """Each child frame's [x, y, z, yaw] in odom, chaining the planar transforms."""
+def _compose(edges: dict[str, tuple[str, np.ndarray]]) -> dict[str, np.ndarray]:
+    """Each frame's [x, y, z, yaw] in odom, chaining the planar transforms {child: (parent,
+    pose in the parent)}."""
     world = {d.ODOM: np.zeros(4)}
-    for (parent, child), (x, y, z, yaw) in zip(frames, poses, strict=True):
-        px, py, pz, pyaw = world[parent]
-        c, s = math.cos(pyaw), math.sin(pyaw)
-        world[child] = np.array([px + c * x - s * y, py + s * x + c * y, pz + z, pyaw + yaw])
+
+    def pose(frame: str) -> np.ndarray:
+        if frame not in world:
+            parent, (x, y, z, yaw) = edges[frame]
+            px, py, pz, pyaw = pose(parent)
+            c, s = math.cos(pyaw), math.sin(pyaw)
+            world[frame] = np.array([px + c * x - s * y, py + s * x + c * y, pz + z, pyaw + yaw])
+        return world[frame]
+
+    for f in edges:
+        pose(f)
     return world
 
 
@@ -80,9 +88,11 @@ def test_frames_of_a_state_follow_the_kinematics() -> None:
     z = d.link_heights(grounded, 0.03)
     frames = d.dynamic_frames(robot.n)
     poses = d.frame_poses(1.5, -2.0, theta_1, phi, z, robot.l)
-    static = d.static_frames()  # identities, right after odom -> base_link
-    world = _compose(np.vstack((poses[:1], np.zeros((len(static), 4)), poses[1:])),
-                     [frames[0], *static, *frames[1:]])
+    static = d.static_frames(robot.n)  # identities
+    edges = {c: (p, np.zeros(4)) for p, c in static}
+    edges.update({c: (p, pose) for (p, c), pose in zip(frames, poses, strict=True)})
+    assert len(edges) == len(static) + len(frames)  # a tree: one parent per frame
+    world = _compose(edges)
     xs, ys = joint_positions(1.5, -2.0, link_angles(theta_1, phi), robot.l)
     theta = link_angles(theta_1, phi)
     for i in range(1, robot.n + 1):
@@ -90,5 +100,9 @@ def test_frames_of_a_state_follow_the_kinematics() -> None:
         assert f[:2] == pytest.approx([xs[i - 1], ys[i - 1]], abs=1e-12)  # head-side end
         assert f[3] == pytest.approx(theta[i - 1], abs=1e-12)
         assert f[2] == pytest.approx(0.0 if grounded[i - 1] else 0.03)
-    assert d.static_frames() == [(d.BASE_LINK, d.link_name(1))]
-    assert len(frames) == 2 * robot.n - 1
+    root = _tree(robot)
+    urdf_edges = {j.find('child').get('link'): j.find('parent').get('link')
+                  for j in root.findall('joint')}
+    assert {c: p for c, (p, _) in edges.items() if p != d.ODOM} == urdf_edges  # its tree
+    assert len(frames) == robot.n and len(static) == robot.n
+    assert d.static_frames(robot.n, joints=False) == [(d.BASE_LINK, d.link_name(1))]

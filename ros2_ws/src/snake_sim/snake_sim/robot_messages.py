@@ -2,11 +2,12 @@
 
 As robot_state_publisher and tf2_ros do it (topics.py, qos.py): the URDF of the simulated Robot
 (snake_model.description.urdf) on ``robot_description`` and every fixed transform in one
-message on ``tf_static``, both once and latched; on ``tf``, with every joint state, the moving
-frames of the state (description.frame_poses: odom -> base_link, each yaw and pitch joint), a
-lifted link raised by ``lift_height``. ``publish_tf`` false leaves the joints' frames to a
-robot_state_publisher fed by joint_states (odom -> base_link still goes out). One TFMessage,
-filled in place; every header shares one stamp object, set once per message.
+message on ``tf_static`` (the fixed joint, and the pitch joints: the planar model keeps them at
+0), both once and latched; on ``tf``, with every joint state, the moving frames of the state
+(description.frame_poses: odom -> base_link, each yaw joint), a lifted link raised by
+``lift_height``. ``publish_tf`` false leaves the joints' frames to a robot_state_publisher fed
+by joint_states (odom -> base_link still goes out, tf_static has base_link -> link_1 only).
+One TFMessage, filled in place; every header shares one stamp object, set once per message.
 """
 
 from __future__ import annotations
@@ -43,8 +44,8 @@ class RobotPublisher:
             (ROBOT_DESCRIPTION, String, LATCHED_QOS), (TF_STATIC, TFMessage, LATCHED_QOS),
             (TF, TFMessage, TF_QOS))}
         self.pubs[ROBOT_DESCRIPTION].publish(String(data=description.urdf(robot)))
-        self.pubs[TF_STATIC].publish(TFMessage(
-            transforms=_transforms(description.static_frames(), Time())))
+        self.pubs[TF_STATIC].publish(TFMessage(transforms=_transforms(
+            description.static_frames(robot.n, joints=all_frames), Time())))
         frames = description.dynamic_frames(robot.n)
         self.stamp = Time()
         self.tf = TFMessage(transforms=_transforms(frames if all_frames else frames[:1],

@@ -104,7 +104,7 @@ def test_robot_description_tf_and_joint_states() -> None:
     assert urdf.data == description.urdf(robot) and ET.fromstring(urdf.data).tag == 'robot'
     (static,) = node.pubs['/tf_static'].sent
     assert [(t.header.frame_id, t.child_frame_id) for t in static.transforms] == \
-        description.static_frames()
+        description.static_frames(N)
     phi = np.linspace(-0.3, 0.3, N - 1)
     y = physics.initial_state(0.3, phi, np.zeros(N - 1))
     grounded = np.array([True, False, True, True, False, True])
@@ -112,7 +112,7 @@ def test_robot_description_tf_and_joint_states() -> None:
     for k in range(2):
         out.publish(k, 0.01 * k, y, np.zeros(N - 1), physics.contact(step.p), step)
     tf = node.pubs['/tf'].sent
-    assert len(tf) == 2 and len(tf[-1].transforms) == 2 * N - 1
+    assert len(tf) == 2 and len(tf[-1].transforms) == N
     assert [(t.header.frame_id, t.child_frame_id) for t in tf[-1].transforms] == \
         description.dynamic_frames(N)
     assert {(t.header.stamp.sec, t.header.stamp.nanosec) for t in tf[-1].transforms} == {
@@ -127,3 +127,20 @@ def test_robot_description_tf_and_joint_states() -> None:
     assert std == sim and std[-1].name == description.joint_names(N)
     base = node.pubs['/sim/base_odom'].sent[-1]
     assert (base.header.frame_id, base.child_frame_id) == ('odom', 'base_link')
+
+
+def test_publish_tf_false_leaves_the_joints_to_robot_state_publisher() -> None:
+    node = _Node()
+    node.values['publish_tf'] = False
+    physics = Physics(Robot(n=N), 0.1, 0.5, 400.0, 40.0, 0.01)
+    out = StatePublisher(node, physics)
+    grounded = np.ones(N, dtype=bool)
+    step = StepContact(np.ones(N), grounded, np.zeros(N - 1), False)
+    y = physics.initial_state(0.3, np.zeros(N - 1), np.zeros(N - 1))
+    out.publish(0, 0.0, y, np.zeros(N - 1), physics.contact(step.p), step)
+    (static,) = node.pubs['/tf_static'].sent
+    assert [(t.header.frame_id, t.child_frame_id) for t in static.transforms] == [
+        ('base_link', 'link_1')]
+    (tf,) = node.pubs['/tf'].sent
+    assert [(t.header.frame_id, t.child_frame_id) for t in tf.transforms] == [
+        ('odom', 'base_link')]
