@@ -17,6 +17,7 @@ import numpy as np
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Point
 from nav_msgs.msg import Odometry
+from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from snake_model.description import BASE_LINK, ODOM
@@ -121,8 +122,9 @@ class StatePublisher:
         js.position = to_float_seq(np.concatenate((y[3:n2], self._zeros)))
         js.velocity = to_float_seq(np.concatenate((y[n2 + 3:2 * n2], self._zeros)))
         js.effort = to_float_seq(np.concatenate((tau, step.tau_hat)))
-        self.pubs[JOINT_STATES].publish(js)
-        self.pubs[ROBOT_JOINT_STATES].publish(js)
+        raw = serialize_message(js)  # once, for both topics
+        self.pubs[JOINT_STATES].publish(raw)
+        self.pubs[ROBOT_JOINT_STATES].publish(raw)
         self.robot_out.publish(t, y, step.grounded)
         if v['marker_period'] > 0 and (last or t >= self.next_marker_t - 1e-9):
             self.next_marker_t = t + v['marker_period']

@@ -14,10 +14,13 @@ N = 6
 
 
 class _Pub:
-    def __init__(self, topic: str) -> None:
-        self.topic_name, self.sent = topic, []
+    def __init__(self, topic: str, msg_type) -> None:
+        self.topic_name, self.msg_type, self.sent = topic, msg_type, []
 
     def publish(self, msg) -> None:
+        if isinstance(msg, bytes):  # serialized once, published raw (as rclpy takes it)
+            from rclpy.serialization import deserialize_message
+            msg = deserialize_message(msg, self.msg_type)
         self.sent.append(copy.deepcopy(msg))  # the publisher fills one message in place
 
 
@@ -29,7 +32,7 @@ class _Node:
 
     def create_publisher(self, msg_type, topic, qos) -> _Pub:
         name = resolve(topic)  # as ROS resolves a relative name in the root namespace
-        return self.pubs.setdefault(name, _Pub(name))
+        return self.pubs.setdefault(name, _Pub(name, msg_type))
 
 
 def test_the_state_of_a_step_goes_out_as_documented() -> None:
