@@ -35,7 +35,8 @@ class EnergyMonitorNode(Node):
         self.run = RunMonitor(v['links'], v['energy_reading'], v['duration'], v['periods'],
                               v['control_period'], v['mode'])
         try:
-            self.bag = BagRecorder(v['bag_path'], v['storage']) if v['bag_path'] else None
+            self.bag = (BagRecorder(v['bag_path'], v['storage'], namespace=self.get_namespace())
+                        if v['bag_path'] else None)
         except (FileExistsError, FileNotFoundError, ValueError) as exc:
             raise ParameterError(f"parameter 'bag_path': {exc}") from None
         path = v['summary_path'] or (v['bag_path'] and
