@@ -7,13 +7,9 @@ import math
 
 import numpy as np
 import pytest
-from snake_model.gait.grounding import (
-    equilibrium_jump_phases,
-    grounded_links,
-    serpenoid_mask,
-    switch_phases,
-)
+from snake_model.gait.grounding import equilibrium_jump_phases, grounded_links
 from snake_model.gait.lifting_patterns import LiftingPattern
+from snake_model.gait.rules import grounding_rule, serpenoid_mask, switch_phases
 
 SHAPES = [(10, 1.3), (13, 2.7), (7, 1.0)]  # (n, T): fractional waves, odd n
 END_LINKS = ["serpenoid", "zero", "single"]
@@ -75,22 +71,23 @@ def test_grounded_links_by_hand():
     phi = np.array([0.1, -0.3, 0.2])
     # ends (0.05, -0.4): front = (0.05, 0.1, -0.3, 0.2), rear = (0.1, -0.3, 0.2, -0.4)
     ends = (0.05, -0.4)
-    assert grounded_links(phi, "sinus_lifting", 0.25, ends).tolist() == [1, 0, 0, 0]
-    assert grounded_links(phi, "sinus_lifting", 0.45, ends).tolist() == [1, 1, 1, 1]
+    assert grounded_links(phi, False, 0.25, ends).tolist() == [1, 0, 0, 0]
+    assert grounded_links(phi, False, 0.45, ends).tolist() == [1, 1, 1, 1]
     # sidewinding adds phi_{i-1} < phi_i: 0.05 < 0.1, 0.1 > -0.3, -0.3 < 0.2, 0.2 > -0.4
-    assert grounded_links(phi, "sidewinding", 0.45, ends).tolist() == [1, 0, 1, 0]
+    assert grounded_links(phi, True, 0.45, ends).tolist() == [1, 0, 1, 0]
     # the threshold is strict: |phi| = phi_th is not under it
-    assert grounded_links(phi, "sinus_lifting", 0.3, ends).tolist() == [1, 0, 0, 0]
-    assert grounded_links(phi, "sinus_lifting", 0.3000001, ends).tolist() == [1, 1, 1, 0]
+    assert grounded_links(phi, False, 0.3, ends).tolist() == [1, 0, 0, 0]
+    assert grounded_links(phi, False, 0.3000001, ends).tolist() == [1, 1, 1, 0]
     # equal neighbours are not ascending
-    assert grounded_links(np.array([0.1, 0.1]), "sidewinding", 1.0, (0.0, 0.2)).tolist() == [
+    assert grounded_links(np.array([0.1, 0.1]), True, 1.0, (0.0, 0.2)).tolist() == [
         1, 0, 1]
     # None: an end link tests its one joint only, and no direction
-    assert grounded_links(phi, "sinus_lifting", 0.25, None).tolist() == [1, 0, 0, 1]
-    assert grounded_links(phi, "sidewinding", 0.45, None).tolist() == [1, 0, 1, 1]
-    assert grounded_links(np.array([0.5, -0.3]), "sidewinding", 0.45, None).tolist() == [
+    assert grounded_links(phi, False, 0.25, None).tolist() == [1, 0, 0, 1]
+    assert grounded_links(phi, True, 0.45, None).tolist() == [1, 0, 1, 1]
+    assert grounded_links(np.array([0.5, -0.3]), True, 0.45, None).tolist() == [
         0, 0, 1]
-    assert grounded_links(phi, "lateral_undulation", 0.0, ends).tolist() == [1, 1, 1, 1]
+    lu = grounding_rule("lateral_undulation")
+    assert lu.mask_of_wave(np.zeros(5), 0.0, "zero").tolist() == [1, 1, 1, 1]
 
 
 def test_equilibrium_jump_phases_by_hand():
