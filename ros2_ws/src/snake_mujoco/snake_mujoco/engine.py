@@ -1,12 +1,13 @@
 """One 3D run of a planar `Case` on MuJoCo: the model from `Robot`, the drive of drive.py,
 a friction law of friction.py, and the figures of figures.py.
 
-A step k (time t_k = k dt): the normal forces p of the last constraint solve (step k-1's;
-``p_source='previous'``) or of a first pass of this step (``'second_pass'``), then
-mj_step1 (kinematics and contacts at t_k), the viscous wrench from p and the velocities at t_k
-and the servo targets at t_k, then mj_step2 (actuation, constraint solve, implicit-fast
-integration). The servos are position actuators with implicit damping; the target
-q_ref + (kv / kp) q_dot_ref makes their torque kp (q_ref - q) + kv (q_dot_ref - q_dot).
+A step k (time t_k = k dt): mj_step1 (kinematics and contacts at t_k), the servo targets at
+t_k and the viscous law's gains from the normal forces p of the last constraint solve (step
+k-1's, ``p_source='previous'``) or of a first pass of this step (``'second_pass'``), then
+mj_step2 (actuation, constraint solve, implicit-fast integration). The servos are position
+actuators with implicit damping; the target q_ref + (kv / kp) q_dot_ref makes their torque
+kp (q_ref - q) + kv (q_dot_ref - q_dot). The step is at most ModelOptions.dt and a period /
+STEPS_PER_PERIOD, shortened to end on t_end.
 """
 
 from __future__ import annotations
@@ -73,13 +74,13 @@ def options_from(friction: str = "viscous", dt: float | None = None,
                  transition: float | None = None, mu: tuple[float, float] | None = None,
                  p_source: str = "previous") -> Options3D:
     """Options3D from optional values (None: the documented default), checked."""
+    if friction not in ("viscous", "coulomb"):
+        raise ValueError(f"friction must be one of viscous, coulomb; got {friction!r}")
     model = ModelOptions(law=friction, dt=DT if dt is None else dt,
                          timeconst=TIMECONST if timeconst is None else timeconst,
                          mu=None if mu is None else (float(mu[0]), float(mu[1])))
     lift = Lift(h=LIFT_HEIGHT if lift_height is None else lift_height,
                 transition=TRANSITION if transition is None else transition)
-    if friction not in ("viscous", "coulomb"):
-        raise ValueError(f"friction must be one of viscous, coulomb; got {friction!r}")
     return Options3D(model=model, lift=lift, p_source=p_source)
 
 
