@@ -81,7 +81,9 @@ def candidates(p: Mapping[str, Any], case: Case) -> dict[str, float]:
     g, l = case.robot.g, case.robot.l
     plan = PitchPlan.of(case, Lift(h=p["h"], transition=TRANSITION))
     lifts = case.gait != "lateral_undulation"
+    rises = sum(1 for runs in plan.intervals for a, _ in runs if a > 0.0) if lifts else 0
     return {
+        "lift_work": rises * case.robot.m * g * p["h"] / 2.0,  # [J]: m g h / 2 per raised point
         "lift_accel_g": plan.peak_acceleration() / g if lifts else 0.0,  # a_lift / g
         "h_omega2_g": p["h"] * case.omega**2 / g if lifts else 0.0,  # h w^2 / g
         "froude": case.omega**2 * 2.0 * l / g,  # w^2 (2 l) / g: bending against gravity
@@ -138,6 +140,8 @@ def run_study(points: Sequence[Mapping[str, Any]], workers: int | None = None
         rows = []
         for p, job in zip(todo, jobs, strict=True):
             d3, d2 = job.result(), planar[_planar_key(p)]
+            d3["lift_work_share"] = (d3.pop("lift_work") / d2["E_total"]
+                                     if d2["E_total"] > 0 else math.nan)  # W_lift / E_planar
             rows.append({**p, **{f"{k}_3d": v for k, v in d3.items()},
                          **{f"{k}_2d": v for k, v in d2.items()},
                          "drift_speed": drift[(p["omega"], p["alpha"], p["periods"])],
@@ -152,6 +156,9 @@ def run_study(points: Sequence[Mapping[str, Any]], workers: int | None = None
     return rows
 
 
+CANDIDATES = ("lift_work_share", "lift_accel_g", "h_omega2_g", "froude", "inertia_friction")
+
+
 def organisers(rows: Iterable[Mapping[str, Any]], names: Sequence[str] | None = None
                ) -> dict[str, dict[str, float]]:
     """For each candidate quantity q: the threshold q* and the share of points that
@@ -159,7 +166,7 @@ def organisers(rows: Iterable[Mapping[str, Any]], names: Sequence[str] | None = 
     accuracy, the mean of the hit rates of both classes), over the resolved points."""
     rows = [r for r in rows if r["resolved"] and math.isfinite(r["ratio_speed"])
             and math.isfinite(r["ratio_efficiency"])]
-    names = names or ("lift_accel_g", "h_omega2_g", "froude", "inertia_friction")
+    names = names or CANDIDATES
     out = {}
     holds = np.array([r["holds"] for r in rows])
     for name in names:

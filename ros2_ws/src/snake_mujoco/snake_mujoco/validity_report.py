@@ -34,6 +34,20 @@ def write_table(rows: Rows, path: Path) -> None:
         w.writerows(rows)
 
 
+def read_rows(path: Path) -> Rows:
+    """The rows of a study's table (write_table), numbers and flags parsed back."""
+    def value(text: str) -> Any:
+        if text in ("True", "False"):
+            return text == "True"
+        try:
+            return float(text)
+        except ValueError:
+            return text
+
+    with open(path, newline="", encoding="utf-8") as f:
+        return [{k: value(v) for k, v in row.items()} for row in csv.DictReader(f)]
+
+
 def critical_speeds(rows: Rows) -> dict[str, dict[str, list[float]]]:
     """LU-SW front crossing speeds per environment: planar, 3D viscous, 3D coulomb (each from
     its own fronts over the study's points; snake_study.fronts.analyse)."""
@@ -179,7 +193,9 @@ def write_report(rows: Rows, out_md: Path, fig_dir: Path, table: Path, quick: bo
                  seconds: float) -> None:
     """docs/validity.md from the study's rows."""
     figs = _maps(rows, fig_dir)
-    org = organisers(rows)
+    lifting = [r for r in rows if r["gait"] != "lateral_undulation" and r["law"] == "viscous"]
+    org = organisers(lifting)  # lateral undulation lifts nothing: every lift measure is 0
+    org_all = organisers(rows)
     best = max(org, key=lambda k: org[k]["balanced_accuracy"])
     figs.append(_organiser_plot(rows, best, fig_dir, org[best]["threshold"]))
     figs.append(_forces_plot(rows, fig_dir))
@@ -231,15 +247,20 @@ def write_report(rows: Rows, out_md: Path, fig_dir: Path, table: Path, quick: bo
     lines += ["", *[f"![{Path(f).stem}]({f})" for f in rel[:3]], "",
               "## The quantity that organises the map", "",
               "Each candidate q is tried as a classifier: q <= q* where the planar figures "
-              "hold. Balanced accuracy (the mean of the two classes' hit rates; 0.5 is a coin):",
-              "", "| candidate | what it is | balanced accuracy | threshold q* |",
-              "|---|---|---|---|"]
-    what = {"lift_accel_g": "peak vertical acceleration of the lift reference / g",
+              "hold. Balanced accuracy (the mean of the two classes' hit rates; 0.5 is a coin), "
+              "over the lifting gaits under the viscous law (lateral undulation lifts nothing, "
+              "so every lift measure is zero there and would win by it alone), and over every "
+              "resolved point:", "",
+              "| candidate | what it is | SW, SL viscous | threshold q* | all points |",
+              "|---|---|---|---|---|"]
+    what = {"lift_work_share": "the lifts' potential energy (m g h / 2 per raised end "
+                               "point) over the planar E_total",
+            "lift_accel_g": "peak vertical acceleration of the lift reference / g",
             "h_omega2_g": "h omega^2 / g", "froude": "omega^2 (2 l) / g",
             "inertia_friction": "omega m / c_y,i = omega / (c_yo g)"}
     for name, d in sorted(org.items(), key=lambda kv: -kv[1]["balanced_accuracy"]):
         lines.append(f"| `{name}` | {what[name]} | {d['balanced_accuracy']:.2f} | "
-                     f"{d['threshold']:.3g} |")
+                     f"{d['threshold']:.3g} | {org_all[name]['balanced_accuracy']:.2f} |")
     lines += ["", f"![organiser]({rel[3]})", "",
               "## Normal forces against the statics", "",
               "RMS over links and instants of p_3D - p_statics (the planar equilibrium of the "
@@ -296,14 +317,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--figures", default="docs/figures", help="folder of the figures")
     p.add_argument("--table", default="runs/validity/validity.csv", help="the rows (CSV)")
     p.add_argument("--workers", type=int, default=2, help="processes (2)")
+    p.add_argument("--from-table", action="store_true",
+                   help="write the report from the rows already in --table (no runs)")
     a = p.parse_args(argv)
     if not 1 <= a.workers <= 64:
         sys.stderr.write(f"validity: error: --workers must be in [1, 64]; got {a.workers}\n")
         return 2
     start = time.monotonic()
-    grid = QUICK if a.quick else FULL
-    rows = run_study(grid.points(), a.workers)
-    write_table(rows, Path(a.table))
+    if a.from_table:
+        rows = read_rows(Path(a.table))
+    else:
+        rows = run_study((QUICK if a.quick else FULL).points(), a.workers)
+        write_table(rows, Path(a.table))
     write_report(rows, Path(a.out), Path(a.figures), Path(a.table), a.quick,
                  time.monotonic() - start)
     print(f"validity: {len(rows)} points in {time.monotonic() - start:.0f} s; wrote {a.out}")
