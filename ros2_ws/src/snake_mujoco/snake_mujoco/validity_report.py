@@ -112,8 +112,8 @@ def _maps(rows: Rows, fig_dir: Path) -> list[str]:
             ax.set_xscale("log")
             ax.set_yticks(range(len(envs)), [f"({e})" for e in envs])
             ax.set_xlabel("omega [rad/s]")
-            ax.set_title(f"{SHORT[gait]}, 3D {law}: speed ratio 3D/planar; ring: both within "
-                         f"10 %; grey x: unresolved", fontsize=9)
+            ax.set_title(f"{SHORT[gait]}, 3D {law}: colour speed 3D/planar\nring: speed and "
+                         "efficiency within 10 %; grey x: unresolved", fontsize=9)
             if any(r["resolved"] for r in sub):
                 fig.colorbar(sc, ax=ax, label="speed 3D / planar")
         paths.append(save(fig, fig_dir / f"validity_map_{SHORT[gait]}.png"))
@@ -244,6 +244,27 @@ def write_report(rows: Rows, out_md: Path, fig_dir: Path, table: Path, quick: bo
                          f"{sum(r['holds'] for r in sub)} | "
                          f"{np.nanmedian([r['ratio_speed'] for r in sub]):.3f} | "
                          f"{np.nanmedian([r['ratio_efficiency'] for r in sub]):.3f} |")
+    lines += ["", "Which figure departs, over the resolved points (medians of 3D / planar; the "
+              "pitch-work share is that of the 3D E_pitch):", "",
+              "| gait | law | speed within 10 % | efficiency within 10 % | E_yaw ratio | "
+              "E_pitch ratio | pitch-work share |", "|---|---|---|---|---|---|---|"]
+    for gait in GAITS3:
+        for law in LAWS:
+            sub = [r for r in rows if r["gait"] == gait and r["law"] == law and r["resolved"]]
+            if not sub:
+                continue
+            e_yaw = [(r["E_total_3d"] - r["E_pitch_3d"]) / (r["E_total_2d"] - r["E_pitch_2d"])
+                     for r in sub]
+            e_pitch = [r["E_pitch_3d"] / r["E_pitch_2d"] for r in sub if r["E_pitch_2d"] > 0]
+            work = [r["E_pitch_work_3d"] / r["E_pitch_3d"] for r in sub
+                    if r["E_pitch_3d"] > 1e-6 * r["E_total_3d"]]
+            lines.append(
+                f"| {SHORT[gait]} | {law} | "
+                f"{sum(abs(r['ratio_speed'] - 1) <= WITHIN for r in sub)} of {len(sub)} | "
+                f"{sum(abs(r['ratio_efficiency'] - 1) <= WITHIN for r in sub)} of {len(sub)} | "
+                f"{np.median(e_yaw):.2f} | "
+                f"{f'{np.median(e_pitch):.2f}' if e_pitch else '-'} | "
+                f"{f'{np.median(work):.2f}' if work else '-'} |")
     lines += ["", *[f"![{Path(f).stem}]({f})" for f in rel[:3]], "",
               "## The quantity that organises the map", "",
               "Each candidate q is tried as a classifier: q <= q* where the planar figures "
@@ -282,9 +303,33 @@ def write_report(rows: Rows, out_md: Path, fig_dir: Path, table: Path, quick: bo
         if total:
             lines.append(f"- 3D {law}: the most efficient gait is the planar engine's at "
                          f"{agree} of {total} (environment, alpha, omega) points.")
-    lines += ["", "## What this shows and what it cannot", "", *SHOWS, ""]
+    lines += ["", "## What this shows and what it cannot", "", *reading(rows), *SHOWS, ""]
     out_md.parent.mkdir(parents=True, exist_ok=True)
     out_md.write_text("\n".join(lines), encoding="utf-8")
+
+
+def reading(rows: Rows) -> list[str]:
+    """One line per lifting gait under the viscous law: which figure departs and why, from
+    the rows (the energy terms of both engines)."""
+    out = []
+    for gait in ("sidewinding", "sinus_lifting"):
+        sub = [r for r in rows if r["gait"] == gait and r["law"] == "viscous" and r["resolved"]]
+        if not sub:
+            continue
+        speed = sum(abs(r["ratio_speed"] - 1) <= WITHIN for r in sub)
+        eff = sum(abs(r["ratio_efficiency"] - 1) <= WITHIN for r in sub)
+        e_yaw = np.median([(r["E_total_3d"] - r["E_pitch_3d"]) / (r["E_total_2d"]
+                                                                 - r["E_pitch_2d"]) for r in sub])
+        e_pitch = np.median([r["E_pitch_3d"] / r["E_pitch_2d"] for r in sub])
+        work = np.median([r["E_pitch_work_3d"] / r["E_pitch_3d"] for r in sub])
+        out.append(
+            f"- {SHORT[gait]}, viscous: the planar speed is within 10 % at {speed} of {len(sub)} "
+            f"resolved points, the efficiency at {eff}. In 3D E_yaw is {e_yaw:.2f} times the "
+            f"planar one and E_pitch {e_pitch:.2f} times (medians), {100 * work:.0f} % of it the "
+            "pitch servos' mechanical work, which the planar model, whose pitch joints do not "
+            "move, cannot have: its E_pitch is the heat of holding torques, 1/omega at low "
+            "omega, while lifting work is paid per lift.")
+    return out
 
 
 SHOWS = [
@@ -319,6 +364,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--workers", type=int, default=2, help="processes (2)")
     p.add_argument("--from-table", action="store_true",
                    help="write the report from the rows already in --table (no runs)")
+    p.add_argument("--study-seconds", type=float,
+                   help="with --from-table: the study's own run time, for the report")
     a = p.parse_args(argv)
     if not 1 <= a.workers <= 64:
         sys.stderr.write(f"validity: error: --workers must be in [1, 64]; got {a.workers}\n")
@@ -329,8 +376,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     else:
         rows = run_study((QUICK if a.quick else FULL).points(), a.workers)
         write_table(rows, Path(a.table))
-    write_report(rows, Path(a.out), Path(a.figures), Path(a.table), a.quick,
-                 time.monotonic() - start)
+    seconds = (a.study_seconds if a.from_table and a.study_seconds is not None
+               else time.monotonic() - start)
+    write_report(rows, Path(a.out), Path(a.figures), Path(a.table), a.quick, seconds)
     print(f"validity: {len(rows)} points in {time.monotonic() - start:.0f} s; wrote {a.out}")
     return 0
 
