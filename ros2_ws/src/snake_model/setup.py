@@ -1,17 +1,13 @@
+import importlib.util
 from pathlib import Path
 
 from Cython.Build import cythonize
 from setuptools import Extension, find_packages, setup
+from setuptools.command.build_ext import build_ext
 
 package_name = 'snake_model'
 HERE = Path(__file__).resolve().parent
 
-
-def _share(subdir, patterns):
-    """(share/<pkg>/<subdir>, files) for the files matching patterns, globbed at build time."""
-    found = {p for pat in patterns for p in HERE.glob(f'{subdir}/{pat}') if p.is_file()}
-    files = sorted(str(p.relative_to(HERE)) for p in found)
-    return [(f'share/{package_name}/{subdir}', files)] if files else []
 
 # The physics kernels, compiled ahead of time (Cython pure-Python mode: each .py also runs as
 # plain Python, for debugging, when the source folder comes first on sys.path).
@@ -23,16 +19,30 @@ ext_modules = cythonize(
     quiet=True,
 )
 
+# Beside each compiled kernel, the record of the source it was built from (kernel_stamp.py):
+# the test session refuses to run a kernel whose .py changed since its build.
+_spec = importlib.util.spec_from_file_location(
+    'kernel_stamp', HERE / package_name / 'physics' / 'kernel_stamp.py')
+kernel_stamp = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(kernel_stamp)
+SOURCES = {f'{package_name}.{name}': HERE / package_name / f"{name.replace('.', '/')}.py"
+           for name in KERNELS}
+
+
+class BuildExtWithRecord(build_ext):
+    def build_extension(self, ext):
+        super().build_extension(ext)
+        kernel_stamp.write(self.get_ext_fullpath(ext.name), SOURCES[ext.name])
+
 setup(
     name=package_name,
     ext_modules=ext_modules,
+    cmdclass={'build_ext': BuildExtWithRecord},
     version='0.1.0',
     packages=find_packages(exclude=['test', 'test.*']),
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
-        *_share('launch', ['*.launch.py', '*.launch.xml', '*.launch.yaml']),
-        *_share('config', ['*.yaml', '*.yml', '*.json', '*.toml']),
     ],
     install_requires=['setuptools'],
     zip_safe=False,
@@ -43,8 +53,4 @@ setup(
         'grounding rules, energy, the study definitions and the offline engine.'),
     license='Apache-2.0',
     extras_require={'test': ['pytest']},
-    entry_points={
-        'console_scripts': [
-        ],
-    },
 )

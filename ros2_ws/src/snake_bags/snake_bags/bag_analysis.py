@@ -4,7 +4,9 @@ Pure functions on top of ``rosbags`` (no rclpy). ``read_run`` aligns every serie
 header stamps (simulation time) of ``/sim/joint_states`` and reads the run settings the
 recorder wrote (metadata custom data, else the last settings message) and the simulator's
 /sim/status errors (``faults``). Its figures: run_figures.py. A run whose settings do not say
-``complete`` is reported as incomplete.
+``complete`` is reported as incomplete. A bag recorded under a namespace (two snakes in one
+graph) is read the same: the snake's namespace is the one its ``sim/joint_states`` carries
+(``Run.namespace``); a bag holding several snakes is refused, naming them.
 """
 
 from __future__ import annotations
@@ -18,23 +20,23 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from snake_ros_common import topics
+from snake_ros_common.run_checks import StepLedger, command_key, run_faults
+from snake_ros_common.topics import resolve
 
 from snake_bags.recorder import SETTINGS_KEY, SETTINGS_TOPIC
 
-TOPICS = {
-    "clock": "/clock",
-    "yaw_targets": "/gait/yaw_targets",
-    "grounding_mask": "/gait/grounding_mask",
-    "pitch_torques": "/torque/pitch_torques",
-    "joint_states": "/sim/joint_states",
-    "normal_forces": "/sim/normal_forces",
-    "base_odom": "/sim/base_odom",
-    "cm_odom": "/sim/cm_odom",
-    "markers": "/sim/markers",
-    "status": "/sim/status",
-    "energy": "/energy/state",
-    "settings": SETTINGS_TOPIC,
+# key -> the topic's relative name (snake_ros_common.topics)
+NAMES = {
+    "clock": topics.CLOCK, "yaw_targets": topics.YAW_TARGETS,
+    "grounding_mask": topics.GROUNDING_MASK, "pitch_torques": topics.PITCH_TORQUES,
+    "joint_states": topics.JOINT_STATES, "normal_forces": topics.NORMAL_FORCES,
+    "base_odom": topics.BASE_ODOM, "cm_odom": topics.CM_ODOM, "markers": topics.MARKERS,
+    "status": topics.STATUS, "energy": topics.ENERGY_STATE, "settings": topics.RUN_SETTINGS,
 }
+# key -> the topic's name in a bag of a run in the root namespace
+TOPICS = {k: resolve(name) for k, name in NAMES.items()}
+assert TOPICS["settings"] == SETTINGS_TOPIC
 _READ = ("yaw_targets", "grounding_mask", "pitch_torques", "joint_states", "normal_forces",
          "base_odom", "cm_odom", "status", "energy", "settings")
 DEFAULT_HALF_LINK = 1.0 / 32.0  # Robot().l (snake_model.physics.robot), when the bag does not say
@@ -86,11 +88,15 @@ class Run:
     lift_windows: int | None = None
     c_xo: float | None = None
     c_yo: float | None = None
+    friction: str = "viscous"  # the friction law (bags from before it was recorded: viscous)
     l: float = DEFAULT_HALF_LINK  # half link length [m]
     counts: dict[str, int] = field(default_factory=dict)  # messages per topic
     storage: str = ""
     settings: dict[str, Any] = field(default_factory=dict)  # as the recorder wrote them
-    faults: list[str] = field(default_factory=list)  # /sim/status errors, e.g. refused commands
+    # why the run is not clean (run_checks.run_faults: what the monitor saw, as the bag's
+    # settings say, /sim/status errors, conflicting commands in the bag); [] when clean
+    faults: list[str] = field(default_factory=list)
+    namespace: str = ""  # the snake's ROS namespace ('' : the root)
 
     @property
     def complete(self) -> bool:
@@ -151,20 +157,28 @@ def _default_typestore() -> Any:
     return store
 
 
+_COMMANDS = ("yaw_targets", "grounding_mask", "pitch_torques")
+
+
 def _read_messages(bag: Path) -> tuple[dict[str, list[Any]], dict[str, int], str,
-                                       dict[str, Any]]:
+                                       dict[str, Any], StepLedger, str]:
     from rosbags.highlevel import AnyReader
 
-    want = {TOPICS[k]: k for k in _READ}
     out: dict[str, list[Any]] = {k: [] for k in _READ}
     counts: dict[str, int] = {}
+    ledger = StepLedger(keep=10**9)  # the same conflict check as the monitor's, on the bytes
     try:
         with AnyReader([bag], default_typestore=_default_typestore()) as reader:
             for c in reader.connections:
                 counts[c.topic] = counts.get(c.topic, 0) + int(c.msgcount)
+            ns = bag_namespace(counts, bag)
+            want = {resolve(NAMES[k], ns): k for k in _READ}
             conns = [c for c in reader.connections if c.topic in want]
             for c, _t, raw in reader.messages(connections=conns):
-                out[want[c.topic]].append(reader.deserialize(raw, c.msgtype))
+                msg = reader.deserialize(raw, c.msgtype)
+                out[want[c.topic]].append(msg)
+                if want[c.topic] in _COMMANDS:
+                    ledger.add(c.topic, int(msg.step), command_key(c.topic, msg, raw))
             storage = "mcap" if any(bag.glob("*.mcap")) else "sqlite3"
             custom = [getattr(getattr(getattr(r, "storage", None), "metadata", None), "custom",
                               None) for r in reader.readers]
@@ -172,7 +186,17 @@ def _read_messages(bag: Path) -> tuple[dict[str, list[Any]], dict[str, int], str
         raise
     except Exception as exc:  # rosbags raises several unrelated types for a bad bag
         raise BagError(f"{bag}: cannot read bag: {exc}") from exc
-    return out, counts, storage, _settings(custom, out["settings"])
+    return out, counts, storage, _settings(custom, out["settings"]), ledger, ns
+
+
+def bag_namespace(topic_names, bag: Any = "bag") -> str:
+    """The namespace of the one snake whose ``sim/joint_states`` is among ``topic_names`` ('':
+    the root, also when none is); BagError when there are several."""
+    found = sorted({ns for t in topic_names
+                    if (ns := topics.namespace_of(t, topics.JOINT_STATES)) is not None})
+    if len(found) > 1:
+        raise BagError(f"{bag}: several snakes in one bag (namespaces {', '.join(found)})")
+    return found[0] if found else ""
 
 
 def _settings(custom: list[dict[str, str] | None], msgs: list[Any]) -> dict[str, Any]:
@@ -291,10 +315,23 @@ def _config(out: dict[str, list[Any]], settings: dict[str, Any]
             l if l is not None and l > 0 else DEFAULT_HALF_LINK)
 
 
+def _law(out: dict[str, list[Any]], settings: dict[str, Any]) -> str:
+    """The friction law: the run settings', else the one echoed in the recorded NormalForces,
+    else (bags from before either carried it) the paper's viscous law."""
+    law = settings.get("friction")
+    for m in out["normal_forces"][:1]:
+        law = law or getattr(m, "friction", None)
+    return str(law) if law else "viscous"
+
+
 def read_run(bag_path: str | os.PathLike[str]) -> Run:
     """Read a snake run's bag into a :class:`Run` (raises BagError naming the path)."""
     bag = resolve_bag(bag_path)
-    out, counts, storage, settings = _read_messages(bag)
+    out, counts, storage, settings, ledger, ns = _read_messages(bag)
+    t_end = _as_float(settings.get("t_end"))
+    if t_end is not None:  # a free run steps on past its end: the run is what the monitor took
+        for key in ("joint_states", "cm_odom", "base_odom", "energy"):
+            out[key] = [m for m in out[key] if _stamp(m) <= t_end + 1e-9]
     try:
         js = _joint_states(_sorted(out["joint_states"]))
     except ValueError as exc:
@@ -327,13 +364,16 @@ def read_run(bag_path: str | os.PathLike[str]) -> Run:
         theta_1=_interp(t, bt, byaw), cm=cm, masks=_masks(out, t, n), cm_t=ct, cm_xy=cxy,
         energy=_energy(_sorted(out["energy"]), nj), gait=gait, params=params,
         lift_phase=lift[0], lift_windows=lift[1],
-        c_xo=c_xo, c_yo=c_yo, l=l, counts=counts, storage=storage, settings=settings,
-        faults=_faults(out["status"]))
+        c_xo=c_xo, c_yo=c_yo, friction=_law(out, settings), l=l, counts=counts,
+        storage=storage, settings=settings,
+        faults=run_faults({**settings, "faults": [*(settings.get("faults") or []),
+                                                   *_faults(out["status"]), *ledger.faults()]}),
+        namespace=ns)
 
 
 def _faults(status: list[Any]) -> list[str]:
     """The distinct /sim/status messages at level ERROR (rosbags gives a byte as int or bytes),
-    e.g. the simulator's refusal of conflicting commands."""
+    e.g. the simulator's refusal of conflicting commands or of a foreign publisher."""
     level = [m.level if isinstance(m.level, int) else m.level[0] for m in status]
     return list(dict.fromkeys(str(m.message) for m, lv in zip(status, level, strict=True)
                               if lv == 2))

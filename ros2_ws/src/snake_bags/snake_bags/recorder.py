@@ -10,8 +10,9 @@
 * ``close()`` is idempotent and leaves a complete bag (metadata.yaml written); the energy
   monitor calls it on SIGINT/SIGTERM.
 * Run settings (``set_settings``): one JSON object, written as a std_msgs/String message on
-  ``SETTINGS_TOPIC`` each time it is set (so a bag cut short by SIGKILL keeps the latest), and
-  into metadata.yaml's custom_data (``SETTINGS_KEY``) at close. bag_analysis reads them.
+  ``SETTINGS_TOPIC`` (under the recorder's ``namespace``) each time it is set (so a bag cut
+  short by SIGKILL keeps the latest), and into metadata.yaml's custom_data (``SETTINGS_KEY``)
+  at close. bag_analysis reads them.
 * sqlite3 storage commits at least every ``COMMIT_INTERVAL_S``, so a killed recorder leaves
   the rows written until then (``recover`` rebuilds the metadata).
 
@@ -25,14 +26,38 @@ import json
 import os
 import threading
 import time
+from binascii import crc32
 from pathlib import Path
 from typing import Any
 
 from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.rosbag2.storage_mcap import McapWriter
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+from snake_ros_common.topics import RUN_SETTINGS, TOPICS, resolve
 
 STORAGES = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}
-SETTINGS_TOPIC, SETTINGS_TYPE = '/energy/run_settings', 'std_msgs/msg/String'
+CHUNK_CRC_AT = 1 + 8 + 24  # a chunk record: opcode, length, start, end, size, then its CRC
+
+
+class CrcMcapWriter(McapWriter):
+    """rosbags' MCAP writer with each chunk's CRC-32 of its uncompressed records (rosbags
+    writes 0, 'not computed', so damage inside a chunk would go unseen); readers check it."""
+
+    def close_chunk(self) -> None:
+        crc = crc32(self.chunk.bio.getvalue())
+        start = self.bio.tell()
+        super().close_chunk()
+        end = self.bio.tell()
+        self.bio.seek(start + CHUNK_CRC_AT)
+        self.bio.write(crc.to_bytes(4, 'little'))
+        self.bio.seek(end)
+
+
+class CrcWriter(Writer):
+    """rosbags' Writer, MCAP chunks with their CRCs."""
+
+    STORAGE_PLUGINS = {**Writer.STORAGE_PLUGINS, StoragePlugin.MCAP: CrcMcapWriter}
+SETTINGS_TOPIC, SETTINGS_TYPE = resolve(RUN_SETTINGS), TOPICS[RUN_SETTINGS].type
 SETTINGS_KEY = 'snake_run_settings'
 COMMIT_INTERVAL_S = 0.5
 
@@ -71,7 +96,7 @@ class BagRecorder:
     """A rosbag2 (version 9) being written; thread- and signal-safe close."""
 
     def __init__(self, path: str | Path, storage: str = 'mcap', typestore=None,
-                 packages: tuple[str, ...] = ('snake_msgs',)) -> None:
+                 packages: tuple[str, ...] = ('snake_msgs',), namespace: str = '') -> None:
         if storage not in STORAGES:
             raise ValueError(f"storage must be one of {', '.join(STORAGES)}; got {storage!r}")
         self.path = Path(path)
@@ -79,7 +104,8 @@ class BagRecorder:
             raise FileExistsError(f'bag path {self.path} exists (give a new directory)')
         self.typestore = typestore if typestore is not None else make_typestore(packages)
         self.storage = storage
-        self._writer = Writer(self.path, version=9, storage_plugin=STORAGES[storage])
+        self.settings_topic = resolve(RUN_SETTINGS, namespace)  # beside the snake's topics
+        self._writer = CrcWriter(self.path, version=9, storage_plugin=STORAGES[storage])
         self._writer.open()
         self._connections: dict[str, object] = {}
         self.counts: dict[str, int] = {}
@@ -119,7 +145,7 @@ class BagRecorder:
         """Merge ``settings`` into the run settings and record them (see module docstring)."""
         self.settings.update(settings)
         msg = self.typestore.types[SETTINGS_TYPE](data=json.dumps(self.settings))
-        self.write(SETTINGS_TOPIC, SETTINGS_TYPE, msg, timestamp_ns)
+        self.write(self.settings_topic, SETTINGS_TYPE, msg, timestamp_ns)
 
     def close(self) -> None:
         with self._lock:

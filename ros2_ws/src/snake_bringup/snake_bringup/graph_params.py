@@ -8,6 +8,7 @@ period), so a run with a huge ``periods`` or a tiny ``omega`` is refused up fron
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 
 from snake_gait_controller.gait_params import check_gait_values, gait_params
@@ -46,17 +47,22 @@ def graph_params(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float
                  links: int, periods: float, control_period: float, mode: str,
                  bag_path: Path | str, summary_path: Path | str, storage: str,
                  k_phi: float = 0.0, lift_phase: float = 0.0,
-                 lift_windows: int = 1) -> dict[str, dict]:
+                 lift_windows: int = 1, friction: str = 'viscous',
+                 slip_speed: float | None = None) -> dict[str, dict]:
     """Parameters of each node for one run (bag_path '': no bag, nobody waits for the
     monitor). The grounding rule: the gait's criterion (direction test on for sidewinding),
     threshold k_phi (<= 0: the gait's), lifting-wave phase offset and windows per wave
-    (lifting_patterns; 0 and 1: the paper's)."""
+    (lifting_patterns; 0 and 1: the paper's). The friction law (viscous, the paper's, or
+    coulomb with its slip speed; None: the simulator's default) goes to the simulator."""
     duration = run_time(periods, omega) if omega > 0 else math.nan  # checked later
     common = {'links': int(links), 'control_period': float(control_period), 'mode': mode}
     recording = bool(str(bag_path))
     monitor = ',energy_monitor' if recording else ''
     return {
         'simulator': {**common, 'c_xo': float(c_xo), 'c_yo': float(c_yo),
+                      'friction': friction,
+                      **({} if slip_speed is None else
+                         {'slip_speed': _number(slip_speed, float)}),
                       'wait_for': monitor.lstrip(',')},
         # sim time only where a node reads its clock: the free-run gait (a sim-time timer); the
         # energy monitor records /clock (raw) and reads no clock. In lockstep the gait is paced by
@@ -72,9 +78,32 @@ def graph_params(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float
                    'wait_for': 'simulator' + monitor},
         'energy_monitor': {'links': int(links), 'use_sim_time': False,
                            'bag_path': str(bag_path), 'storage': storage,
-                           'duration': duration,
+                           'duration': duration, 'control_period': float(control_period),
+                           'mode': mode,
                            **({'summary_path': str(summary_path)} if summary_path else {})},
     }
+
+
+_NAMESPACE = re.compile(r'(/[A-Za-z_][A-Za-z0-9_]*)*')
+
+
+def check_namespace(namespace: str) -> str:
+    """The ROS namespace of a run, fully qualified ('' : the root; 'snake1' -> '/snake1');
+    ParameterError unless its tokens are ROS names (letters, digits, '_', not a digit first)."""
+    ns = '/' + str(namespace).strip('/') if str(namespace).strip('/') else ''
+    if not _NAMESPACE.fullmatch(ns):
+        raise ParameterError(f"parameter 'namespace' must be a ROS namespace ('/'-separated "
+                             f"names of letters, digits and '_'); got {namespace!r}")
+    return ns
+
+
+def node_remaps(namespace: str, params: dict) -> list[tuple[str, str]]:
+    """The remappings of a node with ``params`` in ``namespace`` (check_namespace'd): none in
+    the root; under a namespace a node with use_sim_time reads the snake's own clock, as
+    rclpy's TimeSource subscribes to the absolute /clock (topics.py)."""
+    if namespace and params.get('use_sim_time'):
+        return [('/clock', f'{namespace}/clock')]
+    return []
 
 
 def _number(value, kind: type):

@@ -36,9 +36,16 @@ import time
 from pathlib import Path
 
 from snake_ros_common.parameters import ParameterError
+from snake_ros_common.run_checks import run_faults
 
 from snake_bringup.domains import domain
-from snake_bringup.graph_params import NODES, check_graph_params, graph_params
+from snake_bringup.graph_params import (
+    NODES,
+    check_graph_params,
+    check_namespace,
+    graph_params,
+    node_remaps,
+)
 from snake_bringup.processes import command, find_executable, start, stop_processes
 
 __all__ = ['GraphError', 'UncleanRunError', 'find_executable', 'graph_params', 'ros_args',
@@ -67,11 +74,16 @@ def _value(v) -> str:
     return str(v)
 
 
-def ros_args(params: dict) -> list[str]:
-    """['--ros-args', '-p', 'name:=value', ...] (floats always with a decimal point)."""
+def ros_args(params: dict, namespace: str = '', remaps=()) -> list[str]:
+    """['--ros-args', '-p', 'name:=value', ...] (floats always with a decimal point), then
+    the namespace ('-r __ns:=/ns') and remappings ('-r from:=to') where given."""
     out = ['--ros-args']
     for name, value in params.items():
         out += ['-p', f'{name}:={_value(value)}']
+    if namespace:
+        out += ['-r', f'__ns:={namespace}']
+    for old, new in remaps:
+        out += ['-r', f'{old}:={new}']
     return out
 
 
@@ -88,24 +100,23 @@ def new_run_dir(parent: Path = Path('runs')) -> Path:
     return Path(tempfile.mkdtemp(prefix=time.strftime('%Y%m%d-%H%M%S-'), dir=parent))
 
 
-def _faults(summary: dict, codes: dict[str, int]) -> list[str]:
-    faults = [] if summary.get('complete') is True else [
-        'the run was cut short: the summary is not complete']
-    faults += [f'{name} exit {rc}' + (' (conflicting commands refused)' if rc == 3 else '')
-               for name, rc in codes.items() if rc > 0]
-    return faults
-
-
 def run_graph(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T: float = 2.0,
               links: int = 16, periods: float = 2.1, control_period: float = 0.01,
               mode: str = 'lockstep', run_dir: str | Path | None = None,
               domain_id: int | None = None, storage: str = 'mcap', timeout: float = 180.0,
               stop_timeout: float = 5.0, extra_params: dict[str, dict] | None = None,
-              k_phi: float = 0.0, lift_phase: float = 0.0, lift_windows: int = 1) -> dict:
+              k_phi: float = 0.0, lift_phase: float = 0.0, lift_windows: int = 1,
+              friction: str = 'viscous', slip_speed: float | None = None,
+              namespace: str = '') -> dict:
     """Run one case through the graph; return the energy monitor's summary.
+
+    ``namespace``: every node in it (topics and services are relative: topics.py), so snakes
+    of other namespaces may share the domain ``domain_id``; the bag then holds this snake's
+    topics only, under the namespace.
 
     ``k_phi``, ``lift_phase``, ``lift_windows``: the grounding rule, a lifting pattern of the
     family (lifting_patterns; graph_params.graph_params); the defaults are the paper's.
+    ``friction``: the ground's law (viscous, the paper's, or coulomb at ``slip_speed``).
 
     ``extra_params`` adds or overrides node parameters: {'simulator': {'k_p': 100.0}, ...}.
     The returned dict is summary.json plus: run_dir, bag, summary_path, logs (node -> path),
@@ -118,10 +129,12 @@ def run_graph(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T
     """
     if not (timeout > 0 and stop_timeout > 0):
         raise ParameterError(f"parameter 'timeout' must be in (0, inf) s; got {timeout!r}")
-    rule = dict(k_phi=k_phi, lift_phase=lift_phase, lift_windows=lift_windows)
+    rule = dict(k_phi=k_phi, lift_phase=lift_phase, lift_windows=lift_windows,
+                friction=friction, slip_speed=slip_speed)
     params = graph_params(gait, alpha, omega, c_xo, c_yo, T, links, periods, control_period,
                           mode, 'bag', 'summary.json', storage, **rule)
     check_graph_params(params, periods)
+    namespace = check_namespace(namespace)
     try:
         run_dir = (new_run_dir() if run_dir is None else Path(run_dir)).resolve()
         run_dir.mkdir(parents=True, exist_ok=True)
@@ -153,7 +166,8 @@ def run_graph(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T
         t0 = time.monotonic()
         try:
             for name, _, _ in NODES:
-                cmd = [*command(exes[name]), *ros_args(params[name])]
+                cmd = [*command(exes[name]), *ros_args(
+                    params[name], namespace, node_remaps(namespace, params[name]))]
                 (log_dir / f'{name}.cmd').write_text(' '.join(cmd) + '\n')
                 with open(logs[name], 'wb') as log:
                     procs[name] = start(cmd, env, log)
@@ -178,8 +192,9 @@ def run_graph(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T
     summary = json.loads(summary_path.read_text())
     summary.update(run_dir=str(run_dir), bag=str(bag_path), summary_path=str(summary_path),
                    logs={k: str(v) for k, v in logs.items()}, domain_id=dom, wall_time=wall,
+                   namespace=namespace,
                    returncodes=codes, published={k: _read_counts(v) for k, v in counts.items()})
-    faults = _faults(summary, codes)
+    faults = run_faults(summary, codes)  # the one definition of a clean run
     summary['clean'] = not faults
     if faults:
         summary['faults'] = faults

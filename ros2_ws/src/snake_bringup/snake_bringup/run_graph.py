@@ -77,7 +77,7 @@ def read_settings(name: str) -> dict[str, Any]:
     path = find_settings(name)
     try:
         data = yaml.safe_load(path.read_text())
-    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+    except (OSError, UnicodeDecodeError, yaml.YAMLError, RecursionError) as exc:  # deep nesting
         raise ValueError(f'{path}: not a readable YAML file ({type(exc).__name__})') from None
     if not isinstance(data, dict):
         raise ValueError(f'{path}: must be a YAML mapping of option: value')
@@ -127,6 +127,12 @@ def main(argv: list[str] | None = None) -> int:
                     help='friction preset (default f unless --c-xo/--c-yo)')
     ap.add_argument('--c-xo', type=float, default=None)
     ap.add_argument('--c-yo', type=float, default=None)
+    ap.add_argument('--friction', choices=('viscous', 'coulomb'), default='viscous',
+                    help='friction law: viscous (the paper\'s) or coulomb (c_xo, c_yo read as '
+                    'friction coefficients)')
+    ap.add_argument('--slip-speed', type=float, default=None,
+                    help='coulomb: the regularisation\'s slip speed [m/s] (the simulator\'s '
+                    'default)')
     ap.add_argument('--T', type=float, default=2.0)
     ap.add_argument('--k-phi', type=float, default=0.0,
                     help='grounding threshold factor in (0, 1]; <= 0: the gait\'s (default)')
@@ -141,6 +147,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--storage', choices=('mcap', 'sqlite3'), default='mcap')
     ap.add_argument('--run-dir', default=None)
     ap.add_argument('--domain-id', type=_domain_id, default=None, help='in [0, 232]')
+    ap.add_argument('--namespace', default='',
+                    help="ROS namespace of the snake's nodes and topics (default: the root)")
     ap.add_argument('--timeout', type=float, default=180.0)
     ap.add_argument('--json', action='store_true', help='print the summary as one JSON line')
     ap.add_argument('--settings', metavar='FILE', help='options from a YAML file (see above)')
@@ -161,7 +169,8 @@ def main(argv: list[str] | None = None) -> int:
                       periods=a.periods, control_period=a.control_period, mode=a.mode,
                       run_dir=a.run_dir, domain_id=a.domain_id, storage=a.storage,
                       timeout=a.timeout, k_phi=a.k_phi, lift_phase=a.lift_phase,
-                      lift_windows=a.lift_windows)
+                      lift_windows=a.lift_windows, friction=a.friction,
+                      slip_speed=a.slip_speed, namespace=a.namespace)
     except ParameterError as exc:
         sys.stderr.write(f'launcher: error: {_flag(str(exc))}\n')
         return 2
@@ -171,6 +180,10 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         sys.stderr.write('launcher: interrupted: the nodes were stopped\n')
         return 130
+    if s.get('status') == 'infeasible':  # a result, as offline: said, not an error
+        sys.stderr.write(f"launcher: status infeasible: {s.get('infeasible_steps')} of "
+                         f"{s.get('steps')} steps had no equilibrium (no grounded link, or "
+                         f"none that holds the shape): all links grounded there, as offline\n")
     if a.json:
         print(json.dumps(s))
     else:

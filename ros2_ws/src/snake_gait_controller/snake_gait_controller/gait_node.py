@@ -24,11 +24,13 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from snake_model.gait.gait_generator import GaitGenerator, StepTarget
 from snake_msgs.msg import GroundingMask, NormalForces, YawTargets
-from snake_ros_common.discovery import missing_subscribers, node_names
+from snake_ros_common.discovery import PublisherWatch, missing_subscribers, node_names
 from snake_ros_common.message_fields import set_stamp, to_bool_list, to_float_seq
 from snake_ros_common.node_runner import counted_publisher, run_node
 from snake_ros_common.parameters import declare_parameters
 from snake_ros_common.qos import COMMAND_QOS, PROGRESS_QOS
+from snake_ros_common.run_checks import CONFLICT_EXIT
+from snake_ros_common.topics import GROUNDING_MASK, NORMAL_FORCES, YAW_TARGETS
 
 from snake_gait_controller.gait_params import check_gait_values, gait_params
 
@@ -47,8 +49,8 @@ class GaitNode(Node):
         # which the EventsExecutor was seen to fire at the wrong rate
         self.events_executor_safe = v['mode'] == 'lockstep'
         self.publish_counts: dict[str, int] = {}
-        self.yaw_pub = counted_publisher(self, YawTargets, '/gait/yaw_targets', COMMAND_QOS)
-        self.mask_pub = counted_publisher(self, GroundingMask, '/gait/grounding_mask',
+        self.yaw_pub = counted_publisher(self, YawTargets, YAW_TARGETS, COMMAND_QOS)
+        self.mask_pub = counted_publisher(self, GroundingMask, GROUNDING_MASK,
                                           COMMAND_QOS)
         self.started = False
         self.progress = -1  # latest step the simulator reported
@@ -56,9 +58,11 @@ class GaitNode(Node):
         wall = Clock(clock_type=ClockType.STEADY_TIME)
         self._discovery = self.create_timer(0.02, self.try_start, clock=wall)
         self._waited = 0
+        self.exit_code = 0
         if v['mode'] == 'lockstep':
-            self.create_subscription(NormalForces, '/sim/normal_forces', self.on_progress,
-                                     PROGRESS_QOS)
+            sub = self.create_subscription(NormalForces, NORMAL_FORCES, self.on_progress,
+                                           PROGRESS_QOS)
+            self.watch = PublisherWatch(self, [NORMAL_FORCES], self._foreign, {NORMAL_FORCES: sub})
         else:
             # sim time stands still until the simulator steps, and it steps once it has
             # targets: steps 0..lookahead go out from try_start (wall timer), then this timer
@@ -71,6 +75,10 @@ class GaitNode(Node):
             f"lift_windows={v['lift_windows']} links={v['links']} dt={v['control_period']} "
             f"mode={v['mode']}")
 
+    def _foreign(self, why: str) -> None:
+        self.exit_code = CONFLICT_EXIT
+        self.get_logger().error(why)
+
     # --- run-time parameter changes take effect on the next unpublished step ---
     def on_params_set(self, params) -> None:
         self.gen.update(self.values)
@@ -79,8 +87,8 @@ class GaitNode(Node):
 
     def try_start(self) -> None:
         names = node_names(self.values['wait_for'])
-        missing = missing_subscribers(self, {'/gait/yaw_targets': self.yaw_pub}, names) + \
-            missing_subscribers(self, {'/gait/grounding_mask': self.mask_pub},
+        missing = missing_subscribers(self, {YAW_TARGETS: self.yaw_pub}, names) + \
+            missing_subscribers(self, {GROUNDING_MASK: self.mask_pub},
                                 [n for n in names if n in MASK_USERS])
         if missing:
             self._waited += 1

@@ -7,13 +7,37 @@ Case, the CLIs, the nodes and the launch file read these; nothing else types the
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 from snake_model.physics.environments import ENVIRONMENTS
 from snake_model.physics.robot import N_LINKS_RANGE
 
-GAITS: tuple[str, ...] = ("lateral_undulation", "sidewinding", "sinus_lifting")
-K_PHI: dict[str, float] = {"lateral_undulation": 1.0, "sidewinding": 1.0,
-                           "sinus_lifting": 0.92}  # grounding threshold factors, sec V.C
+
+@dataclass(frozen=True)
+class Gait:
+    """Every per-gait fact in one record: the name, the short label of the figures and
+    tables, the readable title, the colour of the paper's figures (Fig. 12: blue LU, green SL,
+    red SW), the grounding threshold factor k_phi of sec V.C, whether links lift, and the
+    direction test of the criterion (sec V.A: on for sidewinding). The grounding rule of a gait
+    is built from these by `snake_model.gait.rules.grounding_rule`."""
+
+    name: str
+    short: str
+    title: str
+    colour: str
+    k_phi: float
+    lifts: bool
+    direction: bool = False
+
+
+GAIT_TABLE: dict[str, Gait] = {g.name: g for g in (
+    Gait("lateral_undulation", "LU", "lateral undulation", "tab:blue", 1.0, lifts=False),
+    Gait("sidewinding", "SW", "sidewinding", "tab:red", 1.0, lifts=True, direction=True),
+    Gait("sinus_lifting", "SL", "sinus-lifting", "tab:green", 0.92, lifts=True),
+)}
+GAITS: tuple[str, ...] = tuple(GAIT_TABLE)
+K_PHI: dict[str, float] = {g.name: g.k_phi for g in GAIT_TABLE.values()}
+SHORT: dict[str, str] = {g.name: g.short for g in GAIT_TABLE.values()}  # "sidewinding" -> "SW"
 END_LINKS: tuple[str, ...] = ("serpenoid", "zero", "single")  # docs/model.md, conventions
 ENV_NAMES: tuple[str, ...] = tuple(ENVIRONMENTS)
 LINKS_RANGE: tuple[int, int] = N_LINKS_RANGE
@@ -24,7 +48,7 @@ RANGES: dict[str, tuple[float, float]] = {
     "omega": (1e-3, 1e3),  # bending frequency [rad/s]
     "T": (0.05, 64.0),  # serpenoid periods along the body
     "periods": (1e-3, 1e3),  # gait periods simulated
-    "c_xo": (0.0, 100.0),  # friction constants [s/m]
+    "c_xo": (0.0, 100.0),  # friction constants [s/m], 0 excluded (OPEN_LOW)
     "c_yo": (0.0, 100.0),
     "k_phi": (1e-3, 1.0),  # grounding threshold factor
     "steps_per_period": (8, 100_000),
@@ -32,10 +56,18 @@ RANGES: dict[str, tuple[float, float]] = {
     "half_length": (1e-3, 10.0),  # half link length [m] (Table I: 1/32)
 }
 
+# quantities whose range is open at its lower end: (lo, hi]
+OPEN_LOW: frozenset[str] = frozenset({"c_xo", "c_yo"})
+
 # Most RK4 steps one simulation may take: 1 to 3 ms each with today's engine on this 2-core
 # machine, so at most 10 to 25 minutes. The slowest case of the paper's study (omega = 0.01
 # rad/s in environment (h)) is bounded by 1.04e5 (snake_model.engine.case.Case.max_steps).
 MAX_STEPS = 500_000
+# The same under regularised Coulomb friction, whose step is bound by the slip speed (the
+# stiffness mu p / epsilon, friction.friction_rate): the compiled engine takes about 50 us a
+# step of a 16-link robot, so at most about 5 minutes; the bound takes every link's normal
+# force as the whole weight, 16 times the all-grounded one.
+MAX_STEPS_COULOMB = 5_000_000
 # A bound on the mask pieces per gait period: each link's criteria are at most three
 # comparisons of sinusoids of the phase, each with at most two roots per period.
 PIECES_PER_PERIOD_PER_LINK = 6
@@ -70,9 +102,12 @@ def alpha_max(links: int, T: float) -> float:
 def check_range(name: str, value: float, unit: str = "") -> float:
     """``value`` if it is finite and inside RANGES[name], else ValueError naming both."""
     lo, hi = RANGES[name]
-    if not (isinstance(value, int | float) and math.isfinite(value) and lo <= value <= hi):
+    low_ok = (lo < value) if name in OPEN_LOW else (lo <= value)
+    if not (isinstance(value, int | float) and math.isfinite(value) and low_ok
+            and value <= hi):
+        left = "(" if name in OPEN_LOW else "["
         sign = "> 0 and " if lo > 0 else ""
-        raise ValueError(f"{name} must be {sign}in [{lo:g}, {hi:g}]{unit}; got {value!r}")
+        raise ValueError(f"{name} must be {sign}in {left}{lo:g}, {hi:g}]{unit}; got {value!r}")
     return value
 
 

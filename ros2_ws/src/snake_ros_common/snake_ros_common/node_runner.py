@@ -45,7 +45,8 @@ class CountedPublisher:
 def counted_publisher(node, msg_type, topic: str, qos) -> CountedPublisher:
     """node.create_publisher(...) whose publishes are counted in ``node.publish_counts``."""
     counts = node.__dict__.setdefault('publish_counts', {})
-    return CountedPublisher(node.create_publisher(msg_type, topic, qos), counts, topic)
+    pub = node.create_publisher(msg_type, topic, qos)
+    return CountedPublisher(pub, counts, pub.topic_name)  # counted by fully qualified name
 
 
 def write_counts(path: str | os.PathLike, counts: dict[str, int]) -> None:
@@ -105,7 +106,12 @@ def run_node(node_factory, args=None) -> int:
     seconds more, to take the messages delivered before the signal (a recorder keeps them).
     On the way out (end of run, SIGINT, SIGTERM) the publish counts go to ``counts_path``.
     """
-    rclpy.init(args=args)
+    try:
+        rclpy.init(args=args)
+    except Exception as exc:  # noqa: BLE001 - RCLError etc.: bad --ros-args, no log folder
+        first = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
+        sys.stderr.write(f'error: cannot start ROS 2 (rclpy.init): {first}\n')
+        return 2
     node = None
     stop = {'signal': None}
 

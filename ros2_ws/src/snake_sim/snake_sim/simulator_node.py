@@ -18,10 +18,11 @@ from snake_model.physics.environments import ENVIRONMENTS
 from snake_model.physics.robot import Robot
 from snake_msgs.msg import PitchTorques, YawTargets
 from snake_ros_common.commands import Target, Torques
-from snake_ros_common.discovery import missing_subscribers, node_names
+from snake_ros_common.discovery import PublisherWatch, missing_subscribers, node_names
 from snake_ros_common.node_runner import run_node, topic_loggers
 from snake_ros_common.parameters import declare_parameters
 from snake_ros_common.qos import COMMAND_QOS
+from snake_ros_common.topics import PITCH_TORQUES, RESET, TOPICS, YAW_TARGETS
 from std_srvs.srv import Trigger
 
 from snake_sim.simulator_params import simulator_params
@@ -36,17 +37,21 @@ class SimulatorNode(Node):
         super().__init__('simulator')
         self.values = v = declare_parameters(self, simulator_params())
         self.robot = Robot(n=v['links'], m=v['mass'], l=v['half_length'])
-        self.physics = Physics(self.robot, 0.0, 0.0, v['k_p'], v['k_d'], v['integration_step'])
+        self.physics = Physics(self.robot, 0.0, 0.0, v['k_p'], v['k_d'], v['integration_step'],
+                               v['friction'], v['slip_speed'])
         self._apply_env()
         self.events_executor_safe = True  # wall timers only
         self.out = StatePublisher(self, self.physics)
         self.sim = Stepper(self.physics, v, self.out, self.get_logger(), topic_loggers(
-            self, ('/gait/yaw_targets', '/torque/pitch_torques')),
-            lambda: self.count_publishers('/torque/pitch_torques') > 0)
-        self.create_subscription(YawTargets, '/gait/yaw_targets', self.on_targets, COMMAND_QOS)
-        self.create_subscription(PitchTorques, '/torque/pitch_torques', self.on_torques,
-                                 COMMAND_QOS)
-        self.create_service(Trigger, '/sim/reset', self.on_reset)
+            self, (YAW_TARGETS, PITCH_TORQUES)),
+            lambda: self.count_publishers(PITCH_TORQUES) > 0)
+        subs = {YAW_TARGETS: self.create_subscription(YawTargets, YAW_TARGETS, self.on_targets,
+                                                      COMMAND_QOS),
+                PITCH_TORQUES: self.create_subscription(PitchTorques, PITCH_TORQUES,
+                                                        self.on_torques, COMMAND_QOS)}
+        # every topic of the run: a foreign publisher anywhere is an ERROR on /sim/status
+        self.watch = PublisherWatch(self, TOPICS, self.sim.foreign, subs)
+        self.create_service(Trigger, RESET, self.on_reset)
         self.state_matched, self.started = False, time.monotonic()
         wall, self._tick = Clock(clock_type=ClockType.STEADY_TIME), None
         if v['mode'] == 'lockstep':
@@ -56,7 +61,8 @@ class SimulatorNode(Node):
         self.add_post_set_parameters_callback(self._on_params_set)
         self.sim.status('ok', 'waiting for the first yaw targets')
         self.get_logger().info(
-            f"simulator n={self.robot.n} c_xo={self.physics.c_xo} c_yo={self.physics.c_yo} "
+            f"simulator n={self.robot.n} friction={v['friction']} c_xo={self.physics.c_xo} "
+            f"c_yo={self.physics.c_yo} "
             f"mode={v['mode']} k_p={v['k_p']} k_d={v['k_d']} h={v['integration_step']}")
 
     @property
@@ -95,7 +101,7 @@ class SimulatorNode(Node):
             self.sim.advance()
 
     def on_targets(self, msg: YawTargets) -> None:
-        target = self.sim.accept('/gait/yaw_targets', lambda: Target(msg, self.robot.n),
+        target = self.sim.accept(YAW_TARGETS, lambda: Target(msg, self.robot.n),
                                  self.sim.cmd.targets)
         if target is not None:
             self.sim.on_target(target)
@@ -103,7 +109,7 @@ class SimulatorNode(Node):
 
     def on_torques(self, msg: PitchTorques) -> None:
         tol = self.values['force_residual_tol']
-        if self.sim.accept('/torque/pitch_torques', lambda: Torques(msg, self.robot, tol),
+        if self.sim.accept(PITCH_TORQUES, lambda: Torques(msg, self.robot, tol),
                            self.sim.cmd.torques, int(msg.step)) is not None:
             self._advance()
 

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+from snake_model.description import DEFAULT_LIFT_HEIGHT
 from snake_model.physics.environments import ENVIRONMENTS
+from snake_model.physics.friction import DEFAULT_LAW, LAWS, SLIP_SPEED, SLIP_SPEED_RANGE
+from snake_model.spec import OPEN_LOW, RANGES
 from snake_ros_common.parameters import Param, counts_param, robot_params
 
 
@@ -11,8 +14,15 @@ def simulator_params() -> list[Param]:
         *robot_params(),
         Param('env', '', "friction preset a..h ('' : use c_xo, c_yo)",
               choices=('', *ENVIRONMENTS)),
-        Param('c_xo', 0.1, 'tangential viscous friction coefficient [s/m]', 0.0, 100.0),
-        Param('c_yo', 0.5, 'normal viscous friction coefficient [s/m]', 0.0, 100.0),
+        Param('friction', DEFAULT_LAW, 'friction law: viscous (the paper\'s; c_xo, c_yo in '
+              's/m) or coulomb (c_xo, c_yo are friction coefficients)', choices=tuple(LAWS),
+              read_only=True),
+        Param('slip_speed', SLIP_SPEED, "coulomb: the regularisation's slip speed epsilon "
+              '[m/s]', *SLIP_SPEED_RANGE, read_only=True),
+        Param('c_xo', 0.1, 'tangential friction coefficient (viscous [s/m], coulomb mu_x)',
+              *RANGES['c_xo'], lo_open='c_xo' in OPEN_LOW),
+        Param('c_yo', 0.5, 'normal friction coefficient (viscous [s/m], coulomb mu_y)',
+              *RANGES['c_yo'], lo_open='c_yo' in OPEN_LOW),
         Param('control_period', 0.01, 'control step (free-run) [s]', 0.0005, 1.0,
               read_only=True),
         Param('integration_step', 0.01, 'largest RK4 sub-step [s] (default: one sub-step per '
@@ -33,6 +43,11 @@ def simulator_params() -> list[Param]:
         Param('base_odom_period', 0.05, 'sim seconds between /sim/base_odom (also at the '
               "run's closing state; 0: every control step, like /sim/joint_states, "
               '/sim/normal_forces and /sim/cm_odom)', 0.0, 60.0),
+        Param('lift_height', DEFAULT_LIFT_HEIGHT, 'tf: a link the mask lifts is drawn this '
+              'high above the ground [m] (0: every link on the ground)', 0.0, 1.0,
+              read_only=True),
+        Param('publish_tf', True, "tf: every joint's frames (false: odom -> base_link only, "
+              'for a robot_state_publisher fed by joint_states)', read_only=True),
         Param('max_ahead', 1000, 'commands (targets, masks, torques) for steps more than this '
               'many steps ahead of the simulator are dropped, with a throttled warning', 1,
               1_000_000),

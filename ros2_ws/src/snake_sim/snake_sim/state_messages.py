@@ -1,9 +1,12 @@
 """The simulator's state topics: one publisher each, messages allocated once and filled in place.
 
 At the start t_k of every control step: /clock, /sim/normal_forces (contact of step k),
-/sim/cm_odom and /sim/joint_states (efforts of step k at t_k) every step, /sim/base_odom every
-``base_odom_period``, /sim/markers every ``marker_period`` sim seconds (both also at the run's
-closing state); /clock also at every RK4 sub-step; /sim/status on change. The two decimated
+/sim/cm_odom and /sim/joint_states (efforts of step k at t_k) every step, the same JointState on
+joint_states and the frames on tf (robot_messages.py: robot_description and tf_static once),
+/sim/base_odom every ``base_odom_period``, /sim/markers every ``marker_period`` sim seconds
+(both also at the run's closing state); /clock also at every RK4 sub-step; /sim/status on
+change. Frames per REP 105: the odometry and markers in ``odom``, the base odometry's child
+``base_link`` (snake_model.description). The two decimated
 topics are for visualisation and the head's trajectory, off the lockstep path: each message
 every step is one more publish and delivery per step (bench/bench_graph.py).
 """
@@ -14,8 +17,10 @@ import numpy as np
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Point
 from nav_msgs.msg import Odometry
+from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
+from snake_model.description import BASE_LINK, ODOM
 from snake_model.engine.control_step import Physics
 from snake_model.physics.kinematics import joint_positions, link_angles
 from snake_msgs.msg import NormalForces
@@ -29,7 +34,19 @@ from snake_ros_common.message_fields import (
 )
 from snake_ros_common.node_runner import counted_publisher
 from snake_ros_common.qos import CLOCK_QOS, STATE_QOS, STATUS_QOS
+from snake_ros_common.topics import (
+    BASE_ODOM,
+    CLOCK,
+    CM_ODOM,
+    JOINT_STATES,
+    MARKERS,
+    NORMAL_FORCES,
+    ROBOT_JOINT_STATES,
+    STATUS,
+)
 from visualization_msgs.msg import Marker, MarkerArray
+
+from snake_sim.robot_messages import RobotPublisher
 
 
 class StatePublisher:
@@ -37,17 +54,21 @@ class StatePublisher:
 
     def __init__(self, node, physics: Physics) -> None:
         self.node, self.physics, self.n = node, physics, physics.robot.n
-        topics = (('/clock', ClockMsg, CLOCK_QOS), ('/sim/joint_states', JointState, STATE_QOS),
-                  ('/sim/normal_forces', NormalForces, STATE_QOS),
-                  ('/sim/base_odom', Odometry, STATE_QOS), ('/sim/cm_odom', Odometry, STATE_QOS),
-                  ('/sim/markers', MarkerArray, STATE_QOS),
-                  ('/sim/status', DiagnosticStatus, STATUS_QOS))
+        topics = ((CLOCK, ClockMsg, CLOCK_QOS), (JOINT_STATES, JointState, STATE_QOS),
+                  (ROBOT_JOINT_STATES, JointState, STATE_QOS),
+                  (NORMAL_FORCES, NormalForces, STATE_QOS),
+                  (BASE_ODOM, Odometry, STATE_QOS), (CM_ODOM, Odometry, STATE_QOS),
+                  (MARKERS, MarkerArray, STATE_QOS),
+                  (STATUS, DiagnosticStatus, STATUS_QOS))
         self.pubs = {t: counted_publisher(node, cls, t, qos) for t, cls, qos in topics}
+        v = node.values
+        self.robot_out = RobotPublisher(node, physics.robot, v['lift_height'], v['publish_tf'])
+        self.pubs.update(self.robot_out.pubs)
         self.js = JointState(name=joint_names(self.n))
         self.nf, self.clock = NormalForces(), ClockMsg()
         self.base, self.cmo = Odometry(), Odometry()
-        for o, child in ((self.base, 'head'), (self.cmo, 'cm')):
-            o.header.frame_id, o.child_frame_id = 'world', child
+        for o, child in ((self.base, BASE_LINK), (self.cmo, 'cm')):
+            o.header.frame_id, o.child_frame_id = ODOM, child
         self._zeros = np.zeros(self.n - 1)
         self.next_marker_t = self.next_base_t = 0.0
         self.markers: MarkerArray | None = None  # built on first use, then refilled
@@ -61,11 +82,11 @@ class StatePublisher:
         s = DiagnosticStatus(level=self.LEVELS[level], name='simulator', message=message,
                              hardware_id='snake_sim')
         s.values = [KeyValue(key='step', value=str(k)), KeyValue(key='t', value=f'{t:.6f}')]
-        self.pubs['/sim/status'].publish(s)
+        self.pubs[STATUS].publish(s)
 
     def publish_clock(self, t: float) -> None:
         self.clock.clock.sec, self.clock.clock.nanosec = stamp_fields(t)
-        self.pubs['/clock'].publish(self.clock)
+        self.pubs[CLOCK].publish(self.clock)
 
     def publish(self, k: int, t: float, y: np.ndarray, tau: np.ndarray, contact, step,
                 last: bool = False) -> None:
@@ -79,12 +100,13 @@ class StatePublisher:
         set_stamp(nf.header.stamp, t)
         nf.step, nf.fallback, nf.c_xo, nf.c_yo = (k, step.fallback, self.physics.c_xo,
                                                   self.physics.c_yo)
+        nf.friction = self.physics.friction
         nf.p, nf.grounded = to_float_seq(contact.p), to_bool_list(step.grounded)
-        self.pubs['/sim/normal_forces'].publish(nf)
-        odoms = [(self.cmo, '/sim/cm_odom', cm, self.physics.cm_velocity(y), None, 0.0)]
+        self.pubs[NORMAL_FORCES].publish(nf)
+        odoms = [(self.cmo, CM_ODOM, cm, self.physics.cm_velocity(y), None, 0.0)]
         if last or v['base_odom_period'] <= 0 or t >= self.next_base_t - 1e-9:
             self.next_base_t = t + v['base_odom_period']
-            odoms.insert(0, (self.base, '/sim/base_odom', y[:2], y[n2:n2 + 2], y[2],
+            odoms.insert(0, (self.base, BASE_ODOM, y[:2], y[n2:n2 + 2], y[2],
                              y[n2 + 2]))
         for o, _, pos, vel, yaw, rate in odoms:
             set_stamp(o.header.stamp, t)
@@ -101,7 +123,10 @@ class StatePublisher:
         js.position = to_float_seq(np.concatenate((y[3:n2], self._zeros)))
         js.velocity = to_float_seq(np.concatenate((y[n2 + 3:2 * n2], self._zeros)))
         js.effort = to_float_seq(np.concatenate((tau, step.tau_hat)))
-        self.pubs['/sim/joint_states'].publish(js)
+        raw = serialize_message(js)  # once, for both topics
+        self.pubs[JOINT_STATES].publish(raw)
+        self.pubs[ROBOT_JOINT_STATES].publish(raw)
+        self.robot_out.publish(t, y, step.grounded)
         if v['marker_period'] > 0 and (last or t >= self.next_marker_t - 1e-9):
             self.next_marker_t = t + v['marker_period']
             self.publish_markers(t, y, cm, step.grounded)
@@ -130,20 +155,20 @@ class StatePublisher:
         sphere.pose.position.x, sphere.pose.position.y = float(cm[0]), float(cm[1])
         for m in self.markers.markers:
             set_stamp(m.header.stamp, t)
-        self.pubs['/sim/markers'].publish(self.markers)
+        self.pubs[MARKERS].publish(self.markers)
 
     @staticmethod
     def _new_markers() -> MarkerArray:
         arr = MarkerArray()
         for mid, (width, rgb) in enumerate(((0.02, (0.1, 0.6, 0.1)), (0.008, (0.9, 0.4, 0.0)))):
             m = Marker(ns='body', id=mid, type=Marker.LINE_LIST, action=Marker.ADD)
-            m.header.frame_id = 'world'
+            m.header.frame_id = ODOM
             m.scale.x = width
             m.color.r, m.color.g, m.color.b, m.color.a = (*rgb, 1.0)
             m.pose.orientation.w = 1.0
             arr.markers.append(m)
         c = Marker(ns='cm', id=2, type=Marker.SPHERE, action=Marker.ADD)
-        c.header.frame_id = 'world'
+        c.header.frame_id = ODOM
         c.pose.orientation.w = 1.0
         c.scale.x = c.scale.y = c.scale.z = 0.03
         c.color.r, c.color.b, c.color.a = 0.2, 0.9, 1.0

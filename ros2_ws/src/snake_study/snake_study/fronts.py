@@ -13,13 +13,14 @@ from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
+from snake_model.spec import GAIT_TABLE, SHORT
 
 from snake_study.pareto import efficiency_gain, front_crossings, front_winners
 from snake_study.pareto import pareto_front as _pareto_front
 
-LABEL = {"lateral_undulation": "LU", "sidewinding": "SW", "sinus_lifting": "SL"}
+LABEL = SHORT  # "sidewinding" -> "SW"
 GAIT_OF = {v: k for k, v in LABEL.items()}
-NAME = {"LU": "lateral undulation", "SW": "sidewinding", "SL": "sinus-lifting"}
+NAME = {g.short: g.title for g in GAIT_TABLE.values()}  # "SW" -> "sidewinding"
 PAIRS = (("LU", "SW"), ("SL", "SW"), ("LU", "SL"))
 FIELDS = ("speed", "efficiency", "E_pitch", "E_total", "omega", "alpha")
 
@@ -46,18 +47,31 @@ def load_table(path: str | os.PathLike[str], engine: str | None = None) -> Rows:
     """Sweep rows (sweep.read_table) with numeric columns as floats (empty cells NaN): those
     of ``engine`` (planar or mujoco), or, with None, of the one engine the table holds."""
     from snake_study.sweep_table import TableError, read_table
-    rows = [{k: (math.nan if v == "" else _num(v)) for k, v in r.items()}
-            for r in read_table(path, REQUIRED)]
-    engines = sorted({engine_of(r) for r in rows})
+    raw = read_table(path, REQUIRED)
+    lines = [(i, {k: (math.nan if v == "" else _num(v)) for k, v in r.items()}, r)
+             for i, r in enumerate(raw, start=2)]  # (line, row, its text)
+    engines = sorted({engine_of(r) for _, r, _ in lines})
     if engine is None and len(engines) > 1:
         raise TableError(f"{path}: rows of engines {', '.join(engines)}: choose one (--engine)")
     if engine is not None:
-        rows = [r for r in rows if engine_of(r) == engine]
-        if not rows:
+        lines = [x for x in lines if engine_of(x[1]) == engine]
+        if not lines:
             raise TableError(f"{path}: no rows of engine {engine} (it has {', '.join(engines)})")
-    for i, r in enumerate(rows, start=2):
+    rows = [r for _, r, _ in lines]
+    from snake_model.spec import GAITS
+    seen: dict[str, int] = {}
+    for i, r, text in lines:
         if not (isinstance(r["c_xo"], float) and isinstance(r["c_yo"], float)):
             raise TableError(f"{path}: line {i}: c_xo and c_yo must be numbers")
+        if r["gait"] not in GAITS:
+            raise TableError(f"{path}: line {i}: gait must be one of {', '.join(GAITS)}; "
+                             f"got {r['gait']!r}")
+        cid = text.get("case_id")
+        if cid is not None and str(cid) in seen:  # a row counted twice would weigh twice
+            raise TableError(f"{path}: line {i}: case_id {cid} already on line "
+                             f"{seen[str(cid)]}")
+        if cid is not None:
+            seen[str(cid)] = i
     return rows
 
 

@@ -10,10 +10,18 @@ from collections.abc import Sequence
 
 from snake_model.spec import END_LINKS, ENV_NAMES, GAITS, LINKS_RANGE, RANGES, alpha_max
 
-from snake_study.cli.common import Parser, add_study_options, run_hook, writable_file
+from snake_study.cli.common import (
+    Parser,
+    add_study_options,
+    check_scheduler,
+    friction_options,
+    run_hook,
+    writable_file,
+)
 from snake_study.sweep import (
     DEFAULTS,
     ENGINES,
+    MAX_SEED,
     TableError,
     TableLockedError,
     plan,
@@ -47,8 +55,6 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--engine", choices=ENGINES, default="planar",
                    help="planar (default) or mujoco (the 3D model; an engine column tells them "
                    "apart in one table)")
-    p.add_argument("--friction", choices=("viscous", "coulomb"),
-                   help="the 3D model's friction law (viscous; --engine mujoco only)")
     add_study_options(p, DEFAULTS, "simulate function to call instead of the physics (testing)")
     return p
 
@@ -60,6 +66,8 @@ def _validate(p: argparse.ArgumentParser, a: argparse.Namespace) -> None:
     T = DEFAULTS["T"]
     if not 1 <= a.samples <= MAX_SAMPLES:
         p.error(f"--samples must be an integer in [1, {MAX_SAMPLES}]; got {a.samples}")
+    if not 0 <= a.seed <= MAX_SEED:
+        p.error(f"--seed must be an integer in [0, {MAX_SEED}]; got {a.seed}")
     if not LINKS_RANGE[0] <= a.links <= LINKS_RANGE[1]:
         p.error(f"--links must be an integer in [{LINKS_RANGE[0]}, {LINKS_RANGE[1]}]; "
                 f"got {a.links}")
@@ -80,12 +88,9 @@ def _validate(p: argparse.ArgumentParser, a: argparse.Namespace) -> None:
                 f"got {alo:g} {ahi:g}")
     if a.workers is not None and not 1 <= a.workers <= 1024:
         p.error(f"--workers must be an integer in [1, 1024]; got {a.workers}")
-    if a.friction is not None and a.engine != "mujoco":
-        p.error("--friction applies to --engine mujoco only (the planar model is viscous)")
     if a.chunk_size is not None and a.chunk_size < 1:
         p.error(f"--chunk-size must be an integer >= 1; got {a.chunk_size}")
-    if a.scheduler is not None and not a.scheduler.startswith(("tcp://", "tls://", "inproc://")):
-        p.error(f"--scheduler must be an address like tcp://HOST:PORT; got {a.scheduler!r}")
+    check_scheduler(p, a.scheduler)
     for opt, vals, allowed in (("--gaits", a.gaits, GAITS), ("--envs", a.envs, ENV_NAMES)):
         bad = [v for v in _names(vals, ()) if v not in allowed]
         if bad:
@@ -113,8 +118,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     envs = _names(a.envs, ENV_NAMES)
     samples = sample_cases(a.samples, a.seed, tuple(a.omega_range), tuple(a.alpha_range),
                            omega_log=a.omega_log, grid=a.grid)
-    engine = ({} if a.engine == "planar"  # planar case ids as before the 3D engine
-              else {"engine": "mujoco", "friction": a.friction or "viscous"})
+    # planar viscous cases keep the ids of the tables made before the engine and law were choices
+    engine = (friction_options(p, a) if a.engine == "planar"
+              else {"engine": "mujoco", "friction": a.friction})
     cases = plan(gaits, envs, samples, links=a.links, periods=a.periods,
                  end_links=a.end_links, energy_reading=a.energy_reading, **engine)
     run = run_hook(p, a.run)  # None: the real engine, batched over environments
