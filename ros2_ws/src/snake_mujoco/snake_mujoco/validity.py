@@ -108,7 +108,7 @@ def drift_point(omega: float, alpha: float, periods: float) -> float:
     MuJoCo's semi-implicit Euler step (engine.STEPS_PER_PERIOD)."""
     from snake_mujoco.engine import run
 
-    case = Case("lateral_undulation", alpha, omega, 0.0, 0.0, periods=periods)
+    case = Case("lateral_undulation", alpha, omega, 0.1, 0.5, periods=periods)  # (no friction)
     rec = run(case, _frictionless())
     return float(np.linalg.norm(rec.cm[-1] - rec.cm[0]) / case.t_end)
 

@@ -20,7 +20,7 @@ def _opts(dt: float = DT, **kw) -> Options3D:
 def _drift(dt: float) -> float:
     """Largest change of the horizontal linear momentum over a frictionless run, relative to
     the total mass times the fastest link's speed."""
-    case = Case("lateral_undulation", 1.0, 2.0, 0.0, 0.0, periods=0.5)
+    case = Case("lateral_undulation", 1.0, 2.0, 0.1, 0.5, periods=0.5)  # law none: no friction
     rec = run(case, _opts(dt, law="none"))
     scale = case.robot.total_mass * rec.speed_xy.max()
     return float(np.abs(rec.momentum - rec.momentum[0]).max() / scale)
