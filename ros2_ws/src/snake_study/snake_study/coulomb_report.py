@@ -133,10 +133,50 @@ def epsilon_lines(rows: Rows, evaluate: Any) -> list[str]:
         cells = " | ".join(f"{verdicts[e][i]['ours']} (**{verdicts[e][i]['verdict']}**)"
                            for e in eps)
         lines.append(f"| {c['claim']} | {cells} |")
-    same = sum(len({verdicts[e][i]["verdict"] for e in eps}) == 1
-               for i in range(len(verdicts[eps[0]])))
-    lines += ["", f"{same} of {len(verdicts[eps[0]])} verdicts are the same at every epsilon "
-              "on these samples.", ""]
+    data = [i for i in range(len(verdicts[eps[0]]))
+            if all(verdicts[e][i]["verdict"] != "no data" for e in eps)]
+    same = sum(len({verdicts[e][i]["verdict"] for e in eps}) == 1 for i in data)
+    lines += ["", f"{same} of the {len(data)} verdicts with data at every epsilon are the same "
+              "at every epsilon on these samples.", ""]
+    return lines
+
+
+def _winners(an: dict[str, Any], env: str, pair: str) -> tuple[list[str], list[float]]:
+    c = an["envs"].get(env, {}).get("crossings", {}).get(pair)
+    if not c or not c["envelope"]:
+        return [], []
+    return [w for _, _, w in c["envelope"]], list(c["switches"])
+
+
+def picture_lines(an_v: dict[str, Any], an_c: dict[str, Any], label_v: str) -> list[str]:
+    """Environment by environment, the qualitative picture under each law: which gait wins
+    along each pair's joint envelope (slow to fast) and at which switch speeds, and which gait
+    wins the widest span of the speeds all three reach."""
+    lines = [f"The picture environment by environment ({label_v} -> Coulomb): the winners "
+             "along each pair's joint envelope, slow to fast, with the switch speeds [m/s], "
+             "and the gait that wins the widest span of the speeds all three gaits reach.", "",
+             "| env | LU vs SW | SL vs SW | LU vs SL | best over the common speeds |",
+             "|---|---|---|---|---|"]
+    same: dict[str, int] = {}
+    envs = sorted(set(an_v["envs"]) & set(an_c["envs"]))
+    for env in envs:
+        cells = []
+        for pair in ("LU-SW", "SL-SW", "LU-SL"):
+            (wv, sv), (wc, sc) = _winners(an_v, env, pair), _winners(an_c, env, pair)
+            fmt = lambda w, sp: ("/".join(w) or "-") + (  # noqa: E731
+                f" ({', '.join(f'{x:.2g}' for x in sp)})" if sp else "")
+            mark = "same order" if wv == wc and wv else "**changes**"
+            same[pair] = same.get(pair, 0) + (wv == wc and bool(wv))
+            cells.append(f"{fmt(wv, sv)} -> {fmt(wc, sc)}: {mark}")
+        bv = an_v["envs"][env]["best_common"] or "-"
+        bc = an_c["envs"][env]["best_common"] or "-"
+        same["best"] = same.get("best", 0) + (bv == bc)
+        cells.append(f"{bv} -> {bc}" + ("" if bv == bc else " (**changes**)"))
+        lines.append(f"| ({env}) | " + " | ".join(cells) + " |")
+    lines += ["", "Same order of winners in " + ", ".join(
+        f"{same.get(k, 0)} of {len(envs)} environments for {k}" for k in
+        ("LU-SW", "SL-SW", "LU-SL")) + f"; the same best gait in {same.get('best', 0)} of "
+        f"{len(envs)}.", ""]
     return lines
 
 
@@ -204,14 +244,17 @@ def coulomb_section(viscous_claims: Sequence[Claim], coulomb_rows: Rows,
         if "no data" not in (ref, c["verdict"]):
             same += ref == c["verdict"]
             changed += ref != c["verdict"]
-    stable = sum(half_c.get(c["id"]) == c["verdict"] for c in claims_c)
+    lines += picture_lines(analyse(paired_rows) if paired_rows else analyse(coulomb_rows),
+                           an_c, "viscous on the same samples" if paired_rows else "-")
+    with_data = [c for c in claims_c if c["verdict"] != "no data"]
+    stable = sum(half_c.get(c["id"]) == c["verdict"] for c in with_data)
     held = sum(c["verdict"] == "holds" for c in claims_c)
     lines += ["", f"Under Coulomb friction {held} of {len(claims_c)} claims hold. Against the "
               f"viscous law on the same samples, {same} verdicts are the same and {changed} "
               "change (claims without data on either side left out). Resolution: "
-              f"{stable} of {len(claims_c)} Coulomb verdicts are the same on half the samples "
-              "as on all of them; a verdict that changes between the two is not resolved by "
-              "this table.", ""]
+              f"{stable} of the {len(with_data)} Coulomb verdicts with data are the same on "
+              "half the samples as on all of them; a verdict that changes between the two is "
+              "not resolved by this table.", ""]
     if epsilon_rows:
         lines += epsilon_lines(epsilon_rows, evaluate)
     return lines
