@@ -23,24 +23,38 @@ Claim = dict[str, str]
 # What the Coulomb tables show, in words: written from the tables of this revision (make
 # sweep) and quoting no number; reread it against the tables when they change.
 DISCUSSION = [
-    "What drives the changes (the numbers are in the tables below):",
+    "What the tables say, and what drives it (no number is typed here; they are in the tables "
+    "below):",
     "",
-    "- **Friction no longer scales with speed.** A Coulomb force is mu p whatever the slip "
-    "speed, so the yaw work per distance does not fall as omega falls: lateral undulation "
-    "loses the advantage that makes it win every environment at the lowest speeds under the "
-    "viscous law (its viscous friction torques scale with omega). Under Coulomb friction "
-    "the slow end of every gait's front is set by the same two costs, the friction work per "
-    "distance (rate-independent) and the heat, which grows as 1/omega for the yaw and the "
-    "pitch joints alike.",
-    "- **The friction level is higher.** With the same numbers read as friction "
-    "coefficients (docs/model.md), the Coulomb forces at this robot's slip speeds are many "
-    "times the viscous ones; the pitch heat, which does not depend on friction, is then a "
-    "smaller share of the energy, and the claims that rest on it move.",
-    "- **Lateral undulation nearly sticks sideways.** Its links slip across the body by "
-    "about the slip speed epsilon, inside the regularisation band, so its transverse forces "
-    "and its yaw energy depend on epsilon more than any other figure (docs/model.md, the "
-    "convergence study): verdicts that rest on small LU/SW energy differences are the least "
-    "certain.",
+    "- **The qualitative picture changes, in one direction: lateral undulation gains.** Under "
+    "Coulomb friction the LU/SW and LU/SL switches move to higher speeds, by a factor of a few "
+    "where both laws have one, LU wins over the whole sampled range in several environments, "
+    "and LU becomes the gait that wins the widest span of the speeds all three gaits reach in "
+    "most environments, where sinus-lifting was under the viscous law. The paper's statement "
+    "that the qualitative properties do not change is not borne out by this model; Mehta et "
+    "al.'s finding that energy-optimal serpentine motion depends on the friction model is.",
+    "- **What drives it: lateral undulation nearly stops slipping sideways.** With dry friction "
+    "several times larger across the links than along them, a link that slips sideways meets "
+    "the full mu_y p however slowly it slips, so the body moves almost in its own track (its "
+    "transverse slips sit within the regularisation band, docs/model.md). Under the viscous law "
+    "any force needs a slip in proportion. So on the same samples LU gains more speed than the "
+    "lifting gaits, whose grounded links slide, while the efficiency gains of the three gaits "
+    "are alike: its front moves to higher speeds, and the switches with it.",
+    "- **What holds.** The pitch-energy claims: E_pitch/E_total is larger for sidewinding than "
+    "for sinus-lifting and falls with speed under both laws (the pitch heat does not depend on "
+    "friction; its share is smaller where friction costs more). Sinus-lifting beats "
+    "sidewinding in the low-friction environments (a), (c), (e), (g) under both laws (over "
+    "the whole sampled range under Coulomb).",
+    "- **The c_yo-doubling claim changes**: doubling the across coefficient no longer helps "
+    "sinus-lifting several times more than sidewinding.",
+    "- **How far to trust it.** In the low-friction environments the figures at epsilon = 1e-3 "
+    "match those at 1e-4 (the subsection below): their links slide, and the verdicts there do "
+    "not depend on the regularisation. In the high-friction ones (b), (d), (f), (h) the links of "
+    "LU and SL nearly stick, and at 1e-3 their efficiencies are biased upwards (the "
+    "convergence table of docs/model.md, check case in (f)), so the LU/SW and SL/SW "
+    "verdicts there are the least certain; the LU/SL comparison, where both are biased "
+    "alike, less so. Those tables are also small and start at a higher omega, so they do "
+    "not reach the lowest speeds.",
 ]
 
 
@@ -95,7 +109,7 @@ def _median_ratio(num: Rows, den: Rows, key: str) -> str:
                 with np.errstate(divide="ignore", invalid="ignore"):
                     vals.append(float(r[key]) / float(d[key]))
         vals = [v for v in vals if math.isfinite(v)]
-        parts.append(f"{lab} x{np.median(vals):.3g}" if vals else f"{lab} -")
+        parts.append(f"{lab} x{np.median(vals):.4g}" if vals else f"{lab} -")
     return ", ".join(parts)
 
 
@@ -119,14 +133,22 @@ def epsilon_lines(rows: Rows, evaluate: Any) -> list[str]:
     eps = sorted(by_eps)
     fine, coarse = by_eps[eps[0]], by_eps[eps[-1]]
     verdicts = {e: evaluate(analyse(by_eps[e])) for e in eps}
-    n = len(_samples(fine))
+    groups: dict[str, list[str]] = {}
+    for env in sorted({str(r["env"]) for r in fine}):
+        rows_e = [r for r in fine if str(r["env"]) == env]
+        groups.setdefault(f"{len(_samples(rows_e))} samples, omega {_range(rows_e, 'omega')} "
+                          "rad/s", []).append(env)
+    ratios = []
+    for envs in groups.values():
+        f_e = [r for r in fine if str(r["env"]) in envs]
+        c_e = [r for r in coarse if str(r["env"]) in envs]
+        ratios.append(f"({', '.join(envs)}): efficiency " + _median_ratio(f_e, c_e, "efficiency")
+                      + ", speed " + _median_ratio(f_e, c_e, "speed"))
     lines = ["### Does a verdict depend on the slip speed?", "",
-             f"The same {n} (omega, alpha) samples, omega {_range(fine, 'omega')} rad/s, in "
-             f"environments {', '.join(sorted({str(r['env']) for r in fine}))}, at epsilon "
-             f"{', '.join(f'{e:g}' for e in eps)} m/s. Median ratios over the shared runs, "
-             f"epsilon {eps[0]:g} / {eps[-1]:g}: efficiency "
-             + _median_ratio(fine, coarse, "efficiency") + "; speed "
-             + _median_ratio(fine, coarse, "speed") + ".", "",
+             "The same samples at epsilon " + ", ".join(f"{e:g}" for e in eps) + " m/s: "
+             + "; ".join(f"({', '.join(envs)}) {label}" for label, envs in groups.items())
+             + f". Median ratios over the shared runs, epsilon {eps[0]:g} / {eps[-1]:g}: "
+             + "; ".join(ratios) + ".", "",
              "| claim | " + " | ".join(f"epsilon {e:g}" for e in eps) + " |",
              "|---|" + "---|" * len(eps)]
     for i, c in enumerate(verdicts[eps[0]]):
