@@ -82,3 +82,15 @@ def test_a_table_from_before_the_column_reads_as_viscous(tmp_path):
     path = tmp_path / "old.csv"
     path.write_text("case_id,gait,env,c_xo,c_yo,status\nabc,sidewinding,f,0.1,0.5,ok\n")
     assert read_table(path)[0]["friction"] == "viscous"
+
+
+def test_the_coulomb_report_compares_the_same_runs_and_halves_by_sample():
+    from snake_study.coulomb_report import half, same_runs
+    rows = [{"gait": g, "env": "a", "omega": w, "alpha": 0.5} for g in ("sidewinding",
+                                                                       "sinus_lifting")
+            for w in (1.0, 2.0, 3.0, 4.0)]
+    kept = half(rows)
+    assert sorted({r["omega"] for r in kept}) == [1.0, 3.0] and len(kept) == 4
+    other = [dict(r, speed=1.0) for r in rows] + [{"gait": "sidewinding", "env": "b",
+                                                  "omega": 1.0, "alpha": 0.5}]
+    assert len(same_runs(other, kept)) == 4
