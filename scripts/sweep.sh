@@ -17,14 +17,15 @@ source "$ROOT/scripts/env.sh"
 # log-uniform omega samples under regularised Coulomb friction at slip speed ceps, the
 # low-friction environments (a, c, e, g: clow samples from omega clo) and the high-friction
 # ones (b, d, f, h: chigh samples from omega chi; their step is ten times shorter) apart, the
-# viscous law on the same samples, and ceps_n samples of (a, c, e, g) at ceps and ceps_fine.
+# viscous law on the same samples, and ceps_n samples of (a, c, e, g) and ceps_hn of (f, h) at
+# ceps and ceps_fine.
 if [[ "${QUICK:-0}" == "1" ]]; then
     out=runs/sweep-quick samples=60 dense=12 variant=20
-    clow=3 clo=5 chigh=2 chi=10 ceps=3e-3 ceps_n=2 ceps_fine=1e-3
+    clow=3 clo=5 chigh=2 chi=10 ceps=3e-3 ceps_n=2 ceps_fine=1e-3 ceps_hn=1 ceps_hlo=20
     report="$ROOT/runs/sweep-quick/results.md" figures="$ROOT/runs/sweep-quick/figures"
 else
     out=runs/sweep samples=1500 dense=200 variant=300
-    clow=60 clo=0.5 chigh=16 chi=2 ceps=1e-3 ceps_n=10 ceps_fine=1e-4
+    clow=60 clo=0.5 chigh=16 chi=2 ceps=1e-3 ceps_n=10 ceps_fine=1e-4 ceps_hn=3 ceps_hlo=10
     report="$ROOT/docs/results.md" figures="$ROOT/docs/figures"
 fi
 mkdir -p "$out" "$figures"
@@ -49,6 +50,8 @@ sweep --out "$out/coulomb-viscous-high.csv" --samples "$chigh" --omega-log \
 for e in "$ceps_fine" "$ceps"; do
     coulomb --out "$out/coulomb-epsilon.csv" --samples "$ceps_n" --omega-range "$chi" 50 \
         --envs a,c,e,g --slip-speed "$e"
+    coulomb --out "$out/coulomb-epsilon.csv" --samples "$ceps_hn" --omega-range "$ceps_hlo" 50 \
+        --envs f,h --slip-speed "$e"
 done
 python -m snake_study.cli.report "$out/paper.csv" "$report" "$figures" \
     --dense "$out/dense.csv" --end-links "zero=$out/end-links-zero.csv" \
