@@ -47,14 +47,14 @@ DISCUSSION = [
     "the whole sampled range under Coulomb).",
     "- **The c_yo-doubling claim changes**: doubling the across coefficient no longer helps "
     "sinus-lifting several times more than sidewinding.",
-    "- **How far to trust it.** In the low-friction environments the figures at epsilon = 1e-3 "
-    "match those at 1e-4 (the subsection below): their links slide, and the verdicts there do "
-    "not depend on the regularisation. In the high-friction ones (b), (d), (f), (h) the links of "
-    "LU and SL nearly stick, and at 1e-3 their efficiencies are biased upwards (the "
-    "convergence table of docs/model.md, check case in (f)), so the LU/SW and SL/SW "
-    "verdicts there are the least certain; the LU/SL comparison, where both are biased "
-    "alike, less so. Those tables are also small and start at a higher omega, so they do "
-    "not reach the lowest speeds.",
+    "- **How far to trust it.** On the samples run at two slip speeds (the subsection "
+    "below) the figures at epsilon = 1e-3 agree with those at 1e-4 to a fraction of a "
+    "percent, in the low- and the high-friction environments, so the verdicts those samples "
+    "carry do not depend on the regularisation. The slips shrink with omega while epsilon is "
+    "fixed, and at the check case (omega 5 in (f), docs/model.md) LU's and SL's efficiencies "
+    "at 1e-3 are well above their limit: the slow ends of the LU and SL fronts, and the "
+    "verdicts that rest on them, are the least certain. The high-friction tables are also "
+    "small and start at a higher omega, so they do not reach the lowest speeds.",
 ]
 
 
