@@ -45,8 +45,9 @@ DISCUSSION = [
     "friction; its share is smaller where friction costs more). Sinus-lifting beats "
     "sidewinding in the low-friction environments (a), (c), (e), (g) under both laws (over "
     "the whole sampled range under Coulomb).",
-    "- **The c_yo-doubling claim changes**: doubling the across coefficient no longer helps "
-    "sinus-lifting several times more than sidewinding.",
+    "- **The c_yo-doubling claim changes in (f) -> (h)**: doubling the across coefficient "
+    "there helps sidewinding more than sinus-lifting; in (e) -> (g) the ratio of the two gains "
+    "stays in the paper's band.",
     "- **How far to trust it.** On the samples run at two slip speeds (the subsection "
     "below) the figures at epsilon = 1e-3 agree with those at 1e-4 to a fraction of a "
     "percent, in the low- and the high-friction environments, so the verdicts those samples "
