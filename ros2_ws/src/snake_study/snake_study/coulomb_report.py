@@ -23,24 +23,39 @@ Claim = dict[str, str]
 # What the Coulomb tables show, in words: written from the tables of this revision (make
 # sweep) and quoting no number; reread it against the tables when they change.
 DISCUSSION = [
-    "What drives the changes (the numbers are in the tables below):",
+    "What the tables say, and what drives it (no number is typed here; they are in the tables "
+    "below):",
     "",
-    "- **Friction no longer scales with speed.** A Coulomb force is mu p whatever the slip "
-    "speed, so the yaw work per distance does not fall as omega falls: lateral undulation "
-    "loses the advantage that makes it win every environment at the lowest speeds under the "
-    "viscous law (its viscous friction torques scale with omega). Under Coulomb friction "
-    "the slow end of every gait's front is set by the same two costs, the friction work per "
-    "distance (rate-independent) and the heat, which grows as 1/omega for the yaw and the "
-    "pitch joints alike.",
-    "- **The friction level is higher.** With the same numbers read as friction "
-    "coefficients (docs/model.md), the Coulomb forces at this robot's slip speeds are many "
-    "times the viscous ones; the pitch heat, which does not depend on friction, is then a "
-    "smaller share of the energy, and the claims that rest on it move.",
-    "- **Lateral undulation nearly sticks sideways.** Its links slip across the body by "
-    "about the slip speed epsilon, inside the regularisation band, so its transverse forces "
-    "and its yaw energy depend on epsilon more than any other figure (docs/model.md, the "
-    "convergence study): verdicts that rest on small LU/SW energy differences are the least "
-    "certain.",
+    "- **The qualitative picture changes, in one direction: lateral undulation gains.** Under "
+    "Coulomb friction the LU/SW and LU/SL switches move to higher speeds, by a factor of a few "
+    "where both laws have one, LU wins over the whole sampled range in several environments, "
+    "and LU becomes the gait that wins the widest span of the speeds all three gaits reach in "
+    "most environments, where sinus-lifting was under the viscous law. The paper's statement "
+    "that the qualitative properties do not change is not borne out by this model; Mehta et "
+    "al.'s finding that energy-optimal serpentine motion depends on the friction model is.",
+    "- **What drives it: lateral undulation nearly stops slipping sideways.** With dry friction "
+    "several times larger across the links than along them, a link that slips sideways meets "
+    "the full mu_y p however slowly it slips, so the body moves almost in its own track (its "
+    "transverse slips sit within the regularisation band, docs/model.md). Under the viscous law "
+    "any force needs a slip in proportion. So on the same samples LU gains more speed than the "
+    "lifting gaits, whose grounded links slide, while the efficiency gains of the three gaits "
+    "are alike: its front moves to higher speeds, and the switches with it.",
+    "- **What holds.** The pitch-energy claims: E_pitch/E_total is larger for sidewinding than "
+    "for sinus-lifting and falls with speed under both laws (the pitch heat does not depend on "
+    "friction; its share is smaller where friction costs more). Sinus-lifting beats "
+    "sidewinding in the low-friction environments (a), (c), (e), (g) under both laws (over "
+    "the whole sampled range under Coulomb).",
+    "- **The c_yo-doubling claim changes in (f) -> (h)**: doubling the across coefficient "
+    "there helps sidewinding more than sinus-lifting; in (e) -> (g) the ratio of the two gains "
+    "stays in the paper's band.",
+    "- **How far to trust it.** On the samples run at two slip speeds (the subsection "
+    "below) the figures at epsilon = 1e-3 agree with those at 1e-4 to a fraction of a "
+    "percent, in the low- and the high-friction environments, so the verdicts those samples "
+    "carry do not depend on the regularisation. The slips shrink with omega while epsilon is "
+    "fixed, and at the check case (omega 5 in (f), docs/model.md) LU's and SL's efficiencies "
+    "at 1e-3 are well above their limit: the slow ends of the LU and SL fronts, and the "
+    "verdicts that rest on them, are the least certain. The high-friction tables are also "
+    "small and start at a higher omega, so they do not reach the lowest speeds.",
 ]
 
 
@@ -95,7 +110,7 @@ def _median_ratio(num: Rows, den: Rows, key: str) -> str:
                 with np.errstate(divide="ignore", invalid="ignore"):
                     vals.append(float(r[key]) / float(d[key]))
         vals = [v for v in vals if math.isfinite(v)]
-        parts.append(f"{lab} x{np.median(vals):.3g}" if vals else f"{lab} -")
+        parts.append(f"{lab} x{np.median(vals):.4g}" if vals else f"{lab} -")
     return ", ".join(parts)
 
 
@@ -119,24 +134,72 @@ def epsilon_lines(rows: Rows, evaluate: Any) -> list[str]:
     eps = sorted(by_eps)
     fine, coarse = by_eps[eps[0]], by_eps[eps[-1]]
     verdicts = {e: evaluate(analyse(by_eps[e])) for e in eps}
-    n = len(_samples(fine))
+    groups: dict[str, list[str]] = {}
+    for env in sorted({str(r["env"]) for r in fine}):
+        rows_e = [r for r in fine if str(r["env"]) == env]
+        groups.setdefault(f"{len(_samples(rows_e))} samples, omega {_range(rows_e, 'omega')} "
+                          "rad/s", []).append(env)
+    ratios = []
+    for envs in groups.values():
+        f_e = [r for r in fine if str(r["env"]) in envs]
+        c_e = [r for r in coarse if str(r["env"]) in envs]
+        ratios.append(f"({', '.join(envs)}): efficiency " + _median_ratio(f_e, c_e, "efficiency")
+                      + ", speed " + _median_ratio(f_e, c_e, "speed"))
     lines = ["### Does a verdict depend on the slip speed?", "",
-             f"The same {n} (omega, alpha) samples, omega {_range(fine, 'omega')} rad/s, in "
-             f"environments {', '.join(sorted({str(r['env']) for r in fine}))}, at epsilon "
-             f"{', '.join(f'{e:g}' for e in eps)} m/s. Median ratios over the shared runs, "
-             f"epsilon {eps[0]:g} / {eps[-1]:g}: efficiency "
-             + _median_ratio(fine, coarse, "efficiency") + "; speed "
-             + _median_ratio(fine, coarse, "speed") + ".", "",
+             "The same samples at epsilon " + ", ".join(f"{e:g}" for e in eps) + " m/s: "
+             + "; ".join(f"({', '.join(envs)}) {label}" for label, envs in groups.items())
+             + f". Median ratios over the shared runs, epsilon {eps[0]:g} / {eps[-1]:g}: "
+             + "; ".join(ratios) + ".", "",
              "| claim | " + " | ".join(f"epsilon {e:g}" for e in eps) + " |",
              "|---|" + "---|" * len(eps)]
     for i, c in enumerate(verdicts[eps[0]]):
         cells = " | ".join(f"{verdicts[e][i]['ours']} (**{verdicts[e][i]['verdict']}**)"
                            for e in eps)
         lines.append(f"| {c['claim']} | {cells} |")
-    same = sum(len({verdicts[e][i]["verdict"] for e in eps}) == 1
-               for i in range(len(verdicts[eps[0]])))
-    lines += ["", f"{same} of {len(verdicts[eps[0]])} verdicts are the same at every epsilon "
-              "on these samples.", ""]
+    data = [i for i in range(len(verdicts[eps[0]]))
+            if all(verdicts[e][i]["verdict"] != "no data" for e in eps)]
+    same = sum(len({verdicts[e][i]["verdict"] for e in eps}) == 1 for i in data)
+    lines += ["", f"{same} of the {len(data)} verdicts with data at every epsilon are the same "
+              "at every epsilon on these samples.", ""]
+    return lines
+
+
+def _winners(an: dict[str, Any], env: str, pair: str) -> tuple[list[str], list[float]]:
+    c = an["envs"].get(env, {}).get("crossings", {}).get(pair)
+    if not c or not c["envelope"]:
+        return [], []
+    return [w for _, _, w in c["envelope"]], list(c["switches"])
+
+
+def picture_lines(an_v: dict[str, Any], an_c: dict[str, Any], label_v: str) -> list[str]:
+    """Environment by environment, the qualitative picture under each law: which gait wins
+    along each pair's joint envelope (slow to fast) and at which switch speeds, and which gait
+    wins the widest span of the speeds all three reach."""
+    lines = [f"The picture environment by environment ({label_v} -> Coulomb): the winners "
+             "along each pair's joint envelope, slow to fast, with the switch speeds [m/s], "
+             "and the gait that wins the widest span of the speeds all three gaits reach.", "",
+             "| env | LU vs SW | SL vs SW | LU vs SL | best over the common speeds |",
+             "|---|---|---|---|---|"]
+    same: dict[str, int] = {}
+    envs = sorted(set(an_v["envs"]) & set(an_c["envs"]))
+    for env in envs:
+        cells = []
+        for pair in ("LU-SW", "SL-SW", "LU-SL"):
+            (wv, sv), (wc, sc) = _winners(an_v, env, pair), _winners(an_c, env, pair)
+            fmt = lambda w, sp: ("/".join(w) or "-") + (  # noqa: E731
+                f" ({', '.join(f'{x:.2g}' for x in sp)})" if sp else "")
+            mark = "same order" if wv == wc and wv else "**changes**"
+            same[pair] = same.get(pair, 0) + (wv == wc and bool(wv))
+            cells.append(f"{fmt(wv, sv)} -> {fmt(wc, sc)}: {mark}")
+        bv = an_v["envs"][env]["best_common"] or "-"
+        bc = an_c["envs"][env]["best_common"] or "-"
+        same["best"] = same.get("best", 0) + (bv == bc)
+        cells.append(f"{bv} -> {bc}" + ("" if bv == bc else " (**changes**)"))
+        lines.append(f"| ({env}) | " + " | ".join(cells) + " |")
+    lines += ["", "Same order of winners in " + ", ".join(
+        f"{same.get(k, 0)} of {len(envs)} environments for {k}" for k in
+        ("LU-SW", "SL-SW", "LU-SL")) + f"; the same best gait in {same.get('best', 0)} of "
+        f"{len(envs)}.", ""]
     return lines
 
 
@@ -204,14 +267,17 @@ def coulomb_section(viscous_claims: Sequence[Claim], coulomb_rows: Rows,
         if "no data" not in (ref, c["verdict"]):
             same += ref == c["verdict"]
             changed += ref != c["verdict"]
-    stable = sum(half_c.get(c["id"]) == c["verdict"] for c in claims_c)
+    lines += picture_lines(analyse(paired_rows) if paired_rows else analyse(coulomb_rows),
+                           an_c, "viscous on the same samples" if paired_rows else "-")
+    with_data = [c for c in claims_c if c["verdict"] != "no data"]
+    stable = sum(half_c.get(c["id"]) == c["verdict"] for c in with_data)
     held = sum(c["verdict"] == "holds" for c in claims_c)
     lines += ["", f"Under Coulomb friction {held} of {len(claims_c)} claims hold. Against the "
               f"viscous law on the same samples, {same} verdicts are the same and {changed} "
               "change (claims without data on either side left out). Resolution: "
-              f"{stable} of {len(claims_c)} Coulomb verdicts are the same on half the samples "
-              "as on all of them; a verdict that changes between the two is not resolved by "
-              "this table.", ""]
+              f"{stable} of the {len(with_data)} Coulomb verdicts with data are the same on "
+              "half the samples as on all of them; a verdict that changes between the two is "
+              "not resolved by this table.", ""]
     if epsilon_rows:
         lines += epsilon_lines(epsilon_rows, evaluate)
     return lines
