@@ -79,7 +79,11 @@ def test_every_value_the_table_takes_is_a_member_of_the_family(gait, k_phi, phas
     try:
         check_gait_values(v)
     except ParameterError as exc:  # issue 20 item 4: a rule that grounds no link is refused
-        assert 'grounds no link' in str(exc) and '\n' not in str(exc)
+        assert '\n' not in str(exc)
+        if 0 < k_phi < 1e-3:  # spec.RANGES['k_phi'], as offline
+            assert "parameter 'k_phi' must be in [0.001, 1]" in str(exc)
+            return
+        assert 'grounds no link' in str(exc)
         assert not any(g.next().grounded.any() for _ in range(200))
         return
     assert g.next().grounded.shape == (N,)
