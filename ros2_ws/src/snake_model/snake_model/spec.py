@@ -32,7 +32,8 @@ RANGES: dict[str, tuple[float, float]] = {
     "half_length": (1e-3, 10.0),  # half link length [m] (Table I: 1/32)
 }
 
-# quantities whose range is open at its lower end: (lo, hi]
+# user inputs whose range is open at its lower end, (lo, hi] (check_input; the graph's
+# parameters alike)
 OPEN_LOW: frozenset[str] = frozenset({"c_xo", "c_yo"})
 
 # Most RK4 steps one simulation may take: 1 to 3 ms each with today's engine on this 2-core
@@ -72,11 +73,21 @@ def alpha_max(links: int, T: float) -> float:
 
 def check_range(name: str, value: float, unit: str = "") -> float:
     """``value`` if it is finite and inside RANGES[name], else ValueError naming both."""
+    return _check(name, value, unit, open_low=False)
+
+
+def check_input(name: str, value: float, unit: str = "") -> float:
+    """As check_range, for what a user gives (the CLIs, the graph's parameters): the
+    quantities of OPEN_LOW exclude their lower end (a run on no friction is no study case;
+    the engine itself, Case, takes 0 for the frictionless checks of the physics)."""
+    return _check(name, value, unit, open_low=name in OPEN_LOW)
+
+
+def _check(name: str, value: float, unit: str, open_low: bool) -> float:
     lo, hi = RANGES[name]
-    low_ok = (lo < value) if name in OPEN_LOW else (lo <= value)
-    if not (isinstance(value, int | float) and math.isfinite(value) and low_ok
-            and value <= hi):
-        left = "(" if name in OPEN_LOW else "["
+    if not (isinstance(value, int | float) and math.isfinite(value)
+            and (lo < value if open_low else lo <= value) and value <= hi):
+        left = "(" if open_low else "["
         sign = "> 0 and " if lo > 0 else ""
         raise ValueError(f"{name} must be {sign}in {left}{lo:g}, {hi:g}]{unit}; got {value!r}")
     return value

@@ -40,7 +40,7 @@ def test_simulate_readable_summary_has_units(capsys):
     ("argv", "needle"),
     [(["--alpha", "2.5"], "alpha must be in (0, 2)"),
      (["--omega", "0"], "omega must be > 0"),
-     (["--c-xo", "-1", "--c-yo", "0.5"], "c_xo must be > 0"),
+     (["--c-xo", "-1", "--c-yo", "0.5"], "c_xo must be in (0, 100]"),
      (["--links", "80"], "links must be an integer in [4, 64]"),
      (["--gait", "crawl"], "--gait"),
      (["--alpha", "x"], "--alpha")],

@@ -7,6 +7,7 @@ import numpy as np
 from snake_model.engine.simulation import STEPS_PER_PERIOD, Case, Result, simulate
 from snake_model.gait.grounding import END_LINKS, GAITS
 from snake_model.physics.environments import ENVIRONMENTS, environment
+from snake_model.spec import check_input
 
 from snake_study.cli.common import (
     Parser,
@@ -50,9 +51,13 @@ def case_from_args(parser: Parser, args) -> Case:
         parser.error("give --c-xo and --c-yo (both > 0 s/m), or --env a..h")
     else:
         c_xo, c_yo = args.c_xo, args.c_yo
-    for name, value in (("c_xo", c_xo), ("c_yo", c_yo), ("omega", args.omega)):
-        if not (np.isfinite(value) and value > 0.0):
-            parser.error(f"{name} must be > 0; got {value!r}")
+    for name, value in (("c_xo", c_xo), ("c_yo", c_yo)):
+        try:
+            check_input(name, value, " s/m")  # the graph's range too (simulator_params)
+        except ValueError as exc:
+            parser.error(str(exc))
+    if not (np.isfinite(args.omega) and args.omega > 0.0):
+        parser.error(f"omega must be > 0; got {args.omega!r}")
     return Case(args.gait, args.alpha, args.omega, c_xo, c_yo, T=args.T, links=args.links,
                 periods=args.periods, end_links=args.end_links, k_phi=args.k_phi,
                 steps_per_period=args.steps_per_period, energy_reading=args.energy_reading)
