@@ -218,7 +218,8 @@ def check_table(node, table: list, extra: tuple = ()) -> None:
         before = node.get_parameter(p.name).value
         bad = []
         if p.read_only:
-            bad.append(before + 1 if kind in (int, float) else before + 'x')
+            bad.append(not before if kind is bool else
+                       before + 1 if kind in (int, float) else before + 'x')
         elif p.choices:
             bad.append('no such choice')
         elif kind in (int, float):
