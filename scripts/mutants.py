@@ -81,7 +81,7 @@ GROUPS: dict[str, dict[str, list[str]]] = {
     # MUTANTS_ALL=1 for every function of the group's files.
     "bag": {"mutate": [f"{B}/bag_analysis.py", f"{B}/run_figures.py"],
             "tests": [f"{B}/test_bag_analysis.py", f"{B}/test_bag_readings.py"],
-            "pytest": ["-k", "not plot and not cli"],
+            "pytest": ["-k", "not plot and not test_cli"],
             "only": [f"snake_bags.{f}__mutmut_*" for f in (
                 "bag_analysis.x__yaw_of", "bag_analysis.x__odom", "bag_analysis.x__interp",
                 "run_figures.x_joint_state_energy", "run_figures.x_run_figures")]},
@@ -91,7 +91,9 @@ GROUPS: dict[str, dict[str, list[str]]] = {
     "study": {"mutate": [f"{S}/fronts.py", f"{S}/pareto.py"],
               "tests": [f"{S}/test_fronts.py", f"{S}/test_pareto.py",
                         f"{S}/test_fronts_data.py"],
-              "pytest": ["-k", "not report_and_plots and not test_cli"],
+              # by node id: -k "not test_cli" would deselect test_clip_* too (substring)
+              "pytest": ["--deselect", "tests/snake_study/test_fronts.py::test_cli",
+                         "--deselect", "tests/snake_study/test_fronts.py::test_report_and_plots"],
               "only": [f"snake_study.{f}__mutmut_*" for f in (
                   "fronts.x_analyse", "fronts.x_merge_bands", "fronts.x__clip",
                   "fronts.x__coverage", "fronts.x_front_of", "fronts.x_points",
