@@ -220,3 +220,40 @@ def test_load_table_numbers_blanks_and_bad_friction(tmp_path):
     path.write_text("case_id,gait,env\n0,sidewinding,a\n")
     with pytest.raises(TableError):
         fronts.load_table(path)  # the required columns are missing
+
+
+def test_pareto_front_converts_and_reports():
+    # unsigned input: negated as uint8 it would wrap around; converted to float it does not
+    s, e = np.array([1, 2, 3], dtype=np.uint8), np.array([3, 2, 1], dtype=np.uint8)
+    assert pareto_front(s, e).tolist() == [0, 1, 2]
+    assert pareto_front(e, s).tolist() == [2, 1, 0]
+    empty = pareto_front(np.array([np.nan]), np.array([1.0]))
+    assert empty.size == 0 and empty.dtype.kind == "i"  # usable as an index
+    assert np.zeros(3)[empty].size == 0
+    with pytest.raises(ValueError, match="speed and efficiency differ in length: 2 != 1"):
+        pareto_front([1.0, 2.0], [1.0])
+
+
+def test_efficiency_gain_one_point_and_empty_fronts():
+    one = (np.array([1.0]), np.array([2.0]))
+    two = (np.array([0.5, 2.0]), np.array([8.0, 1.0]))  # log-log slope -1.5: 2 sqrt 2 at 1
+    g = efficiency_gain(one, two)
+    assert g["n"] == 1 and g["median"] == pytest.approx(math.sqrt(2.0))
+    g = efficiency_gain(two, one)
+    assert g["n"] == 1 and g["median"] == pytest.approx(1 / math.sqrt(2.0))
+    none = efficiency_gain((np.array([]), np.array([])), two)
+    assert set(none) == {"median", "min", "max", "n", "lo", "hi"} and none["n"] == 0
+    assert all(math.isnan(v) for k, v in none.items() if k != "n")
+    assert efficiency_gain(two, (np.array([]), np.array([])))["n"] == 0
+
+
+def test_efficiency_gain_step_interpolation_by_hand():
+    # step: e(v) = e_i of the first front point at or above v
+    lo = (np.array([1.0, 3.0, 10.0]), np.array([10.0, 5.0, 1.0]))
+    hi = (np.array([1.0, 10.0]), np.array([20.0, 2.0]))  # at 3: 2 (log-log it would be 6.67)
+    g = efficiency_gain(lo, hi, interp="step")
+    assert (g["median"], g["min"], g["max"]) == pytest.approx((2.0, 0.4, 2.0))  # 2, 0.4, 2
+    lo = (np.array([1.0, 10.0]), np.array([10.0, 1.0]))  # at 3: 1 (log-log 3.33)
+    hi = (np.array([1.0, 3.0, 10.0]), np.array([20.0, 6.0, 2.0]))
+    g = efficiency_gain(lo, hi, interp="step")
+    assert (g["median"], g["min"], g["max"]) == pytest.approx((2.0, 2.0, 6.0))  # 2, 6, 2
