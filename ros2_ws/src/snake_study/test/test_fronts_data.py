@@ -223,10 +223,11 @@ def test_load_table_numbers_blanks_and_bad_friction(tmp_path):
 
 
 def test_pareto_front_converts_and_reports():
-    # unsigned input: negated as uint8 it would wrap around; converted to float it does not
-    s, e = np.array([1, 2, 3], dtype=np.uint8), np.array([3, 2, 1], dtype=np.uint8)
-    assert pareto_front(s, e).tolist() == [0, 1, 2]
-    assert pareto_front(e, s).tolist() == [2, 1, 0]
+    # unsigned input: negated as uint8, 0 would sort as the fastest / most efficient;
+    # converted to float it does not
+    u8 = np.uint8
+    assert pareto_front(np.array([0, 1, 2], u8), np.array([3, 2, 1], u8)).tolist() == [0, 1, 2]
+    assert pareto_front(np.array([1, 1], u8), np.array([0, 2], u8)).tolist() == [1]
     empty = pareto_front(np.array([np.nan]), np.array([1.0]))
     assert empty.size == 0 and empty.dtype.kind == "i"  # usable as an index
     assert np.zeros(3)[empty].size == 0
