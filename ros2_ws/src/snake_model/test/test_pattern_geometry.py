@@ -104,3 +104,16 @@ def test_equilibrium_jump_phases_by_hand():
     assert equilibrium_jump_phases("sinus_lifting", 1.3, 10, 0.0, 10.0).size == 0  # 3.85
     assert equilibrium_jump_phases("sinus_lifting", 2.5, 15, 0.0, 10.0).size == 0  # T not whole
     assert equilibrium_jump_phases("lateral_undulation", 2.0, 16, 0.0, 10.0).size == 0
+    assert equilibrium_jump_phases("sinus_lifting", 2.0, 10, 0.0, 10.0).size == 0  # 2.5 links
+    # a window far from 0, with beta > 1 rad: pi/4 + k pi/2 in (2 pi, 4 pi)
+    got = equilibrium_jump_phases("sinus_lifting", 3.0, 12, 2 * math.pi, 4 * math.pi)
+    assert got == pytest.approx([9 * math.pi / 4, 11 * math.pi / 4, 13 * math.pi / 4,
+                                 15 * math.pi / 4])
+    beta = 2.0 * np.pi * 2.0 / 16  # as joint_phase_lag works it out
+    got = equilibrium_jump_phases("sinus_lifting", 2.0, 16, 0.0, beta * 3.5)
+    assert got == pytest.approx([beta * 0.5, beta * 1.5, beta * 2.5])  # the end is open
+
+
+def test_lateral_undulation_never_switches():
+    for k_phi in (0.5, 1.0):
+        assert switch_phases("lateral_undulation", k_phi, 2.0, 16, "serpenoid", 0.0, 7.0).size == 0
