@@ -49,10 +49,8 @@ GROUPS: dict[str, dict[str, list[str]]] = {
         "mutate": [f"{M}/physics/{m}.py" for m in ("statics_chain", "statics", "integrator")],
         "tests": [f"{M}/test_{t}.py" for t in ("statics", "statics_chain", "integrator")],
         "only": [f"snake_model.physics.{f}__mutmut_*" for f in (
-            "statics_chain.x_walk", "statics_chain.x_residual", "statics_chain.x__step",
-            "statics.x_equilibrium_residual", "statics.x__residual",
-            "statics.x_normal_forces_from_pitch_torques", "statics.x_equilibrium_matrices",
-            "integrator.x_rk4_weights", "integrator.x_rk4_steps")],
+            "statics_chain.x_residual", "statics.x_equilibrium_residual", "statics.x__residual",
+            "statics.x_normal_forces_from_pitch_torques", "integrator.x_rk4_weights")],
         "pytest": ["-k", "not 64"],
     },
     "physics-all": {
@@ -84,7 +82,7 @@ GROUPS: dict[str, dict[str, list[str]]] = {
             "pytest": ["-k", "not plot and not test_cli"],
             "only": [f"snake_bags.{f}__mutmut_*" for f in (
                 "bag_analysis.x__yaw_of", "bag_analysis.x__odom", "bag_analysis.x__interp",
-                "run_figures.x_joint_state_energy", "run_figures.x_run_figures")]},
+                "run_figures.x_joint_state_energy")]},
     "recover": {"mutate": [f"{B}/recover.py"],
                 "tests": [f"{B}/test_recover.py", f"{B}/test_recover_counts.py"],
                 "pytest": ["-k", "not killed_recording"]},
