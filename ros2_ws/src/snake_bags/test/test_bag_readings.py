@@ -50,7 +50,11 @@ def cm(s: float) -> tuple[float, float]:
 
 
 def write_turning_bag(path: Path, settings: dict | None,
-                      storage: StoragePlugin = StoragePlugin.MCAP) -> Path:
+                      storage: StoragePlugin = StoragePlugin.MCAP, repeat: int | None = None,
+                      base_odom: bool = True, cm_samples: int = K) -> Path:
+    """The run of the module docstring; ``repeat``: that joint-state sample is written twice
+    (the same stamp); without ``base_odom`` no head odometry; only the first ``cm_samples``
+    CM samples."""
     ts = _typestore()
 
     def msg(kind, /, **kw):
@@ -84,13 +88,16 @@ def write_turning_bag(path: Path, settings: dict | None,
         for k in range(K):
             s = k * DT
             t = T0 + s
-            put("/sim/joint_states", t, msg(
-                "sensor_msgs/msg/JointState", header=hdr(t), name=names,
-                position=np.concatenate((z + 0.1 * k, z)),
-                velocity=np.concatenate((z + PHI_DOT, z)),
-                effort=np.concatenate((z + TAU, z + TAU_HAT))))
-            put("/sim/base_odom", t, odom(t, *head(s)))
-            put("/sim/cm_odom", t, odom(t, *cm(s), 0.0))
+            for _ in range(2 if k == repeat else 1):
+                put("/sim/joint_states", t, msg(
+                    "sensor_msgs/msg/JointState", header=hdr(t), name=names,
+                    position=np.concatenate((z + 0.1 * k, z)),
+                    velocity=np.concatenate((z + PHI_DOT, z)),
+                    effort=np.concatenate((z + TAU, z + TAU_HAT))))
+            if base_odom:
+                put("/sim/base_odom", t, odom(t, *head(s)))
+            if k < cm_samples:
+                put("/sim/cm_odom", t, odom(t, *cm(s), 0.0))
             put("/energy/state", t, msg(
                 "EnergyState", header=hdr(t), step=k, e_yaw=z + 4 * s / NJ, e_pitch=z + s / NJ,
                 e_yaw_total=4.0 * s, e_pitch_total=1.0 * s, e_total=5.0 * s, distance=1.3 * s,
@@ -171,3 +178,19 @@ def test_joint_state_energy_follows_the_runs_reading(motor_bag, joint_bag):
     assert e_pitch[-1] == pytest.approx(pitch_heat, rel=1e-12)
     fig = run_figures(joint)
     assert fig["energy_reading"] == "joint" and not fig["complete"] and not fig["clean"]
+
+
+def test_a_repeated_stamp_adds_no_energy_and_missing_odometry_is_nan(tmp_path):
+    bag = write_turning_bag(tmp_path / "bag", None, repeat=2, base_odom=False, cm_samples=1)
+    run = read_run(bag)
+    assert run.t.size == K + 1 and run.t[2] == run.t[3]
+    e_yaw, e_pitch = joint_state_energy(run)
+    work, yaw_heat, pitch_heat = NJ * 0.3, NJ * CY * 0.04, NJ * CP * 0.16
+    assert e_yaw[3] == e_yaw[2] == pytest.approx((work + yaw_heat) / 2, rel=1e-12)
+    assert e_pitch[3] == e_pitch[2] == pytest.approx(pitch_heat / 2, rel=1e-12)
+    assert e_yaw[-1] == pytest.approx(work + yaw_heat, rel=1e-12)  # the whole 1 s, once
+    assert e_pitch[-1] == pytest.approx(pitch_heat, rel=1e-12)
+    # no head odometry: NaN at every stamp; one CM sample: held at every stamp
+    for a in (run.x_h, run.y_h, run.theta_1):
+        assert a.shape == (K + 1,) and a.dtype == float and np.isnan(a).all()
+    np.testing.assert_allclose(run.cm, np.tile(cm(0.0), (K + 1, 1)))
