@@ -2,6 +2,7 @@
 cases: exact on polynomials RK4 integrates exactly, fourth order on the full dynamics."""
 
 import numpy as np
+import pytest
 from snake_model.physics.dynamics import dynamics_of
 from snake_model.physics.integrator import rk4_steps, rk4_weights
 from snake_model.physics.robot import Robot
@@ -55,3 +56,13 @@ def test_fourth_order_on_the_full_dynamics():
     ref = _run(y0, u, T / 512, 512, c_y=2.0)
     errors = [np.abs(_run(y0, u, T / s, s, c_y=2.0) - ref).max() for s in (16, 32)]
     assert errors[1] > 0 and 12.0 < errors[0] / errors[1] < 20.0  # 2^4 = 16
+
+
+def test_rk4_weights_by_hand():
+    """The RK4 quadrature h/6 (1, 2, 2, 1) of each step, summed over the steps, per joint."""
+    values = np.zeros((2, 4, 2))
+    values[0, :, 0] = (0.0, 1.0, 3.0, 0.0)  # stages 1 and 2 differ: 2 * 1 + 2 * 3 = 8
+    values[1, :, 1] = (6.0, 0.0, 0.0, 6.0)  # the ends only: 6 + 6 = 12
+    got = rk4_weights(values, 0.3)
+    assert got.shape == (2,)
+    assert got == pytest.approx([0.3 / 6 * 8, 0.3 / 6 * 12], rel=1e-15)

@@ -268,6 +268,8 @@ def test_pitch_torques_that_load_a_lifted_link_are_refused():
     p, r = normal_forces_from_pitch_torques(phi, grounded, eq.tau_hat, M, L, G)
     assert r < 1e-12 and p == pytest.approx(eq.p, abs=1e-12)
     assert p.sum() == pytest.approx(n * MG)  # the weight, carried by the grounded links
+    p_default, _ = normal_forces_from_pitch_torques(phi, grounded, eq.tau_hat, M, L)  # G = 9.81
+    assert p_default.sum() == pytest.approx(n * M * 9.81)  # g defaults to 9.81 m/s^2
     lifted = grounded.copy()
     lifted[2] = False
     p, r = normal_forces_from_pitch_torques(phi, lifted, eq.tau_hat, M, L, G)
