@@ -49,10 +49,8 @@ GROUPS: dict[str, dict[str, list[str]]] = {
         "mutate": [f"{M}/physics/{m}.py" for m in ("statics_chain", "statics", "integrator")],
         "tests": [f"{M}/test_{t}.py" for t in ("statics", "statics_chain", "integrator")],
         "only": [f"snake_model.physics.{f}__mutmut_*" for f in (
-            "statics_chain.x_walk", "statics_chain.x_residual", "statics_chain.x__step",
-            "statics.x_equilibrium_residual", "statics.x__residual",
-            "statics.x_normal_forces_from_pitch_torques", "statics.x_equilibrium_matrices",
-            "integrator.x_rk4_weights", "integrator.x_rk4_steps")],
+            "statics_chain.x_residual", "statics.x_equilibrium_residual", "statics.x__residual",
+            "statics.x_normal_forces_from_pitch_torques", "integrator.x_rk4_weights")],
         "pytest": ["-k", "not 64"],
     },
     "physics-all": {
@@ -81,17 +79,19 @@ GROUPS: dict[str, dict[str, list[str]]] = {
     # MUTANTS_ALL=1 for every function of the group's files.
     "bag": {"mutate": [f"{B}/bag_analysis.py", f"{B}/run_figures.py"],
             "tests": [f"{B}/test_bag_analysis.py", f"{B}/test_bag_readings.py"],
-            "pytest": ["-k", "not plot and not cli"],
+            "pytest": ["-k", "not plot and not test_cli"],
             "only": [f"snake_bags.{f}__mutmut_*" for f in (
                 "bag_analysis.x__yaw_of", "bag_analysis.x__odom", "bag_analysis.x__interp",
-                "run_figures.x_joint_state_energy", "run_figures.x_run_figures")]},
+                "run_figures.x_joint_state_energy")]},
     "recover": {"mutate": [f"{B}/recover.py"],
                 "tests": [f"{B}/test_recover.py", f"{B}/test_recover_counts.py"],
                 "pytest": ["-k", "not killed_recording"]},
     "study": {"mutate": [f"{S}/fronts.py", f"{S}/pareto.py"],
               "tests": [f"{S}/test_fronts.py", f"{S}/test_pareto.py",
                         f"{S}/test_fronts_data.py"],
-              "pytest": ["-k", "not report_and_plots and not test_cli"],
+              # by node id: -k "not test_cli" would deselect test_clip_* too (substring)
+              "pytest": ["--deselect", "tests/snake_study/test_fronts.py::test_cli",
+                         "--deselect", "tests/snake_study/test_fronts.py::test_report_and_plots"],
               "only": [f"snake_study.{f}__mutmut_*" for f in (
                   "fronts.x_analyse", "fronts.x_merge_bands", "fronts.x__clip",
                   "fronts.x__coverage", "fronts.x_front_of", "fronts.x_points",
