@@ -146,11 +146,11 @@ def test_infeasible_steps_are_a_result_and_other_fallback_a_fault():
     mon = RunMonitor(4, duration=0.03, control_period=0.01)
     mon.on_torques(1, solved=False)
     for k in range(4):
-        mon.on_normal_forces(k == 1, 0.1, 0.5, k)
-        mon.on_normal_forces(k == 1, 0.1, 0.5, k)  # a step counts once
+        mon.on_normal_forces(k == 1, 0.1, 0.5, step=k)
+        mon.on_normal_forces(k == 1, 0.1, 0.5, step=k)  # a step counts once
     feed(mon, 4)
     s = mon.summary(complete=True)
     assert (s["status"], s["infeasible_steps"], s["fallback_steps"]) == ("infeasible", 1, 0)
     assert s["clean"] is True
-    mon.on_normal_forces(True, 0.1, 0.5, 2)  # torques missing: a fault in lockstep
+    mon.on_normal_forces(True, 0.1, 0.5, step=2)  # torques missing: a fault in lockstep
     assert mon.summary(complete=True)["clean"] is False
