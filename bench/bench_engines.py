@@ -1,4 +1,4 @@
-"""The two engines side by side (issue 16): each gait's check case (alpha 1, omega 5, env f,
+"""The two engines side by side: each gait's check case (alpha 1, omega 5, env f,
 2.1 periods) through the planar engine and through the 3D model on MuJoCo, in process (after a
 warm-up, medians of ROUNDS, wall and CPU, and the 3D time per MuJoCo step), and the whole
 `simulate [--engine mujoco]` process from a shell (env.sh sourced), medians. Targets: the 3D

@@ -33,7 +33,7 @@ from snake_model.engine.simulation import Case, simulate
 
 CHECK = dict(gait='sidewinding', alpha=1.0, omega=5.0, c_xo=0.1, c_yo=0.5)  # env f
 TARGET_OVERHEAD, TARGET_RTF = 0.5e-3, 10.0  # s per control step; t_end / stepping time
-EARLIER_OVERHEAD, EARLIER_RTF = 0.87e-3, 5.6  # issue 7, "where it stands"
+EARLIER_OVERHEAD, EARLIER_RTF = 0.87e-3, 5.6  # the figures of an earlier session
 NODES = ('simulator', 'gait', 'torque', 'energy_monitor')
 SUBSCRIBERS = {  # topic -> subscriptions in the lockstep graph (the monitor records every one)
     '/clock': 1, '/sim/joint_states': 1, '/sim/normal_forces': 2, '/sim/base_odom': 1,

@@ -12,7 +12,7 @@ Run: `make bench` (or `python bench/bench_offline.py [ROUNDS]` after `source scr
 `--against-tree DIR` measures the compiled engine of another built checkout (its package
 sources with the kernels setup.sh copied beside them, e.g. /work/main) instead of the numpy
 engine: a side-by-side of two compiled engines, alternating.
-Targets (issue 7): check case <= 25 ms, whole process <= 0.3 s, solve <= 20 us,
+Targets: check case <= 25 ms, whole process <= 0.3 s, solve <= 20 us,
 n = 64 within 4x of n = 16. Medians; this machine is shared and noisy.
 """
 

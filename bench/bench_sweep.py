@@ -3,7 +3,7 @@ numpy engine it replaced (commit BASELINE), side by side, and the projection of 
 full study (1,500 samples x 3 gaits x 8 environments) on this machine's cores.
 
 Run: `make bench` (or `python bench/bench_sweep.py [SAMPLES]` after `source scripts/env.sh`).
-Target (issue 7): the full study (`make sweep`, every table and the report) within 2 minutes.
+Target: the full study (`make sweep`, every table and the report) within 2 minutes.
 """
 
 import os

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Beyond the paper (issue 8): each gait's front in each environment by multi-objective search
+# Beyond the paper: each gait's front in each environment by multi-objective search
 # within a budget of simulations, against random sampling (the paper's study table), and the
 # lifting-pattern family searched jointly with (omega, alpha); then docs/optimization.md.
 #   make optimize           full: budget 150 per gait x env, patterns 300 per env, against

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The validity study of the 3D counterpart (issue 16): the gaits through the planar engine and
+# The validity study of the 3D counterpart: the gaits through the planar engine and
 # the MuJoCo model over a grid of omega, alpha, lift height and friction law, into
 # docs/validity.md with its figures (snake_mujoco.validity_report).
 #   make validity            the full grid (280 3D points; minutes on 2 cores) -> docs/validity.md

@@ -1,4 +1,4 @@
-"""scripts/env.sh from a clone path with spaces, and its loud failure (issue 10 item 9)."""
+"""scripts/env.sh from a clone path with spaces, and its loud failure."""
 
 from __future__ import annotations
 

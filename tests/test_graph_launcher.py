@@ -1,4 +1,4 @@
-"""The launcher against hostile but fair use (issue 10): bad input refused before anything
+"""The launcher against hostile but fair use: bad input refused before anything
 starts, children that die with the launcher whatever kills it, runs cut short or corrupted by a
 second publisher never reported as a clean result, Ctrl-C, read-only HOME, unique run folders."""
 
@@ -25,9 +25,9 @@ LONG = ['--periods', '200']  # 25,000 control steps: minutes; never reaches its 
     (['--periods', '0'], '--periods'),
     (['--periods', '1e308'], '--periods'),
     (['--periods', 'nan'], '--periods'),
-    (['--omega', '1e-300'], '--omega'),  # spec.RANGES, as offline (issue 20 item 4)
+    (['--omega', '1e-300'], '--omega'),  # spec.RANGES, as offline
     (['--c-xo', '0', '--c-yo', '0'], '--c-xo'),
-    (['--k-phi', '0.01'], '--k-phi'),  # grounds no link at any step (issue 20 item 4)
+    (['--k-phi', '0.01'], '--k-phi'),  # grounds no link at any step
     (['--omega', '1e308'], '--omega'),
     (['--alpha', '9'], '--alpha'),
     (['--T', '1e308'], '--T'),

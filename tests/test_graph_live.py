@@ -241,7 +241,7 @@ def test_gait_change_at_run_time_without_jump(live) -> None:
     assert all(yts[k].gait == ('sinus_lifting' if k >= k_gait else 'sidewinding')
                for k in steps)
     assert all(yts[k].omega == (OMEGA1 if k >= k_omega else OMEGA0) for k in steps)
-    # the summary's labels say what ran, from which step (issue 10 item 13)
+    # the summary's labels say what ran, from which step
     summary = json.loads((live['run_dir'] / 'summary.json').read_text())
     assert summary['gait'] == 'sidewinding' and summary['omega'] == OMEGA0
     changes = summary['changes']

@@ -1,4 +1,4 @@
-"""A lifting pattern of the family on the four-node graph (issue 8 item 4).
+"""A lifting pattern of the family on the four-node graph.
 
 1. The best pattern found for environment (f) (config/best_pattern_f.yaml) through the lockstep
    graph, recorded to a bag: speed and efficiency within 0.5 % of the offline engine, every

@@ -1,4 +1,4 @@
-"""Nobody else's message counts (issue 20): a foreign publisher on the run's topics, whatever it
+"""Nobody else's message counts: a foreign publisher on the run's topics, whatever it
 sends and whenever, makes the run not clean -- in the summary, the launcher's exit code and
 ``analyze``, which agree -- and never changes the run's figures; a rule whose steps ground no
 link gives infeasible steps, a run that ends with that status, never a hang.

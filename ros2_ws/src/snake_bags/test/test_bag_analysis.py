@@ -327,7 +327,7 @@ def test_cli_sweep_delegates(monkeypatch) -> None:
 
 @pytest.mark.parametrize("complete", [True, False])
 def test_incomplete_run_shows_in_table_and_json(tmp_path: Path, capsys, complete) -> None:
-    """A run the recorder did not mark complete never reads as one (issue 10, defect 5); the
+    """A run the recorder did not mark complete never reads as one; the
     run settings come from the bag and win over the message fields."""
     b = write_bag(tmp_path / "bag", StoragePlugin.MCAP,
                   settings={"complete": complete, "energy_reading": "motor", "c_xo": 0.5,

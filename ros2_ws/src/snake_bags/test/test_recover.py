@@ -1,5 +1,5 @@
 """A recorder killed with SIGKILL: the recover tool keeps every complete MCAP chunk or every
-committed sqlite3 row, and analysis reads the rebuilt bag (issue 10, defect 10)."""
+committed sqlite3 row, and analysis reads the rebuilt bag."""
 
 from __future__ import annotations
 

@@ -79,7 +79,7 @@ def test_every_value_the_table_takes_is_a_member_of_the_family(gait, k_phi, phas
     g = GaitGenerator.from_params(v)
     try:
         check_gait_values(v)
-    except ParameterError as exc:  # issue 20 item 4: a rule that grounds no link is refused
+    except ParameterError as exc:  # a rule that grounds no link is refused
         assert '\n' not in str(exc)
         if 0 < k_phi < 1e-3:  # spec.RANGES['k_phi'], as offline
             assert "parameter 'k_phi' must be in [0.001, 1]" in str(exc)

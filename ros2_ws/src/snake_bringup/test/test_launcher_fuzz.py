@@ -1,4 +1,4 @@
-"""Property-based fuzz of the launcher's arguments (issue 10): random values, NaN, inf, junk.
+"""Property-based fuzz of the launcher's arguments: random values, NaN, inf, junk.
 
 Every input either is refused with one line and exit 2 before anything starts, or passes
 the checks (then the node executables are made unfindable, so nothing runs: exit 1); never a

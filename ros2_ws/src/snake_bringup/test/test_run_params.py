@@ -31,7 +31,7 @@ def test_one_builder_for_the_launcher_and_the_launch_file() -> None:
     p, _ = params()
     assert p['gait']['duration'] == pytest.approx(2.1 * 2 * math.pi / 5.0)
     assert p['energy_monitor']['duration'] == p['gait']['duration']
-    assert p['torque']['use_sim_time'] is False  # issue 9 item 6: the two had drifted
+    assert p['torque']['use_sim_time'] is False  # the two had drifted
     assert p['torque']['wait_for'] == 'simulator,energy_monitor'  # nothing recorded is lost
     assert p['simulator']['wait_for'] == 'energy_monitor'
     assert p['gait']['wait_for'] == 'simulator,torque,energy_monitor'

@@ -62,7 +62,7 @@ def check_gait_values(v: dict) -> None:
     if v['k_phi'] > 0.0 and not lo <= v['k_phi'] <= hi:
         raise ParameterError(f"parameter 'k_phi' must be in [{lo:g}, {hi:g}] (or <= 0: the "
                              f"gait's default); got {v['k_phi']!r}")
-    if never_grounds(v):  # issue 20 item 4: no step of such a run could stand
+    if never_grounds(v):  # no step of such a run could stand
         k_phi = v['k_phi'] if v['k_phi'] > 0 else 'the gait\'s'
         raise ParameterError(
             f"parameter 'k_phi' (with lift_phase={v['lift_phase']!r}, lift_windows="

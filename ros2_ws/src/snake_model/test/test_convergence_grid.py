@@ -92,7 +92,7 @@ def test_equilibrium_jump_is_a_breakpoint():
 
 
 def test_named_case_pitch_energy_converged():
-    """The case of issue 7: E_pitch was 0.25063 J at 128 steps per period and 0.25098 J at 2048
+    """A case that once went wrong: E_pitch 0.25063 J at 128 steps per period, 0.25098 J at 2048
     (1.4e-3 apart, first order) while the jump fell inside an RK4 step."""
     base = simulate(Case(**NAMED))
     fine = simulate(Case(**NAMED, steps_per_period=REFINE * STEPS_PER_PERIOD))

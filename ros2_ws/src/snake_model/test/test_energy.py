@@ -22,7 +22,7 @@ def test_efficiency():
     assert np.isnan(energy_efficiency(1.0, 0.0))
 
 
-# --- the ledger and its two readings (issue 11) ---
+# --- the ledger and its two readings ---
 
 from snake_model.energy import (  # noqa: E402
     R_PITCH,

@@ -52,7 +52,7 @@ def test_a_valid_yaw_targets_is_taken_as_it_is() -> None:
 
 
 @pytest.mark.parametrize('field, value, why', [
-    ('phi', [0.1, 0.2, 0.3], 'phi: expected 15 values, got 3'),  # issue 10 item 4
+    ('phi', [0.1, 0.2, 0.3], 'phi: expected 15 values, got 3'),
     ('dt', -1.0, 'dt: must be in'),
     ('time', math.nan, 'time: non-finite'),
     ('time', -0.5, 'time: must be >= 0'),
@@ -91,7 +91,7 @@ def test_masks() -> None:
     m.grounded = [True] * 3
     with pytest.raises(InvalidFieldError, match='grounded: expected 16'):
         Mask(m, N)
-    m.grounded = [False] * N  # issue 20 item 4: a valid mask, answered infeasible, not dropped
+    m.grounded = [False] * N  # a valid mask, answered infeasible, not dropped
     assert not Mask(m, N).grounded.any()
 
 
@@ -134,7 +134,7 @@ def test_one_source_per_step() -> None:
     assert 3 not in store and 4 in store
 
 
-# ------------------------------------------------------------------ fuzz (issue 10)
+# ------------------------------------------------------------------ fuzz
 
 FLOATS = st.one_of(st.floats(allow_nan=True, allow_infinity=True),
                    st.sampled_from([0.0, -1.0, 1e308, -1e-300, math.nan, math.inf]))

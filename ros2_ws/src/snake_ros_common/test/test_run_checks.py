@@ -1,4 +1,4 @@
-"""The one definition of a clean run (issue 20): foreign publishers, conflicts by step, the step
+"""The one definition of a clean run: foreign publishers, conflicts by step, the step
 grid, fallback by mode, exit codes."""
 
 from __future__ import annotations
@@ -44,7 +44,7 @@ def test_clean_is_one_definition() -> None:
     assert not clean({**ok, 'faults': ['foreign publisher /x on /sim/cm_odom']})
     assert not clean(ok, {'simulator': 3})
     assert 'conflicting or foreign' in run_faults(ok, {'torque': 3})[0]
-    # issue 20 item 5: fallback beyond what the mode allows is a fault
+    # fallback beyond what the mode allows is a fault
     assert not clean({**ok, 'fallback_steps': 1})
     free = {**ok, 'mode': 'free_run'}
     assert clean({**free, 'fallback_steps': 5}) and not clean({**free, 'fallback_steps': 154})

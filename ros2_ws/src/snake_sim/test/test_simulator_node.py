@@ -149,7 +149,7 @@ def test_malformed_commands_are_dropped_and_a_step_goes_out_once_its_commands_ar
         assert np.array_equal(np.asarray(js.position)[:R.n - 1], y0.phi)  # the initial state
         assert sim.k == 1
         # the harness's peer ('test_peer') published both inputs: foreign to the topic table
-        # (issue 20 item 1), the run is not clean, and /sim/status says so
+        #, the run is not clean, and /sim/status says so
         h.spin_until(lambda: sim.exit_code == 3, 'the foreign publisher seen')
         res = h.call(Trigger, '/sim/reset', Trigger.Request())
         assert res.success and 'step 1' in res.message

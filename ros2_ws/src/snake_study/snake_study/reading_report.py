@@ -1,4 +1,4 @@
-"""The energy model's two readings side by side in docs/results.md (issue 11): the critical
+"""The energy model's two readings side by side in docs/results.md: the critical
 speeds under each, their resolution at low speed, and what the comparison shows.
 
 Both readings are computed from the same runs (energy_readings.under_reading); nothing is

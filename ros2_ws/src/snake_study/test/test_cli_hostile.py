@@ -1,4 +1,4 @@
-"""Hostile inputs and faults on the command-line tools (issue 10): unbounded runs, overflow,
+"""Hostile inputs and faults on the command-line tools: unbounded runs, overflow,
 bad paths, corrupt tables, concurrent sweeps, Ctrl-C, SIGKILL, closed pipes. Every bad input
 gets one error line naming the parameter, exit code 2, before any work."""
 
@@ -249,7 +249,7 @@ def test_sweep_workers_die_with_a_killed_sweep(tmp_path):
      "no rows"),
     (b"case_id,gait,env,c_xo,c_yo,status,speed,efficiency,E_pitch,E_total,omega,alpha\n"
      b"1,sidewinding,a,x,0.1,ok,1,1,0,1,1,1\n", "c_xo and c_yo must be numbers"),
-    # issue 20 item 8: an unknown gait, a case counted twice
+    # an unknown gait, a case counted twice
     (b"case_id,gait,env,c_xo,c_yo,status,speed,efficiency,E_pitch,E_total,omega,alpha\n"
      b"1,flying,a,0.1,0.1,ok,1,1,0,1,1,1\n", "gait must be one of"),
     (b"case_id,gait,env,c_xo,c_yo,status,speed,efficiency,E_pitch,E_total,omega,alpha\n"

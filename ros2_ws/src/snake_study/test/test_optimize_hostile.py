@@ -1,4 +1,4 @@
-"""optimize as a hostile but fair user tries it (issue 20 items 5-6): the sweep's discipline --
+"""optimize as a hostile but fair user tries it: the sweep's discipline --
 workers that die with it, Ctrl-C 130 without a traceback, one lock for the whole search, every
 error one line with exit 2 before any work (or 1 at run time), a resumed table that must match
 the search it was started with, tables that cannot fake a hypervolume, one check of the
