@@ -69,8 +69,15 @@ def mask_pieces(case: Case) -> tuple[np.ndarray, np.ndarray]:
     bp = case.breakpoints()
     masks = np.array([case.mask(a + INTERIOR * (b - a)) for a, b in zip(bp[:-1], bp[1:],
                                                                           strict=True)])
+    return bp, standing(masks)
+
+
+def standing(masks: np.ndarray) -> np.ndarray:
+    """The masks (P, n) as the planar engine applies them: fewer than 3 grounded links
+    cannot stand, so their lifted links drop (every link grounded)."""
+    masks = np.array(masks, dtype=bool)
     masks[masks.sum(axis=1) < 3] = True
-    return bp, masks
+    return masks
 
 
 def raised_points(masks: np.ndarray) -> np.ndarray:
@@ -206,3 +213,42 @@ def pitch_angles(phi: np.ndarray, beta: np.ndarray) -> np.ndarray:
         out[:, i] = p
         frame = w @ _rot(1, p)
     return out
+
+
+class MaskLift:
+    """The lift of the graph's simulator, causal: the mask of each control step arrives with
+    it, so an end point starts rising (or descending) at the step whose mask raises (grounds)
+    it, over the transition time, from the height it has then (the offline PitchPlan knows
+    the switches ahead and ends each descent at its switch; this one starts it there)."""
+
+    def __init__(self, robot_l: float, lift: Lift, n: int) -> None:
+        self.robot_l, self.lift = robot_l, lift
+        self.z_from = np.zeros(n + 1)
+        self.z_to = np.zeros(n + 1)
+        self.since = np.zeros(n + 1)
+
+    def hold(self, grounded: np.ndarray) -> None:
+        """Start the run with the end points of ``grounded`` already at their heights."""
+        self.z_from = self.z_to = self.lift.h * raised_points(standing(grounded[None]))[0]
+
+    def switch(self, t: float, grounded: np.ndarray) -> None:
+        """The mask of the step from t on: end points whose target changes start moving."""
+        target = self.lift.h * raised_points(standing(grounded[None]))[0]
+        moved = target != self.z_to
+        if moved.any():
+            z, _ = self.heights(np.array([t]))
+            self.z_from = np.where(moved, z[0], self.z_from)
+            self.since = np.where(moved, t, self.since)
+            self.z_to = target
+
+    def heights(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """End-point heights z and rates (S, n+1) at ``times`` (the smoothstep of drive.py)."""
+        tau = self.lift.transition
+        x, x_dot = _smooth((times[:, None] - self.since) / tau)
+        dz = self.z_to - self.z_from
+        return self.z_from + dz * x, dz * x_dot / tau
+
+    def references(self, times: np.ndarray, phi: np.ndarray, phi_dot: np.ndarray
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Pitch references (S, n-1), rates and elevations (S, n), as PitchPlan.references."""
+        return PitchPlan.references(self, times, phi, phi_dot)

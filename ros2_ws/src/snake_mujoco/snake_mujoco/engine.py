@@ -122,18 +122,58 @@ def initial_state(case: Case, model: mujoco.MjModel, data: mujoco.MjData, idx: I
     phi, phi_dot, _ = serpenoid(0.0, case.omega, case.alpha, case.T, r.n)
     pitch, pitch_dot, beta = plan.references(np.array([0.0]), phi[None], phi_dot[None])
     z, _ = plan.heights(np.array([0.0]))
-    theta = case.alpha
+    base = place(r, data, idx, case.alpha, phi, phi_dot, pitch[0], beta[0], z[0], radius)
+    return base, phi_dot, pitch_dot[0]
+
+
+def place(r, data: mujoco.MjData, idx: Indices, theta: float, phi: np.ndarray,
+          phi_dot: np.ndarray, pitch: np.ndarray, beta: np.ndarray, z: np.ndarray,
+          radius: float) -> np.ndarray:
+    """Pose the model (q = [0, 0, theta, phi], the pitch angles ``pitch``, link 1's elevation
+    beta[0], end-point heights z) at rest; the base velocity (6,) of sec V.A for phi_dot."""
     data.qpos[:] = 0.0
     data.qvel[:] = 0.0
     data.qpos[0:3] = (r.l * math.cos(theta), r.l * math.sin(theta),
-                      radius + 0.5 * (z[0, 0] + z[0, 1]))
-    data.qpos[3:7] = quat(theta, -beta[0, 0])
+                      radius + 0.5 * (z[0] + z[1]))
+    data.qpos[3:7] = quat(theta, -beta[0])
     data.qpos[idx.yaw_qpos] = phi
-    data.qpos[idx.pitch_qpos] = pitch[0]
+    data.qpos[idx.pitch_qpos] = pitch
     q = np.concatenate(([0.0, 0.0, theta], phi))
     w_dot = base_velocity_at_rest(q, phi_dot, r)  # sec V.A
     v = (w_dot[0] - r.l * math.sin(theta) * w_dot[2], w_dot[1] + r.l * math.cos(theta) * w_dot[2])
-    return np.array([v[0], v[1], 0.0, 0.0, 0.0, w_dot[2]]), phi_dot, pitch_dot[0]
+    return np.array([v[0], v[1], 0.0, 0.0, 0.0, w_dot[2]])
+
+
+def settle(model: mujoco.MjModel, data: mujoco.MjData, idx: Indices, dt: float,
+           yaw0: np.ndarray, pitch0: np.ndarray, base_vel: np.ndarray, phi_dot0: np.ndarray,
+           pitch_dot0: np.ndarray) -> None:
+    """The pose held at rest on the floor for SETTLE, then the initial velocities at t = 0."""
+    data.ctrl[idx.yaw_act] = yaw0
+    data.ctrl[idx.pitch_act] = pitch0
+    model.opt.timestep = dt
+    for _ in range(math.ceil(SETTLE / dt)):
+        mujoco.mj_step(model, data)
+        data.qvel[:] = 0.0
+    data.qvel[0:6] = base_vel
+    data.qvel[idx.yaw_dof] = phi_dot0
+    data.qvel[idx.pitch_dof] = pitch_dot0
+    data.time = 0.0
+
+
+def begin_step(model: mujoco.MjModel, data: mujoco.MjData, ctrl: np.ndarray,
+               gains: np.ndarray | None, p: np.ndarray, c_xo: float, c_yo: float, l: float,
+               second_pass: bool) -> None:
+    """mj_step1 at t_k, the servo targets ``ctrl`` and (``gains`` given: the viscous law) the
+    viscous wrench of sec V from the normal forces p (or, ``second_pass``, of a first pass
+    of this step); mj_step2 completes the step."""
+    mujoco.mj_step1(model, data)
+    data.ctrl[:ctrl.size] = ctrl
+    if gains is not None:
+        gains[:] = -np.concatenate(viscous_coefficients(p, c_xo, c_yo, l))  # sec V
+        if second_pass:
+            _forces(model, data)
+            gains[:] = -np.concatenate(viscous_coefficients(data.sensordata[:p.size], c_xo,
+                                                            c_yo, l))
 
 
 def resolved(mopts: ModelOptions, case: Case) -> ModelOptions:
@@ -173,17 +213,7 @@ def run(case: Case, opts: Options3D | None = None) -> Run:
     pitch_ctrl = _targets(pitch, pitch_dot, kp_p, kv_p)
     base_vel, phi_dot0, pitch_dot0 = initial_state(case, model, data, idx, plan, mopts.radius)
 
-    # settle: the pose held at rest on the floor, then the initial velocities
-    data.ctrl[idx.yaw_act] = yaw[0, 0]
-    data.ctrl[idx.pitch_act] = pitch[0]
-    model.opt.timestep = mopts.dt
-    for _ in range(math.ceil(SETTLE / mopts.dt)):
-        mujoco.mj_step(model, data)
-        data.qvel[:] = 0.0
-    data.qvel[0:6] = base_vel
-    data.qvel[idx.yaw_dof] = phi_dot0
-    data.qvel[idx.pitch_dof] = pitch_dot0
-    data.time = 0.0
+    settle(model, data, idx, mopts.dt, yaw[0, 0], pitch[0], base_vel, phi_dot0, pitch_dot0)
     model.opt.timestep = dt
     mujoco.mj_forward(model, data)
 
@@ -208,15 +238,8 @@ def run(case: Case, opts: Options3D | None = None) -> Run:
     p = sensor.copy()  # the forward's at t = 0
     for k in range(S):
         # p: the last constraint solve's (step k-1's, or the forward's at t = 0)
-        mujoco.mj_step1(model, data)
-        data.ctrl[:m] = ctrl[k]
-        if viscous:
-            gains[:] = -np.concatenate(viscous_coefficients(p, case.c_xo, case.c_yo,
-                                                            robot.l))  # sec V
-            if opts.p_source == "second_pass":
-                _forces(model, data)
-                gains[:] = -np.concatenate(viscous_coefficients(sensor, case.c_xo, case.c_yo,
-                                                                robot.l))
+        begin_step(model, data, ctrl[k], gains if viscous else None, p, case.c_xo, case.c_yo,
+                   robot.l, opts.p_source == "second_pass")
         raw["pos"][k], raw["mat"][k], raw["cvel"][k] = xipos, xmat, cvel
         com[k] = data.subtree_com[0]
         qpos[k], qvel[k] = data.qpos, data.qvel

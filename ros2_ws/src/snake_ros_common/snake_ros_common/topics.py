@@ -16,7 +16,7 @@ the QoS profiles themselves are in ``qos.py``, keyed by ``Topic.qos``.
 from dataclasses import dataclass
 
 __all__ = ["CLOCK", "CM_ODOM", "BASE_ODOM", "ENERGY_STATE", "GROUNDING_MASK", "JOINT_STATES",
-           "MARKERS", "NORMAL_FORCES", "PITCH_TORQUES", "RESET", "ROBOT_DESCRIPTION",
+           "MARKERS", "NORMAL_FORCES", "PREDICTED_FORCES", "PITCH_TORQUES", "RESET", "ROBOT_DESCRIPTION",
            "ROBOT_JOINT_STATES", "RUN_SETTINGS", "STATUS", "TF", "TF_STATIC", "TOPICS",
            "YAW_TARGETS", "Topic", "namespace_of", "resolve"]
 
@@ -39,6 +39,8 @@ GROUNDING_MASK = "gait/grounding_mask"
 PITCH_TORQUES = "torque/pitch_torques"
 JOINT_STATES = "sim/joint_states"
 NORMAL_FORCES = "sim/normal_forces"
+# engine:=mujoco: the torque node's quasi-static p for the step, beside the measured ones
+PREDICTED_FORCES = "sim/predicted_normal_forces"
 BASE_ODOM = "sim/base_odom"
 CM_ODOM = "sim/cm_odom"
 MARKERS = "sim/markers"
@@ -57,6 +59,7 @@ TOPICS: dict[str, Topic] = {t.name: t for t in (
     Topic(PITCH_TORQUES, "snake_msgs/msg/PitchTorques", "command", "torque"),
     Topic(JOINT_STATES, "sensor_msgs/msg/JointState", "state", "simulator"),
     Topic(NORMAL_FORCES, "snake_msgs/msg/NormalForces", "state", "simulator"),
+    Topic(PREDICTED_FORCES, "snake_msgs/msg/NormalForces", "state", "simulator"),
     Topic(BASE_ODOM, "nav_msgs/msg/Odometry", "state", "simulator"),
     Topic(CM_ODOM, "nav_msgs/msg/Odometry", "state", "simulator"),
     Topic(MARKERS, "visualization_msgs/msg/MarkerArray", "state", "simulator"),

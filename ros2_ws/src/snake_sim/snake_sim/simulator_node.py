@@ -1,4 +1,4 @@
-"""Simulator node: integrates the planar snake over each control step and owns the time (/clock).
+"""Simulator node: integrates the snake (engine: planar, or mujoco's 3D model) over each control step and owns the time (/clock).
 
 In: /gait/yaw_targets, /torque/pitch_torques (validated field by field on arrival, commands.py;
 one source per step: a second, different command for a step is refused, reported on
@@ -13,7 +13,6 @@ import time
 
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from snake_model.engine.control_step import Physics
 from snake_model.physics.environments import ENVIRONMENTS
 from snake_model.physics.robot import Robot
 from snake_msgs.msg import PitchTorques, YawTargets
@@ -25,6 +24,7 @@ from snake_ros_common.qos import COMMAND_QOS
 from snake_ros_common.topics import PITCH_TORQUES, RESET, TOPICS, YAW_TARGETS
 from std_srvs.srv import Trigger
 
+from snake_sim.engines import physics_of
 from snake_sim.simulator_params import simulator_params
 from snake_sim.state_messages import StatePublisher
 from snake_sim.stepping import Stepper
@@ -37,8 +37,7 @@ class SimulatorNode(Node):
         super().__init__('simulator')
         self.values = v = declare_parameters(self, simulator_params())
         self.robot = Robot(n=v['links'], m=v['mass'], l=v['half_length'])
-        self.physics = Physics(self.robot, 0.0, 0.0, v['k_p'], v['k_d'], v['integration_step'],
-                               v['friction'], v['slip_speed'])
+        self.physics = physics_of(v, self.robot)
         self._apply_env()
         self.events_executor_safe = True  # wall timers only
         self.out = StatePublisher(self, self.physics)
@@ -61,7 +60,7 @@ class SimulatorNode(Node):
         self.add_post_set_parameters_callback(self._on_params_set)
         self.sim.status('ok', 'waiting for the first yaw targets')
         self.get_logger().info(
-            f"simulator n={self.robot.n} friction={v['friction']} c_xo={self.physics.c_xo} "
+            f"simulator n={self.robot.n} engine={v['engine']} friction={v['friction']} c_xo={self.physics.c_xo} "
             f"c_yo={self.physics.c_yo} "
             f"mode={v['mode']} k_p={v['k_p']} k_d={v['k_d']} h={v['integration_step']}")
 

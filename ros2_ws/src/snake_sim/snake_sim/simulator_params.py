@@ -8,10 +8,18 @@ from snake_model.physics.friction import DEFAULT_LAW, LAWS, SLIP_SPEED, SLIP_SPE
 from snake_model.spec import OPEN_LOW, RANGES
 from snake_ros_common.parameters import Param, counts_param, robot_params
 
+ENGINES = ('planar', 'mujoco')
+
 
 def simulator_params() -> list[Param]:
     return [
         *robot_params(),
+        Param('engine', 'planar', "physics: planar (the paper's model; received pitch "
+              'torques are checked against the equilibrium and fall back when missing) or '
+              "mujoco (snake_mujoco's 3D model: the pitch servos realise the mask, "
+              '/sim/normal_forces holds the measured contact forces, and the torque '
+              "node's equilibrium is only a prediction, on /sim/predicted_normal_forces)",
+              choices=ENGINES, read_only=True),
         Param('env', '', "friction preset a..h ('' : use c_xo, c_yo)",
               choices=('', *ENVIRONMENTS)),
         Param('friction', DEFAULT_LAW, 'friction law: viscous (the paper\'s; c_xo, c_yo in '

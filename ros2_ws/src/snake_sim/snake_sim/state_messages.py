@@ -1,7 +1,8 @@
 """The simulator's state topics: one publisher each, messages allocated once and filled in place.
 
 At the start t_k of every control step: /clock, /sim/normal_forces (contact of step k),
-/sim/cm_odom and /sim/joint_states (efforts of step k at t_k) every step, the same JointState on
+/sim/cm_odom and /sim/joint_states (efforts of step k at t_k) every step (engine:=mujoco: also
+/sim/predicted_normal_forces, the torque node's p beside the measured ones), the same JointState on
 joint_states and the frames on tf (robot_messages.py: robot_description and tf_static once),
 /sim/base_odom every ``base_odom_period``, /sim/markers every ``marker_period`` sim seconds
 (both also at the run's closing state); /clock also at every RK4 sub-step; /sim/status on
@@ -41,6 +42,7 @@ from snake_ros_common.topics import (
     JOINT_STATES,
     MARKERS,
     NORMAL_FORCES,
+    PREDICTED_FORCES,
     ROBOT_JOINT_STATES,
     STATUS,
 )
@@ -62,6 +64,9 @@ class StatePublisher:
                   (STATUS, DiagnosticStatus, STATUS_QOS))
         self.pubs = {t: counted_publisher(node, cls, t, qos) for t, cls, qos in topics}
         v = node.values
+        if v.get('engine', 'planar') != 'planar':  # measured p: the prediction goes beside
+            self.pubs[PREDICTED_FORCES] = counted_publisher(node, NormalForces,
+                                                            PREDICTED_FORCES, STATE_QOS)
         self.robot_out = RobotPublisher(node, physics.robot, v['lift_height'], v['publish_tf'])
         self.pubs.update(self.robot_out.pubs)
         self.js = JointState(name=joint_names(self.n))
@@ -89,10 +94,12 @@ class StatePublisher:
         self.pubs[CLOCK].publish(self.clock)
 
     def publish(self, k: int, t: float, y: np.ndarray, tau: np.ndarray, contact, step,
-                last: bool = False) -> None:
+                last: bool = False, tau_pitch: np.ndarray | None = None) -> None:
         """State y at time t with the yaw torques tau and the contact ``step`` of step k
         (``step``: an object with p, grounded, tau_hat and fallback); ``last``: the run's
-        closing state, which goes out on every topic."""
+        closing state, which goes out on every topic. ``tau_pitch``: the pitch efforts
+        (None: step.tau_hat). engine:=mujoco: contact.p is measured, and the torque node's
+        prediction (step.p) goes out on /sim/predicted_normal_forces."""
         n2, v = self.n + 2, self.node.values
         cm = self.physics.cm(y)
         self.publish_clock(t)
@@ -103,6 +110,9 @@ class StatePublisher:
         nf.friction = self.physics.friction
         nf.p, nf.grounded = to_float_seq(contact.p), to_bool_list(step.grounded)
         self.pubs[NORMAL_FORCES].publish(nf)
+        if PREDICTED_FORCES in self.pubs:
+            nf.p = to_float_seq(step.p)
+            self.pubs[PREDICTED_FORCES].publish(nf)
         odoms = [(self.cmo, CM_ODOM, cm, self.physics.cm_velocity(y), None, 0.0)]
         if last or v['base_odom_period'] <= 0 or t >= self.next_base_t - 1e-9:
             self.next_base_t = t + v['base_odom_period']
@@ -122,7 +132,8 @@ class StatePublisher:
         set_stamp(js.header.stamp, t)
         js.position = to_float_seq(np.concatenate((y[3:n2], self._zeros)))
         js.velocity = to_float_seq(np.concatenate((y[n2 + 3:2 * n2], self._zeros)))
-        js.effort = to_float_seq(np.concatenate((tau, step.tau_hat)))
+        js.effort = to_float_seq(np.concatenate(
+            (tau, step.tau_hat if tau_pitch is None else tau_pitch)))
         raw = serialize_message(js)  # once, for both topics
         self.pubs[JOINT_STATES].publish(raw)
         self.pubs[ROBOT_JOINT_STATES].publish(raw)

@@ -106,7 +106,7 @@ class Stepper:
             self.log.info(f'step {k}: valid pitch torques again: recovered')
             self.status('ok', 'recovered: valid pitch torques')
         self.fallback = got.fallback
-        self.step_contact, self.contact = got, self.physics.contact(got.p)
+        self.step_contact, self.contact = got, self.physics.contact(got.p, got.grounded)
         return True
 
     def advance(self) -> None:
@@ -140,8 +140,9 @@ class Stepper:
         """Publish the state at t0, then integrate over dt on the reference from start to end
         (end None: Taylor extrapolation of start)."""
         self.t = t0
-        _, tau = self.physics.torques(self.y, start, self.contact)
-        self.out.publish(self.k, t0, self.y, tau, self.contact, self.step_contact)
+        tau, tau_pitch = self.physics.efforts(self.y, start, self.contact, self.step_contact)
+        self.out.publish(self.k, t0, self.y, tau, self.contact, self.step_contact,
+                         tau_pitch=tau_pitch)
         self.y = self.physics.integrate(self.y, start, end, dt, self.contact,
                                         lambda s: self.out.publish_clock(t0 + s))
         self.cmd.done(self.k)
@@ -151,9 +152,10 @@ class Stepper:
     def _finish(self, target: Target) -> None:
         """Publish the state at the closing target's time (contact of the last step)."""
         self.t = target.t
-        _, tau = self.physics.torques(self.y, target.ref, self.contact)
+        tau, tau_pitch = self.physics.efforts(self.y, target.ref, self.contact,
+                                              self.step_contact)
         self.out.publish(self.k, self.t, self.y, tau, self.contact, self.step_contact,
-                         last=True)
+                         last=True, tau_pitch=tau_pitch)
         self.finished = True
         self.status('ok', f'finished at t={self.t:.6f} s after {self.k} steps')
         self.log.info(f'run finished: t={self.t:.6f} s, {self.k} steps')
@@ -185,5 +187,5 @@ class Stepper:
             return False, 'no yaw targets received yet'
         n2 = self.physics.robot.n + 2
         self.y = self.physics.initial_state(self.latest.alpha, self.y[3:n2].copy(),
-                                            self.y[n2 + 3:].copy())
+                                            self.y[n2 + 3:2 * n2].copy())
         return True, f'reset at t={self.t:.6f} s (step {self.k})'

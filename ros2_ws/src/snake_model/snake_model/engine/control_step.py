@@ -3,7 +3,8 @@
 ``Physics`` holds the robot, the friction and the tracking gains. A control step is: the contact
 of the step (``contact``, from its normal forces), the torques at its start (``torques``), and
 ``integrate`` over the step on the quintic Hermite reference between two targets (RK4
-sub-steps of at most ``h_max``, fewer if the contact needs it). ``initial_state``, ``cm`` and
+sub-steps of at most ``h_max``, fewer if the contact needs it). ``efforts``: the joint-state
+efforts. snake_mujoco.control_step.MujocoPhysics answers the same API on 3D physics. ``initial_state``, ``cm`` and
 ``cm_velocity`` give the start state and the centre of mass the simulator publishes.
 """
 
@@ -48,8 +49,16 @@ class Physics:
         """The friction environment (law, c_xo, c_yo, slip speed); c_xo, c_yo may be reset."""
         return Friction(self.friction, self.c_xo, self.c_yo, self.slip_speed)
 
-    def contact(self, p: np.ndarray) -> Contact:
+    def contact(self, p: np.ndarray, grounded: np.ndarray | None = None) -> Contact:
+        """The contact of normal forces p (the mask is theirs: p > 0; ``grounded`` is for
+        engines that realise the mask themselves, snake_mujoco.control_step)."""
         return Contact.of(p, self.environment, self.robot.l)
+
+    def efforts(self, y: np.ndarray, ref, contact: Contact, step) -> tuple[np.ndarray,
+                                                                            np.ndarray]:
+        """The joint efforts at y: the yaw torques, and the step's received pitch torques
+        (``step.tau_hat``: the quasi-static equilibrium)."""
+        return self.torques(y, ref, contact)[1], step.tau_hat
 
     def torques(self, y: np.ndarray, ref, contact: Contact) -> tuple[np.ndarray, np.ndarray]:
         """dy/dt and the yaw torques at y for the reference ref."""
