@@ -1,8 +1,8 @@
 """ros2 launch snake_bringup snake.launch.py gait:=sidewinding env:=f bag:=/tmp/run1 rviz:=true
 
 The four nodes of the gait simulator (full ROS 2 Jazzy install with launch_ros). Arguments:
-gait, alpha, omega, T, env (a..h), friction (viscous|coulomb), links, periods, control_period,
-mode, bag (directory to create; '' records nothing), storage (mcap|sqlite3), and the grounding
+gait, alpha, omega, T, env (a..h), friction (viscous|coulomb), engine (planar|mujoco: the
+simulator's physics), links, periods, control_period, mode, bag (directory to create; '' records nothing), storage (mcap|sqlite3), and the grounding
 rule k_phi, lift_phase, lift_windows (a lifting pattern; defaults: the paper's criterion of
 the gait; the best pattern found for (f): the values of config/best_pattern_f.yaml as
 name:=value arguments), namespace (every node and topic in it: two snakes share a domain
@@ -36,7 +36,7 @@ ARGS = {
     'gait': 'sidewinding', 'alpha': '1.0', 'omega': '5.0', 'T': '2.0', 'env': 'f',
     'links': '16', 'periods': '2.1', 'control_period': '0.01', 'mode': 'lockstep',
     'bag': '', 'storage': 'mcap', 'k_phi': '0.0', 'lift_phase': '0.0', 'lift_windows': '1',
-    'friction': 'viscous', 'namespace': '', 'rviz': 'false',
+    'friction': 'viscous', 'engine': 'planar', 'namespace': '', 'rviz': 'false',
 }
 
 
@@ -48,7 +48,8 @@ def _nodes(context):
                           float(a['T']), int(a['links']), periods, float(a['control_period']),
                           a['mode'], a['bag'], '', a['storage'], k_phi=float(a['k_phi']),
                           lift_phase=float(a['lift_phase']),
-                          lift_windows=int(a['lift_windows']), friction=a['friction'])
+                          lift_windows=int(a['lift_windows']), friction=a['friction'],
+                          engine=a['engine'])
     check_graph_params(params, periods)
     ns = check_namespace(a['namespace'])
     nodes = {name: Node(package=pkg, executable=exe, name=name, namespace=ns, output='screen',

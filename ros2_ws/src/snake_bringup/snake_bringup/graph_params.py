@@ -48,19 +48,20 @@ def graph_params(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float
                  bag_path: Path | str, summary_path: Path | str, storage: str,
                  k_phi: float = 0.0, lift_phase: float = 0.0,
                  lift_windows: int = 1, friction: str = 'viscous',
-                 slip_speed: float | None = None) -> dict[str, dict]:
+                 slip_speed: float | None = None, engine: str = 'planar') -> dict[str, dict]:
     """Parameters of each node for one run (bag_path '': no bag, nobody waits for the
     monitor). The grounding rule: the gait's criterion (direction test on for sidewinding),
     threshold k_phi (<= 0: the gait's), lifting-wave phase offset and windows per wave
     (lifting_patterns; 0 and 1: the paper's). The friction law (viscous, the paper's, or
-    coulomb with its slip speed; None: the simulator's default) goes to the simulator."""
+    coulomb with its slip speed; None: the simulator's default) and the ``engine`` (planar, or
+    mujoco: snake_mujoco's 3D model) go to the simulator."""
     duration = run_time(periods, omega) if omega > 0 else math.nan  # checked later
     common = {'links': int(links), 'control_period': float(control_period), 'mode': mode}
     recording = bool(str(bag_path))
     monitor = ',energy_monitor' if recording else ''
     return {
         'simulator': {**common, 'c_xo': float(c_xo), 'c_yo': float(c_yo),
-                      'friction': friction,
+                      'friction': friction, 'engine': engine,
                       **({} if slip_speed is None else
                          {'slip_speed': _number(slip_speed, float)}),
                       'wait_for': monitor.lstrip(',')},

@@ -107,7 +107,7 @@ def run_graph(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T
               stop_timeout: float = 5.0, extra_params: dict[str, dict] | None = None,
               k_phi: float = 0.0, lift_phase: float = 0.0, lift_windows: int = 1,
               friction: str = 'viscous', slip_speed: float | None = None,
-              namespace: str = '') -> dict:
+              namespace: str = '', engine: str = 'planar') -> dict:
     """Run one case through the graph; return the energy monitor's summary.
 
     ``namespace``: every node in it (topics and services are relative: topics.py), so snakes
@@ -117,6 +117,7 @@ def run_graph(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T
     ``k_phi``, ``lift_phase``, ``lift_windows``: the grounding rule, a lifting pattern of the
     family (lifting_patterns; graph_params.graph_params); the defaults are the paper's.
     ``friction``: the ground's law (viscous, the paper's, or coulomb at ``slip_speed``).
+    ``engine``: the simulator's physics (planar, or mujoco: the 3D model, measured p).
 
     ``extra_params`` adds or overrides node parameters: {'simulator': {'k_p': 100.0}, ...}.
     The returned dict is summary.json plus: run_dir, bag, summary_path, logs (node -> path),
@@ -130,7 +131,7 @@ def run_graph(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T
     if not (timeout > 0 and stop_timeout > 0):
         raise ParameterError(f"parameter 'timeout' must be in (0, inf) s; got {timeout!r}")
     rule = dict(k_phi=k_phi, lift_phase=lift_phase, lift_windows=lift_windows,
-                friction=friction, slip_speed=slip_speed)
+                friction=friction, slip_speed=slip_speed, engine=engine)
     params = graph_params(gait, alpha, omega, c_xo, c_yo, T, links, periods, control_period,
                           mode, 'bag', 'summary.json', storage, **rule)
     check_graph_params(params, periods)

@@ -127,6 +127,9 @@ def main(argv: list[str] | None = None) -> int:
                     help='friction preset (default f unless --c-xo/--c-yo)')
     ap.add_argument('--c-xo', type=float, default=None)
     ap.add_argument('--c-yo', type=float, default=None)
+    ap.add_argument('--engine', choices=('planar', 'mujoco'), default='planar',
+                    help="simulator physics: planar (the paper's) or mujoco (the 3D model; "
+                    "the torque node's equilibrium is then a prediction)")
     ap.add_argument('--friction', choices=('viscous', 'coulomb'), default='viscous',
                     help='friction law: viscous (the paper\'s) or coulomb (c_xo, c_yo read as '
                     'friction coefficients)')
@@ -170,7 +173,7 @@ def main(argv: list[str] | None = None) -> int:
                       run_dir=a.run_dir, domain_id=a.domain_id, storage=a.storage,
                       timeout=a.timeout, k_phi=a.k_phi, lift_phase=a.lift_phase,
                       lift_windows=a.lift_windows, friction=a.friction,
-                      slip_speed=a.slip_speed, namespace=a.namespace)
+                      slip_speed=a.slip_speed, namespace=a.namespace, engine=a.engine)
     except ParameterError as exc:
         sys.stderr.write(f'launcher: error: {_flag(str(exc))}\n')
         return 2

@@ -16,9 +16,9 @@ the QoS profiles themselves are in ``qos.py``, keyed by ``Topic.qos``.
 from dataclasses import dataclass
 
 __all__ = ["CLOCK", "CM_ODOM", "BASE_ODOM", "ENERGY_STATE", "GROUNDING_MASK", "JOINT_STATES",
-           "MARKERS", "NORMAL_FORCES", "PREDICTED_FORCES", "PITCH_TORQUES", "RESET", "ROBOT_DESCRIPTION",
-           "ROBOT_JOINT_STATES", "RUN_SETTINGS", "STATUS", "TF", "TF_STATIC", "TOPICS",
-           "YAW_TARGETS", "Topic", "namespace_of", "resolve"]
+           "MARKERS", "NORMAL_FORCES", "PREDICTED_FORCES", "PITCH_TORQUES", "RESET",
+           "ROBOT_DESCRIPTION", "ROBOT_JOINT_STATES", "RUN_SETTINGS", "STATUS", "TF",
+           "TF_STATIC", "TOPICS", "YAW_TARGETS", "Topic", "namespace_of", "resolve"]
 
 
 @dataclass(frozen=True)

@@ -1,4 +1,5 @@
-"""Simulator node: integrates the snake (engine: planar, or mujoco's 3D model) over each control step and owns the time (/clock).
+"""Simulator node: integrates the snake over each control step and owns the time (/clock);
+``engine``: the planar model or snake_mujoco's 3D one (engines.py), picked once at start-up.
 
 In: /gait/yaw_targets, /torque/pitch_torques (validated field by field on arrival, commands.py;
 one source per step: a second, different command for a step is refused, reported on
@@ -60,8 +61,8 @@ class SimulatorNode(Node):
         self.add_post_set_parameters_callback(self._on_params_set)
         self.sim.status('ok', 'waiting for the first yaw targets')
         self.get_logger().info(
-            f"simulator n={self.robot.n} engine={v['engine']} friction={v['friction']} c_xo={self.physics.c_xo} "
-            f"c_yo={self.physics.c_yo} "
+            f"simulator n={self.robot.n} engine={v['engine']} friction={v['friction']} "
+            f"c_xo={self.physics.c_xo} c_yo={self.physics.c_yo} "
             f"mode={v['mode']} k_p={v['k_p']} k_d={v['k_d']} h={v['integration_step']}")
 
     @property

@@ -15,7 +15,7 @@ class Out:
     def __init__(self) -> None:
         self.states, self.clocks, self.statuses = [], [], []
 
-    def publish(self, k, t, y, tau, contact, step_contact, last=False) -> None:
+    def publish(self, k, t, y, tau, contact, step_contact, last=False, **kw) -> None:
         self.states.append((k, t, step_contact.fallback))
 
     def publish_clock(self, t) -> None:

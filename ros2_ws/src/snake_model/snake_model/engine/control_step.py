@@ -4,8 +4,9 @@
 of the step (``contact``, from its normal forces), the torques at its start (``torques``), and
 ``integrate`` over the step on the quintic Hermite reference between two targets (RK4
 sub-steps of at most ``h_max``, fewer if the contact needs it). ``efforts``: the joint-state
-efforts. snake_mujoco.control_step.MujocoPhysics answers the same API on 3D physics. ``initial_state``, ``cm`` and
-``cm_velocity`` give the start state and the centre of mass the simulator publishes.
+efforts. ``initial_state``, ``cm`` and ``cm_velocity`` give the start state and the centre of
+mass the simulator publishes. snake_mujoco.control_step.MujocoPhysics answers the same API on
+3D physics.
 """
 
 from __future__ import annotations
