@@ -5,9 +5,9 @@ gait, alpha, omega, T, env (a..h), friction (viscous|coulomb), engine (planar|mu
 simulator's physics), links, periods, control_period, mode, bag (directory to create; ''
 records nothing), storage (mcap|sqlite3), and the grounding rule k_phi, lift_phase,
 lift_windows (a lifting pattern; defaults: the paper's criterion of the gait; the best
-pattern found for (f): the values of config/best_pattern_f.yaml as name:=value arguments), namespace (every node and topic in it: two snakes share a domain
-under two namespaces) and rviz (true: RViz2 with rviz/snake.rviz, its topics remapped into
-the namespace).
+pattern found for (f): the values of config/best_pattern_f.yaml as name:=value arguments),
+namespace (every node and topic in it: two snakes share a domain under two namespaces) and
+rviz (true: RViz2 with rviz/snake.rviz, its topics remapped into the namespace).
 The node parameters come from graph_params.graph_params, the builder launcher.py uses, and
 are checked the same way before anything starts. The energy monitor ends the run after
 ``periods`` gait periods and writes summary.json beside the bag; the other nodes then stop.
