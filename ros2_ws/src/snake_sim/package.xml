@@ -21,6 +21,7 @@
   <depend>snake_msgs</depend>
   <exec_depend>snake_model</exec_depend>
   <exec_depend>snake_ros_common</exec_depend>
+  <exec_depend>snake_mujoco</exec_depend>  <!-- engine:=mujoco only -->
   <test_depend>python3-pytest</test_depend>
 
   <export>
