@@ -44,7 +44,8 @@ def test_every_recorded_topic_matches_its_publisher():
                  **dict.fromkeys(("/gait/yaw_targets", "/gait/grounding_mask",
                                   "/torque/pitch_torques"), qos.COMMAND_QOS),
                  **dict.fromkeys(("/sim/joint_states", "/sim/normal_forces", "/sim/base_odom",
-                                  "/sim/cm_odom", "/sim/markers", "/joint_states"),
+                                  "/sim/cm_odom", "/sim/markers", "/joint_states",
+                                  "/sim/predicted_normal_forces"),
                                  qos.STATE_QOS),
                  "/tf": qos.TF_QOS,
                  **dict.fromkeys(("/robot_description", "/tf_static"), qos.LATCHED_QOS)}
