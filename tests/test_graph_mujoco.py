@@ -35,7 +35,9 @@ def test_check_case_on_mujoco(tmp_path: Path, domain: int) -> None:
     ref = simulate(Case(**CHECK, periods=PERIODS)).summary()
     assert abs(s['t_end'] - ref['t_end']) < 1e-9
     ratio = s['speed'] / ref['speed']
-    print(f"speed graph {s['speed']:.6g} m/s, offline {ref['speed']:.6g} m/s, ratio {ratio:.4f}")
+    print(f"speed graph {s['speed']:.6g} m/s, offline {ref['speed']:.6g} m/s, ratio {ratio:.4f}; "
+          f"E_yaw {s['E_yaw']:.4g} / {ref['E_yaw']:.4g} J, E_pitch {s['E_pitch']:.4g} / "
+          f"{ref['E_pitch']:.4g} J")
     assert abs(ratio - 1) < TOL, (s['speed'], ref['speed'])
     assert s['E_pitch'] > 0  # the pitch servos' work (eq 41 on the actuators' torques)
 

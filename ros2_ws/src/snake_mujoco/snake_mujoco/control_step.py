@@ -67,7 +67,7 @@ class MujocoPhysics:
         self.kp_p, self.kv_p = servo_gains(self.robot, mopts.servo_hz, "pitch")
         self.start = (float(alpha), np.array(phi, dtype=float), np.array(phi_dot, dtype=float))
         self.plan = MaskLift(self.robot.l, self.lift, n)
-        self.t, self.settled = 0.0, False
+        self.t, self.settled, self.efforts_at = 0.0, False, None
         self._pose(np.ones(n, dtype=bool))
         return self.state()
 
@@ -101,10 +101,13 @@ class MujocoPhysics:
                                pitch + (self.kv_p / self.kp_p) * pitch_dot), axis=1)
 
     def efforts(self, y, ref, contact, step) -> tuple[np.ndarray, np.ndarray]:
-        """The servos' yaw and pitch torques at the state for the reference ref (the step's
-        mask applied): kp (q_ref - q) + kv (q_dot_ref - q_dot), MuJoCo's actuator forces."""
+        """The servos' yaw and pitch torques at the state: those the last MuJoCo step applied
+        (implicit damping: engine.run's reading); before any step, the servo law
+        kp (q_ref - q) + kv (q_dot_ref - q_dot) at the state for the reference ref."""
         if not self.settled:
             self._settle_once(contact.grounded)
+        if self.efforts_at is not None:
+            return self.efforts_at
         self.plan.switch(self.t, contact.grounded)
         yaw = np.asarray(ref, dtype=float)[None, :2]
         pitch, pitch_dot = self._pitch(np.array([self.t]), yaw)
@@ -142,11 +145,18 @@ class MujocoPhysics:
         m = 2 * (n - 1)
         gains = model.actuator_biasprm[m:, 2] if self.mopts.law == "viscous" else None
         p = self.p
+        idx = self.idx
         for i in range(n_sub):
             begin_step(model, data, ctrl[i], gains, p, self.c_xo, self.c_yo, self.robot.l,
                        False)
+            v0 = data.qvel.copy()
             mujoco.mj_step2(model, data)
             p = data.sensordata[:n].copy()  # this solve's: the next step's viscous law
+        # the torques the last MuJoCo step applied (implicit damping at the new velocity, as
+        # engine.run reads them): the efforts published at the step's end
+        dv = data.qvel - v0
+        self.efforts_at = (data.actuator_force[idx.yaw_act] - self.kv * dv[idx.yaw_dof],
+                           data.actuator_force[idx.pitch_act] - self.kv_p * dv[idx.pitch_dof])
         mujoco.mj_forward(model, data)  # the state at the step's end: kinematics, p
         mujoco.mj_subtreeVel(model, data)
         self.p = data.sensordata[:n].copy()
