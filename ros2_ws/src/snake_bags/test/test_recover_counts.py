@@ -141,15 +141,21 @@ def test_a_chunk_with_a_wrong_crc_is_not_read(tmp_path):
     at = ends["chunk2"] - 3  # a byte inside chunk 2's last message
     bad = data[:at] + bytes([data[at] ^ 0xFF]) + data[at + 1:]
     folder = bag_cut_at(tmp_path, len(bad), bad)
-    with pytest.raises(Exception, match="checksum"):
-        scan_mcap(folder / "bag_0.mcap")
+    _, messages, chunks, left = scan_mcap(folder / "bag_0.mcap")
+    times = sorted(t for _, t, _ in messages)
+    assert not {20, 21, 22, 15} & set(times)  # chunk 2's messages: its CRC does not match
+    assert {5, 40, 41, 42, 43} <= set(times)  # the loose message and chunk 3 are kept
+    assert chunks == 2  # chunks 1 and 3
+    assert left == ends["chunk2"] - ends["chunk1"] - 9  # chunk 2's body (record: op + length)
 
 
 def test_only_the_types_the_typestore_knows_are_kept(tmp_path):
     _, ends = layout()
     folder = bag_cut_at(tmp_path, ends["empty"])
-    got = recover(folder, get_typestore(Stores.EMPTY))
-    assert got.counts == {} and got.chunks == 2
+    before = (folder / "bag_0.mcap").read_bytes()
+    with pytest.raises(RecoverError, match="no message could be recovered .* 2 complete chunks"):
+        recover(folder, get_typestore(Stores.EMPTY))  # none of its types known: nothing kept
+    assert (folder / "bag_0.mcap").read_bytes() == before  # and the file left as it was
 
 
 def test_not_an_mcap_and_nothing_to_recover(tmp_path):
