@@ -86,6 +86,31 @@ def test_tf_decodes_in_foreign_readers(check_run) -> None:
     assert b'geometry_msgs/TransformStamped[] transforms' in data  # upstream's definition
 
 
+def test_tf_decodes_in_foxglove_mcap_reader(check_run) -> None:
+    """Foxglove's own MCAP reader and ROS 2 decoder (mcap, mcap-ros2-support: what Foxglove's
+    Python tooling reads bags with) decode the bag's /tf and /tf_static from the schema the bag
+    carries: every transform is a frame of the URDF tree, rooted at odom."""
+    mcap_reader = pytest.importorskip('mcap.reader')
+    decoder = pytest.importorskip('mcap_ros2.decoder')
+    (path,) = Path(check_run['summary']['bag']).glob('*.mcap')
+    n, parents = 0, {}
+    with open(path, 'rb') as f:
+        reader = mcap_reader.make_reader(f, decoder_factories=[decoder.DecoderFactory()])
+        for schema, _channel, _message, msg in reader.iter_decoded_messages(
+                topics=['/tf', '/tf_static']):
+            assert schema.name == 'tf2_msgs/msg/TFMessage' and schema.encoding == 'ros2msg'
+            for tr in msg.transforms:
+                parents[tr.child_frame_id] = tr.header.frame_id
+            n += 1
+    assert n == check_run['counts']['/tf'] + check_run['counts']['/tf_static']
+    assert parents['base_link'] == 'odom'
+    for child in parents:  # every frame reaches odom through its parents
+        frame, hops = child, 0
+        while frame != 'odom' and hops <= len(parents):
+            frame, hops = parents[frame], hops + 1
+        assert frame == 'odom', child
+
+
 def _rviz_refs(doc: dict) -> tuple[list[tuple[str, str, dict]], set[str]]:
     """([(display class, topic, its QoS dict)], frames) of an .rviz document."""
     displays, frames = [], {doc['Visualization Manager']['Global Options']['Fixed Frame']}
