@@ -12,14 +12,13 @@ from _graph_tools import CHECK, needs_graph
 pytestmark = [needs_graph, pytest.mark.ros, pytest.mark.integration]
 
 PERIODS = 0.3
-# The graph's 3D run differs from the offline one in one way only, by design: the mask of a
-# control step arrives with that step, so the graph's lift (drive.MaskLift) starts each
-# descent at the switch that grounds the end point, where the offline plan (drive.PitchPlan),
-# knowing the switches ahead, ends it there. With the transition of 0.1 s on a 0.377 s run
-# the lifted links stay up about a quarter of the run longer; run offline on the graph's
-# stepping with the offline plan swapped in, the speed agrees within 4 % (the rest: the first
-# step's pose, p of the first solve), with the causal lift it is 14 % faster. 0.25 bounds both.
-TOL = 0.25
+# The graph's 3D run differs from the offline one by where its masks switch: at control-step
+# boundaries, each step's mask read at its midpoint (the gait node's rule), where the offline
+# plan (drive.PitchPlan) switches at the rule's own switch instants; the lift itself is the
+# offline plan's, told the masks ahead by the rule the targets carry (control_step.MaskForecast;
+# before that, a causal lift made the graph 14 % faster). Measured on this 0.377 s run: speed
+# 0.946, E_yaw 0.914, E_pitch 1.003 of the offline figures. 0.12 bounds them.
+TOL = 0.12
 
 
 @pytest.mark.timeout(600)
@@ -39,7 +38,10 @@ def test_check_case_on_mujoco(tmp_path: Path, domain: int) -> None:
           f"E_yaw {s['E_yaw']:.4g} / {ref['E_yaw']:.4g} J, E_pitch {s['E_pitch']:.4g} / "
           f"{ref['E_pitch']:.4g} J")
     assert abs(ratio - 1) < TOL, (s['speed'], ref['speed'])
-    assert s['E_pitch'] > 0  # the pitch servos' work (eq 41 on the actuators' torques)
+    # E_pitch holds the pitch servos' work (eq 41 on their torques and rates), as offline
+    assert s['E_pitch_work'] > 0.5 * s['E_pitch']
+    for key in ('E_yaw', 'E_pitch'):
+        assert abs(s[key] / ref[key] - 1) < TOL, (key, s[key], ref[key])
 
     msgs, _ = read_bag(s['bag'])
     r = Robot(n=16)

@@ -89,7 +89,7 @@ class EnergyMonitorNode(Node):
         effort = float_array(m.effort, 2 * k, 'effort')
         velocity = float_array(m.velocity, 2 * k, 'velocity')
         if not self.run.on_joint_state(st.sec * 1_000_000_000 + st.nanosec, effort[:k],
-                                       velocity[:k], effort[k:]):
+                                       velocity[:k], effort[k:], velocity[k:]):
             return
         self.wall = [self.wall[0] or time.monotonic(), time.monotonic()]
         raw = serialize_message(mi.fill_energy_state(self.msg, self.run, st))  # once: pub + bag

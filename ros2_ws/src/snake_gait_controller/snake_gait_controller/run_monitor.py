@@ -183,16 +183,18 @@ class RunMonitor:
         self.cm[stamp_ns] = self.cm_latest
 
     def on_joint_state(self, stamp_ns: int, tau: np.ndarray, phi_dot: np.ndarray,
-                       tau_hat: np.ndarray) -> bool:
-        """One joint-state sample; False when it comes after the end (ignored). ValueError
-        when its stamp does not increase."""
+                       tau_hat: np.ndarray, pitch_rate: np.ndarray | None = None) -> bool:
+        """One joint-state sample (``pitch_rate``: the pitch joints', zero in the planar
+        model); False when it comes after the end (ignored). ValueError when its stamp does
+        not increase."""
         if self.end_stamp is not None:
             return False
-        if not all(np.isfinite(v).all() for v in (tau, phi_dot, tau_hat)):
+        rate = np.zeros_like(tau_hat) if pitch_rate is None else pitch_rate
+        if not all(np.isfinite(v).all() for v in (tau, phi_dot, tau_hat, rate)):
             raise ValueError('effort, velocity: non-finite')
         self._on_grid('/sim/joint_states', self.energy.samples, stamp_ns)
         t = stamp_ns * 1e-9
-        self.energy.add(t, tau, phi_dot, tau_hat)
+        self.energy.add(t, tau, phi_dot, tau_hat, rate)
         if self.t_end is not None and t >= self.t_end - 1e-9:
             self.end_stamp = stamp_ns
         return True
@@ -221,6 +223,8 @@ class RunMonitor:
         cm_end = self.cm.get(self.end_stamp, self.cm_latest) if complete else self.cm_latest
         f = self.figures(cm_end)
         cols = f.columns()
+        if hasattr(f.energy, 'pitch_work'):  # the pitch joints moved (engine:=mujoco)
+            cols['E_pitch_work'] = f.energy.pitch_work
         finite = all(math.isfinite(cols[k]) for k in ('E_total', 'distance')) and (
             f.duration == 0 or math.isfinite(cols['speed']))
         complete = complete and finite

@@ -140,49 +140,101 @@ class EnergyFigures:
 
 
 @dataclass(frozen=True)
+class PitchWorkEnergy:
+    """The energies [J] of a run whose pitch joints move (the 3D model): the yaw terms and the
+    pitch heat as `EnergyFigures` (either reading), and eq 41's mechanical term
+    max(tau omega, 0) of the pitch motors (the dynamic lifting work, the same under both
+    readings), which joins E_pitch and E_total (eq 42)."""
+
+    planar: EnergyFigures  # yaw work, yaw heat, pitch heat
+    pitch_work: float
+
+    @property
+    def reading(self) -> str:
+        return self.planar.reading
+
+    @property
+    def E_yaw(self) -> float:
+        return self.planar.E_yaw
+
+    @property
+    def E_pitch(self) -> float:
+        return self.planar.E_pitch + self.pitch_work  # eq 41 with omega = pitch rate
+
+    @property
+    def E_total(self) -> float:
+        return self.planar.E_total + self.pitch_work  # eq 42
+
+    def under(self, reading: str) -> PitchWorkEnergy:
+        return PitchWorkEnergy(self.planar.under(reading), self.pitch_work)
+
+    def columns(self) -> dict[str, Any]:
+        cols = self.planar.columns()
+        cols.update(E_total=self.E_total, E_pitch=self.E_pitch,
+                    E_pitch_ratio=self.E_pitch / self.E_total if self.E_total > 0 else math.nan)
+        return cols
+
+
+@dataclass(frozen=True)
 class JointEnergies:
-    """Per-joint integrals of the terms of eq 41 (``joint`` reading) [J], shape (n-1,)."""
+    """Per-joint integrals of the terms of eq 41 (``joint`` reading) [J], shape (n-1,);
+    ``pitch_work``: the pitch motors' mechanical term where the pitch joints moved (None in
+    the planar model, whose pitch joints do not move)."""
 
     yaw_work: np.ndarray
     yaw_heat: np.ndarray
     pitch_heat: np.ndarray
+    pitch_work: np.ndarray | None = None
 
-    def figures(self, reading: str = DEFAULT_READING) -> EnergyFigures:
-        return EnergyFigures(float(self.yaw_work.sum()), float(self.yaw_heat.sum()),
-                             float(self.pitch_heat.sum()), reading)
+    def figures(self, reading: str = DEFAULT_READING) -> EnergyFigures | PitchWorkEnergy:
+        f = EnergyFigures(float(self.yaw_work.sum()), float(self.yaw_heat.sum()),
+                          float(self.pitch_heat.sum()), reading)
+        return f if self.pitch_work is None else PitchWorkEnergy(f, float(self.pitch_work.sum()))
 
     def per_joint(self, reading: str = DEFAULT_READING) -> tuple[np.ndarray, np.ndarray]:
         """(e_yaw, e_pitch) per joint under ``reading``."""
+        work = 0.0 if self.pitch_work is None else self.pitch_work
         return (self.yaw_work + self.yaw_heat / heat_divisor(reading, R_YAW),
-                self.pitch_heat / heat_divisor(reading, R_PITCH))
+                self.pitch_heat / heat_divisor(reading, R_PITCH) + work)
 
 
 class EnergyAccumulator:
     """The time integral of eq 41 over joint-state samples (one per control step, at its
     start): trapezoid for the yaw terms, the pitch heat of sample k held over [t_k, t_k+1]
-    (the simulator holds tau_hat over the step). Samples must come in increasing time."""
+    (the simulator holds tau_hat over the step), and, once a sample's pitch joints move (the
+    3D model), the pitch motors' mechanical term by the trapezoid. Samples must come in
+    increasing time."""
 
     def __init__(self, joints: int) -> None:
-        self.yaw_work, self.yaw_heat, self.pitch_heat = (np.zeros(joints) for _ in range(3))
+        self.yaw_work, self.yaw_heat, self.pitch_heat, self.pitch_work = (
+            np.zeros(joints) for _ in range(4))
+        self.pitch_moved = False
         self.t: float | None = None
         self.samples = 0
-        self._prev: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+        self._prev: tuple[np.ndarray, ...] | None = None
 
-    def add(self, t: float, tau: np.ndarray, phi_dot: np.ndarray, tau_hat: np.ndarray) -> None:
-        """One sample at time t (ValueError when t does not increase)."""
+    def add(self, t: float, tau: np.ndarray, phi_dot: np.ndarray, tau_hat: np.ndarray,
+            pitch_rate: np.ndarray | None = None) -> None:
+        """One sample at time t (ValueError when t does not increase); ``pitch_rate``: the
+        pitch joints' rates (None or zeros: they do not move)."""
         if self.t is not None and not t > self.t:
             raise ValueError(f"sample time must increase; got {t!r} after {self.t!r}")
-        now = (mechanical_power(tau, phi_dot), yaw_heat_power(tau), pitch_power(tau_hat))
+        rate = np.zeros_like(tau_hat) if pitch_rate is None else pitch_rate
+        self.pitch_moved |= bool(np.any(rate != 0.0))
+        now = (mechanical_power(tau, phi_dot), yaw_heat_power(tau), pitch_power(tau_hat),
+               mechanical_power(tau_hat, rate))
         if self._prev is not None:
             h = t - self.t
             self.yaw_work += 0.5 * (self._prev[0] + now[0]) * h  # trapezoid
             self.yaw_heat += 0.5 * (self._prev[1] + now[1]) * h
             self.pitch_heat += self._prev[2] * h  # rectangle: tau_hat held over the step
+            self.pitch_work += 0.5 * (self._prev[3] + now[3]) * h  # eq 41 of moving pitch
         self._prev, self.t = now, t
         self.samples += 1
 
     def ledger(self) -> JointEnergies:
-        return JointEnergies(self.yaw_work.copy(), self.yaw_heat.copy(), self.pitch_heat.copy())
+        return JointEnergies(self.yaw_work.copy(), self.yaw_heat.copy(), self.pitch_heat.copy(),
+                             self.pitch_work.copy() if self.pitch_moved else None)
 
 
 @dataclass(frozen=True)

@@ -86,3 +86,25 @@ def test_accumulator_by_hand():
     assert led.pitch_heat[0] == pytest.approx(1.0 * 0.5 * 8.1e2 / 51**2)
     with pytest.raises(ValueError, match="increase"):
         acc.add(0.5, np.array([0.0]), np.array([0.0]), np.array([0.0]))
+
+
+def test_moving_pitch_joints_add_their_work() -> None:
+    """A pitch torque of 2 N m on joints turning at +0.5 and -0.5 rad/s for 1 s: the first
+    does 1 J of work (eq 41's max(tau omega, 0)), the second none; E_pitch and E_total gain
+    exactly that, and a run whose pitch joints never move is the planar ledger."""
+    from snake_model.energy import EnergyAccumulator, EnergyFigures, PitchWorkEnergy
+    acc, still = EnergyAccumulator(2), EnergyAccumulator(2)
+    tau, rate, hat = np.zeros(2), np.zeros(2), np.full(2, 2.0)
+    for t in np.linspace(0.0, 1.0, 11):
+        acc.add(float(t), tau, rate, hat, np.array([0.5, -0.5]))
+        still.add(float(t), tau, rate, hat, np.zeros(2))
+    moving, planar = acc.ledger(), still.ledger()
+    np.testing.assert_allclose(moving.pitch_work, [1.0, 0.0], rtol=1e-12)
+    assert planar.pitch_work is None
+    f, f0 = moving.figures(), planar.figures()
+    assert isinstance(f, PitchWorkEnergy) and isinstance(f0, EnergyFigures)
+    assert f.E_pitch == pytest.approx(f0.E_pitch + 1.0, rel=1e-12)
+    assert f.E_total == pytest.approx(f0.E_total + 1.0, rel=1e-12)
+    assert f.under("motor").E_pitch == pytest.approx(f0.under("motor").E_pitch + 1.0)
+    e_yaw, e_pitch = moving.per_joint()
+    np.testing.assert_allclose(e_pitch - planar.per_joint()[1], [1.0, 0.0], rtol=1e-12)

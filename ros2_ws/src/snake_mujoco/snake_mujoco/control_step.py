@@ -5,8 +5,10 @@ simulator node's Stepper runs on it unchanged: ``initial_state``, ``contact`` (t
 mask and the torque node's predicted normal forces), ``efforts`` (the actuators' yaw and
 pitch torques at the state), ``integrate`` (one control step: MuJoCo steps of at most the
 model's dt, the yaw servos on the same quintic Hermite reference as the planar engine, the
-pitch servos on the step's mask through `drive.MaskLift`, the viscous law from the last
-constraint solve's normal forces: engine.begin_step), ``cm`` and ``cm_velocity``.
+pitch servos on the step's mask through `drive.MaskLift`, which `MaskForecast` tells the
+masks of the steps ahead from the rule the step's targets carry (``anticipate``), so the lift
+is the offline plan's; the viscous law from the last constraint solve's normal forces:
+engine.begin_step), ``cm`` and ``cm_velocity``.
 
 The state y is the planar state of the 3D model's horizontal projection (head position, theta_1,
 the yaw angles, and their rates: what the state topics publish), then the measured CM and its
@@ -20,6 +22,7 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
+from snake_model.gait.rules import grounding_rule
 from snake_model.physics.reference import hermite5_stages, taylor
 from snake_model.physics.robot import Robot
 
@@ -37,6 +40,52 @@ class MeasuredContact:
     p: np.ndarray
     grounded: np.ndarray
     p_predicted: np.ndarray
+
+
+class MaskForecast:
+    """The masks of the steps ahead, read off the rule a step's targets carry (gait, k_phi,
+    lift_phase, lift_windows; alpha, T, omega and the phase), as the gait node reads a step's
+    mask: the rule's at the phase of the step's midpoint (a settled serpenoid, serpenoid end
+    links). A forecast is only used where it gives the step's own mask (``masks``), so a rule
+    this cannot read (a blend of shapes, other end links, a changed rule) falls back on the
+    causal lift. Cached by phase: each step adds one mask."""
+
+    def __init__(self, n: int, horizon: int) -> None:
+        self.n, self.horizon = n, horizon
+        self.key: tuple | None = None
+        self.cache: dict[float, np.ndarray] = {}
+
+    def _mask(self, rule, target, psi: float) -> np.ndarray:
+        key = round(psi, 9)
+        got = self.cache.get(key)
+        if got is None:
+            got = self.cache[key] = np.asarray(
+                rule.mask(psi, target.alpha, target.t_shape, self.n, "serpenoid"), dtype=bool)
+        return got
+
+    def masks(self, target, t: float, dt: float, grounded: np.ndarray) -> np.ndarray:
+        """(H, n): the masks of the steps from t + dt, t + 2 dt, ... (none where the rule
+        does not give ``grounded``, the mask of the step from t)."""
+        key = (target.gait, target.k_phi, target.lift_phase, target.lift_windows,
+               target.alpha, target.t_shape, target.omega, dt)
+        if key != self.key:
+            self.key, self.cache = key, {}
+        try:
+            rule = grounding_rule(target.gait, target.k_phi, target.lift_phase,
+                                  target.lift_windows)
+        except ValueError:
+            return np.zeros((0, self.n), dtype=bool)
+        phase = target.phase + target.omega * (t - target.t)  # psi at t
+
+        def psi(j: int) -> float:
+            return phase + target.omega * (j + 0.5) * dt
+
+        if not np.array_equal(self._mask(rule, target, psi(0)), grounded):
+            return np.zeros((0, self.n), dtype=bool)
+        out = np.array([self._mask(rule, target, psi(j)) for j in range(1, self.horizon + 1)])
+        low = round(psi(0), 9)
+        self.cache = {k: v for k, v in self.cache.items() if k >= low}
+        return out
 
 
 class MujocoPhysics:
@@ -67,6 +116,8 @@ class MujocoPhysics:
         self.kp_p, self.kv_p = servo_gains(self.robot, mopts.servo_hz, "pitch")
         self.start = (float(alpha), np.array(phi, dtype=float), np.array(phi_dot, dtype=float))
         self.plan = MaskLift(self.robot.l, self.lift, n)
+        self.forecast = MaskForecast(n, math.ceil(2.0 * self.lift.transition / 1e-3))
+        self.target = None
         self.t, self.settled, self.efforts_at = 0.0, False, None
         self._pose(np.ones(n, dtype=bool))
         return self.state()
@@ -84,6 +135,19 @@ class MujocoPhysics:
         mujoco.mj_forward(self.model, self.data)
         mujoco.mj_subtreeVel(self.model, self.data)
         self.p = self.data.sensordata[:self.robot.n].copy()
+
+    def anticipate(self, target) -> None:
+        """The targets of the step about to be integrated (commands.Target): their rule tells
+        the lift the masks ahead."""
+        self.target = target
+
+    def _switch(self, grounded: np.ndarray, dt: float) -> None:
+        """The step's mask from self.t on, and the masks ahead over two transitions."""
+        self.plan.switch(self.t, grounded)
+        if self.target is not None and dt > 0:
+            self.forecast.horizon = math.ceil(2.0 * self.lift.transition / dt) + 1
+            ahead = self.forecast.masks(self.target, self.t, dt, np.asarray(grounded, bool))
+            self.plan.anticipate(self.t, dt, ahead)
 
     def contact(self, p: np.ndarray, grounded: np.ndarray | None = None) -> MeasuredContact:
         """The contact of a step whose torque node predicted p (mask: ``grounded``, or p > 0)."""
@@ -132,7 +196,7 @@ class MujocoPhysics:
         start), in MuJoCo steps of at most the model's dt."""
         if not self.settled:
             self._settle_once(contact.grounded)
-        self.plan.switch(self.t, contact.grounded)
+        self._switch(contact.grounded, dt)
         n_sub = max(1, math.ceil(dt / self.mopts.dt - 1e-9))
         h = dt / n_sub
         s = h * np.arange(n_sub)
@@ -181,6 +245,11 @@ class MujocoPhysics:
         return np.concatenate((head, [theta], d.qpos[idx.yaw_qpos], v_head, [w],
                                d.qvel[idx.yaw_dof], d.subtree_com[0, :2],
                                d.subtree_linvel[0, :2]))
+
+    def pitch_joints(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The pitch hinges' angles and rates (n-1,) now (y is always the latest state)."""
+        return (self.data.qpos[self.idx.pitch_qpos].copy(),
+                self.data.qvel[self.idx.pitch_dof].copy())
 
     def cm(self, y: np.ndarray) -> np.ndarray:
         return y[-4:-2]

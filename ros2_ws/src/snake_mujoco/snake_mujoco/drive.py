@@ -215,38 +215,111 @@ def pitch_angles(phi: np.ndarray, beta: np.ndarray) -> np.ndarray:
     return out
 
 
+class _Segments:
+    """One quintic smoothstep per end point (m,): from z_from at ``since`` to z_to over dur."""
+
+    def __init__(self, m: int, since: float = 0.0) -> None:
+        self.since = np.full(m, since)
+        self.dur = np.ones(m)
+        self.z_from = np.zeros(m)
+        self.z_to = np.zeros(m)
+
+    def at(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Heights and rates (S, m) at ``times`` (S,)."""
+        x, x_dot = _smooth((times[:, None] - self.since) / self.dur)
+        dz = self.z_to - self.z_from
+        return self.z_from + dz * x, dz * x_dot / self.dur
+
+    def take(self, other: _Segments, sel: np.ndarray) -> None:
+        for name in ("since", "dur", "z_from", "z_to"):
+            getattr(self, name)[sel] = getattr(other, name)[sel]
+
+
 class MaskLift:
-    """The lift of the graph's simulator, causal: the mask of each control step arrives with
-    it, so an end point starts rising (or descending) at the step whose mask raises (grounds)
-    it, over the transition time, from the height it has then (the offline PitchPlan knows
-    the switches ahead and ends each descent at its switch; this one starts it there)."""
+    """The lift of the graph's simulator. The mask of each control step arrives with it
+    (:meth:`switch`), and the masks of the steps ahead may be told (:meth:`anticipate`, read
+    off the rule the step's targets carry): then the lift is the offline PitchPlan's, a rise
+    starting at the switch that raises an end point and a descent ending at the switch that
+    grounds it, each over min(transition, half the raised interval). Where no mask ahead is
+    told, or a step's mask is not the one foretold, it is causal: an end point starts moving at
+    the step whose mask moves it, from the height it has then, over the transition time."""
 
     def __init__(self, robot_l: float, lift: Lift, n: int) -> None:
         self.robot_l, self.lift = robot_l, lift
-        self.z_from = np.zeros(n + 1)
-        self.z_to = np.zeros(n + 1)
-        self.since = np.zeros(n + 1)
+        m = n + 1
+        self.cur, self.nxt = _Segments(m), _Segments(m, math.inf)  # nxt: from nxt.since on
+        self.raised = np.zeros(m, dtype=bool)  # by the last step's mask
+        self.a = np.zeros(m)  # start of each raised interval
+        self.b = np.full(m, math.inf)  # its foretold end (inf: not foretold)
+        self.tau = np.full(m, lift.transition)  # its transition time
+
+    def _raised(self, grounded: np.ndarray) -> np.ndarray:
+        return raised_points(standing(np.asarray(grounded, dtype=bool)[None]))[0]
 
     def hold(self, grounded: np.ndarray) -> None:
         """Start the run with the end points of ``grounded`` already at their heights."""
-        self.z_from = self.z_to = self.lift.h * raised_points(standing(grounded[None]))[0]
+        self.raised = self._raised(grounded)
+        self.cur = _Segments(self.raised.size)
+        self.cur.z_from = self.lift.h * self.raised
+        self.cur.z_to = self.cur.z_from.copy()
+        self.nxt = _Segments(self.raised.size, math.inf)
+        self.a[:], self.b[:], self.tau[:] = 0.0, math.inf, self.lift.transition
 
-    def switch(self, t: float, grounded: np.ndarray) -> None:
-        """The mask of the step from t on: end points whose target changes start moving."""
-        target = self.lift.h * raised_points(standing(grounded[None]))[0]
-        moved = target != self.z_to
-        if moved.any():
+    def _move(self, t: float, sel: np.ndarray, z_to: float, dur: float) -> None:
+        """End points ``sel`` move from their height at t to z_to over dur (nothing queued)."""
+        if sel.any():
             z, _ = self.heights(np.array([t]))
-            self.z_from = np.where(moved, z[0], self.z_from)
-            self.since = np.where(moved, t, self.since)
-            self.z_to = target
+            self.cur.since[sel], self.cur.dur[sel] = t, dur
+            self.cur.z_from[sel], self.cur.z_to[sel] = z[0, sel], z_to
+            self.nxt.since[sel] = math.inf
+
+    def switch(self, t: float, grounded: np.ndarray, tol: float = 1e-6) -> None:
+        """The mask of the step from t on: a foretold switch is already under way; any other
+        change starts moving the end point now."""
+        due = self.nxt.since <= t + tol
+        self.cur.take(self.nxt, due)
+        self.nxt.since[due] = math.inf
+        now = self._raised(grounded)
+        tau = self.lift.transition
+        down = self.raised & ~now & (np.abs(self.b - t) > tol)  # grounded, not foretold
+        self._move(t, down, 0.0, tau)
+        # raised: newly, or still raised past a foretold end (the rule changed)
+        up = now & (~self.raised | (self.b <= t + tol))
+        self._move(t, up, self.lift.h, tau)
+        self.a[up], self.tau[up] = t, tau
+        self.b[up | ~now] = math.inf
+        self.raised = now
+
+    def anticipate(self, t: float, dt: float, ahead: np.ndarray, tol: float = 1e-6) -> None:
+        """The masks (H, n) of the next H steps, step j from t + j dt (j = 1..H): where a
+        raised end point will be grounded at b, its raised interval (a, b) gets the offline
+        transition min(transition, (b - a) / 2), and its descent is set to end at b."""
+        if len(ahead) == 0:
+            return
+        later = np.array([self._raised(g) for g in ahead])  # (H, m)
+        for j in np.flatnonzero(self.raised & np.isinf(self.b)):
+            grounded_at = np.flatnonzero(~later[:, j])
+            if grounded_at.size == 0:
+                continue
+            b = t + (grounded_at[0] + 1) * dt
+            tau = min(self.lift.transition, 0.5 * (b - self.a[j]))
+            self.b[j], self.tau[j] = b, tau
+            if abs(self.cur.since[j] - self.a[j]) <= tol and self.cur.z_to[j] > 0.0:
+                self.cur.dur[j] = tau  # the rise of this interval: the same transition
+        for j in np.flatnonzero(self.raised & np.isfinite(self.b) & np.isinf(self.nxt.since)):
+            start = self.b[j] - self.tau[j]
+            if start < t + dt - tol and self.cur.z_to[j] > 0.0:  # the descent starts now
+                s0 = max(start, t)
+                z0 = float(self.cur.at(np.array([s0]))[0][0, j])
+                self.nxt.since[j], self.nxt.dur[j] = s0, self.b[j] - s0
+                self.nxt.z_from[j], self.nxt.z_to[j] = z0, 0.0
 
     def heights(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """End-point heights z and rates (S, n+1) at ``times`` (the smoothstep of drive.py)."""
-        tau = self.lift.transition
-        x, x_dot = _smooth((times[:, None] - self.since) / tau)
-        dz = self.z_to - self.z_from
-        return self.z_from + dz * x, dz * x_dot / tau
+        z, z_dot = self.cur.at(times)
+        zn, zn_dot = self.nxt.at(times)
+        later = times[:, None] >= self.nxt.since
+        return np.where(later, zn, z), np.where(later, zn_dot, z_dot)
 
     def references(self, times: np.ndarray, phi: np.ndarray, phi_dot: np.ndarray
                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

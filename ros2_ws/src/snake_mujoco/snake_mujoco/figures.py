@@ -17,6 +17,7 @@ from snake_model.energy import (
     GAMMA_PITCH,
     R_PITCH,
     EnergyFigures,
+    PitchWorkEnergy,
     energy_efficiency,
     heat_power,
     mechanical_power,
@@ -31,36 +32,7 @@ from snake_mujoco.engine import Options3D, Run, resolved
 STATICS_SAMPLES = 400  # at most this many instants of a run are compared with the statics
 
 
-@dataclass(frozen=True)
-class Energy3D:
-    """The energies of a 3D run [J]. The yaw terms and the pitch heat are eq 41 as in the
-    planar engine (`EnergyFigures`, either reading); the pitch joints now move, so eq 41's
-    mechanical term max(tau omega, 0) of the pitch servos (the dynamic lifting work, the same
-    under both readings) joins E_pitch and E_total (eq 42)."""
-
-    planar: EnergyFigures  # yaw work, yaw heat, pitch heat
-    pitch_work: float
-
-    @property
-    def E_yaw(self) -> float:
-        return self.planar.E_yaw
-
-    @property
-    def E_pitch(self) -> float:
-        return self.planar.E_pitch + self.pitch_work  # eq 41 with omega = pitch rate
-
-    @property
-    def E_total(self) -> float:
-        return self.planar.E_total + self.pitch_work  # eq 42
-
-    def under(self, reading: str) -> Energy3D:
-        return Energy3D(self.planar.under(reading), self.pitch_work)
-
-    def columns(self) -> dict[str, Any]:
-        cols = self.planar.columns()
-        cols.update(E_total=self.E_total, E_pitch=self.E_pitch,
-                    E_pitch_ratio=self.E_pitch / self.E_total if self.E_total > 0 else math.nan)
-        return cols
+Energy3D = PitchWorkEnergy  # the 3D run's energies (snake_model.energy)
 
 
 def energies(run: Run, reading: str) -> Energy3D:

@@ -1,10 +1,13 @@
 """The validity study: the same gaits through the planar engine and the 3D model over a grid
 of (gait, environment, omega, alpha, lift height h, friction law), and what tells them apart.
 
-Each 3D point gets the speed and efficiency ratios 3D / planar (the planar engine is run once
-per (gait, environment, omega, alpha)), the RMS error of its normal forces against the planar
-statics, and candidate non-dimensional quantities; `organisers` ranks the candidates by how
-well one threshold on each separates the points where both ratios lie within 10 % of 1.
+Each 3D point gets the speed and efficiency ratios 3D / planar against the planar engine under
+the same friction law (the like-for-like comparison, which isolates the quasi-static vertical
+model; the planar engine is run once per (gait, environment, omega, alpha, law)), and, under
+Coulomb, also against the planar viscous figures (the paper's law: what the fronts a user reads
+were built with). Each gets the RMS error of its normal forces against the planar statics, and
+candidate non-dimensional quantities; `organisers` ranks the candidates by how well one
+threshold on each separates the points where both ratios lie within 10 % of 1.
 """
 
 from __future__ import annotations
@@ -31,7 +34,8 @@ GAITS3 = ("lateral_undulation", "sidewinding", "sinus_lifting")
 @dataclass(frozen=True)
 class Grid:
     """The points of one study: every combination at the default lift height; the other
-    heights for the lifting gaits under the viscous law in ``height_envs`` only."""
+    heights for the lifting gaits under the laws ``height_laws``, in ``height_envs`` and at
+    the winding angles ``height_alphas`` (every alpha when empty) only."""
 
     envs: tuple[str, ...]
     omegas: tuple[float, ...]
@@ -40,15 +44,20 @@ class Grid:
     height_envs: tuple[str, ...] = ()
     laws: tuple[str, ...] = ("viscous", "coulomb")
     periods: float = 2.1
+    height_laws: tuple[str, ...] = ("viscous",)
+    height_alphas: tuple[float, ...] = ()
 
     def points(self) -> list[dict[str, Any]]:
         out = []
         for law in self.laws:
             for gait in GAITS3:
                 for env in self.envs:
-                    hs = (self.heights if gait != "lateral_undulation" and law == "viscous"
-                          and env in self.height_envs else (LIFT_HEIGHT,))
+                    varied = (gait != "lateral_undulation" and law in self.height_laws
+                              and env in self.height_envs)
                     for alpha in self.alphas:
+                        hs = (self.heights if varied and (alpha in self.height_alphas
+                                                          or not self.height_alphas)
+                              else (LIFT_HEIGHT,))
                         for h in hs:
                             for omega in self.omegas:
                                 out.append({"gait": gait, "env": env, "alpha": alpha,
@@ -57,21 +66,30 @@ class Grid:
         return out
 
 
-# a 3D run costs about t_end / dt = 2.1 periods 2 pi / (omega dt) steps: omega from 1 rad/s
+# a 3D run costs about t_end / dt = 2.1 periods 2 pi / (omega dt) steps: omega from 1 rad/s;
+# alpha over the sweep's range (0.01-1.4 rad) away from its straight end; h over a factor 4
+# in every environment at alpha 1 (the whole (alpha, h) product would cost 40 % more)
 FULL = Grid(envs=tuple(ENVIRONMENTS), omegas=tuple(np.geomspace(1.0, 30.0, 5).round(4)),
-            alphas=(1.0,), heights=(0.0025, 0.005, 0.01), height_envs=("b", "f"))
-QUICK = Grid(envs=("a", "f"), omegas=(2.0, 6.3246, 20.0), alphas=(1.0,),
-             heights=(LIFT_HEIGHT,))
+            alphas=(0.5, 1.0, 1.4), heights=(0.0025, LIFT_HEIGHT, 0.01),
+            height_envs=tuple(ENVIRONMENTS), height_alphas=(1.0,))
+QUICK = Grid(envs=("a", "f"), omegas=(2.0, 6.3246, 20.0), alphas=(0.6, 1.2),
+             heights=(LIFT_HEIGHT, 0.01), height_envs=("f",))
+# the planar Coulomb law's slip speed in this study (its cost grows as 1 / epsilon: the
+# results' Coulomb study's value; docs/model.md gives its bias against the epsilon -> 0 limit)
+PLANAR_SLIP_SPEED = 1e-3
 
 
-def _case(p: Mapping[str, Any]) -> Case:
+def _case(p: Mapping[str, Any], law: str = "viscous") -> Case:
+    """The planar case of a point under ``law`` (the 3D model reads the same numbers: viscous
+    coefficients, or friction coefficients at MU_REF_SPEED = 1 m/s)."""
     c_xo, c_yo = ENVIRONMENTS[p["env"]]
-    return Case(p["gait"], p["alpha"], p["omega"], c_xo, c_yo, periods=p["periods"])
+    extra = {"friction": "coulomb", "slip_speed": PLANAR_SLIP_SPEED} if law == "coulomb" else {}
+    return Case(p["gait"], p["alpha"], p["omega"], c_xo, c_yo, periods=p["periods"], **extra)
 
 
-def planar_point(p: Mapping[str, Any]) -> dict[str, Any]:
-    """The planar engine's figures of a point (its h and law do not matter there)."""
-    r = simulate_planar(_case(p))
+def planar_point(p: Mapping[str, Any], law: str = "viscous") -> dict[str, Any]:
+    """The planar engine's figures of a point under ``law`` (its h does not matter there)."""
+    r = simulate_planar(_case(p, law))
     return {"speed": r.speed, "efficiency": r.efficiency, "E_pitch": r.E_pitch,
             "E_total": r.E_total, "status": r.status}
 
@@ -120,18 +138,26 @@ def _frictionless() -> Any:
     return replace(opts, model=replace(opts.model, law="none"))
 
 
-def _planar_key(p: Mapping[str, Any]) -> tuple:
-    return (p["gait"], p["env"], p["alpha"], p["omega"], p["periods"])
+def _planar_key(p: Mapping[str, Any], law: str) -> tuple:
+    return (p["gait"], p["env"], p["alpha"], p["omega"], p["periods"], law)
+
+
+def _ratio(a: float, b: float) -> float:
+    return a / b if b > 0 else math.nan
 
 
 def run_study(points: Sequence[Mapping[str, Any]], workers: int | None = None
               ) -> list[dict[str, Any]]:
-    """Every point in 3D and its planar counterpart, in ``workers`` processes (2 by default):
-    one row per 3D point with both engines' figures and the ratios."""
-    planar_points = {_planar_key(p): p for p in points}
+    """Every point in 3D and its planar counterparts, in ``workers`` processes (2 by default):
+    one row per 3D point with both engines' figures and the ratios (``_2d``: the planar engine
+    under the point's law; ``_2d_viscous`` and ``ratio_*_viscous``: under the viscous law)."""
+    planar_points = {_planar_key(p, law): (p, law) for p in points
+                     for law in {p["law"], "viscous"}}
     todo = sorted(points, key=lambda p: p["omega"])  # the long (slow omega) runs first
     with cf.ProcessPoolExecutor(max_workers=workers or min(2, os.cpu_count() or 1)) as pool:
-        planar_jobs = {k: pool.submit(planar_point, p) for k, p in planar_points.items()}
+        planar_jobs = {k: pool.submit(planar_point, p, law)
+                       for k, (p, law) in sorted(planar_points.items(),
+                                                 key=lambda kv: kv[0][3])}
         drift_keys = {(p["omega"], p["alpha"], p["periods"]) for p in points}
         drift_jobs = {k: pool.submit(drift_point, *k) for k in drift_keys}
         jobs = [pool.submit(point_3d, p) for p in todo]
@@ -139,18 +165,24 @@ def run_study(points: Sequence[Mapping[str, Any]], workers: int | None = None
         drift = {k: f.result() for k, f in drift_jobs.items()}
         rows = []
         for p, job in zip(todo, jobs, strict=True):
-            d3, d2 = job.result(), planar[_planar_key(p)]
+            d3, d2 = job.result(), planar[_planar_key(p, p["law"])]
             d3["lift_work_share"] = (d3.pop("lift_work") / d2["E_total"]
                                      if d2["E_total"] > 0 else math.nan)  # W_lift / E_planar
-            rows.append({**p, **{f"{k}_3d": v for k, v in d3.items()},
-                         **{f"{k}_2d": v for k, v in d2.items()},
-                         "drift_speed": drift[(p["omega"], p["alpha"], p["periods"])],
-                         "ratio_speed": d3["speed"] / d2["speed"] if d2["speed"] > 0 else math.nan,
-                         "ratio_efficiency": (d3["efficiency"] / d2["efficiency"]
-                                              if d2["efficiency"] > 0 else math.nan)})
+            row = {**p, **{f"{k}_3d": v for k, v in d3.items()},
+                   **{f"{k}_2d": v for k, v in d2.items()},
+                   "drift_speed": drift[(p["omega"], p["alpha"], p["periods"])],
+                   "ratio_speed": _ratio(d3["speed"], d2["speed"]),
+                   "ratio_efficiency": _ratio(d3["efficiency"], d2["efficiency"])}
+            dv = planar[_planar_key(p, "viscous")]  # the paper's law (d2 itself if viscous)
+            row.update({f"{k}_2d_viscous": dv[k] for k in ("speed", "efficiency")})
+            row["ratio_speed_viscous"] = _ratio(d3["speed"], dv["speed"])
+            row["ratio_efficiency_viscous"] = _ratio(d3["efficiency"], dv["efficiency"])
+            rows.append(row)
     for r in rows:
         r["holds"] = bool(abs(r["ratio_speed"] - 1) <= WITHIN
                           and abs(r["ratio_efficiency"] - 1) <= WITHIN)
+        r["holds_viscous"] = bool(abs(r["ratio_speed_viscous"] - 1) <= WITHIN
+                                  and abs(r["ratio_efficiency_viscous"] - 1) <= WITHIN)
         # resolved: the 3D model's numerical floor is under half the 10 % band of its speed
         r["resolved"] = bool(r["drift_speed"] <= 0.5 * WITHIN * r["speed_3d"])
     return rows

@@ -15,7 +15,18 @@ def test_grids() -> None:
     # viscous: LU 2 envs x 2 omegas, SW/SL (a) 2 and (b) 2 x 2 heights; coulomb: 3 x 2 x 2
     assert len(pts) == 4 + 2 * (2 + 4) + 12
     assert {p["h"] for p in pts if p["law"] == "coulomb"} == {LIFT_HEIGHT}
-    assert len(QUICK.points()) == 36 and len(FULL.points()) == 280
+    both = Grid(envs=("a",), omegas=(1.0,), alphas=(0.5, 1.0), heights=(0.002, LIFT_HEIGHT),
+                height_envs=("a",), height_laws=("viscous", "coulomb"))
+    # per law: LU 2 alphas, SW and SL 2 alphas x 2 heights
+    assert len(both.points()) == 2 * (2 + 2 * 4)
+    # QUICK: 2 laws x 3 gaits x 2 envs x 2 alphas x 3 omegas, and SW, SL viscous in (f) at
+    # the second height: 2 x 2 x 3; FULL: 2 x 3 x 8 x 3 x 5, and SW, SL viscous in every
+    # environment at two more heights at alpha 1: 2 x 8 x 5 x 2
+    assert len(QUICK.points()) == 72 + 12 and len(FULL.points()) == 720 + 160
+    at_one = Grid(envs=("a",), omegas=(1.0,), alphas=(0.5, 1.0), heights=(0.002, LIFT_HEIGHT),
+                  height_envs=("a",), height_alphas=(1.0,))
+    assert {(p["alpha"], p["h"]) for p in at_one.points() if p["gait"] == "sidewinding"
+            and p["law"] == "viscous"} == {(0.5, LIFT_HEIGHT), (1.0, 0.002), (1.0, LIFT_HEIGHT)}
 
 
 def test_organiser_finds_the_separating_quantity() -> None:

@@ -74,7 +74,6 @@ class StatePublisher:
         self.base, self.cmo = Odometry(), Odometry()
         for o, child in ((self.base, BASE_LINK), (self.cmo, 'cm')):
             o.header.frame_id, o.child_frame_id = ODOM, child
-        self._zeros = np.zeros(self.n - 1)
         self.next_marker_t = self.next_base_t = 0.0
         self.markers: MarkerArray | None = None  # built on first use, then refilled
         self._points: list[Point] = []
@@ -130,8 +129,9 @@ class StatePublisher:
             self.pubs[topic].publish(o)
         js = self.js
         set_stamp(js.header.stamp, t)
-        js.position = to_float_seq(np.concatenate((y[3:n2], self._zeros)))
-        js.velocity = to_float_seq(np.concatenate((y[n2 + 3:2 * n2], self._zeros)))
+        pitch, pitch_rate = self.physics.pitch_joints(y)
+        js.position = to_float_seq(np.concatenate((y[3:n2], pitch)))
+        js.velocity = to_float_seq(np.concatenate((y[n2 + 3:2 * n2], pitch_rate)))
         js.effort = to_float_seq(np.concatenate(
             (tau, step.tau_hat if tau_pitch is None else tau_pitch)))
         raw = serialize_message(js)  # once, for both topics

@@ -120,6 +120,7 @@ class Stepper:
                 self.ready_k, self.ready_since = self.k, time.monotonic()
             if not self._set_contact(self.k, self._may_fall_back()):
                 return
+            self.physics.anticipate(target)
             self.step(target.t, target.ref, self.cmd.targets.get(self.k + 1).ref, target.dt)
 
     def _may_fall_back(self) -> bool:
@@ -178,6 +179,7 @@ class Stepper:
         target = self.cmd.at_time(self.t, self.latest)
         age = self.t - target.t
         self._set_contact(target.step, True)
+        self.physics.anticipate(target)
         start = taylor(target.ref, age) if age > 0 else target.ref
         self.step(self.t, start, None, self.values['control_period'])
 

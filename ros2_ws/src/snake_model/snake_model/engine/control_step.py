@@ -50,6 +50,15 @@ class Physics:
         """The friction environment (law, c_xo, c_yo, slip speed); c_xo, c_yo may be reset."""
         return Friction(self.friction, self.c_xo, self.c_yo, self.slip_speed)
 
+    def pitch_joints(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The pitch joints' angles and rates (n-1,): the planar model's do not move."""
+        z = np.zeros(self.robot.n - 1)
+        return z, z
+
+    def anticipate(self, target) -> None:
+        """The step's targets, told before it is integrated: the planar engine's contact
+        switches with each step's mask, so it needs nothing ahead (the 3D engine does)."""
+
     def contact(self, p: np.ndarray, grounded: np.ndarray | None = None) -> Contact:
         """The contact of normal forces p (the mask is theirs: p > 0; ``grounded`` is for
         engines that realise the mask themselves, snake_mujoco.control_step)."""
