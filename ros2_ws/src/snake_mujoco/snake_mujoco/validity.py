@@ -191,16 +191,19 @@ def run_study(points: Sequence[Mapping[str, Any]], workers: int | None = None
 CANDIDATES = ("lift_work_share", "lift_accel_g", "h_omega2_g", "froude", "inertia_friction")
 
 
-def organisers(rows: Iterable[Mapping[str, Any]], names: Sequence[str] | None = None
+def organisers(rows: Iterable[Mapping[str, Any]], names: Sequence[str] | None = None,
+               figures: Sequence[str] = ("speed", "efficiency")
                ) -> dict[str, dict[str, float]]:
     """For each candidate quantity q: the threshold q* and the share of points that
-    'q <= q* exactly where the planar figures hold within 10 %' classifies right (balanced
-    accuracy, the mean of the hit rates of both classes), over the resolved points."""
+    'q <= q* exactly where the planar ``figures`` (ratio_<figure>) hold within 10 %'
+    classifies right (balanced accuracy, the mean of the hit rates of both classes), over
+    the resolved points."""
     rows = [r for r in rows if r["resolved"] and math.isfinite(r["ratio_speed"])
             and math.isfinite(r["ratio_efficiency"])]
     names = names or CANDIDATES
     out = {}
-    holds = np.array([r["holds"] for r in rows])
+    holds = np.array([all(abs(r[f"ratio_{f}"] - 1) <= WITHIN for f in figures) for r in rows],
+                     dtype=bool)
     for name in names:
         q = np.array([r[f"{name}_3d"] for r in rows])
         best = (0.0, math.nan)

@@ -196,6 +196,14 @@ def _critical_plot(crit: Mapping[str, Mapping[str, list[float]]], fig_dir: Path)
     return save(fig, fig_dir / "validity_critical_speeds.png")
 
 
+def _medians(sub: Rows, figure: str, key: str, scale: float = 1.0) -> str:
+    """'x: median ratio' along ``key`` of the rows ``sub``."""
+    values = sorted({r[key] for r in sub})
+    return ", ".join(
+        f"{v * scale:g}: {np.median([r[f'ratio_{figure}'] for r in sub if r[key] == v]):.2f}"
+        for v in values)
+
+
 def _share(sub: Rows) -> str:
     return f"{sum(r['holds'] for r in sub)} of {len(sub)}" if sub else "-"
 
@@ -213,6 +221,7 @@ def write_report(rows: Rows, out_md: Path, fig_dir: Path, table: Path, quick: bo
     lifting = [r for r in rows if r["gait"] != "lateral_undulation" and r["law"] == "viscous"]
     org = organisers(lifting)  # lateral undulation lifts nothing: every lift measure is 0
     org_all = organisers(rows)
+    org_speed = organisers(lifting, figures=("speed",))  # where the speed alone holds
     best = max(org, key=lambda k: org[k]["balanced_accuracy"])
     figs.append(_organiser_plot(rows, best, fig_dir, org[best]["threshold"]))
     figs.append(_forces_plot(rows, fig_dir))
@@ -324,8 +333,9 @@ def write_report(rows: Rows, out_md: Path, fig_dir: Path, table: Path, quick: bo
               "over the lifting gaits under the viscous law (lateral undulation lifts nothing, "
               "so every lift measure is zero there and would win by it alone), and over every "
               "resolved point:", "",
-              "| candidate | what it is | SW, SL viscous | threshold q* | all points |",
-              "|---|---|---|---|---|"]
+              "| candidate | what it is | SW, SL viscous | threshold q* | all points | SW, SL "
+              "viscous, speed alone | its q* |",
+              "|---|---|---|---|---|---|---|"]
     what = {"lift_work_share": "the lifts' potential energy (m g h / 2 per raised end "
                                "point) over the planar E_total",
             "lift_accel_g": "peak vertical acceleration of the lift reference / g",
@@ -333,7 +343,26 @@ def write_report(rows: Rows, out_md: Path, fig_dir: Path, table: Path, quick: bo
             "inertia_friction": "omega m / c_y,i = omega / (c_yo g)"}
     for name, d in sorted(org.items(), key=lambda kv: -kv[1]["balanced_accuracy"]):
         lines.append(f"| `{name}` | {what[name]} | {d['balanced_accuracy']:.2f} | "
-                     f"{d['threshold']:.3g} | {org_all[name]['balanced_accuracy']:.2f} |")
+                     f"{d['threshold']:.3g} | {org_all[name]['balanced_accuracy']:.2f} | "
+                     f"{org_speed[name]['balanced_accuracy']:.2f} | "
+                     f"{org_speed[name]['threshold']:.3g} |")
+    lines += ["", "Per gait and figure (viscous, resolved points): the median ratio 3D / "
+              "planar along each axis of the grid, and the candidate that best separates the "
+              "points where that figure alone holds (balanced accuracy, threshold):", "",
+              "| gait | figure | by omega [rad/s] | by alpha [rad] | by h [mm] (alpha 1) | best "
+              "candidate |", "|---|---|---|---|---|---|"]
+    for gait in ("sidewinding", "sinus_lifting"):
+        sub = [r for r in lifting if r["gait"] == gait and r["resolved"]]
+        if not sub:
+            continue
+        for figure in ("speed", "efficiency"):
+            o = organisers(sub, figures=(figure,))
+            name = max(o, key=lambda k: o[k]["balanced_accuracy"])
+            lines.append(
+                f"| {SHORT[gait]} | {figure} | {_medians(sub, figure, 'omega')} | "
+                f"{_medians(sub, figure, 'alpha')} | "
+                f"{_medians([r for r in sub if r['alpha'] == 1.0], figure, 'h', 1e3)} | "
+                f"`{name}` {o[name]['balanced_accuracy']:.2f} at {o[name]['threshold']:.3g} |")
     lines += ["", f"![organiser]({rel[3]})", "",
               "## Normal forces against the statics", "",
               "RMS over links and instants of p_3D - p_statics (the planar equilibrium of the "
@@ -359,6 +388,12 @@ def write_report(rows: Rows, out_md: Path, fig_dir: Path, table: Path, quick: bo
     out_md.write_text("\n".join(lines), encoding="utf-8")
 
 
+def _by_height(rows: Rows, heights: Sequence[float], ratio) -> str:
+    """'h mm: median ratio(row)' over the rows at each lift height."""
+    return ", ".join(f"{h * 1e3:g} mm: {np.median([ratio(r) for r in rows if r['h'] == h]):.2f}"
+                     for h in heights)
+
+
 def reading(rows: Rows) -> list[str]:
     """One line per lifting gait under the viscous law: which figure departs and why, from
     the rows (the energy terms of both engines)."""
@@ -380,6 +415,20 @@ def reading(rows: Rows) -> list[str]:
             "pitch servos' mechanical work, which the planar model, whose pitch joints do not "
             "move, cannot have: its E_pitch is the heat of holding torques, 1/omega at low "
             "omega, while lifting work is paid per lift.")
+        at_one = [r for r in sub if r["alpha"] == 1.0]
+        heights = sorted({r["h"] for r in at_one})
+        if len(heights) > 1:
+            e_yaw_h = _by_height(at_one, heights, lambda r: (r["E_total_3d"] - r["E_pitch_3d"])
+                                 / (r["E_total_2d"] - r["E_pitch_2d"]))
+            e_pitch_h = _by_height(at_one, heights, lambda r: r["E_pitch_3d"] / r["E_pitch_2d"])
+            out.append(
+                f"  Along the lift height (alpha 1): E_yaw 3D / planar {e_yaw_h}; E_pitch "
+                f"{e_pitch_h}"
+                + ". E_yaw growing with h, faster than linearly, is what gravity on tilted yaw "
+                "axes would give (a sloped link tilts the yaw hinge behind it, so part of the "
+                "lifted weight's torque falls on yaw servos, whose heat goes as the torque "
+                "squared); the planar model, whose yaw axes are vertical, cannot have it. This "
+                "reading fits the scaling but is not isolated by a separate experiment here.")
     return out
 
 
@@ -432,6 +481,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                    help="write the report from the rows already in --table (no runs)")
     p.add_argument("--study-seconds", type=float,
                    help="with --from-table: the study's own run time, for the report")
+    p.add_argument("--study-cpu", type=float,
+                   help="with --from-table: the study's own CPU seconds, for the report")
     a = p.parse_args(argv)
     if not 1 <= a.workers <= 64:
         sys.stderr.write(f"validity: error: --workers must be in [1, 64]; got {a.workers}\n")
@@ -444,7 +495,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         write_table(rows, Path(a.table))
     seconds = (a.study_seconds if a.from_table and a.study_seconds is not None
                else time.monotonic() - start)
-    cpu = None if a.from_table else _cpu_seconds()
+    cpu = a.study_cpu if a.from_table else _cpu_seconds()
     write_report(rows, Path(a.out), Path(a.figures), Path(a.table), a.quick, seconds, cpu)
     print(f"validity: {len(rows)} points in {time.monotonic() - start:.0f} s; wrote {a.out}")
     return 0

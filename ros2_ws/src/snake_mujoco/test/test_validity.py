@@ -30,13 +30,16 @@ def test_grids() -> None:
 
 
 def test_organiser_finds_the_separating_quantity() -> None:
-    rows = [{"ratio_speed": 1.0, "ratio_efficiency": 1.0, "resolved": True,
-             "holds": q < 0.5, "good_3d": q, "bad_3d": (q * 7.3) % 1.0}
+    # the efficiency holds (within 10 %) where q < 0.5, the speed everywhere but at q = 0.2
+    rows = [{"ratio_speed": 1.5 if q == 0.2 else 1.05, "ratio_efficiency": 1.0 if q < 0.5
+             else 0.8, "resolved": True, "good_3d": q, "bad_3d": (q * 7.3) % 1.0}
             for q in (0.05, 0.1, 0.2, 0.3, 0.45, 0.6, 0.7, 0.8, 0.9, 0.95)]
-    org = organisers(rows, ("good", "bad"))
+    org = organisers(rows, ("good", "bad"), figures=("efficiency",))
     assert org["good"]["balanced_accuracy"] == 1.0
     assert org["good"]["threshold"] == pytest.approx(0.45)
     assert org["bad"]["balanced_accuracy"] < 1.0
+    both = organisers(rows, ("good",))  # speed and efficiency: q = 0.2 fails
+    assert both["good"]["balanced_accuracy"] < 1.0
 
 
 def test_table_round_trip(tmp_path: Path) -> None:
