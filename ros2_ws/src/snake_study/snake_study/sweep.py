@@ -18,6 +18,7 @@ import math
 import os
 import signal
 import sys
+import threading
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import Any
 
@@ -234,11 +235,27 @@ def dask_executor(scheduler: str) -> tuple[cf.Executor, Callable[[], None]]:
         raise RuntimeError(
             "scheduler= needs Dask: install the 'dask' extra (pip install 'dask[distributed]')"
         ) from exc
-    try:
-        client = Client(scheduler, timeout=SCHEDULER_TIMEOUT_S)
-    except Exception as exc:  # noqa: BLE001 - OSError, TimeoutError, a peer that is no Dask
+    got: dict[str, Any] = {}
+
+    def connect() -> None:
+        try:
+            got["client"] = Client(scheduler, timeout=SCHEDULER_TIMEOUT_S)
+        except BaseException as exc:  # noqa: BLE001 - OSError, TimeoutError, no Dask peer
+            got["error"] = exc
+
+    # a peer that accepts and never answers stalls Dask's handshake past its own timeout:
+    # the connection gets a hard deadline (the thread is a daemon, left to the exit)
+    t = threading.Thread(target=connect, name="dask-connect", daemon=True)
+    t.start()
+    t.join(SCHEDULER_TIMEOUT_S + 5.0)
+    if t.is_alive():
+        raise RuntimeError(f"cannot connect to the Dask scheduler at {scheduler}: no answer "
+                           f"in {SCHEDULER_TIMEOUT_S + 5:g} s (is a Dask scheduler there?)")
+    if "error" in got:
+        exc = got["error"]
         raise RuntimeError(f"cannot connect to the Dask scheduler at {scheduler}: "
                            f"{type(exc).__name__}: {_first_line(exc)}") from None
+    client = got["client"]
     return client.get_executor(), client.close
 
 

@@ -53,3 +53,9 @@ def gated_run(**kw: Any) -> dict[str, Any]:
     from _work_gate import claim_or_block
     claim_or_block(kw)
     return fake_run(**kw)
+
+
+def sleepy_run(**kw: Any) -> dict[str, Any]:
+    """fake_run that takes 0.3 s, for tests that kill a scheduler mid-sweep."""
+    time.sleep(0.3)
+    return fake_run(**kw)
