@@ -7,14 +7,11 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
-from snake_bags.recorder import STORAGES
-from snake_model.energy import READINGS
-from snake_model.physics.robot import N_LINKS_RANGE
 from snake_model.spec import GAITS
 from snake_msgs.msg import EnergyState, GroundingMask, NormalForces, PitchTorques, YawTargets
 from snake_ros_common.commands import Target
 from snake_ros_common.message_fields import to_float_seq
-from snake_ros_common.parameters import Param, counts_param
+from snake_ros_common.parameters import Param, counts_param, field_params
 from snake_ros_common.qos import COMMAND_QOS, LATCHED_QOS
 from snake_ros_common.run_checks import command_key
 from snake_ros_common.topics import (
@@ -86,22 +83,12 @@ def feed(run: RunMonitor, topic: str, data: bytes) -> None:
 
 
 def monitor_params() -> list[Param]:
-    lo, hi = N_LINKS_RANGE
     return [
-        Param('links', 16, 'number of links n', lo, hi, read_only=True),
+        *field_params('energy_monitor', ('links',)),
         Param('bag_path', '', "bag directory to create (must not exist); '': no bag",
               read_only=True),
-        Param('storage', 'mcap', 'bag storage plugin', choices=tuple(STORAGES), read_only=True),
-        Param('energy_reading', 'joint', "eq 41's heat with the joint or the motor-side torque",
-              choices=READINGS, read_only=True),
-        Param('duration', 0.0, 'run length in sim seconds (0: use periods)', 0.0, 1e6,
-              read_only=True),
-        Param('periods', 0.0, 'run length in gait periods 2 pi/omega (0: endless)', 0.0, 1e6,
-              read_only=True),
-        Param('control_period', 0.0, 'the step grid dt [s] the state stamps must be on '
-              '(0: not checked)', 0.0, 1.0, read_only=True),
-        Param('mode', 'lockstep', 'the simulator\'s stepping (what fallback it allows)',
-              choices=('lockstep', 'free_run'), read_only=True),
+        *field_params('energy_monitor', ('storage', 'energy_reading', 'duration', 'periods',
+                                         'control_period', 'mode')),
         Param('summary_path', '', "summary JSON file; '': summary.json beside the bag",
               read_only=True),
         Param('drain_time', 0.3, 'wall seconds to collect in-flight messages at the end '

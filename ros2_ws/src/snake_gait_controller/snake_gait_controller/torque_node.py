@@ -37,7 +37,7 @@ class TorqueNode(Node):
 
     def __init__(self) -> None:
         super().__init__('torque')
-        v = self.values = declare_parameters(self, [*robot_params(), counts_param(), Param(
+        v = self.values = declare_parameters(self, [*robot_params('torque'), counts_param(), Param(
             'wait_for', '', 'comma-separated nodes that must subscribe to (and match) '
             '/torque/pitch_torques before any goes out (then all waiting ones go out)')])
         self.robot = r = Robot(n=v['links'], m=v['mass'], l=v['half_length'])

@@ -1,5 +1,6 @@
 """The study's definitions in one place: gaits, end-link conventions, environments, the link
-range, the alpha bound, the input ranges, the step budget and the paper's critical speeds.
+range, the alpha bound, the step budget and the paper's critical speeds; the input ranges are
+the table of run and case fields (snake_model.fields).
 
 Case, the CLIs, the nodes and the launch file read these; nothing else types them.
 """
@@ -42,23 +43,18 @@ END_LINKS: tuple[str, ...] = ("serpenoid", "zero", "single")  # docs/model.md, c
 ENV_NAMES: tuple[str, ...] = tuple(ENVIRONMENTS)
 LINKS_RANGE: tuple[int, int] = N_LINKS_RANGE
 
-# Finite, physically meaningful ranges of the inputs (closed intervals unless noted). The
-# paper's study spans omega 0.01-50 rad/s, (c_xo, c_yo) up to (0.1, 1.0) s/m, T = 2, n = 16.
-RANGES: dict[str, tuple[float, float]] = {
-    "omega": (1e-3, 1e3),  # bending frequency [rad/s]
-    "T": (0.05, 64.0),  # serpenoid periods along the body
-    "periods": (1e-3, 1e3),  # gait periods simulated
-    "c_xo": (0.0, 100.0),  # friction constants [s/m], 0 excluded (OPEN_LOW)
-    "c_yo": (0.0, 100.0),
-    "k_phi": (1e-3, 1.0),  # grounding threshold factor
-    "steps_per_period": (8, 100_000),
-    "mass": (1e-3, 1e3),  # link mass [kg] (Table I: 5/16)
-    "half_length": (1e-3, 10.0),  # half link length [m] (Table I: 1/32)
-}
+# The input ranges (RANGES, OPEN_LOW, check_range, check_input) live in the table of run and
+# case fields, snake_model.fields; the names below stay importable from here (__getattr__: the
+# table imports this module's gaits and end links).
+_FROM_FIELDS = ("RANGES", "OPEN_LOW", "check_range", "check_input")
 
-# user inputs whose range is open at its lower end, (lo, hi] (check_input; the graph's
-# parameters alike)
-OPEN_LOW: frozenset[str] = frozenset({"c_xo", "c_yo"})
+
+def __getattr__(name: str):
+    if name in _FROM_FIELDS:
+        from snake_model import fields
+        return getattr(fields, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 # Most RK4 steps one simulation may take: 1 to 3 ms each with today's engine on this 2-core
 # machine, so at most 10 to 25 minutes. The slowest case of the paper's study (omega = 0.01
@@ -98,28 +94,6 @@ def run_time(periods: float, omega: float) -> float:
 def alpha_max(links: int, T: float) -> float:
     """Upper bound of the winding angle: n / (4 T), so that every |phi| < pi/2 (eq 54)."""
     return links / (4.0 * T)
-
-
-def check_range(name: str, value: float, unit: str = "") -> float:
-    """``value`` if it is finite and inside RANGES[name], else ValueError naming both."""
-    return _check(name, value, unit, open_low=False)
-
-
-def check_input(name: str, value: float, unit: str = "") -> float:
-    """As check_range, for what a user gives (the CLIs, the graph's parameters): the
-    quantities of OPEN_LOW exclude their lower end (a run on no friction is no study case;
-    the engine itself, Case, takes 0 for the frictionless checks of the physics)."""
-    return _check(name, value, unit, open_low=name in OPEN_LOW)
-
-
-def _check(name: str, value: float, unit: str, open_low: bool) -> float:
-    lo, hi = RANGES[name]
-    if not (isinstance(value, int | float) and math.isfinite(value)
-            and (lo < value if open_low else lo <= value) and value <= hi):
-        left = "(" if open_low else "["
-        sign = "> 0 and " if lo > 0 else ""
-        raise ValueError(f"{name} must be {sign}in {left}{lo:g}, {hi:g}]{unit}; got {value!r}")
-    return value
 
 
 def check_alpha(alpha: float, links: int, T: float) -> float:

@@ -4,13 +4,16 @@ A :class:`Param` carries its default, description and allowed values; :func:`dec
 declares a table on a node (the closed range goes into the ParameterDescriptor, so tools show it)
 and refuses invalid run-time values with the same one-line message as at start-up. rclpy is
 imported only to declare, so the launcher checks its arguments against the same tables.
+
+The run and case fields (snake_model.fields) become Params by :func:`field_params`: a node's
+table lists them by name beside its own tuning parameters, which only that node has.
 """
 
 from __future__ import annotations
 
 import math
 
-from snake_model.physics.robot import N_LINKS_RANGE, Robot
+from snake_model.fields import FIELDS
 
 
 class ParameterError(ValueError):
@@ -134,13 +137,27 @@ def counts_param() -> Param:
     return Param('counts_path', '', COUNTS_PARAM_DOC, read_only=True)
 
 
-def robot_params() -> list[Param]:
-    """links, mass and half_length: the robot of Table I, declared alike by every node."""
-    lo, hi = N_LINKS_RANGE
-    r = Robot()
-    return [
-        Param('links', r.n, 'number of links n', lo, hi, read_only=True),
-        Param('mass', r.m, 'link mass m [kg]', 0.0, 1e3, lo_open=True, read_only=True),
-        Param('half_length', r.l, 'half link length l [m]', 0.0, 10.0, lo_open=True,
-              read_only=True),
-    ]
+def field_params(node: str, names) -> list[Param]:
+    """The Params of the table's fields ``names`` as ``node`` declares them (snake_model.fields:
+    default, range or choices, description with its unit and note, read-only). KeyError for a
+    name that is no field, ValueError for a field that does not apply to ``node``."""
+    out = []
+    for name in names:
+        f = FIELDS[name]
+        if node not in f.where:
+            raise ValueError(f"field {name!r} does not apply to node {node!r}")
+        use = f.node_use(node)
+        unit = f' [{f.unit}]' if f.unit else ''
+        text = f.description + unit + (f'; {use.note}' if use.note else '')
+        r = use.range
+        out.append(Param(name, f.type(use.default), text,
+                         *((r.lo, r.hi) if r is not None else (None, None)),
+                         lo_open=bool(r and r.lo_open), hi_open=bool(r and r.hi_open),
+                         choices=use.choices, read_only=f.read_only))
+    return out
+
+
+def robot_params(node: str = 'simulator') -> list[Param]:
+    """links, mass and half_length: the robot of Table I, declared alike by every node that
+    builds a robot (the simulator and the torque node)."""
+    return field_params(node, ('links', 'mass', 'half_length'))

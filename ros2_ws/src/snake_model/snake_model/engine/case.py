@@ -6,35 +6,25 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from snake_model.energy import DEFAULT_READING, check_reading
+from snake_model.energy import DEFAULT_READING
+from snake_model.fields import FIELDS, check_case
 from snake_model.gait.grounding import JUMP_STEP, K_PHI, MERGE, equilibrium_jump_phases
 from snake_model.gait.lifting_patterns import LiftingPattern
 from snake_model.gait.rules import GroundingRule, grounding_rule
-from snake_model.physics.friction import (
-    DEFAULT_LAW,
-    SLIP_SPEED,
-    Friction,
-    check_law,
-    check_slip_speed,
-    friction_rate,
-)
+from snake_model.physics.friction import DEFAULT_LAW, SLIP_SPEED, Friction, friction_rate
 from snake_model.physics.robot import Robot
 from snake_model.physics.tracking import STABILITY
 from snake_model.spec import (
-    END_LINKS,
     GAIT_TABLE,
-    GAITS,
     MAX_STEPS,
     MAX_STEPS_COULOMB,
     PIECES_PER_PERIOD_PER_LINK,
-    check_alpha,
-    check_choice,
-    check_range,
     gait_period,
     run_time,
 )
 
-STEPS_PER_PERIOD = 128  # RK4 steps per gait period (more where friction needs it); converged
+# RK4 steps per gait period (more where friction needs it); converged
+STEPS_PER_PERIOD = FIELDS["steps_per_period"].default
 
 
 @dataclass(frozen=True)
@@ -59,23 +49,7 @@ class Case:
     slip_speed: float = SLIP_SPEED
 
     def __post_init__(self) -> None:
-        check_law(self.friction)
-        check_slip_speed(self.slip_speed)
-        check_choice("gait", self.gait, GAITS)
-        check_choice("end_links", self.end_links, END_LINKS)
-        check_reading(self.energy_reading)
-        Robot(n=self.links)  # checks links
-        check_range("T", self.T)
-        check_alpha(self.alpha, self.links, self.T)
-        check_range("omega", self.omega, " rad/s")
-        check_range("periods", self.periods)
-        check_range("c_xo", self.c_xo, " s/m")
-        check_range("c_yo", self.c_yo, " s/m")
-        if self.k_phi is not None:
-            check_range("k_phi", self.k_phi)
-        if not isinstance(self.steps_per_period, int | np.integer):
-            raise ValueError(f"steps_per_period must be an integer; got {self.steps_per_period!r}")
-        check_range("steps_per_period", self.steps_per_period)
+        check_case(self)  # every field against the table (snake_model.fields)
         budget = MAX_STEPS_COULOMB if self.environment.coulomb else MAX_STEPS
         if self.max_steps() > budget:
             what = "a larger slip_speed" if self.environment.coulomb else "a smaller c_yo"

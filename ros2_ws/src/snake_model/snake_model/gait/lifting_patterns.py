@@ -36,10 +36,11 @@ from snake_model.gait.grounding import (
 )
 from snake_model.gait.serpenoid import joint_phase_lag, phi_max, serpenoid
 from snake_model.physics.statics import EquilibriumSolver
+from snake_model.fields import MAX_WINDOWS as FIELD_MAX_WINDOWS
 from snake_model.spec import paper_rule
 
 TWO_PI = 2.0 * math.pi
-MAX_WINDOWS = 4
+MAX_WINDOWS = FIELD_MAX_WINDOWS  # the lift_windows field's upper end (snake_model.fields)
 FEASIBILITY_SAMPLES = 256  # equilibrium checks per period, at least, for the pre-screen
 
 
