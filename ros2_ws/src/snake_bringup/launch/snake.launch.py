@@ -8,8 +8,9 @@ lift_windows (a lifting pattern; defaults: the paper's criterion of the gait; th
 pattern found for (f): the values of config/best_pattern_f.yaml as name:=value arguments),
 namespace (every node and topic in it: two snakes share a domain under two namespaces) and
 rviz (true: RViz2 with rviz/snake.rviz, its topics remapped into the namespace).
-The node parameters come from graph_params.graph_params, the builder launcher.py uses, and
-are checked the same way before anything starts. The energy monitor ends the run after
+The arguments, their defaults and ranges are the table's launch fields (snake_model.fields);
+the node parameters come from graph_params.graph_params on the RunSettings they make, the
+builder launcher.py uses, and are checked the same way before anything starts. The energy monitor ends the run after
 ``periods`` gait periods and writes summary.json beside the bag; the other nodes then stop.
 """
 
@@ -27,31 +28,22 @@ from snake_bringup.graph_params import (
     check_graph_params,
     check_namespace,
     graph_params,
+    launch_arguments,
     node_remaps,
+    settings_from_launch,
 )
-from snake_model.physics.environments import ENVIRONMENTS
 from snake_ros_common.topics import TOPICS, resolve
 
-ARGS = {
-    'gait': 'sidewinding', 'alpha': '1.0', 'omega': '5.0', 'T': '2.0', 'env': 'f',
-    'links': '16', 'periods': '2.1', 'control_period': '0.01', 'mode': 'lockstep',
-    'bag': '', 'storage': 'mcap', 'k_phi': '0.0', 'lift_phase': '0.0', 'lift_windows': '1',
-    'friction': 'viscous', 'engine': 'planar', 'namespace': '', 'rviz': 'false',
-}
+DECLARED = launch_arguments()  # DeclareLaunchArgument's keywords: the table's launch fields
+ARGS = {a['name']: a['default_value'] for a in DECLARED}
 
 
 def _nodes(context):
     a = {k: LaunchConfiguration(k).perform(context) for k in ARGS}
-    c_xo, c_yo = ENVIRONMENTS[a['env']]
-    periods = float(a['periods'])
-    params = graph_params(a['gait'], float(a['alpha']), float(a['omega']), c_xo, c_yo,
-                          float(a['T']), int(a['links']), periods, float(a['control_period']),
-                          a['mode'], a['bag'], '', a['storage'], k_phi=float(a['k_phi']),
-                          lift_phase=float(a['lift_phase']),
-                          lift_windows=int(a['lift_windows']), friction=a['friction'],
-                          engine=a['engine'])
-    check_graph_params(params, periods)
-    ns = check_namespace(a['namespace'])
+    settings = settings_from_launch(a)
+    params = graph_params(settings, a['bag'], '')
+    check_graph_params(params, settings.periods)
+    ns = check_namespace(settings.namespace)
     nodes = {name: Node(package=pkg, executable=exe, name=name, namespace=ns, output='screen',
                         parameters=[params[name]], remappings=node_remaps(ns, params[name]))
              for name, pkg, exe in NODES}
@@ -68,5 +60,5 @@ def _nodes(context):
 
 def generate_launch_description():
     return LaunchDescription(
-        [DeclareLaunchArgument(k, default_value=v) for k, v in ARGS.items()]
+        [DeclareLaunchArgument(**kw) for kw in DECLARED]
         + [OpaqueFunction(function=_nodes)])

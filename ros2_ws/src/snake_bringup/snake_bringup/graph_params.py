@@ -143,10 +143,12 @@ def graph_params(settings: RunSettings | None = None, bag_path: Path | str = '',
     }
 
 
-def launch_arguments() -> dict[str, str]:
-    """The launch file's arguments: every field the table gives to LAUNCH, with its default
-    as launch text (a bool as 'true'/'false')."""
-    return {f.name: _text(f.default) for f in fields_of(LAUNCH)}
+def launch_arguments() -> list[dict[str, str]]:
+    """The launch file's arguments, as DeclareLaunchArgument's keywords (name, default_value,
+    description): every field the table gives to LAUNCH, its default as launch text (a bool
+    as 'true'/'false'), its description with unit and range."""
+    return [{'name': f.name, 'default_value': _text(f.default), 'description': f.help()}
+            for f in fields_of(LAUNCH)]
 
 
 def settings_from_launch(args: dict[str, str]) -> RunSettings:

@@ -1,7 +1,7 @@
 """Run the four-node graph once (pure Python orchestration, no rclpy, no ros2 launch).
 
-    from snake_bringup.launcher import run_graph
-    s = run_graph('sidewinding', 1.0, 5.0, 0.1, 0.5, run_dir='runs/x')
+    from snake_bringup.launcher import RunSettings, run_graph
+    s = run_graph(RunSettings('sidewinding', 1.0, 5.0, 0.1, 0.5), run_dir='runs/x')
     s['speed'], s['efficiency'], s['bag'], s['wall_time']
 
 The installed executables (processes.find_executable: simulator, gait, torque, energy_monitor)
@@ -41,15 +41,17 @@ from snake_ros_common.run_checks import run_faults
 from snake_bringup.domains import domain
 from snake_bringup.graph_params import (
     NODES,
+    RunSettings,
     check_graph_params,
     check_namespace,
     graph_params,
     node_remaps,
+    settings_of,
 )
 from snake_bringup.processes import command, find_executable, start, stop_processes
 
-__all__ = ['GraphError', 'UncleanRunError', 'find_executable', 'graph_params', 'ros_args',
-           'run_graph', 'stop_processes']
+__all__ = ['GraphError', 'RunSettings', 'UncleanRunError', 'find_executable', 'graph_params',
+           'ros_args', 'run_graph', 'stop_processes']
 
 
 class GraphError(RuntimeError):
@@ -100,24 +102,16 @@ def new_run_dir(parent: Path = Path('runs')) -> Path:
     return Path(tempfile.mkdtemp(prefix=time.strftime('%Y%m%d-%H%M%S-'), dir=parent))
 
 
-def run_graph(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T: float = 2.0,
-              links: int = 16, periods: float = 2.1, control_period: float = 0.01,
-              mode: str = 'lockstep', run_dir: str | Path | None = None,
-              domain_id: int | None = None, storage: str = 'mcap', timeout: float = 180.0,
-              stop_timeout: float = 5.0, extra_params: dict[str, dict] | None = None,
-              k_phi: float = 0.0, lift_phase: float = 0.0, lift_windows: int = 1,
-              friction: str = 'viscous', slip_speed: float | None = None,
-              namespace: str = '', engine: str = 'planar') -> dict:
+def run_graph(settings: RunSettings | None = None, *, run_dir: str | Path | None = None,
+              domain_id: int | None = None, timeout: float = 180.0, stop_timeout: float = 5.0,
+              extra_params: dict[str, dict] | None = None, **fields) -> dict:
     """Run one case through the graph; return the energy monitor's summary.
 
-    ``namespace``: every node in it (topics and services are relative: topics.py), so snakes
-    of other namespaces may share the domain ``domain_id``; the bag then holds this snake's
-    topics only, under the namespace.
-
-    ``k_phi``, ``lift_phase``, ``lift_windows``: the grounding rule, a lifting pattern of the
-    family (lifting_patterns; graph_params.graph_params); the defaults are the paper's.
-    ``friction``: the ground's law (viscous, the paper's, or coulomb at ``slip_speed``).
-    ``engine``: the simulator's physics (planar, or mujoco: the 3D model, measured p).
+    ``settings``: the run (graph_params.RunSettings; None: its defaults), keyword ``fields``
+    replace some of them (``run_graph(RunSettings(gait='sinus_lifting'), periods=0.5)``, or
+    ``run_graph(**case)``). Its ``namespace``: every node in it (topics and services are
+    relative: topics.py), so snakes of other namespaces may share the domain ``domain_id``;
+    the bag then holds this snake's topics only, under the namespace.
 
     ``extra_params`` adds or overrides node parameters: {'simulator': {'k_p': 100.0}, ...}.
     The returned dict is summary.json plus: run_dir, bag, summary_path, logs (node -> path),
@@ -130,12 +124,10 @@ def run_graph(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T
     """
     if not (timeout > 0 and stop_timeout > 0):
         raise ParameterError(f"parameter 'timeout' must be in (0, inf) s; got {timeout!r}")
-    rule = dict(k_phi=k_phi, lift_phase=lift_phase, lift_windows=lift_windows,
-                friction=friction, slip_speed=slip_speed, engine=engine)
-    params = graph_params(gait, alpha, omega, c_xo, c_yo, T, links, periods, control_period,
-                          mode, 'bag', 'summary.json', storage, **rule)
-    check_graph_params(params, periods)
-    namespace = check_namespace(namespace)
+    settings = settings_of(settings, fields)
+    params = graph_params(settings, 'bag', 'summary.json')
+    check_graph_params(params, settings.periods)
+    namespace = check_namespace(settings.namespace)
     try:
         run_dir = (new_run_dir() if run_dir is None else Path(run_dir)).resolve()
         run_dir.mkdir(parents=True, exist_ok=True)
@@ -147,8 +139,7 @@ def run_graph(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T
     except OSError as exc:
         raise ParameterError(f"parameter 'run_dir' must be a folder this user can create and "
                              f"write: {exc.filename}: {exc.strerror}") from None
-    params = graph_params(gait, alpha, omega, c_xo, c_yo, T, links, periods, control_period,
-                          mode, bag_path, summary_path, storage, **rule)
+    params = graph_params(settings, bag_path, summary_path)
     counts = {name: log_dir / f'{name}.counts.json' for name, _, _ in NODES}
     for name, path in counts.items():
         params[name]['counts_path'] = str(path)

@@ -26,9 +26,16 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from snake_model.fields import LAUNCHER, add_field_arguments, fields_of
 from snake_ros_common.parameters import ParameterError
 
+from snake_bringup.graph_params import RunSettings
 from snake_bringup.launcher import GraphError, run_graph
+
+# the launcher's run options: the table's launcher fields (snake_model.fields); env gives
+# c_xo and c_yo unless both are given
+LAUNCHER_OPTIONS = tuple(f.name for f in fields_of(LAUNCHER))
+RUN_FIELDS = tuple(n for n in LAUNCHER_OPTIONS if n not in ('env', 'c_xo', 'c_yo'))
 
 
 def _flag(message: str) -> str:
@@ -116,42 +123,14 @@ def _on_sigterm(signum, frame) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from snake_model.gait.grounding import GAITS
     from snake_model.physics.environments import ENVIRONMENTS
     ap = _Parser(prog='python -m snake_bringup.launcher',
-                                 description='Run one case through the ROS 2 graph.')
-    ap.add_argument('--gait', choices=GAITS, default='sidewinding')
-    ap.add_argument('--alpha', type=float, default=1.0)
-    ap.add_argument('--omega', type=float, default=5.0)
-    ap.add_argument('--env', choices=sorted(ENVIRONMENTS), default=None,
-                    help='friction preset (default f unless --c-xo/--c-yo)')
-    ap.add_argument('--c-xo', type=float, default=None)
-    ap.add_argument('--c-yo', type=float, default=None)
-    ap.add_argument('--engine', choices=('planar', 'mujoco'), default='planar',
-                    help="simulator physics: planar (the paper's) or mujoco (the 3D model; "
-                    "the torque node's equilibrium is then a prediction)")
-    ap.add_argument('--friction', choices=('viscous', 'coulomb'), default='viscous',
-                    help='friction law: viscous (the paper\'s) or coulomb (c_xo, c_yo read as '
-                    'friction coefficients)')
-    ap.add_argument('--slip-speed', type=float, default=None,
-                    help='coulomb: the regularisation\'s slip speed [m/s] (the simulator\'s '
-                    'default)')
-    ap.add_argument('--T', type=float, default=2.0)
-    ap.add_argument('--k-phi', type=float, default=0.0,
-                    help='grounding threshold factor in (0, 1]; <= 0: the gait\'s (default)')
-    ap.add_argument('--lift-phase', type=float, default=0.0,
-                    help='lifting pattern: phase offset of the lifting wave [rad] in [0, 2 pi)')
-    ap.add_argument('--lift-windows', type=int, default=1,
-                    help='lifting pattern: lifting windows per wave in [1, 4]')
-    ap.add_argument('--links', type=int, default=16)
-    ap.add_argument('--periods', type=float, default=2.1)
-    ap.add_argument('--control-period', type=float, default=0.01)
-    ap.add_argument('--mode', choices=('lockstep', 'free_run'), default='lockstep')
-    ap.add_argument('--storage', choices=('mcap', 'sqlite3'), default='mcap')
+                 description='Run one case through the ROS 2 graph.')
+    add_field_arguments(ap, LAUNCHER_OPTIONS, defaults={'env': None, 'c_xo': None, 'c_yo': None},
+                        notes={'env': 'default f unless --c-xo/--c-yo',
+                               'k_phi': "<= 0: the gait's (default)"})
     ap.add_argument('--run-dir', default=None)
     ap.add_argument('--domain-id', type=_domain_id, default=None, help='in [0, 232]')
-    ap.add_argument('--namespace', default='',
-                    help="ROS namespace of the snake's nodes and topics (default: the root)")
     ap.add_argument('--timeout', type=float, default=180.0)
     ap.add_argument('--json', action='store_true', help='print the summary as one JSON line')
     ap.add_argument('--settings', metavar='FILE', help='options from a YAML file (see above)')
@@ -168,12 +147,9 @@ def main(argv: list[str] | None = None) -> int:
     for sig in (signal.SIGTERM, signal.SIGHUP):
         signal.signal(sig, _on_sigterm)
     try:
-        s = run_graph(a.gait, a.alpha, a.omega, c_xo, c_yo, T=a.T, links=a.links,
-                      periods=a.periods, control_period=a.control_period, mode=a.mode,
-                      run_dir=a.run_dir, domain_id=a.domain_id, storage=a.storage,
-                      timeout=a.timeout, k_phi=a.k_phi, lift_phase=a.lift_phase,
-                      lift_windows=a.lift_windows, friction=a.friction,
-                      slip_speed=a.slip_speed, namespace=a.namespace, engine=a.engine)
+        settings = RunSettings(**{name: getattr(a, name) for name in RUN_FIELDS},
+                               c_xo=c_xo, c_yo=c_yo)
+        s = run_graph(settings, run_dir=a.run_dir, domain_id=a.domain_id, timeout=a.timeout)
     except ParameterError as exc:
         sys.stderr.write(f'launcher: error: {_flag(str(exc))}\n')
         return 2

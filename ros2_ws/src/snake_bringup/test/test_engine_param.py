@@ -3,14 +3,13 @@
 from __future__ import annotations
 
 import pytest
-from snake_bringup.graph_params import check_graph_params, graph_params
+from snake_bringup.graph_params import RunSettings, check_graph_params, graph_params
 from snake_bringup.run_graph import main
 from snake_ros_common.parameters import ParameterError
 
 
 def _params(**kw) -> dict:
-    return graph_params('sidewinding', 1.0, 5.0, 0.1, 0.5, 2.0, 16, 0.3, 0.01, 'lockstep', '',
-                        '', 'mcap', **kw)
+    return graph_params(RunSettings('sidewinding', 1.0, 5.0, 0.1, 0.5, periods=0.3, **kw))
 
 
 def test_default_is_planar_and_mujoco_reaches_the_simulator() -> None:

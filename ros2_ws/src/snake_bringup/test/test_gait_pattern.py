@@ -2,6 +2,7 @@
 a pattern (the family's, step by step), run-time changes of the rule at a step boundary, the
 run's parameters and the launcher's command line, the monitor's labels, the pinned (f) pattern."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -207,8 +208,8 @@ def captured(monkeypatch) -> dict:
     """run_graph replaced: the keyword arguments the command line hands it."""
     got: dict = {}
 
-    def fake(*args, **kw):
-        got.update(zip(('gait', 'alpha', 'omega', 'c_xo', 'c_yo'), args, strict=False), **kw)
+    def fake(settings, **kw):
+        got.update(dataclasses.asdict(settings), **kw)
         return {'speed': 0.1, 'efficiency': 0.01, 'E_yaw': 1.0, 'E_pitch': 0.1,
                 'wall_time': 1.0, 'run_dir': 'x', 'gait': got['gait'], 'k_phi': 0.8,
                 'lift_phase': 0.0, 'lift_windows': 1, 'pattern': 'family'}

@@ -12,7 +12,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from snake_bringup import launcher
 from snake_bringup import run_graph as run_graph_cli
-from snake_bringup.graph_params import MAX_STEPS, check_graph_params, graph_params
+from snake_bringup.graph_params import MAX_STEPS, RunSettings, check_graph_params, graph_params
 from snake_ros_common.parameters import ParameterError
 
 NUM = st.one_of(st.floats(allow_nan=True, allow_infinity=True),
@@ -29,8 +29,8 @@ FUZZ = settings(max_examples=200, deadline=None,
        links=st.integers(-10, 100))
 def test_accepted_runs_are_finite_and_bounded(alpha, omega, T, periods, dt, c, links) -> None:
     try:
-        p = graph_params('sidewinding', alpha, omega, c, c, T, links, periods, dt,
-                         'lockstep', 'b', 's', 'mcap')
+        p = graph_params(RunSettings('sidewinding', alpha, omega, c, c, T=T, links=links,
+                                     periods=periods, control_period=dt), 'b', 's')
         check_graph_params(p, periods)
     except ParameterError as exc:
         assert str(exc).startswith("parameter '")

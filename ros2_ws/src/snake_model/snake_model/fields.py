@@ -8,7 +8,8 @@ where each applies. Everything that takes one of these values is built from here
 - the launcher's options, the launch file's arguments and the run settings of one graph run
   (snake_bringup.graph_params: launch_arguments, RunSettings).
 
-No rclpy and no argparse here: the table is data, its checks raise ValueError.
+No rclpy here: the table is data, its checks raise ValueError; add_field_arguments fills an
+argparse parser it is given.
 
 A field's ``range`` is what a user may give (closed ends unless ``lo_open``/``hi_open``); the
 engine (Case) takes its closure (c_xo = 0: the frictionless checks of the physics). A node may
@@ -129,9 +130,11 @@ class Field:
         return self.range.text() + (f' {self.unit}' if self.unit else '')
 
     def help(self) -> str:
-        """An option's help text: 'description [unit], range'."""
+        """An option's help text: 'description [unit], range' (or its choices)."""
         unit = f' [{self.unit}]' if self.unit else ''
-        return f'{self.description}{unit}, {self.allowed()}'
+        allowed = (self.range.text() if self.range is not None and not self.choices
+                   else self.allowed())
+        return f'{self.description}{unit}, {allowed}'
 
     def node_use(self, node: str) -> NodeUse:
         """The field as ``node`` declares it: default, range, choices, note all filled in."""
@@ -275,8 +278,7 @@ RANGES: dict[str, tuple[float, float]] = {
     if f.range is not None and f.range.lo is not None and f.range.hi is not None
     and (CASE in f.where or CLI in f.where)}
 # the ranges open at their lower end, (lo, hi]
-OPEN_LOW: frozenset[str] = frozenset(f.name for f in FIELDS.values()
-                                     if f.range is not None and f.range.lo_open)
+OPEN_LOW: frozenset[str] = frozenset(name for name in RANGES if FIELDS[name].range.lo_open)
 
 
 def check_range(name: str, value: float, unit: str | None = None) -> float:
@@ -289,3 +291,25 @@ def check_input(name: str, value: float, unit: str | None = None) -> float:
     """What a user gives (the CLIs): the field's range as it is (c_xo, c_yo exclude 0: a run
     on no friction is no study case)."""
     return FIELDS[name].check(value, unit)
+
+
+def add_field_arguments(parser, names, defaults: Mapping[str, Any] | None = None,
+                        required=(), notes: Mapping[str, str] | None = None) -> None:
+    """One option per field of ``names`` on the argparse ``parser``: its flag ('--c-xo'), type,
+    choices, the table's default (or ``defaults[name]``: None where the tool resolves it
+    later), ``required`` ones, and the help 'description [unit], range' (``notes[name]``
+    appended: what a tool does with other values). The ranges are checked where the values
+    are used (Case, check_input, the graph's node tables), with one line naming the field."""
+    defaults, notes = defaults or {}, notes or {}
+    for name in names:
+        f = FIELDS[name]
+        kw: dict[str, Any] = {'help': f.help() + (f'; {notes[name]}' if name in notes else '')}
+        if f.choices:
+            kw['choices'] = f.choices
+        else:
+            kw['type'] = f.type
+        if name in required:
+            kw['required'] = True
+        else:
+            kw['default'] = defaults.get(name, f.default)
+        parser.add_argument(f.flag, dest=name, **kw)
