@@ -158,10 +158,10 @@ def endless_params(run_dir: Path, gait: str = 'sidewinding', alpha: float = 1.0,
                    omega: float = 5.0, c_xo: float = 0.1, c_yo: float = 0.5,
                    bag: bool = True, **extra: dict) -> dict[str, dict]:
     """Node parameters of the launcher for a lockstep run without an end (duration 0)."""
-    from snake_bringup.launcher import graph_params
+    from snake_bringup.graph_params import RunSettings, graph_params
     run_dir = Path(run_dir)
-    params = graph_params(gait, alpha, omega, c_xo, c_yo, 2.0, 16, 1.0, 0.01, 'lockstep',
-                          run_dir / 'bag', run_dir / 'summary.json', 'mcap')
+    params = graph_params(RunSettings(gait, alpha, omega, c_xo, c_yo, periods=1.0),
+                          run_dir / 'bag', run_dir / 'summary.json')
     params['gait']['duration'] = 0.0
     params['energy_monitor']['duration'] = 0.0
     if not bag:

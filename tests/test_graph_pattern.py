@@ -56,14 +56,14 @@ def by_step(msgs: list) -> dict[int, object]:
 @pytest.mark.timeout(300)
 def test_best_f_pattern_through_the_graph_matches_offline_and_is_recorded(tmp_path: Path,
                                                                           domain: int) -> None:
-    from snake_bringup.launcher import run_graph
+    from snake_bringup.launcher import RunSettings, run_graph
     from snake_model.gait.rules import serpenoid_mask
     from snake_model.physics.environments import ENVIRONMENTS
     p = pinned()
     c_xo, c_yo = ENVIRONMENTS[p['env']]
-    s = run_graph(p['gait'], p['alpha'], p['omega'], c_xo, c_yo, k_phi=p['k_phi'],
-                  lift_phase=p['lift_phase'], lift_windows=p['lift_windows'],
-                  run_dir=tmp_path / 'run', domain_id=domain, timeout=250)
+    settings = RunSettings(p['gait'], p['alpha'], p['omega'], c_xo, c_yo, k_phi=p['k_phi'],
+                           lift_phase=p['lift_phase'], lift_windows=p['lift_windows'])
+    s = run_graph(settings, run_dir=tmp_path / 'run', domain_id=domain, timeout=250)
     ref = offline(p)
     assert s['complete'] and s['clean'] and s['fallback_steps'] == 0
     assert abs(s['t_end'] - ref['t_end']) < 1e-9

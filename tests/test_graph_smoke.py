@@ -8,7 +8,7 @@ import pytest
 
 pytest.importorskip('rclpy')
 from rosbags.highlevel import AnyReader  # noqa: E402
-from snake_bringup.launcher import find_executable, run_graph  # noqa: E402
+from snake_bringup.launcher import RunSettings, find_executable, run_graph  # noqa: E402
 from snake_model.engine.simulation import Case, simulate  # noqa: E402
 
 CHECK = dict(gait='sidewinding', alpha=1.0, omega=5.0, c_xo=0.1, c_yo=0.5)  # env f
@@ -29,7 +29,7 @@ def _built() -> bool:
 @pytest.mark.timeout(240)
 def test_check_case_matches_offline(tmp_path: Path) -> None:
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    s = run_graph(**CHECK, run_dir=tmp_path / 'run', timeout=180)
+    s = run_graph(RunSettings(**CHECK), run_dir=tmp_path / 'run', timeout=180)
     ref = simulate(Case(**CHECK)).summary()
     assert s['complete'] and s['fallback_steps'] == 0
     assert math.isclose(s['t_end'], ref['t_end'], rel_tol=1e-9)

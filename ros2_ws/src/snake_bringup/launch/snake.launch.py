@@ -10,8 +10,9 @@ namespace (every node and topic in it: two snakes share a domain under two names
 rviz (true: RViz2 with rviz/snake.rviz, its topics remapped into the namespace).
 The arguments, their defaults and ranges are the table's launch fields (snake_model.fields);
 the node parameters come from graph_params.graph_params on the RunSettings they make, the
-builder launcher.py uses, and are checked the same way before anything starts. The energy monitor ends the run after
-``periods`` gait periods and writes summary.json beside the bag; the other nodes then stop.
+builder launcher.py uses, and are checked the same way before anything starts. The energy
+monitor ends the run after ``periods`` gait periods and writes summary.json beside the bag;
+the other nodes then stop.
 """
 
 from pathlib import Path

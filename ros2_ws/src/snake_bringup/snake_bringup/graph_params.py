@@ -12,9 +12,8 @@ from __future__ import annotations
 import dataclasses
 import math
 import re
-from pathlib import Path
-
 from dataclasses import dataclass
+from pathlib import Path
 
 from snake_gait_controller.gait_params import check_gait_values, gait_params
 from snake_model.fields import FIELDS, LAUNCH, LAUNCHER, fields_of

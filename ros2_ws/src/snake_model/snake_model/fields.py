@@ -35,9 +35,14 @@ import numpy as np
 from snake_model.description import DEFAULT_LIFT_HEIGHT
 from snake_model.energy import DEFAULT_READING, READINGS
 from snake_model.physics.environments import ENVIRONMENTS
-from snake_model.physics.friction import DEFAULT_LAW, LAWS, SLIP_SPEED, SLIP_SPEED_RANGE
+from snake_model.physics.friction import (
+    DEFAULT_LAW,
+    LAWS,
+    SLIP_SPEED,
+    SLIP_SPEED_RANGE,
+    check_slip_speed,
+)
 from snake_model.physics.robot import N_LINKS_RANGE, Robot
-from snake_model.physics.friction import check_slip_speed
 from snake_model.spec import END_LINKS, GAITS, check_alpha
 
 MAX_WINDOWS = 4  # lifting windows per curvature wave, at most (lifting_patterns)

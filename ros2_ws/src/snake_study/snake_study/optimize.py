@@ -27,8 +27,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from snake_model.fields import RANGES
 from snake_model.gait.grounding import K_PHI
-from snake_model.spec import RANGES
 
 from snake_study.hypervolume import plausible
 from snake_study.samplers import SAMPLERS
@@ -126,7 +126,7 @@ class Search:
                                            ("k_phi", self.k_phi_range, RANGES["k_phi"])):
             if not (math.isfinite(lo) and math.isfinite(hi) and rlo <= lo < hi <= rhi):
                 raise ValueError(f"{name}_range must satisfy {rlo:g} <= LO < HI <= {rhi:g} "
-                                 f"(the engine's range, spec.RANGES); got {lo:g} {hi:g}")
+                                 f"(the engine's range, fields.RANGES); got {lo:g} {hi:g}")
 
     def settings(self) -> dict[str, Any]:
         """Every setting that shapes a row of the table (the budget only says how many)."""

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from snake_model.fields import MAX_WINDOWS as FIELD_MAX_WINDOWS
 from snake_model.gait.grounding import (
     GAIT_TABLE,
     K_PHI,
@@ -36,7 +37,6 @@ from snake_model.gait.grounding import (
 )
 from snake_model.gait.serpenoid import joint_phase_lag, phi_max, serpenoid
 from snake_model.physics.statics import EquilibriumSolver
-from snake_model.fields import MAX_WINDOWS as FIELD_MAX_WINDOWS
 from snake_model.spec import paper_rule
 
 TWO_PI = 2.0 * math.pi

@@ -11,7 +11,7 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any, NoReturn
 
-from snake_model.energy import DEFAULT_READING, READINGS
+from snake_model.fields import add_field_arguments
 
 
 class Parser(argparse.ArgumentParser):
@@ -30,21 +30,13 @@ def one_line(text: str) -> str:
 def add_energy_reading(parser: argparse.ArgumentParser) -> None:
     """``--energy-reading joint|motor`` (default joint): which reading of eq 41 the energies
     use (snake_model.energy). For simulate, sweep and optimize."""
-    parser.add_argument("--energy-reading", choices=READINGS, default=DEFAULT_READING,
-                        help="eq 41's heat with the joint torque (joint, default) or with the "
-                        "motor-side torque tau/r_m (motor: heat / r_m^2)")
+    add_field_arguments(parser, ("energy_reading",))
 
 
 def add_friction(parser: argparse.ArgumentParser) -> None:
     """``--friction viscous|coulomb`` (default viscous, the paper's law) and Coulomb's
     ``--slip-speed`` (snake_model.physics.friction). For simulate, sweep and optimize."""
-    from snake_model.physics.friction import DEFAULT_LAW, LAWS, SLIP_SPEED
-    parser.add_argument("--friction", choices=tuple(LAWS), default=DEFAULT_LAW,
-                        help="ground friction law: viscous (the paper's, c_xo, c_yo in s/m) or "
-                        "coulomb (c_xo, c_yo read as friction coefficients)")
-    parser.add_argument("--slip-speed", type=float, default=SLIP_SPEED,
-                        help=f"coulomb: the regularisation's slip speed epsilon [m/s] "
-                        f"({SLIP_SPEED:g})")
+    add_field_arguments(parser, ("friction", "slip_speed"))
 
 
 def friction_options(parser: Parser, args: argparse.Namespace) -> dict[str, Any]:
@@ -68,9 +60,8 @@ def add_study_options(parser: argparse.ArgumentParser, defaults: Mapping[str, An
     from snake_model.spec import END_LINKS
     parser.add_argument("--workers", type=int, help="local worker processes (CPU count)")
     parser.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="Dask scheduler address")
-    parser.add_argument("--links", type=int, default=defaults["links"], help="links (16)")
-    parser.add_argument("--periods", type=float, default=defaults["periods"],
-                        help="simulated gait periods (2.1)")
+    add_field_arguments(parser, ("links", "periods"),
+                        defaults={k: defaults[k] for k in ("links", "periods")})
     parser.add_argument("--end-links", default=defaults["end_links"],
                         help=f"end-link rule: {'|'.join(END_LINKS)} (serpenoid)")
     add_energy_reading(parser)

@@ -12,7 +12,8 @@ import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from snake_model.spec import END_LINKS, ENV_NAMES, RANGES, alpha_max
+from snake_model.fields import RANGES
+from snake_model.spec import END_LINKS, ENV_NAMES, alpha_max
 
 from snake_study.cli.common import (
     Parser,

@@ -4,11 +4,10 @@ import json
 import sys
 
 import numpy as np
-from snake_model.engine.simulation import STEPS_PER_PERIOD, Case, Result, simulate
-from snake_model.gait.grounding import END_LINKS, GAITS
-from snake_model.physics.environments import ENVIRONMENTS, environment
+from snake_model.engine.simulation import Case, Result, simulate
+from snake_model.fields import FIELDS, add_field_arguments, check_input
+from snake_model.physics.environments import environment
 from snake_model.physics.friction import UNITS
-from snake_model.spec import check_input
 
 from snake_study.cli.common import (
     Parser,
@@ -23,30 +22,21 @@ from snake_study.cli.common import (
 
 def build_parser() -> Parser:
     p = Parser(prog="simulate", description="Simulate one snake-robot gait offline (paper sec V).")
-    p.add_argument("--gait", required=True, choices=GAITS)
-    p.add_argument("--alpha", type=float, required=True, help="winding angle [rad], (0, n/(4T))")
-    p.add_argument("--omega", type=float, required=True, help="bending frequency v [rad/s], > 0")
-    p.add_argument("--c-xo", type=float, help="tangential friction constant [s/m], > 0")
-    p.add_argument("--c-yo", type=float, help="normal friction constant [s/m], > 0")
-    p.add_argument("--env", choices=sorted(ENVIRONMENTS), help="friction preset of sec V.D")
-    p.add_argument("--T", type=float, default=2.0, help="serpenoid periods on the body")
-    p.add_argument("--links", type=int, default=16, help="number of links, 4..64")
-    p.add_argument("--periods", type=float, default=2.1, help="gait periods simulated")
-    p.add_argument("--end-links", choices=END_LINKS, default="serpenoid",
-                   help="phi_0, phi_n of the end links' grounding criteria")
-    p.add_argument("--k-phi", type=float, help="grounding threshold factor (default per gait)")
-    p.add_argument("--steps-per-period", type=int, default=STEPS_PER_PERIOD)
+    add_field_arguments(p, ("gait", "alpha", "omega", "c_xo", "c_yo", "env", "T", "links",
+                            "periods", "end_links", "k_phi", "steps_per_period"),
+                        required=("gait", "alpha", "omega"),
+                        defaults={"c_xo": None, "c_yo": None, "env": None, "k_phi": None},
+                        notes={"k_phi": "default per gait"})
     add_energy_reading(p)
     add_friction(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--out", metavar="FILE.npz", help="write the time series to this .npz file")
-    p.add_argument("--engine", choices=ENGINES, default="planar",
-                   help="planar (the paper's model, default) or mujoco (the 3D counterpart)")
+    add_field_arguments(p, ("engine",))
     add_mujoco_options(p)
     return p
 
 
-ENGINES = ("planar", "mujoco")
+ENGINES = FIELDS["engine"].choices
 
 
 def add_mujoco_options(p: Parser) -> None:

@@ -4,9 +4,9 @@ import json
 import sys
 
 import numpy as np
+from snake_model.fields import add_field_arguments, check_range
 from snake_model.physics.robot import Robot
 from snake_model.physics.statics import solve_equilibrium
-from snake_model.spec import check_range
 
 from snake_study.cli.common import Parser, float_list, run_checked, strict_json
 
@@ -16,8 +16,7 @@ def build_parser() -> Parser:
     p.add_argument("--phi", type=float_list, required=True,
                    help="n-1 yaw angles [rad], comma separated, each |phi| < pi/2")
     p.add_argument("--grounded", required=True, help="n characters 0/1, link 1 (head) first")
-    p.add_argument("--mass", type=float, default=Robot.m, help="link mass [kg]")
-    p.add_argument("--half-length", type=float, default=Robot.l, help="half link length [m]")
+    add_field_arguments(p, ("mass", "half_length"))
     p.add_argument("--json", action="store_true", help="print one JSON object")
     return p
 
@@ -35,8 +34,8 @@ def main(argv: list[str] | None = None) -> int:
 
     def run() -> int:
         phi = np.array(args.phi)
-        check_range("mass", args.mass, " kg")
-        check_range("half_length", args.half_length, " m")
+        check_range("mass", args.mass)
+        check_range("half_length", args.half_length)
         robot = Robot(n=phi.size + 1, m=args.mass, l=args.half_length)
         grounded = parse_mask(args.grounded, robot.n)
         eq = solve_equilibrium(phi, grounded, robot.m, robot.l, robot.g)

@@ -8,7 +8,8 @@ import signal
 import sys
 from collections.abc import Sequence
 
-from snake_model.spec import END_LINKS, ENV_NAMES, GAITS, LINKS_RANGE, RANGES, alpha_max
+from snake_model.fields import RANGES
+from snake_model.spec import END_LINKS, ENV_NAMES, GAITS, LINKS_RANGE, alpha_max
 
 from snake_study.cli.common import (
     Parser,
