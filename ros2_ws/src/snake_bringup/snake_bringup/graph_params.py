@@ -163,8 +163,9 @@ def settings_from_launch(args: dict[str, str]) -> RunSettings:
             try:
                 values[f.name] = f.type(text)
             except ValueError:
-                raise ParameterError(f"parameter '{f.name}' must be a {f.type.__name__} "
-                                     f"{f.allowed()}; got {text!r}") from None
+                kind = 'an integer' if f.type is int else 'a number'
+                raise ParameterError(f"parameter '{f.name}' must be {kind} in {f.allowed()}; "
+                                     f"got {text!r}") from None
         else:
             values[f.name] = text
     env = args.get('env', FIELDS['env'].default)

@@ -197,10 +197,16 @@ FIELDS: dict[str, Field] = {f.name: f for f in (
           read_only=True),
     Field('links', _ROBOT.n, 'number of links n', int, range=Range(*N_LINKS_RANGE),
           where={CASE, CLI, *_NODE_RUN, *NODES}, read_only=True),
+    # the nodes take any positive robot (their range open at 0), the offline tools the
+    # study's: two ranges, both here
     Field('mass', _ROBOT.m, 'link mass m', unit='kg', range=Range(1e-3, 1e3),
-          where={CLI, 'simulator', 'torque'}, read_only=True),
+          where={CLI, 'simulator', 'torque'}, read_only=True,
+          nodes={n: NodeUse(range=Range(0.0, 1e3, lo_open=True)) for n in ('simulator',
+                                                                            'torque')}),
     Field('half_length', _ROBOT.l, 'half link length l', unit='m', range=Range(1e-3, 10.0),
-          where={CLI, 'simulator', 'torque'}, read_only=True),
+          where={CLI, 'simulator', 'torque'}, read_only=True,
+          nodes={n: NodeUse(range=Range(0.0, 10.0, lo_open=True)) for n in ('simulator',
+                                                                            'torque')}),
     Field('periods', 2.1, 'gait periods 2 pi/omega simulated', range=Range(1e-3, 1e3),
           where={CASE, CLI, *_NODE_RUN, 'energy_monitor'}, read_only=True,
           nodes={'energy_monitor': NodeUse(0.0, Range(0.0, 1e6), note='0: endless, or '
