@@ -1,0 +1,85 @@
+"""The offline tools' options against the table of run and case fields (snake_model.fields):
+`simulate`'s and `statics`' options refuse exactly outside the field's range (both ends, open
+or closed), with one line naming the field and exit 2; `sweep`'s shared options likewise; the
+help of each option says its unit and range."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+from snake_model.fields import CLI, FIELDS, Range, fields_of
+from snake_study.cli import simulate, statics, sweep
+
+BASE = ["--gait", "sidewinding", "--alpha", "1.0", "--omega", "5", "--c-xo", "0.1",
+        "--c-yo", "0.5"]
+
+
+def edges(r: Range, kind: type) -> list:
+    out = []
+    for end, inward in ((r.lo, math.inf), (r.hi, -math.inf)):
+        if end is None:
+            continue
+        if kind is int:
+            step = 1 if inward > 0 else -1
+            out += [end, end - step, end + step]
+        else:
+            out += [end, math.nextafter(end, -inward), math.nextafter(end, inward)]
+    return out
+
+
+def _refused(name: str, action, capsys) -> bool:
+    """Whether ``action`` ends in the parser's one-line error naming field ``name`` (another
+    refusal, a step budget say, is not one of the value)."""
+    try:
+        action()
+    except SystemExit as exc:
+        err = capsys.readouterr().err
+        assert exc.code == 2 and len(err.strip().splitlines()) == 1, err
+        return f": error: {name} must be" in err or f": error: --{name}" in err
+    except ValueError as exc:  # Case, after the parser's own checks
+        return str(exc).startswith(f"{name} must be")
+    capsys.readouterr()
+    return False
+
+
+SIMULATE = [f for f in fields_of(CLI) if f.range is not None and f.range.hi is not None
+            and f.name not in ("mass", "half_length")]
+
+
+@pytest.mark.parametrize("f", SIMULATE, ids=lambda f: f.name)
+def test_simulate_refuses_exactly_outside_the_table_range(f, capsys) -> None:
+    parser = simulate.build_parser()
+
+    def refuses(value) -> bool:
+        args = parser.parse_args([*BASE, f"{f.flag}={value!r}"])
+        return _refused(f.name, lambda: simulate.case_from_args(parser, args), capsys)
+    assert [v for v in edges(f.range, f.type) if refuses(v) != (v not in f.range)] == []
+
+
+@pytest.mark.parametrize("name", ["mass", "half_length"])
+def test_statics_refuses_exactly_outside_the_table_range(name, capsys) -> None:
+    f = FIELDS[name]
+
+    def refuses(value) -> bool:
+        argv = ["--phi", "0,0,0", "--grounded", "1111", "--json", f"{f.flag}={value!r}"]
+        return _refused(name, lambda: statics.main(argv), capsys)
+    assert [v for v in edges(f.range, f.type) if refuses(v) != (v not in f.range)] == []
+
+
+@pytest.mark.parametrize("name", ["links", "periods"])
+def test_sweep_refuses_exactly_outside_the_table_range(name, capsys, tmp_path) -> None:
+    f = FIELDS[name]
+    parser = sweep.build_parser()
+
+    def refuses(value) -> bool:
+        a = parser.parse_args(["--out", str(tmp_path / "t.csv"), f"{f.flag}={value!r}"])
+        return _refused(name, lambda: sweep._validate(parser, a), capsys)
+    assert [v for v in edges(f.range, f.type) if refuses(v) != (v not in f.range)] == []
+
+
+def test_each_option_help_names_its_unit_and_range() -> None:
+    text = " ".join(simulate.build_parser().format_help().split())
+    assert "bending angular frequency [rad/s], [0.001, 1000]" in text
+    assert "normal friction coefficient (viscous [s/m], coulomb mu_y) [s/m], (0, 100]" in text
+    assert "number of links n, [4, 64]" in text
