@@ -208,8 +208,8 @@ def test_launch_arguments_refuse_exactly_outside_the_range(f, launch_file) -> No
 
 
 def test_a_launch_argument_that_is_no_number_names_itself(launch_file) -> None:
-    with pytest.raises(ParameterError,
-                       match=r"^parameter 'lift_windows' must be an integer in \[1, 4\]; got 'two'"):
+    wanted = r"^parameter 'lift_windows' must be an integer in \[1, 4\]; got 'two'"
+    with pytest.raises(ParameterError, match=wanted):
         launch_file._nodes({**launch_file.ARGS, 'lift_windows': 'two'})
     with pytest.raises(ParameterError, match=r"^parameter 'env' must be one of a, "):
         launch_file._nodes({**launch_file.ARGS, 'env': 'z'})
