@@ -74,13 +74,13 @@ def case_from_args(parser: Parser, args) -> Case:
         parser.error("give --c-xo and --c-yo (both > 0 s/m), or --env a..h")
     else:
         c_xo, c_yo = args.c_xo, args.c_yo
-    for name, value in (("c_xo", c_xo), ("c_yo", c_yo)):
+    unit = " s/m" if args.friction == "viscous" else ""  # coulomb: coefficients
+    for name, value, name_unit in (("c_xo", c_xo, unit), ("c_yo", c_yo, unit),
+                                   ("omega", args.omega, None)):
         try:
-            check_input(name, value, " s/m" if args.friction == "viscous" else "")  # graph too
+            check_input(name, value, name_unit)  # the table's range, as the graph's
         except ValueError as exc:
             parser.error(str(exc))
-    if not (np.isfinite(args.omega) and args.omega > 0.0):
-        parser.error(f"omega must be > 0; got {args.omega!r}")
     friction_options(parser, args)  # --slip-speed checked: one line naming it
     return Case(args.gait, args.alpha, args.omega, c_xo, c_yo, T=args.T, links=args.links,
                 periods=args.periods, end_links=args.end_links, k_phi=args.k_phi,
