@@ -79,7 +79,8 @@ class Range:
         """'[0.001, 1000]', '(0, 100]', ..."""
         lo = '-inf' if self.lo is None else f'{self.lo:g}'
         hi = 'inf' if self.hi is None else f'{self.hi:g}'
-        return f"{'(' if self.lo_open else '['}{lo}, {hi}{')' if self.hi_open else ']'}"
+        left = '(' if self.lo_open or self.lo is None else '['
+        return f"{left}{lo}, {hi}{')' if self.hi_open or self.hi is None else ']'}"
 
 
 @dataclass(frozen=True)
@@ -112,6 +113,7 @@ class Field:
     where: frozenset = frozenset()
     read_only: bool = False
     nodes: Mapping[str, NodeUse] = field(default_factory=dict)
+    bound: str = ''  # the range in words where other fields bound it: alpha < n/(4T)
 
     def __post_init__(self) -> None:
         unknown = set(self.where) - PLACES
@@ -137,8 +139,8 @@ class Field:
     def help(self) -> str:
         """An option's help text: 'description [unit], range' (or its choices)."""
         unit = f' [{self.unit}]' if self.unit else ''
-        allowed = (self.range.text() if self.range is not None and not self.choices
-                   else self.allowed())
+        allowed = (self.bound or self.range.text() if self.range is not None
+                   and not self.choices else self.allowed())
         return f'{self.description}{unit}, {allowed}'
 
     def node_use(self, node: str) -> NodeUse:
@@ -171,8 +173,8 @@ _NODE_RUN = (LAUNCHER, LAUNCH)
 FIELDS: dict[str, Field] = {f.name: f for f in (
     Field('gait', 'sidewinding', 'gait whose grounding criterion makes the masks', str,
           choices=GAITS, where={CASE, CLI, *_NODE_RUN, 'gait'}),
-    Field('alpha', 1.0, 'winding angle alpha, < links/(4T) (so that every |phi| < pi/2)',
-          unit='rad', range=Range(0.0, None, lo_open=True),
+    Field('alpha', 1.0, 'winding angle alpha', unit='rad', range=Range(0.0, None, lo_open=True),
+          bound='(0, links/(4T)), so that every |phi| < pi/2',
           where={CASE, CLI, *_NODE_RUN, 'gait'},
           nodes={'gait': NodeUse(range=Range(0.0, 16.0, True, True))}),
     Field('omega', 5.0, 'bending angular frequency', unit='rad/s', range=Range(1e-3, 1e3),
@@ -183,10 +185,10 @@ FIELDS: dict[str, Field] = {f.name: f for f in (
           choices=tuple(sorted(ENVIRONMENTS)), where={CLI, *_NODE_RUN, 'simulator'},
           nodes={'simulator': NodeUse('', choices=('', *ENVIRONMENTS),
                                       note="'': use c_xo, c_yo")}),
-    Field('c_xo', 0.1, 'tangential friction coefficient (viscous [s/m], coulomb mu_x)',
+    Field('c_xo', 0.1, 'tangential friction coefficient (coulomb: mu_x, no unit)',
           unit='s/m', range=Range(0.0, 100.0, lo_open=True),
           where={CASE, CLI, LAUNCHER, 'simulator'}),
-    Field('c_yo', 0.5, 'normal friction coefficient (viscous [s/m], coulomb mu_y)',
+    Field('c_yo', 0.5, 'normal friction coefficient (coulomb: mu_y, no unit)',
           unit='s/m', range=Range(0.0, 100.0, lo_open=True),
           where={CASE, CLI, LAUNCHER, 'simulator'}),
     Field('friction', DEFAULT_LAW, "friction law: viscous (the paper's; c_xo, c_yo in s/m) or "

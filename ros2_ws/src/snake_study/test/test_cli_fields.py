@@ -81,5 +81,6 @@ def test_sweep_refuses_exactly_outside_the_table_range(name, capsys, tmp_path) -
 def test_each_option_help_names_its_unit_and_range() -> None:
     text = " ".join(simulate.build_parser().format_help().split())
     assert "bending angular frequency [rad/s], [0.001, 1000]" in text
-    assert "normal friction coefficient (viscous [s/m], coulomb mu_y) [s/m], (0, 100]" in text
+    assert "normal friction coefficient (coulomb: mu_y, no unit) [s/m], (0, 100]" in text
+    assert "winding angle alpha [rad], (0, links/(4T))" in text
     assert "number of links n, [4, 64]" in text
