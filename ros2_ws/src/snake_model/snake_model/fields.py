@@ -159,6 +159,8 @@ class Field:
                 raise ValueError(f"{self.name} must be one of {', '.join(self.choices)}; "
                                  f"got {value!r}")
             return value
+        if self.range is None:  # a word without choices (namespace): checked where it is used
+            return value
         r = self.range.closure() if closed else self.range
         if value not in r:
             unit = (f' {self.unit}' if self.unit else '') if unit is None else unit
@@ -168,21 +170,21 @@ class Field:
 
 
 _ROBOT = Robot()
-_NODE_RUN = (LAUNCHER, LAUNCH)
+_GRAPH = (LAUNCHER, LAUNCH)  # a graph run's settings: the launcher's and the launch file's
 
 FIELDS: dict[str, Field] = {f.name: f for f in (
     Field('gait', 'sidewinding', 'gait whose grounding criterion makes the masks', str,
-          choices=GAITS, where={CASE, CLI, *_NODE_RUN, 'gait'}),
+          choices=GAITS, where={CASE, CLI, *_GRAPH, 'gait'}),
     Field('alpha', 1.0, 'winding angle alpha', unit='rad', range=Range(0.0, None, lo_open=True),
           bound='(0, links/(4T)), so that every |phi| < pi/2',
-          where={CASE, CLI, *_NODE_RUN, 'gait'},
+          where={CASE, CLI, *_GRAPH, 'gait'},
           nodes={'gait': NodeUse(range=Range(0.0, 16.0, True, True))}),
     Field('omega', 5.0, 'bending angular frequency', unit='rad/s', range=Range(1e-3, 1e3),
-          where={CASE, CLI, *_NODE_RUN, 'gait'}),
+          where={CASE, CLI, *_GRAPH, 'gait'}),
     Field('T', 2.0, 'spatial frequency: serpenoid waves per body length',
-          range=Range(0.05, 64.0), where={CASE, CLI, *_NODE_RUN, 'gait'}),
+          range=Range(0.05, 64.0), where={CASE, CLI, *_GRAPH, 'gait'}),
     Field('env', 'f', 'friction preset of sec V.D, (c_xo, c_yo)', str,
-          choices=tuple(sorted(ENVIRONMENTS)), where={CLI, *_NODE_RUN, 'simulator'},
+          choices=tuple(sorted(ENVIRONMENTS)), where={CLI, *_GRAPH, 'simulator'},
           nodes={'simulator': NodeUse('', choices=('', *ENVIRONMENTS),
                                       note="'': use c_xo, c_yo")}),
     Field('c_xo', 0.1, 'tangential friction coefficient (coulomb: mu_x, no unit)',
@@ -193,12 +195,12 @@ FIELDS: dict[str, Field] = {f.name: f for f in (
           where={CASE, CLI, LAUNCHER, 'simulator'}),
     Field('friction', DEFAULT_LAW, "friction law: viscous (the paper's; c_xo, c_yo in s/m) or "
           'coulomb (c_xo, c_yo are friction coefficients)', str, choices=tuple(LAWS),
-          where={CASE, CLI, *_NODE_RUN, 'simulator'}, read_only=True),
+          where={CASE, CLI, *_GRAPH, 'simulator'}, read_only=True),
     Field('slip_speed', SLIP_SPEED, "coulomb: the regularisation's slip speed epsilon",
           unit='m/s', range=Range(*SLIP_SPEED_RANGE), where={CASE, CLI, LAUNCHER, 'simulator'},
           read_only=True),
     Field('links', _ROBOT.n, 'number of links n', int, range=Range(*N_LINKS_RANGE),
-          where={CASE, CLI, *_NODE_RUN, *NODES}, read_only=True),
+          where={CASE, CLI, *_GRAPH, *NODES}, read_only=True),
     # the nodes take any positive robot (their range open at 0), the offline tools the
     # study's: two ranges, both here
     Field('mass', _ROBOT.m, 'link mass m', unit='kg', range=Range(1e-3, 1e3),
@@ -210,7 +212,7 @@ FIELDS: dict[str, Field] = {f.name: f for f in (
           nodes={n: NodeUse(range=Range(0.0, 10.0, lo_open=True)) for n in ('simulator',
                                                                             'torque')}),
     Field('periods', 2.1, 'gait periods 2 pi/omega simulated', range=Range(1e-3, 1e3),
-          where={CASE, CLI, *_NODE_RUN, 'energy_monitor'}, read_only=True,
+          where={CASE, CLI, *_GRAPH, 'energy_monitor'}, read_only=True,
           nodes={'energy_monitor': NodeUse(0.0, Range(0.0, 1e6), note='0: endless, or '
                                            'duration')}),
     Field('duration', 0.0, "run length in sim seconds (the gait's last step shortened to end "
@@ -220,39 +222,39 @@ FIELDS: dict[str, Field] = {f.name: f for f in (
     Field('end_links', 'serpenoid', 'end-link convention of the grounding criteria (phi_0, '
           'phi_n)', str, choices=END_LINKS, where={CASE, CLI, 'gait'}),
     Field('k_phi', 0.0, 'grounding threshold factor', range=Range(1e-3, 1.0),
-          where={CASE, CLI, *_NODE_RUN, 'gait'},
+          where={CASE, CLI, *_GRAPH, 'gait'},
           nodes={'gait': NodeUse(range=Range(-1.0, 1.0), note="<= 0: the gait's own")}),
     Field('lift_phase', 0.0, "lifting pattern: phase offset delta of the lifting wave (0: the "
           "paper's criteria)", unit='rad', range=Range(0.0, 2.0 * math.pi, hi_open=True),
-          where={*_NODE_RUN, 'gait'}),
+          where={*_GRAPH, 'gait'}),
     Field('lift_windows', 1, "lifting pattern: lifting windows per curvature wave m (1: the "
-          "paper's criteria)", int, range=Range(1, MAX_WINDOWS), where={*_NODE_RUN, 'gait'}),
+          "paper's criteria)", int, range=Range(1, MAX_WINDOWS), where={*_GRAPH, 'gait'}),
     Field('steps_per_period', 128, 'RK4 steps per gait period (more where friction needs it)',
           int, range=Range(8, 100_000), where={CASE, CLI}),
     Field('energy_reading', DEFAULT_READING, "eq 41's heat with the joint torque or the "
           'motor-side torque tau/r_m', str, choices=READINGS,
           where={CASE, CLI, 'energy_monitor'}, read_only=True),
     Field('control_period', 0.01, 'control step dt', unit='s', range=Range(0.0005, 1.0),
-          where={*_NODE_RUN, 'gait', 'simulator', 'energy_monitor'}, read_only=True,
+          where={*_GRAPH, 'gait', 'simulator', 'energy_monitor'}, read_only=True,
           nodes={'energy_monitor': NodeUse(0.0, Range(0.0, 1.0), note='the grid the state '
                                            'stamps must be on; 0: not checked')}),
     Field('mode', 'lockstep', 'lockstep: paced by the simulator, which waits for the '
           'commands of each step; free_run: wall timer at real_time_factor', str,
-          choices=('lockstep', 'free_run'), where={*_NODE_RUN, 'gait', 'simulator',
+          choices=('lockstep', 'free_run'), where={*_GRAPH, 'gait', 'simulator',
                                                    'energy_monitor'}, read_only=True),
     Field('engine', 'planar', "physics: planar (the paper's model; received pitch torques are "
           "checked against the equilibrium and fall back when missing) or mujoco "
           "(snake_mujoco's 3D model: the pitch servos realise the mask, /sim/normal_forces "
           "holds the measured contact forces, the torque node's equilibrium is a prediction)",
-          str, choices=('planar', 'mujoco'), where={CLI, *_NODE_RUN, 'simulator'},
+          str, choices=('planar', 'mujoco'), where={CLI, *_GRAPH, 'simulator'},
           read_only=True),
     Field('storage', 'mcap', 'bag storage plugin', str, choices=('mcap', 'sqlite3'),
-          where={*_NODE_RUN, 'energy_monitor'}, read_only=True),
+          where={*_GRAPH, 'energy_monitor'}, read_only=True),
     Field('lift_height', DEFAULT_LIFT_HEIGHT, 'tf: a link the mask lifts is drawn this high '
           'above the ground (0: every link on the ground)', unit='m', range=Range(0.0, 1.0),
           where={'simulator'}, read_only=True),
     Field('namespace', '', "ROS namespace of the snake's nodes and topics ('': the root)", str,
-          where={*_NODE_RUN}),
+          where={*_GRAPH}),
     Field('bag', '', "bag directory to create ('': record nothing)", str, where={LAUNCH}),
     Field('rviz', False, 'start RViz2 with rviz/snake.rviz', bool, where={LAUNCH}),
 )}
