@@ -35,6 +35,8 @@ from snake_model.spec import (
 )
 
 STEPS_PER_PERIOD = 128  # RK4 steps per gait period (more where friction needs it); converged
+INTEGRATORS = ("rk4", "implicit")  # physics.integrator (every law), physics.implicit (coulomb)
+DEFAULT_INTEGRATOR = "rk4"
 
 
 @dataclass(frozen=True)
@@ -57,10 +59,14 @@ class Case:
     energy_reading: str = DEFAULT_READING
     friction: str = DEFAULT_LAW
     slip_speed: float = SLIP_SPEED
+    integrator: str = DEFAULT_INTEGRATOR
 
     def __post_init__(self) -> None:
         check_law(self.friction)
         check_slip_speed(self.slip_speed)
+        check_choice("integrator", self.integrator, INTEGRATORS)
+        if self.implicit and not self.environment.coulomb:
+            raise ValueError("integrator 'implicit' is for friction 'coulomb' only")
         check_choice("gait", self.gait, GAITS)
         check_choice("end_links", self.end_links, END_LINKS)
         check_reading(self.energy_reading)
@@ -76,12 +82,20 @@ class Case:
         if not isinstance(self.steps_per_period, int | np.integer):
             raise ValueError(f"steps_per_period must be an integer; got {self.steps_per_period!r}")
         check_range("steps_per_period", self.steps_per_period)
-        budget = MAX_STEPS_COULOMB if self.environment.coulomb else MAX_STEPS
+        # the implicit step is not friction-bound: the viscous budget (each step at most
+        # 2 implicit.NEWTON_MAX Newton iterations)
+        budget = MAX_STEPS_COULOMB if self.environment.coulomb and not self.implicit else MAX_STEPS
         if self.max_steps() > budget:
-            what = "a larger slip_speed" if self.environment.coulomb else "a smaller c_yo"
+            what = ("a smaller steps_per_period" if self.implicit else "a larger slip_speed"
+                    if self.environment.coulomb else "a smaller c_yo")
             raise ValueError(
                 f"this case needs up to {self.max_steps():.3g} integration steps, more than the "
                 f"maximum {budget:,} (fewer periods, a larger omega or {what})")
+
+    @property
+    def implicit(self) -> bool:
+        """Whether the run steps the Coulomb friction implicitly (physics.implicit)."""
+        return self.integrator == "implicit"
 
     @property
     def robot(self) -> Robot:
@@ -106,16 +120,19 @@ class Case:
         return gait_period(self.omega) / self.steps_per_period
 
     def max_steps(self) -> float:
-        """An upper bound on the RK4 steps of the engine's rule: steps no longer than a period
-        over steps_per_period, nor than the friction cap STABILITY over the fastest friction
-        rate (tracking.max_stable_step) with p at most the weight n m g; plus one per piece
-        (mask switches and equilibrium jumps)."""
+        """An upper bound on the steps of the engine's rule: steps no longer than a period
+        over steps_per_period, nor (RK4 only) than the friction cap STABILITY over the fastest
+        friction rate (tracking.max_stable_step) with p at most the weight n m g; plus one per
+        piece (mask switches and equilibrium jumps). The implicit step has no friction cap
+        and at most 2 implicit.NEWTON_MAX Newton iterations."""
+        pieces = PIECES_PER_PERIOD_PER_LINK * self.links * math.ceil(self.periods) + 1
+        if self.implicit:
+            return self.t_end / self.h_max + pieces
         r = self.robot
         rate = friction_rate(self.friction, np.array([self.c_xo * r.weight]),
                              np.array([self.c_yo * r.weight]), r.m, self.slip_speed)
         h_cap = STABILITY / rate if rate > 0 else math.inf
         h = min(self.h_max, h_cap)
-        pieces = PIECES_PER_PERIOD_PER_LINK * self.links * math.ceil(self.periods) + 1
         return self.t_end / h + pieces
 
     @property

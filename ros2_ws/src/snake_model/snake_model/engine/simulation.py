@@ -17,6 +17,7 @@ from snake_model.engine.result import Result, center_of_mass_of_state, make_resu
 from snake_model.gait.serpenoid import serpenoid
 from snake_model.physics.dynamics import base_velocity_at_rest, dynamics_of
 from snake_model.physics.friction import DEFAULT_LAW, SLIP_SPEED, coefficients
+from snake_model.physics.implicit import ImplicitCoulomb
 from snake_model.physics.integrator import rk4_steps, rk4_weights
 from snake_model.physics.statics import EquilibriumSolver
 from snake_model.physics.tracking import Contact, closed_loop, max_stable_step
@@ -126,6 +127,8 @@ def simulate_batch(cases: Sequence[Case], record: bool = False,
     solver = solver or EquilibriumSolver(robot.n, robot.m, robot.l, robot.g)
     stages = _Stages(cases, solver)
     dyn = dynamics_of(robot, case.friction, case.slip_speed)  # the law, once per run
+    steppers = ([ImplicitCoulomb(dyn, robot, case.slip_speed) for _ in cases] if case.implicit
+                else [])  # the integrator, once per run
     full = initial_state(case) if y0 is None else np.asarray(y0, dtype=float)
     y = np.tile(full[:2 * n2], (len(cases), 1))
     # eq 41, integrated per joint and per term: yaw work, yaw heat, pitch heat
@@ -141,6 +144,24 @@ def simulate_batch(cases: Sequence[Case], record: bool = False,
         mask = case.mask(t0 + INTERIOR * (t1 - t0))
         window = case.equilibrium_window(t0, t1)  # one-sided limits at equilibrium jumps
         last = stages.at(np.array([t0]), mask, window)
+        if case.implicit:  # the Coulomb friction implicit: no friction cap on the step
+            n_sub = max(1, int(np.ceil((t1 - t0) / h_max - 1e-9)))
+            taus, rates, tau_hat, states, last = _implicit_piece(
+                steppers, stages, y, t0, t1, n_sub, mask, window, record)
+            h = (t1 - t0) / n_sub
+            e_work += h * mechanical_power(taus, rates).sum(axis=0)  # eq 41, midpoint rule
+            e_heat += h * yaw_heat_power(taus).sum(axis=0)
+            e_pitch += h * pitch_power(tau_hat).sum(axis=0)
+            if record:
+                for i in range(n_sub):
+                    for key, v in (("t", t0 + i * h), ("q", states[i, :, :n2].copy()),
+                                   ("q_dot", states[i, :, n2:].copy()), ("tau", taus[i]),
+                                   ("tau_hat", tau_hat[i]), ("p", last["p"][i]),
+                                   ("mask", mask)):
+                        series[key].append(v)
+            last = {key: v[-1:] for key, v in last.items()}
+            steps += n_sub
+            continue
         h_cap = max_stable_step(_contact(last, 0, case), robot.m)  # the stiffest environment
         n_sub = max(1, int(np.ceil((t1 - t0) / min(h_max, h_cap) - 1e-9)))
         h = (t1 - t0) / n_sub
@@ -163,7 +184,12 @@ def simulate_batch(cases: Sequence[Case], record: bool = False,
                         mask, n2)
             last, t_last = data, times[-1]
             steps += count
-    if record:
+    if record and case.implicit:  # the end state; its torque is the last step's
+        for key, v in (("t", case.t_end), ("q", y[:, :n2].copy()), ("q_dot", y[:, n2:].copy()),
+                       ("tau", series["tau"][-1]), ("tau_hat", series["tau_hat"][-1]),
+                       ("p", series["p"][-1]), ("mask", mask)):
+            series[key].append(v)
+    elif record:
         _, tau = closed_loop(y, tuple(last["refs"][-1]), _contact(last, -1, case), robot)
         _record(series, np.array([case.t_end]), y[None], tau[None], last, np.array([-1]), mask,
                 n2)
@@ -176,6 +202,44 @@ def simulate_batch(cases: Sequence[Case], record: bool = False,
 
 
 _PER_ENV = ("q", "q_dot", "tau")
+
+
+def _implicit_piece(steppers: list[ImplicitCoulomb], stages: _Stages, y: np.ndarray, t0: float,
+                    t1: float, n_sub: int, mask: np.ndarray, window: tuple[float, float],
+                    record: bool) -> tuple:
+    """n_sub implicit steps (physics.implicit, eqs I1-I2) over the piece [t0, t1] from the
+    states y (B, 2n+4), updated in place. The joints follow the reference exactly
+    (phi = phi_ref + a + b t, eq 52 with k_p = k_d = 0, a and b the state's offsets from it at
+    t0); the friction and the pitch torques are those of each step's midpoint. Returns the
+    step torques tau (n_sub, B, n-1), the joint rates at the midpoints (same shape), tau_hat
+    (n_sub, n-1), the states at the steps' starts (n_sub, B, 2n+4; empty unless recorded) and
+    the midpoints' stage data."""
+    c = stages.case
+    n2 = c.links + 2
+    h = (t1 - t0) / n_sub
+    times = t0 + 0.5 * h * np.arange(2 * n_sub + 1)
+    times[-1] = t1
+    phi, phi_dot, _ = serpenoid(c.omega * times[:, None], c.omega, c.alpha, c.T, c.links)
+    mid = stages.at(times[1::2], mask, window)
+    B = y.shape[0]
+    taus = np.empty((n_sub, B, c.links - 1))
+    rates = np.empty_like(taus)
+    states = np.empty((n_sub if record else 0, B, 2 * n2))
+    for b, stepper in enumerate(steppers):
+        a = y[b, 3:n2] - phi[0]  # offsets from the reference (zero from sec V.A's start)
+        rate = y[b, n2 + 3:] - phi_dot[0]
+        cx, cy, ct = (np.ascontiguousarray(mid[key][:, b]) for key in ("c_x", "c_y", "c_theta"))
+        q, q_dot = y[b, :n2].copy(), y[b, n2:].copy()
+        for i in range(n_sub):
+            if record:
+                states[i, b, :n2], states[i, b, n2:] = q, q_dot
+            tm, te = times[2 * i + 1] - t0, times[2 * i + 2] - t0
+            q, q_dot, taus[i, b] = stepper.step(
+                q, q_dot, h, phi[2 * i + 1] + a + rate * tm, phi[2 * i + 2] + a + rate * te,
+                phi_dot[2 * i + 2] + rate, cx[i], cy[i], ct[i])
+            rates[i, b] = phi_dot[2 * i + 1] + rate
+        y[b, :n2], y[b, n2:] = q, q_dot
+    return taus, rates, mid["tau_hat"], states, mid
 
 
 def _kinematics(case: Case) -> tuple:

@@ -1,0 +1,165 @@
+"""Implicit time-stepping of regularised Coulomb friction: a step whose length is set by
+accuracy, not by the stiffness mu p / epsilon of the regularisation (docs/model.md, "Implicit
+Coulomb stepping").
+
+The yaw joints are prescribed (computed torque, eqs 50-52 with k_p = k_d = 0: phi_ddot =
+phi_ddot_ref exactly), so the stiff friction acts only through the three base velocities
+w_dot = [x_h_dot, y_h_dot, theta_1_dot] (the first three rows of eq 32, where E tau has no
+part). A step of length h from (q_k, q_dot_k), after Moreau's midpoint scheme (J. J. Moreau,
+"Unilateral contact and dry friction in finite freedom dynamics", CISM 302, 1988; M. Jean,
+"The non-smooth contact dynamics method", CMAME 177, 1999), with the friction implicit
+(backward Euler in the velocity: L-stable, no step bound) and the rest at the midpoint:
+
+    q_m = q_k + h/2 q_dot_k (base), phi(t_k + h/2) (joints)
+    H_1(q_m) (q_dot_{k+1} - q_dot_k) / h + W_1(q_m, q_dot_m) + C_1(q_m, q_dot_{k+1}) = 0   (I1)
+    q_{k+1} = q_m + h/2 q_dot_{k+1} (base), phi(t_k + h) (joints)
+    E tau_k = H(q_m) (q_dot_{k+1} - q_dot_k) / h + W(q_m, q_dot_m) + C(q_m, q_dot_{k+1})    (I2)
+
+with q_dot_m = (q_dot_k + q_dot_{k+1}) / 2 (W taken from a first pass with q_dot_k, then
+from the midpoint of that pass's result). (I1) is three equations in the three base rates: the
+gradient of the strictly convex function (1/2h) |v - v_k|^2_{H_11} + (H_12 dphi_dot / h + W_1)
+. v + Phi(v), Phi the friction potential (sum of mu p epsilon log cosh(slip / epsilon)), so
+Newton's method with a line search on its directional derivative converges from any start,
+for any epsilon. The friction values come from the kernel (dynamics.Dynamics.terms, eq C3);
+this module adds only their derivative (the tanh slope of eq C1) for Newton's matrix.
+
+tau_k is the step's mean yaw torque: the energies of eq 41 are integrated with it and the
+joint rates at the step's midpoint.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from snake_model.physics.dynamics import Dynamics
+from snake_model.physics.kinematics import J_q_qbar, link_angles, link_jacobians
+from snake_model.physics.robot import Robot
+
+NEWTON_TOL = 1e-9  # Newton stops when no link slip changes by more than this times epsilon
+NEWTON_MAX = 60  # Newton iterations per pass at most (the step's cost is bounded a priori)
+SEARCH_MAX = 30  # line-search iterations per Newton iteration at most
+
+
+def slip_map(q: np.ndarray, robot: Robot) -> np.ndarray:
+    """G (3n, n+2): the slips of the links as linear maps of q_dot at the angles of q: rows
+    0..n-1 along the links (c v_x + s v_y), n..2n-1 across them (c v_y - s v_x), 2n..3n-1 the
+    tip speeds l theta_dot (eqs 9, 31; the slips of eq C1 and C2)."""
+    n, l = robot.n, robot.l
+    theta = link_angles(q[2], q[3:n + 2])
+    J_x, J_y = link_jacobians(theta, l)  # (n, n+2) in qbar (eq 9)
+    Jq = J_q_qbar(n)
+    s, c = np.sin(theta)[:, None], np.cos(theta)[:, None]
+    return np.vstack(((c * J_x + s * J_y) @ Jq, (c * J_y - s * J_x) @ Jq, l * Jq[2:]))
+
+
+def _slope(slip: np.ndarray, epsilon: float) -> np.ndarray:
+    """d tanh(s / epsilon) / ds = sech^2(s / epsilon) / epsilon (eq C1 differentiated)."""
+    x = np.minimum(np.abs(slip) / epsilon, 300.0)
+    return 1.0 / (epsilon * np.cosh(x) ** 2)
+
+
+@dataclass
+class NewtonStats:
+    """Newton's work over a run: steps taken, iterations, and passes that hit NEWTON_MAX."""
+
+    steps: int = 0
+    iterations: int = 0
+    unconverged: int = 0
+
+
+class ImplicitCoulomb:
+    """Steps (I1)-(I2) for one robot on the regularised Coulomb law of slip speed epsilon.
+    ``dyn`` is that law's kernel (dynamics.dynamics_of(robot, "coulomb", epsilon))."""
+
+    def __init__(self, dyn: Dynamics, robot: Robot, epsilon: float) -> None:
+        n2 = robot.n + 2
+        self.dyn, self.robot, self.epsilon = dyn, robot, float(epsilon)
+        self.H = np.zeros((n2, n2))
+        self._H = np.zeros((n2, n2))
+        self._W = np.zeros(n2)
+        self._C = np.zeros(n2)
+        self.stats = NewtonStats()
+
+    def _terms(self, q, q_dot, cx, cy, ct) -> tuple[np.ndarray, np.ndarray]:
+        """W_vec and C_vec of eq 32 at (q, q_dot) (copies), from the kernel."""
+        self.dyn.terms(q, q_dot, cx, cy, ct, self._H, self._W, self._C)
+        return self._W.copy(), self._C.copy()
+
+    def step(self, q: np.ndarray, q_dot: np.ndarray, h: float, phi_mid: np.ndarray,
+             phi_end: np.ndarray, phi_dot_end: np.ndarray, cx: np.ndarray, cy: np.ndarray,
+             ct: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """One step of length h from q, q_dot (n+2,): the joints at the midpoint and at the
+        end given (phi_mid, phi_end, phi_dot_end: (n-1,)), the friction coefficients of the
+        midpoint (cx, cy, ct: (n,), friction.coulomb_coefficients). Returns (q_{k+1},
+        q_dot_{k+1}, tau_k (n-1,))."""
+        n2 = q.size
+        q_m = np.empty(n2)
+        q_m[:3] = q[:3] + 0.5 * h * q_dot[:3]
+        q_m[3:] = phi_mid
+        self.dyn.terms(q_m, q_dot, cx, cy, ct, self.H, self._W, self._C)
+        H = self.H.copy()
+        q_e = np.empty(n2)  # eq I3: the end configuration, a function of the base rates
+        q_e[3:] = phi_end
+        v = q_dot.copy()
+        v[3:] = phi_dot_end
+        W = self._W.copy()  # pass 1: W at q_dot_k
+        v = self._solve(H, q, q_e, q_dot, v, W, h, cx, cy, ct)
+        W, _ = self._terms(q_m, 0.5 * (q_dot + v), cx, cy, ct)  # pass 2: W at q_dot_m
+        v = self._solve(H, q, q_e, q_dot, v, W, h, cx, cy, ct)
+        q_e[:3] = q[:3] + h * v[:3]
+        _, C = self._terms(q_e, v, cx, cy, ct)
+        tau = (H[3:] @ (v - q_dot)) / h + W[3:] + C[3:]  # eq I2
+        self.stats.steps += 1
+        return q_e, v, tau
+
+    def _solve(self, H, q, q_e, q_dot, v, W, h, cx, cy, ct) -> np.ndarray:
+        """The base rates v[:3] that solve (I1): Newton from v, its matrix H_11 / h + G^T D G
+        (D the slopes of eq C1) plus the turn of the end configuration with theta_1 (by a
+        difference over a turn that moves no slip by more than 1e-3 epsilon), and a line search
+        that halves the step until the directional derivative of (I1) along it is no longer
+        positive (the step then lowers the convex part of the objective)."""
+        eps, l = self.epsilon, self.robot.l
+        fixed = (H[:3, 3:] @ (v[3:] - q_dot[3:])) / h + W[:3] - (H[:3, :3] @ q_dot[:3]) / h
+        H11 = H[:3, :3] / h
+        weight = np.concatenate((cx, cy, ct / l))  # generalised slope per slip (eqs C1, C2)
+        tol = max(NEWTON_TOL * eps, 1e-15)  # the floor: rounding of slips near 1 m/s
+        turn = 1e-3 * eps  # [rad]: slips move by at most |v| turn with |v| < 1 m/s
+
+        def friction(x: np.ndarray, dtheta: float = 0.0) -> np.ndarray:
+            q_e[:3] = q[:3] + h * x[:3]
+            q_e[2] += dtheta
+            return self._terms(q_e, x, cx, cy, ct)[1][:3]
+
+        def residual(x: np.ndarray) -> np.ndarray:
+            return H11 @ x[:3] + fixed + friction(x)  # eq I1
+
+        r = residual(v)
+        for _ in range(NEWTON_MAX):
+            self.stats.iterations += 1
+            C1 = r - H11 @ v[:3] - fixed
+            dC = (friction(v, turn) - C1) / turn  # d C_1 / d theta_1 at fixed rates
+            q_e[:3] = q[:3] + h * v[:3]
+            G = slip_map(q_e, self.robot)  # at the end configuration of the iterate
+            Gb = G[:, :3]
+            D = weight * _slope(G @ v, eps)
+            K = H11 + Gb.T @ (D[:, None] * Gb)
+            K[:, 2] += h * dC
+            d = -np.linalg.solve(K, r)
+            trial = v.copy()
+            if float(np.max(np.abs(Gb @ d))) <= tol:  # converged: no slip moves by tol
+                trial[:3] += d
+                return trial
+            g0 = float(d @ r)
+            a = 1.0
+            for _ in range(SEARCH_MAX):
+                trial[:3] = v[:3] + a * d
+                r1 = residual(trial)
+                g1 = float(d @ r1)
+                if g1 <= 0.0 or abs(g1) <= 0.1 * abs(g0):
+                    break
+                a *= 0.5
+            v, r = trial, r1
+        self.stats.unconverged += 1
+        return v
