@@ -17,7 +17,7 @@ from snake_model.engine.result import Result, center_of_mass_of_state, make_resu
 from snake_model.gait.serpenoid import serpenoid
 from snake_model.physics.dynamics import base_velocity_at_rest, dynamics_of
 from snake_model.physics.friction import DEFAULT_LAW, SLIP_SPEED, coefficients
-from snake_model.physics.implicit import ImplicitCoulomb
+from snake_model.physics.implicit import ImplicitCoulomb, extrapolated_integral
 from snake_model.physics.integrator import rk4_steps, rk4_weights
 from snake_model.physics.statics import EquilibriumSolver
 from snake_model.physics.tracking import Contact, closed_loop, max_stable_step
@@ -149,13 +149,15 @@ def simulate_batch(cases: Sequence[Case], record: bool = False,
             taus, rates, tau_hat, states, last = _implicit_piece(
                 steppers, stages, y, t0, t1, n_sub, mask, window, record)
             h = (t1 - t0) / n_sub
-            e_work += h * mechanical_power(taus, rates).sum(axis=0)  # eq 41, midpoint rule
-            e_heat += h * yaw_heat_power(taus).sum(axis=0)
-            e_pitch += h * pitch_power(tau_hat).sum(axis=0)
+            # eq 41 on the substeps (midpoint rule), extrapolated as the states (eq I4)
+            e_work += extrapolated_integral(mechanical_power(taus, rates), h)
+            e_heat += extrapolated_integral(yaw_heat_power(taus), h)
+            e_pitch += extrapolated_integral(pitch_power(tau_hat), h)
             if record:
+                tau_mean = taus[:, 1] + taus[:, 2] - taus[:, 0]  # the step's, eq I4
                 for i in range(n_sub):
                     for key, v in (("t", t0 + i * h), ("q", states[i, :, :n2].copy()),
-                                   ("q_dot", states[i, :, n2:].copy()), ("tau", taus[i]),
+                                   ("q_dot", states[i, :, n2:].copy()), ("tau", tau_mean[i]),
                                    ("tau_hat", tau_hat[i]), ("p", last["p"][i]),
                                    ("mask", mask)):
                         series[key].append(v)
@@ -207,39 +209,44 @@ _PER_ENV = ("q", "q_dot", "tau")
 def _implicit_piece(steppers: list[ImplicitCoulomb], stages: _Stages, y: np.ndarray, t0: float,
                     t1: float, n_sub: int, mask: np.ndarray, window: tuple[float, float],
                     record: bool) -> tuple:
-    """n_sub implicit steps (physics.implicit, eqs I1-I2) over the piece [t0, t1] from the
+    """n_sub implicit steps (physics.implicit, eqs I1-I4) over the piece [t0, t1] from the
     states y (B, 2n+4), updated in place. The joints follow the reference exactly
     (phi = phi_ref + a + b t, eq 52 with k_p = k_d = 0, a and b the state's offsets from it at
-    t0); the friction and the pitch torques are those of each step's midpoint. Returns the
-    step torques tau (n_sub, B, n-1), the joint rates at the midpoints (same shape), tau_hat
-    (n_sub, n-1), the states at the steps' starts (n_sub, B, 2n+4; empty unless recorded) and
-    the midpoints' stage data."""
+    t0); each step's three backward-Euler substeps take the friction and the pitch torques of
+    their midpoints (t + h/2, t + h/4, t + 3h/4). Returns the substeps' torques tau (n_sub, 3,
+    B, n-1), the joint rates at their midpoints (same shape), tau_hat (n_sub, 3, n-1), the
+    states at the steps' starts (n_sub, B, 2n+4; empty unless recorded) and the stage data of
+    the midpoints t + h/2 (for the record)."""
     c = stages.case
     n2 = c.links + 2
     h = (t1 - t0) / n_sub
-    times = t0 + 0.5 * h * np.arange(2 * n_sub + 1)
+    times = t0 + 0.25 * h * np.arange(4 * n_sub + 1)
     times[-1] = t1
     phi, phi_dot, _ = serpenoid(c.omega * times[:, None], c.omega, c.alpha, c.T, c.links)
-    mid = stages.at(times[1::2], mask, window)
+    inner = np.arange(4 * n_sub).reshape(n_sub, 4)[:, [2, 1, 3]]  # t + h/2, h/4, 3h/4
+    data = stages.at(times[inner.ravel()], mask, window)
+    data = {key: v.reshape((n_sub, 3) + v.shape[1:]) for key, v in data.items()}
     B = y.shape[0]
-    taus = np.empty((n_sub, B, c.links - 1))
+    taus = np.empty((n_sub, 3, B, c.links - 1))
     rates = np.empty_like(taus)
     states = np.empty((n_sub if record else 0, B, 2 * n2))
     for b, stepper in enumerate(steppers):
         a = y[b, 3:n2] - phi[0]  # offsets from the reference (zero from sec V.A's start)
         rate = y[b, n2 + 3:] - phi_dot[0]
-        cx, cy, ct = (np.ascontiguousarray(mid[key][:, b]) for key in ("c_x", "c_y", "c_theta"))
+        cx, cy, ct = (np.ascontiguousarray(data[key][:, :, b])
+                      for key in ("c_x", "c_y", "c_theta"))
         q, q_dot = y[b, :n2].copy(), y[b, n2:].copy()
         for i in range(n_sub):
             if record:
                 states[i, b, :n2], states[i, b, n2:] = q, q_dot
-            tm, te = times[2 * i + 1] - t0, times[2 * i + 2] - t0
-            q, q_dot, taus[i, b] = stepper.step(
-                q, q_dot, h, phi[2 * i + 1] + a + rate * tm, phi[2 * i + 2] + a + rate * te,
-                phi_dot[2 * i + 2] + rate, cx[i], cy[i], ct[i])
-            rates[i, b] = phi_dot[2 * i + 1] + rate
+            j = 4 * i + np.arange(1, 5)
+            q, q_dot, taus[i, :, b] = stepper.step(
+                q, q_dot, h, phi[j] + a + rate[None] * (times[j, None] - t0),
+                phi_dot[j[1::2]] + rate, cx[i], cy[i], ct[i])
+            rates[i, :, b] = phi_dot[inner[i]] + rate
         y[b, :n2], y[b, n2:] = q, q_dot
-    return taus, rates, mid["tau_hat"], states, mid
+    mid = {key: v[:, 0] for key, v in data.items()}
+    return taus, rates, data["tau_hat"], states, mid
 
 
 def _kinematics(case: Case) -> tuple:

@@ -60,6 +60,14 @@ def _slope(slip: np.ndarray, epsilon: float) -> np.ndarray:
     return 1.0 / (epsilon * np.cosh(x) ** 2)
 
 
+def extrapolated_integral(values: np.ndarray, h: float) -> np.ndarray:
+    """Integral over the steps of a quantity known at the midpoints of each step's three
+    backward-Euler substeps, values (steps, 3, ...) in ImplicitCoulomb.step's order (the step
+    of h, then its halves): the midpoint rule on each, combined as the states are (eq I4),
+    2 (h/2) (v_a + v_b) - h v_h."""
+    return h * (values[:, 1] + values[:, 2] - values[:, 0]).sum(axis=0)
+
+
 @dataclass
 class NewtonStats:
     """Newton's work over a run: steps taken, iterations, and passes that hit NEWTON_MAX."""
@@ -87,31 +95,47 @@ class ImplicitCoulomb:
         self.dyn.terms(q, q_dot, cx, cy, ct, self._H, self._W, self._C)
         return self._W.copy(), self._C.copy()
 
-    def step(self, q: np.ndarray, q_dot: np.ndarray, h: float, phi_mid: np.ndarray,
-             phi_end: np.ndarray, phi_dot_end: np.ndarray, cx: np.ndarray, cy: np.ndarray,
-             ct: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """One step of length h from q, q_dot (n+2,): the joints at the midpoint and at the
-        end given (phi_mid, phi_end, phi_dot_end: (n-1,)), the friction coefficients of the
-        midpoint (cx, cy, ct: (n,), friction.coulomb_coefficients). Returns (q_{k+1},
-        q_dot_{k+1}, tau_k (n-1,))."""
+    def step(self, q: np.ndarray, q_dot: np.ndarray, h: float, phi: np.ndarray,
+             phi_dot: np.ndarray, cx: np.ndarray, cy: np.ndarray, ct: np.ndarray
+             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """One extrapolated step of length h from q, q_dot (n+2,): a backward-Euler step (I1)
+        of h and two of h/2, combined as 2 y_{h/2} - y_h (eq I4). The joints are given at
+        t + h/4, h/2, 3h/4, h (phi: (4, n-1)) and their rates at t + h/2, h (phi_dot: (2,
+        n-1)); the friction coefficients at the three substeps' midpoints t + h/2, h/4, 3h/4
+        (cx, cy, ct: (3, n), friction.coulomb_coefficients). Returns (q_{k+1}, q_dot_{k+1},
+        tau (3, n-1)): the mean yaw torques of the step of h and of the two half steps, in
+        that order (the energies are extrapolated as the states are: eq I4 on their
+        integrals)."""
+        q_h, v_h, tau_h = self.euler_step(q, q_dot, h, phi[1], phi[3], phi_dot[1],
+                                          cx[0], cy[0], ct[0])
+        q_a, v_a, tau_a = self.euler_step(q, q_dot, 0.5 * h, phi[0], phi[1], phi_dot[0],
+                                          cx[1], cy[1], ct[1])
+        q_b, v_b, tau_b = self.euler_step(q_a, v_a, 0.5 * h, phi[2], phi[3], phi_dot[1],
+                                          cx[2], cy[2], ct[2])
+        self.stats.steps += 1
+        return 2.0 * q_b - q_h, 2.0 * v_b - v_h, np.stack((tau_h, tau_a, tau_b))  # eq I4
+
+    def euler_step(self, q: np.ndarray, q_dot: np.ndarray, h: float, phi_mid: np.ndarray,
+                   phi_end: np.ndarray, phi_dot_end: np.ndarray, cx: np.ndarray,
+                   cy: np.ndarray, ct: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """One backward-Euler step (I1)-(I3) of length h from q, q_dot (n+2,): the joints at
+        the midpoint and at the end given (phi_mid, phi_end, phi_dot_end: (n-1,)), the
+        friction coefficients of the midpoint (cx, cy, ct: (n,)). Returns (q_{k+1},
+        q_dot_{k+1}, tau (n-1,)), tau the step's mean yaw torque (eq I2)."""
         n2 = q.size
         q_m = np.empty(n2)
         q_m[:3] = q[:3] + 0.5 * h * q_dot[:3]
         q_m[3:] = phi_mid
         self.dyn.terms(q_m, q_dot, cx, cy, ct, self.H, self._W, self._C)
-        H = self.H.copy()
+        H, W = self.H.copy(), self._W.copy()  # eq I1: H and W at q_m and q_dot_k
         q_e = np.empty(n2)  # eq I3: the end configuration, a function of the base rates
         q_e[3:] = phi_end
         v = q_dot.copy()
         v[3:] = phi_dot_end
-        W = self._W.copy()  # pass 1: W at q_dot_k
-        v = self._solve(H, q, q_e, q_dot, v, W, h, cx, cy, ct)
-        W, _ = self._terms(q_m, 0.5 * (q_dot + v), cx, cy, ct)  # pass 2: W at q_dot_m
         v = self._solve(H, q, q_e, q_dot, v, W, h, cx, cy, ct)
         q_e[:3] = q[:3] + h * v[:3]
         _, C = self._terms(q_e, v, cx, cy, ct)
         tau = (H[3:] @ (v - q_dot)) / h + W[3:] + C[3:]  # eq I2
-        self.stats.steps += 1
         return q_e, v, tau
 
     def _solve(self, H, q, q_e, q_dot, v, W, h, cx, cy, ct) -> np.ndarray:

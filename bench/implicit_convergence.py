@@ -1,0 +1,78 @@
+"""Implicit Coulomb stepping (snake_model.physics.implicit): the figures of the check cases
+(each gait, alpha 1, omega 5, environment f, 2.1 periods) as the slip speed epsilon shrinks at
+a fine step, and as the step h shrinks at a small epsilon, with the limits estimated by
+first-order Richardson extrapolation of the two finest (epsilon: the change from the last but
+one to the last, times r / (1 - r), r their ratio; h: halving, so twice the change); and the
+CPU cost of a check case against explicit RK4 at epsilon 1e-4.
+
+Run: `python bench/implicit_convergence.py [eps|h|cost|all]` after `source scripts/env.sh`
+(minutes). docs/model.md quotes it.
+"""
+
+import sys
+import time
+
+from snake_model.engine.case import Case
+from snake_model.engine.simulation import simulate
+
+GAITS = ("lateral_undulation", "sidewinding", "sinus_lifting")
+FIGURES = ("speed", "efficiency", "E_yaw", "E_pitch")
+EPS_LIST = (1e-4, 1e-5, 1e-6, 1e-7)  # at STEPS_FINE steps per period
+STEPS_FINE = 2048
+EPS_H = 1e-6  # the h study's epsilon
+STEPS_LIST = (128, 256, 512, 1024, 2048, 4096)
+
+
+def run(gait: str, eps: float, steps: int | None, integrator: str = "implicit"):
+    kw = {} if steps is None else {"steps_per_period": steps}
+    t0 = time.process_time()
+    r = simulate(Case(gait, 1.0, 5.0, 0.1, 0.5, friction="coulomb", slip_speed=eps,
+                      integrator=integrator, **kw))
+    return [getattr(r, f) for f in FIGURES], r.steps, time.process_time() - t0
+
+
+def table(title: str, label: str, rows: list, limit: list) -> None:
+    print(title + ": limit " + ", ".join(f"{k} {v:.6g}" for k, v in zip(FIGURES, limit,
+                                                                       strict=True)))
+    print(f"  {label:>9s} " + "".join(f"{k:>12s} {'rel.err':>8s}" for k in FIGURES)
+          + f" {'steps':>7s} {'CPU s':>6s}")
+    for x, figs, steps, cpu in rows:
+        cells = "".join(f"{v:12.6g} {abs(v - lim) / abs(lim) if lim else 0.0:8.1e}"
+                        for v, lim in zip(figs, limit, strict=True))
+        print(f"  {x:9.3g} {cells} {steps:7d} {cpu:6.1f}", flush=True)
+
+
+def eps_study(gait: str) -> None:
+    rows = [(eps, *run(gait, eps, STEPS_FINE)) for eps in EPS_LIST]
+    (e1, f1, *_), (e2, f2, *_) = rows[-2], rows[-1]
+    r = e2 / e1
+    limit = [b + (b - a) * r / (1 - r) for a, b in zip(f1, f2, strict=True)]
+    table(f"{gait}, epsilon at h = T/{STEPS_FINE}", "epsilon", rows, limit)
+
+
+def h_study(gait: str) -> None:
+    rows = [(n, *run(gait, EPS_H, n)) for n in STEPS_LIST]
+    f1, f2 = rows[-2][1], rows[-1][1]
+    limit = [2.0 * b - a for a, b in zip(f1, f2, strict=True)]
+    table(f"{gait}, steps per period at epsilon {EPS_H:g}", "T/h", rows, limit)
+
+
+def cost(gait: str) -> None:
+    figs, steps, cpu = run(gait, 1e-4, None, "rk4")
+    print(f"{gait}: RK4 at epsilon 1e-4: {steps} steps, {cpu:.1f} CPU s; figures "
+          + ", ".join(f"{k} {v:.6g}" for k, v in zip(FIGURES, figs, strict=True)), flush=True)
+
+
+def main() -> None:
+    what = sys.argv[1] if len(sys.argv) > 1 else "all"
+    for gait in GAITS:
+        if what in ("eps", "all"):
+            eps_study(gait)
+        if what in ("h", "all"):
+            h_study(gait)
+        if what in ("cost", "all"):
+            cost(gait)
+
+
+if __name__ == "__main__":
+    main()
