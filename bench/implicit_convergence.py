@@ -18,7 +18,7 @@ from snake_model.engine.simulation import simulate
 GAITS = ("lateral_undulation", "sidewinding", "sinus_lifting")
 FIGURES = ("speed", "efficiency", "E_yaw", "E_pitch")
 EPS_LIST = (1e-4, 1e-5, 1e-6, 1e-7)  # at STEPS_FINE steps per period
-STEPS_FINE = 2048
+STEPS_FINE = 512
 EPS_H = 1e-6  # the h study's epsilon
 STEPS_LIST = (128, 256, 512, 1024, 2048, 4096)
 

@@ -69,6 +69,10 @@ MAX_STEPS = 500_000
 # step of a 16-link robot, so at most about 5 minutes; the bound takes every link's normal
 # force as the whole weight, 16 times the all-grounded one.
 MAX_STEPS_COULOMB = 5_000_000
+# The same for the implicit Coulomb step (physics.implicit), which is not friction-bound: three
+# backward-Euler solves of at most implicit.NEWTON_MAX Newton iterations each, 2 to 10 ms a
+# step of a 16-link robot on this machine, so at most about 10 minutes.
+MAX_STEPS_IMPLICIT = 100_000
 # A bound on the mask pieces per gait period: each link's criteria are at most three
 # comparisons of sinusoids of the phase, each with at most two roots per period.
 PIECES_PER_PERIOD_PER_LINK = 6

@@ -29,14 +29,14 @@ def _slide(direction: np.ndarray, mu: float, eps: float, h: float, t_end: float)
     robot = Robot()
     n = robot.n
     p = np.full(n, robot.m * robot.g)
-    cx, cy, ct = coulomb_coefficients(p, MU_X, MU_Y, robot.l)
+    cx, cy, ct = (np.tile(a, (3, 1)) for a in coulomb_coefficients(p, MU_X, MU_Y, robot.l))
     stepper = ImplicitCoulomb(dynamics_of(robot, "coulomb", eps), robot, eps)
     q, q_dot = np.zeros(n + 2), np.zeros(n + 2)
     q_dot[:2] = 0.5 * direction
-    zero = np.zeros(n - 1)
     out = []
     for _ in range(int(round(t_end / h))):
-        q, q_dot, tau = stepper.step(q, q_dot, h, zero, zero, zero, cx, cy, ct)
+        q, q_dot, tau = stepper.step(q, q_dot, h, np.zeros((4, n - 1)), np.zeros((2, n - 1)),
+                                     cx, cy, ct)
         out.append((q_dot[:3].copy(), q[:3].copy(), tau))
     return out, robot
 
@@ -109,20 +109,29 @@ def _implicit(steps: int, gait: str = "sidewinding", eps: float = 1e-2, periods:
 
 
 def test_implicit_agrees_with_rk4_where_both_are_valid(rk4_sidewinding):
-    """At epsilon 1e-2 both integrate the same regularised law: the implicit figures at
-    T/1024 are within 0.5 % of RK4's."""
-    got = _figures(_implicit(1024))
-    np.testing.assert_allclose(got, rk4_sidewinding, rtol=5e-3)
+    """At epsilon 1e-2 both integrate the same regularised law (RK4 at its friction-bound
+    step, exact to many digits): the implicit figures at T/256, 8 times RK4's step, are within
+    2e-3 of RK4's, lifts and touch-downs included."""
+    got = _figures(_implicit(256))
+    np.testing.assert_allclose(got, rk4_sidewinding, rtol=2e-3)
 
 
-def test_implicit_converges_at_first_order_in_the_step(rk4_sidewinding):
-    """Halving the step halves the distance to RK4's figures (ratio 2 for first order; 1.5
-    to 3 allowed), for every figure whose error is above rounding."""
-    errs = np.array([np.abs(_figures(_implicit(n)) - rk4_sidewinding) for n in (128, 256, 512)])
-    rel = errs / np.abs(rk4_sidewinding)
-    assert np.all(rel[-1] < 1e-2), rel
+def test_implicit_converges_at_second_order_in_the_step():
+    """Lateral undulation (no contact switches) at epsilon 1e-2: each halving of the step
+    divides the distance to RK4's figures by about 4 (3 to 6 allowed): the extrapolated
+    backward Euler (eq I4) is second order where the motion is smooth; plain backward Euler
+    would give 2."""
+    kw = {"periods": 0.5, "friction": "coulomb", "slip_speed": 1e-2}
+    rk4 = simulate(Case("lateral_undulation", 0.9, 5.0, MU_X, MU_Y, **kw))
+    want = np.array([rk4.speed, rk4.efficiency, rk4.E_yaw])
+    errs = []
+    for n in (64, 128, 256):
+        r = simulate(Case("lateral_undulation", 0.9, 5.0, MU_X, MU_Y, integrator="implicit",
+                          steps_per_period=n, **kw))
+        errs.append(np.abs(np.array([r.speed, r.efficiency, r.E_yaw]) - want))
+    errs = np.array(errs)
     ratios = errs[:-1] / errs[1:]
-    assert np.all((ratios > 1.5) & (ratios < 3.0)), ratios
+    assert np.all((ratios > 3.0) & (ratios < 6.0)), ratios
 
 
 # -------------------------------------------------------------------------- power balance

@@ -26,6 +26,7 @@ from snake_model.spec import (
     GAITS,
     MAX_STEPS,
     MAX_STEPS_COULOMB,
+    MAX_STEPS_IMPLICIT,
     PIECES_PER_PERIOD_PER_LINK,
     check_alpha,
     check_choice,
@@ -82,9 +83,8 @@ class Case:
         if not isinstance(self.steps_per_period, int | np.integer):
             raise ValueError(f"steps_per_period must be an integer; got {self.steps_per_period!r}")
         check_range("steps_per_period", self.steps_per_period)
-        # the implicit step is not friction-bound: the viscous budget (each step at most
-        # 2 implicit.NEWTON_MAX Newton iterations)
-        budget = MAX_STEPS_COULOMB if self.environment.coulomb and not self.implicit else MAX_STEPS
+        budget = (MAX_STEPS_IMPLICIT if self.implicit else MAX_STEPS_COULOMB
+                  if self.environment.coulomb else MAX_STEPS)
         if self.max_steps() > budget:
             what = ("a smaller steps_per_period" if self.implicit else "a larger slip_speed"
                     if self.environment.coulomb else "a smaller c_yo")
@@ -124,7 +124,7 @@ class Case:
         over steps_per_period, nor (RK4 only) than the friction cap STABILITY over the fastest
         friction rate (tracking.max_stable_step) with p at most the weight n m g; plus one per
         piece (mask switches and equilibrium jumps). The implicit step has no friction cap
-        and at most 2 implicit.NEWTON_MAX Newton iterations."""
+        (each of its three solves at most implicit.NEWTON_MAX Newton iterations)."""
         pieces = PIECES_PER_PERIOD_PER_LINK * self.links * math.ceil(self.periods) + 1
         if self.implicit:
             return self.t_end / self.h_max + pieces

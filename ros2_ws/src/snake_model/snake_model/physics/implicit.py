@@ -3,28 +3,35 @@ accuracy, not by the stiffness mu p / epsilon of the regularisation (docs/model.
 Coulomb stepping").
 
 The yaw joints are prescribed (computed torque, eqs 50-52 with k_p = k_d = 0: phi_ddot =
-phi_ddot_ref exactly), so the stiff friction acts only through the three base velocities
+phi_ddot_ref exactly), so the stiff friction acts only through the three base rates
 w_dot = [x_h_dot, y_h_dot, theta_1_dot] (the first three rows of eq 32, where E tau has no
-part). A step of length h from (q_k, q_dot_k), after Moreau's midpoint scheme (J. J. Moreau,
-"Unilateral contact and dry friction in finite freedom dynamics", CISM 302, 1988; M. Jean,
-"The non-smooth contact dynamics method", CMAME 177, 1999), with the friction implicit
-(backward Euler in the velocity: L-stable, no step bound) and the rest at the midpoint:
+part). The building block is a backward-Euler step of length h from (q_k, q_dot_k), the
+friction taken at the end state as in Moreau's time-stepping (J. J. Moreau, "Unilateral contact
+and dry friction in finite freedom dynamics", CISM 302, 1988; M. Jean, "The non-smooth contact
+dynamics method", CMAME 177, 1999), inertia and Coriolis terms at the midpoint:
 
-    q_m = q_k + h/2 q_dot_k (base), phi(t_k + h/2) (joints)
-    H_1(q_m) (q_dot_{k+1} - q_dot_k) / h + W_1(q_m, q_dot_m) + C_1(q_m, q_dot_{k+1}) = 0   (I1)
-    q_{k+1} = q_m + h/2 q_dot_{k+1} (base), phi(t_k + h) (joints)
-    E tau_k = H(q_m) (q_dot_{k+1} - q_dot_k) / h + W(q_m, q_dot_m) + C(q_m, q_dot_{k+1})    (I2)
+    H_1(q_m) (q_dot_{k+1} - q_dot_k) / h + W_1(q_m, q_dot_k) + C_1(q_{k+1}, q_dot_{k+1}) = 0  (I1)
+    E tau_k = H(q_m) (q_dot_{k+1} - q_dot_k) / h + W(q_m, q_dot_k) + C(q_{k+1}, q_dot_{k+1})  (I2)
+    q_{k+1} = q_k + h q_dot_{k+1} (base), phi(t_k + h) (joints); q_m = q_k + h/2 q_dot_k      (I3)
 
-with q_dot_m = (q_dot_k + q_dot_{k+1}) / 2 (W taken from a first pass with q_dot_k, then
-from the midpoint of that pass's result). (I1) is three equations in the three base rates: the
-gradient of the strictly convex function (1/2h) |v - v_k|^2_{H_11} + (H_12 dphi_dot / h + W_1)
-. v + Phi(v), Phi the friction potential (sum of mu p epsilon log cosh(slip / epsilon)), so
-Newton's method with a line search on its directional derivative converges from any start,
-for any epsilon. The friction values come from the kernel (dynamics.Dynamics.terms, eq C3);
-this module adds only their derivative (the tanh slope of eq C1) for Newton's matrix.
+with the joints' phi, phi_dot those of the reference at each time. (I1) is three equations in
+the three base rates (the end angles turn with theta_1 = theta_1,k + h theta_1_dot): Newton's
+method with a line search along the Newton direction. At fixed angles (I1) is the gradient of
+the strictly convex (1/2h) |v - v_k|^2_{H_11} + b . v + Phi(v), Phi the friction potential
+(sum of mu p epsilon log cosh(slip / epsilon)), which is why a search that stops where the
+directional derivative turns non-negative makes progress for any epsilon. The friction values
+come from the kernel (dynamics.Dynamics.terms, eq C3); this module adds only their slope (eq C1
+differentiated) for Newton's matrix.
 
-tau_k is the step's mean yaw torque: the energies of eq 41 are integrated with it and the
-joint rates at the step's midpoint.
+Backward Euler is first order. The step is its local Richardson extrapolation (the extrapolated
+implicit Euler of Deuflhard's EULEX/SEULEX family; Hairer and Wanner, Solving ODEs II, sec IV.9):
+
+    y_{k+1} = 2 y_{h/2}^{(2)} - y_h      (y = [q, q_dot] and the integrals of eq 41)       (I4)
+
+one step of h and two of h/2; second order where the motion is smooth. Its stability function
+R(z) = 2 / (1 - z/2)^2 - 1 / (1 - z) has |R| < 1 on the whole negative axis (friction's modes:
+the slopes are symmetric, dissipative) and R -> 0 as z -> -infinity, so a link held inside the
+band by a slope mu p / epsilon far beyond 1/h is damped within the step at any epsilon.
 """
 
 from __future__ import annotations
