@@ -44,6 +44,11 @@ from snake_model.physics.dynamics import Dynamics
 from snake_model.physics.kinematics import J_q_qbar, link_angles, link_jacobians
 from snake_model.physics.robot import Robot
 
+# The converged setting of the convergence study (docs/model.md, "Implicit Coulomb
+# stepping"): lateral undulation's and sidewinding's figures within 1e-3 of their
+# epsilon -> 0, h -> 0 limits on the check cases (sinus-lifting's energies still drift in epsilon)
+CONVERGED_SLIP_SPEED = 1e-7  # [m/s]
+CONVERGED_STEPS_PER_PERIOD = 1024
 NEWTON_TOL = 1e-9  # Newton stops when no link slip changes by more than this times epsilon
 NEWTON_MAX = 60  # Newton iterations per pass at most (the step's cost is bounded a priori)
 SEARCH_MAX = 30  # line-search iterations per Newton iteration at most
