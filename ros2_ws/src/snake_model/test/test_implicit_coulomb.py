@@ -147,7 +147,7 @@ def _dissipation(q, q_dot, p, eps, l):
     v_par, v_perp = c * vx + s * vy, c * vy - s * vx
     return float(np.sum(MU_X * p * v_par * np.tanh(v_par / eps)
                         + MU_Y * p * v_perp * np.tanh(v_perp / eps)
-                        + p * l * MU_X / 2 * l * w * np.tanh(l * w / eps)))
+                        + p * l * MU_X / 2 * w * np.tanh(l * w / eps)))
 
 
 def _balance(steps: int, eps: float) -> tuple[float, float]:
@@ -165,18 +165,16 @@ def _balance(steps: int, eps: float) -> tuple[float, float]:
     return work - lost - (ke[1] - ke[0]), lost
 
 
-def test_power_balance_over_a_whole_run():
-    """Lateral undulation (every link grounded, p = m g), one period at epsilon 1e-3 and a
-    step 3 (T/1024) and 6 (T/512) times RK4's friction-bound one: the work of the yaw torques
-    equals the friction dissipation plus the change of kinetic energy, each side integrated
-    here from the recorded states, to 1e-3 of the dissipated energy, and closer at the finer
-    step. (At epsilon far below the step's resolution the recorded states, extrapolated by eq
-    I4, carry slips of order h^2 far above epsilon that this state-based dissipation would
-    read as sliding: the balance is checked where the slips are resolved.)"""
-    r1, lost1 = _balance(512, 1e-3)
-    r2, lost2 = _balance(1024, 1e-3)
+def test_power_balance_over_a_whole_run_at_a_tiny_slip_speed():
+    """Lateral undulation (every link grounded, p = m g), one period at epsilon 1e-6, a
+    slip speed RK4 could not afford (its step would be 4e-7 s, the implicit one T/256 = 5e-3 s
+    and T/512): the work of the yaw torques equals the friction dissipation plus the change of
+    kinetic energy, each side integrated here from the recorded states, to 1e-4 of the
+    dissipated energy, and closer at the finer step."""
+    r1, lost1 = _balance(256, 1e-6)
+    r2, lost2 = _balance(512, 1e-6)
     assert lost1 > 0.0 and lost2 > 0.0
-    assert abs(r1) < 1e-3 * lost1 and abs(r2) < 1e-3 * lost2, (r1 / lost1, r2 / lost2)
+    assert abs(r1) < 1e-4 * lost1 and abs(r2) < 1e-4 * lost2, (r1 / lost1, r2 / lost2)
     assert abs(r2) < abs(r1), (r1 / lost1, r2 / lost2)
 
 
