@@ -5,8 +5,10 @@ first-order Richardson extrapolation of the two finest (epsilon: the change from
 one to the last, times r / (1 - r), r their ratio; h: halving, so twice the change); and the
 CPU cost of a check case against explicit RK4 at epsilon 1e-4.
 
-Run: `python bench/implicit_convergence.py [eps|h|cost|all]` after `source scripts/env.sh`
-(minutes). docs/model.md quotes it.
+Run: `python bench/implicit_convergence.py [eps|h|cost|converged|sl-deep|all]` after
+`source scripts/env.sh` (minutes each; `all` is about half an hour). docs/model.md quotes it.
+`sl-deep` follows sinus-lifting below the engine's slip-speed range (to 1e-9, the range widened
+for this script only), where its energies keep drifting in epsilon.
 """
 
 import sys
@@ -14,6 +16,8 @@ import time
 
 from snake_model.engine.case import Case
 from snake_model.engine.simulation import simulate
+from snake_model.physics import friction
+from snake_model.physics.implicit import CONVERGED_SLIP_SPEED, CONVERGED_STEPS_PER_PERIOD
 
 GAITS = ("lateral_undulation", "sidewinding", "sinus_lifting")
 FIGURES = ("speed", "efficiency", "E_yaw", "E_pitch")
@@ -63,9 +67,30 @@ def cost(gait: str) -> None:
           + ", ".join(f"{k} {v:.6g}" for k, v in zip(FIGURES, figs, strict=True)), flush=True)
 
 
+def converged(gait: str) -> None:
+    figs, steps, cpu = run(gait, CONVERGED_SLIP_SPEED, CONVERGED_STEPS_PER_PERIOD)
+    print(f"{gait}: implicit at epsilon {CONVERGED_SLIP_SPEED:g}, T/{CONVERGED_STEPS_PER_PERIOD}: "
+          f"{steps} steps, {cpu:.1f} CPU s; figures "
+          + ", ".join(f"{k} {v:.6g}" for k, v in zip(FIGURES, figs, strict=True)), flush=True)
+
+
+def sl_deep() -> None:
+    friction.SLIP_SPEED_RANGE = (1e-9, 1.0)  # this script only: below the engine's range
+    for steps in (256, 512):
+        for eps in (1e-7, 1e-8, 1e-9):
+            figs, n, cpu = run("sinus_lifting", eps, steps)
+            print(f"sinus_lifting T/{steps} epsilon {eps:g}: " + ", ".join(
+                f"{k} {v:.6g}" for k, v in zip(FIGURES, figs, strict=True))
+                + f" ({n} steps, {cpu:.1f} CPU s)", flush=True)
+
+
 def main() -> None:
     what = sys.argv[1] if len(sys.argv) > 1 else "all"
+    if what in ("sl-deep", "all"):
+        sl_deep()
     for gait in GAITS:
+        if what in ("converged", "all"):
+            converged(gait)
         if what in ("eps", "all"):
             eps_study(gait)
         if what in ("h", "all"):
