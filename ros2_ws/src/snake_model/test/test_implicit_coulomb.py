@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 from snake_model.engine.case import Case
-from snake_model.engine.simulation import simulate
+from snake_model.engine.simulation import simulate, simulate_batch
 from snake_model.physics.dynamics import dynamics_of, equations_of_motion
 from snake_model.physics.friction import coulomb_coefficients
 from snake_model.physics.implicit import ImplicitCoulomb, slip_map
@@ -200,3 +200,14 @@ def test_the_implicit_budget_does_not_grow_with_one_over_epsilon():
     res = simulate(a)
     assert res.steps <= a.max_steps() and res.status == "ok"
     assert math.isfinite(res.E_yaw)
+
+
+def test_a_batch_of_environments_gives_each_member_its_own_run():
+    """simulate_batch with the implicit step: two environments together give the figures of
+    each run alone, to the bit (one stepper per member, the same stage data)."""
+    cases = [Case("sidewinding", 0.9, 5.0, c_xo, c_yo, periods=0.2, friction="coulomb",
+                  slip_speed=1e-5, integrator="implicit", steps_per_period=128)
+             for c_xo, c_yo in ((0.1, 0.5), (0.03, 0.3))]
+    together = simulate_batch(cases)
+    for case, res in zip(cases, together, strict=True):
+        assert res.summary() == simulate(case).summary()

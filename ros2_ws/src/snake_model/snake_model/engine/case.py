@@ -44,7 +44,9 @@ DEFAULT_INTEGRATOR = "rk4"
 class Case:
     """One simulation: gait, serpenoid parameters, friction environment and robot. The
     environment is the law ``friction`` with c_xo, c_yo (s/m viscous, friction coefficients
-    under Coulomb) and Coulomb's slip speed (m/s)."""
+    under Coulomb) and Coulomb's slip speed (m/s). ``integrator``: ``rk4`` (explicit, its step
+    bound by the friction's stiffness) or, for Coulomb friction only, ``implicit``
+    (physics.implicit: the step is a period over steps_per_period whatever the slip speed)."""
 
     gait: str
     alpha: float

@@ -3,7 +3,8 @@ normal forces from the vertical equilibrium and the DC-motor energy model.
 
 The yaw joints follow eq 54 exactly (phi_ddot = u, eq 52, from a state on the reference). The
 grounding mask switches at closed-form phases; the integration is split there and each piece is
-integrated with classical RK4 on equal sub-steps.
+integrated on equal sub-steps with classical RK4 or, for Coulomb friction with
+``Case.integrator == "implicit"``, the extrapolated backward-Euler step of physics.implicit.
 """
 
 from collections.abc import Sequence
