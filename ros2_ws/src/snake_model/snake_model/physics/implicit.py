@@ -121,19 +121,21 @@ class ImplicitCoulomb:
         q_h, v_h, tau_h = self.euler_step(q, q_dot, h, phi[1], phi[3], phi_dot[1],
                                           cx[0], cy[0], ct[0])
         q_a, v_a, tau_a = self.euler_step(q, q_dot, 0.5 * h, phi[0], phi[1], phi_dot[0],
-                                          cx[1], cy[1], ct[1])
+                                          cx[1], cy[1], ct[1], 0.5 * (q_dot[:3] + v_h[:3]))
         q_b, v_b, tau_b = self.euler_step(q_a, v_a, 0.5 * h, phi[2], phi[3], phi_dot[1],
-                                          cx[2], cy[2], ct[2])
+                                          cx[2], cy[2], ct[2], v_h[:3])
         self.stats.steps += 1
         return 2.0 * q_b - q_h, 2.0 * v_b - v_h, np.stack((tau_h, tau_a, tau_b))  # eq I4
 
     def euler_step(self, q: np.ndarray, q_dot: np.ndarray, h: float, phi_mid: np.ndarray,
                    phi_end: np.ndarray, phi_dot_end: np.ndarray, cx: np.ndarray,
-                   cy: np.ndarray, ct: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                   cy: np.ndarray, ct: np.ndarray, guess: np.ndarray | None = None
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """One backward-Euler step (I1)-(I3) of length h from q, q_dot (n+2,): the joints at
         the midpoint and at the end given (phi_mid, phi_end, phi_dot_end: (n-1,)), the
-        friction coefficients of the midpoint (cx, cy, ct: (n,)). Returns (q_{k+1},
-        q_dot_{k+1}, tau (n-1,)), tau the step's mean yaw torque (eq I2)."""
+        friction coefficients of the midpoint (cx, cy, ct: (n,)); Newton starts from the base
+        rates ``guess`` (3,), default q_dot's. Returns (q_{k+1}, q_dot_{k+1}, tau (n-1,)), tau
+        the step's mean yaw torque (eq I2)."""
         n2 = q.size
         q_m = np.empty(n2)
         q_m[:3] = q[:3] + 0.5 * h * q_dot[:3]
@@ -144,6 +146,8 @@ class ImplicitCoulomb:
         q_e[3:] = phi_end
         v = q_dot.copy()
         v[3:] = phi_dot_end
+        if guess is not None:
+            v[:3] = guess
         v = self._solve(H, q, q_e, q_dot, v, W, h, cx, cy, ct)
         q_e[:3] = q[:3] + h * v[:3]
         _, C = self._terms(q_e, v, cx, cy, ct)
