@@ -22,8 +22,9 @@ import numpy as np
 VISCOUS, COULOMB = 0, 1  # the kernel's codes (dynamics.Dynamics.law)
 LAWS: dict[str, int] = {"viscous": VISCOUS, "coulomb": COULOMB}
 DEFAULT_LAW = "viscous"
-# Coulomb's slip speed [m/s]: the default by the convergence study of docs/model.md (figures
-# within 1e-3 of the epsilon -> 0 limit on the check cases)
+# Coulomb's slip speed [m/s]: explicit RK4's compromise by the convergence study of
+# docs/model.md (speed within 2e-4 of the epsilon -> 0 limit on the check cases, energies not
+# within 1e-3); the implicit step's converged setting is physics.implicit.CONVERGED_SLIP_SPEED
 SLIP_SPEED = 1e-4
 SLIP_SPEED_RANGE: tuple[float, float] = (1e-7, 1.0)
 UNITS: dict[str, str] = {"viscous": "s/m", "coulomb": "(friction coefficient, 1)"}
