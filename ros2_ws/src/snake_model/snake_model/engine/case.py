@@ -18,6 +18,7 @@ from snake_model.spec import (
     GAIT_TABLE,
     MAX_STEPS,
     MAX_STEPS_COULOMB,
+    MAX_STEPS_IMPLICIT,
     PIECES_PER_PERIOD_PER_LINK,
     gait_period,
     run_time,
@@ -25,13 +26,18 @@ from snake_model.spec import (
 
 # RK4 steps per gait period (more where friction needs it); converged
 STEPS_PER_PERIOD = FIELDS["steps_per_period"].default
+# physics.integrator (every law), physics.implicit (coulomb only)
+INTEGRATORS: tuple[str, ...] = FIELDS["integrator"].choices
+DEFAULT_INTEGRATOR: str = FIELDS["integrator"].default
 
 
 @dataclass(frozen=True)
 class Case:
     """One simulation: gait, serpenoid parameters, friction environment and robot. The
     environment is the law ``friction`` with c_xo, c_yo (s/m viscous, friction coefficients
-    under Coulomb) and Coulomb's slip speed (m/s)."""
+    under Coulomb) and Coulomb's slip speed (m/s). ``integrator``: ``rk4`` (explicit, its step
+    bound by the friction's stiffness) or, for Coulomb friction only, ``implicit``
+    (physics.implicit: the step is a period over steps_per_period whatever the slip speed)."""
 
     gait: str
     alpha: float
@@ -47,15 +53,25 @@ class Case:
     energy_reading: str = DEFAULT_READING
     friction: str = DEFAULT_LAW
     slip_speed: float = SLIP_SPEED
+    integrator: str = DEFAULT_INTEGRATOR
 
     def __post_init__(self) -> None:
         check_case(self)  # every field against the table (snake_model.fields)
-        budget = MAX_STEPS_COULOMB if self.environment.coulomb else MAX_STEPS
+        if self.implicit and not self.environment.coulomb:
+            raise ValueError("integrator 'implicit' is for friction 'coulomb' only")
+        budget = (MAX_STEPS_IMPLICIT if self.implicit else MAX_STEPS_COULOMB
+                  if self.environment.coulomb else MAX_STEPS)
         if self.max_steps() > budget:
-            what = "a larger slip_speed" if self.environment.coulomb else "a smaller c_yo"
+            what = ("a smaller steps_per_period" if self.implicit else "a larger slip_speed"
+                    if self.environment.coulomb else "a smaller c_yo")
             raise ValueError(
                 f"this case needs up to {self.max_steps():.3g} integration steps, more than the "
                 f"maximum {budget:,} (fewer periods, a larger omega or {what})")
+
+    @property
+    def implicit(self) -> bool:
+        """Whether the run steps the Coulomb friction implicitly (physics.implicit)."""
+        return self.integrator == "implicit"
 
     @property
     def robot(self) -> Robot:
@@ -80,16 +96,19 @@ class Case:
         return gait_period(self.omega) / self.steps_per_period
 
     def max_steps(self) -> float:
-        """An upper bound on the RK4 steps of the engine's rule: steps no longer than a period
-        over steps_per_period, nor than the friction cap STABILITY over the fastest friction
-        rate (tracking.max_stable_step) with p at most the weight n m g; plus one per piece
-        (mask switches and equilibrium jumps)."""
+        """An upper bound on the steps of the engine's rule: steps no longer than a period
+        over steps_per_period, nor (RK4 only) than the friction cap STABILITY over the fastest
+        friction rate (tracking.max_stable_step) with p at most the weight n m g; plus one per
+        piece (mask switches and equilibrium jumps). The implicit step has no friction cap
+        (each of its three solves at most implicit.NEWTON_MAX Newton iterations)."""
+        pieces = PIECES_PER_PERIOD_PER_LINK * self.links * math.ceil(self.periods) + 1
+        if self.implicit:
+            return self.t_end / self.h_max + pieces
         r = self.robot
         rate = friction_rate(self.friction, np.array([self.c_xo * r.weight]),
                              np.array([self.c_yo * r.weight]), r.m, self.slip_speed)
         h_cap = STABILITY / rate if rate > 0 else math.inf
         h = min(self.h_max, h_cap)
-        pieces = PIECES_PER_PERIOD_PER_LINK * self.links * math.ceil(self.periods) + 1
         return self.t_end / h + pieces
 
     @property

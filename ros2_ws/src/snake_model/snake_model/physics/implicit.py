@@ -1,0 +1,205 @@
+"""Implicit time-stepping of regularised Coulomb friction: a step whose length is set by
+accuracy, not by the stiffness mu p / epsilon of the regularisation (docs/model.md, "Implicit
+Coulomb stepping").
+
+The yaw joints are prescribed (computed torque, eqs 50-52 with k_p = k_d = 0: phi_ddot =
+phi_ddot_ref exactly), so the stiff friction acts only through the three base rates
+w_dot = [x_h_dot, y_h_dot, theta_1_dot] (the first three rows of eq 32, where E tau has no
+part). The building block is a backward-Euler step of length h from (q_k, q_dot_k), the
+friction taken at the end state as in Moreau's time-stepping (J. J. Moreau, "Unilateral contact
+and dry friction in finite freedom dynamics", CISM 302, 1988; M. Jean, "The non-smooth contact
+dynamics method", CMAME 177, 1999), inertia and Coriolis terms at the midpoint:
+
+    H_1(q_m) (q_dot_{k+1} - q_dot_k) / h + W_1(q_m, q_dot_k) + C_1(q_{k+1}, q_dot_{k+1}) = 0  (I1)
+    E tau_k = H(q_m) (q_dot_{k+1} - q_dot_k) / h + W(q_m, q_dot_k) + C(q_{k+1}, q_dot_{k+1})  (I2)
+    q_{k+1} = q_k + h q_dot_{k+1} (base), phi(t_k + h) (joints); q_m = q_k + h/2 q_dot_k      (I3)
+
+with the joints' phi, phi_dot those of the reference at each time. (I1) is three equations in
+the three base rates (the end angles turn with theta_1 = theta_1,k + h theta_1_dot): Newton's
+method with a line search along the Newton direction. At fixed angles (I1) is the gradient of
+the strictly convex (1/2h) |v - v_k|^2_{H_11} + b . v + Phi(v), Phi the friction potential
+(sum of mu p epsilon log cosh(slip / epsilon)), which is why a search that stops where the
+directional derivative turns non-negative makes progress for any epsilon. The friction values
+come from the kernel (dynamics.Dynamics.terms, eq C3); this module adds only their slope (eq C1
+differentiated) for Newton's matrix.
+
+Backward Euler is first order. The step is its local Richardson extrapolation (the extrapolated
+implicit Euler of Deuflhard's EULEX/SEULEX family; Hairer and Wanner, Solving ODEs II, sec IV.9):
+
+    y_{k+1} = 2 y_{h/2}^{(2)} - y_h      (y = [q, q_dot] and the integrals of eq 41)       (I4)
+
+one step of h and two of h/2; second order where the motion is smooth. Its stability function
+R(z) = 2 / (1 - z/2)^2 - 1 / (1 - z) has |R| < 1 on the whole negative axis (friction's modes:
+the slopes are symmetric, dissipative) and R -> 0 as z -> -infinity, so a link held inside the
+band by a slope mu p / epsilon far beyond 1/h is damped within the step at any epsilon.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from snake_model.physics.dynamics import Dynamics
+from snake_model.physics.kinematics import J_q_qbar, link_angles, link_jacobians
+from snake_model.physics.robot import Robot
+
+# The converged setting of the convergence study (docs/model.md, "Implicit Coulomb
+# stepping"): lateral undulation's and sidewinding's figures within 1e-3 of their
+# epsilon -> 0, h -> 0 limits on the check cases (sinus-lifting's energies still drift in epsilon)
+CONVERGED_SLIP_SPEED = 1e-7  # [m/s]
+CONVERGED_STEPS_PER_PERIOD = 1024
+NEWTON_TOL = 1e-9  # Newton stops when no link slip changes by more than this times epsilon
+NEWTON_MAX = 60  # Newton iterations per pass at most (the step's cost is bounded a priori)
+SEARCH_MAX = 30  # line-search iterations per Newton iteration at most
+
+
+def slip_map(q: np.ndarray, robot: Robot) -> np.ndarray:
+    """G (3n, n+2): the slips of the links as linear maps of q_dot at the angles of q: rows
+    0..n-1 along the links (c v_x + s v_y), n..2n-1 across them (c v_y - s v_x), 2n..3n-1 the
+    tip speeds l theta_dot (eqs 9, 31; the slips of eq C1 and C2)."""
+    n, l = robot.n, robot.l
+    theta = link_angles(q[2], q[3:n + 2])
+    J_x, J_y = link_jacobians(theta, l)  # (n, n+2) in qbar (eq 9)
+    Jq = J_q_qbar(n)
+    s, c = np.sin(theta)[:, None], np.cos(theta)[:, None]
+    return np.vstack(((c * J_x + s * J_y) @ Jq, (c * J_y - s * J_x) @ Jq, l * Jq[2:]))
+
+
+def _slope(slip: np.ndarray, epsilon: float) -> np.ndarray:
+    """d tanh(s / epsilon) / ds = sech^2(s / epsilon) / epsilon (eq C1 differentiated)."""
+    x = np.minimum(np.abs(slip) / epsilon, 300.0)
+    return 1.0 / (epsilon * np.cosh(x) ** 2)
+
+
+def extrapolated_integral(values: np.ndarray, h: float) -> np.ndarray:
+    """Integral over the steps of a quantity known at the midpoints of each step's three
+    backward-Euler substeps, values (steps, 3, ...) in ImplicitCoulomb.step's order (the step
+    of h, then its halves): the midpoint rule on each, combined as the states are (eq I4),
+    2 (h/2) (v_a + v_b) - h v_h."""
+    return h * (values[:, 1] + values[:, 2] - values[:, 0]).sum(axis=0)
+
+
+@dataclass
+class NewtonStats:
+    """Newton's work over a run: steps taken, iterations, and passes that hit NEWTON_MAX."""
+
+    steps: int = 0
+    iterations: int = 0
+    unconverged: int = 0
+
+
+class ImplicitCoulomb:
+    """Steps (I1)-(I2) for one robot on the regularised Coulomb law of slip speed epsilon.
+    ``dyn`` is that law's kernel (dynamics.dynamics_of(robot, "coulomb", epsilon))."""
+
+    def __init__(self, dyn: Dynamics, robot: Robot, epsilon: float) -> None:
+        n2 = robot.n + 2
+        self.dyn, self.robot, self.epsilon = dyn, robot, float(epsilon)
+        self.H = np.zeros((n2, n2))
+        self._H = np.zeros((n2, n2))
+        self._W = np.zeros(n2)
+        self._C = np.zeros(n2)
+        self.stats = NewtonStats()
+
+    def _terms(self, q, q_dot, cx, cy, ct) -> tuple[np.ndarray, np.ndarray]:
+        """W_vec and C_vec of eq 32 at (q, q_dot) (copies), from the kernel."""
+        self.dyn.terms(q, q_dot, cx, cy, ct, self._H, self._W, self._C)
+        return self._W.copy(), self._C.copy()
+
+    def step(self, q: np.ndarray, q_dot: np.ndarray, h: float, phi: np.ndarray,
+             phi_dot: np.ndarray, cx: np.ndarray, cy: np.ndarray, ct: np.ndarray
+             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """One extrapolated step of length h from q, q_dot (n+2,): a backward-Euler step (I1)
+        of h and two of h/2, combined as 2 y_{h/2} - y_h (eq I4). The joints are given at
+        t + h/4, h/2, 3h/4, h (phi: (4, n-1)) and their rates at t + h/2, h (phi_dot: (2,
+        n-1)); the friction coefficients at the three substeps' midpoints t + h/2, h/4, 3h/4
+        (cx, cy, ct: (3, n), friction.coulomb_coefficients). Returns (q_{k+1}, q_dot_{k+1},
+        tau (3, n-1)): the mean yaw torques of the step of h and of the two half steps, in
+        that order (the energies are extrapolated as the states are: eq I4 on their
+        integrals)."""
+        q_h, v_h, tau_h = self.euler_step(q, q_dot, h, phi[1], phi[3], phi_dot[1],
+                                          cx[0], cy[0], ct[0])
+        q_a, v_a, tau_a = self.euler_step(q, q_dot, 0.5 * h, phi[0], phi[1], phi_dot[0],
+                                          cx[1], cy[1], ct[1], 0.5 * (q_dot[:3] + v_h[:3]))
+        q_b, v_b, tau_b = self.euler_step(q_a, v_a, 0.5 * h, phi[2], phi[3], phi_dot[1],
+                                          cx[2], cy[2], ct[2], v_h[:3])
+        self.stats.steps += 1
+        return 2.0 * q_b - q_h, 2.0 * v_b - v_h, np.stack((tau_h, tau_a, tau_b))  # eq I4
+
+    def euler_step(self, q: np.ndarray, q_dot: np.ndarray, h: float, phi_mid: np.ndarray,
+                   phi_end: np.ndarray, phi_dot_end: np.ndarray, cx: np.ndarray,
+                   cy: np.ndarray, ct: np.ndarray, guess: np.ndarray | None = None
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """One backward-Euler step (I1)-(I3) of length h from q, q_dot (n+2,): the joints at
+        the midpoint and at the end given (phi_mid, phi_end, phi_dot_end: (n-1,)), the
+        friction coefficients of the midpoint (cx, cy, ct: (n,)); Newton starts from the base
+        rates ``guess`` (3,), default q_dot's. Returns (q_{k+1}, q_dot_{k+1}, tau (n-1,)), tau
+        the step's mean yaw torque (eq I2)."""
+        n2 = q.size
+        q_m = np.empty(n2)
+        q_m[:3] = q[:3] + 0.5 * h * q_dot[:3]
+        q_m[3:] = phi_mid
+        self.dyn.terms(q_m, q_dot, cx, cy, ct, self.H, self._W, self._C)
+        H, W = self.H.copy(), self._W.copy()  # eq I1: H and W at q_m and q_dot_k
+        q_e = np.empty(n2)  # eq I3: the end configuration, a function of the base rates
+        q_e[3:] = phi_end
+        v = q_dot.copy()
+        v[3:] = phi_dot_end
+        if guess is not None:
+            v[:3] = guess
+        v = self._solve(H, q, q_e, q_dot, v, W, h, cx, cy, ct)
+        q_e[:3] = q[:3] + h * v[:3]
+        _, C = self._terms(q_e, v, cx, cy, ct)
+        tau = (H[3:] @ (v - q_dot)) / h + W[3:] + C[3:]  # eq I2
+        return q_e, v, tau
+
+    def _solve(self, H, q, q_e, q_dot, v, W, h, cx, cy, ct) -> np.ndarray:
+        """The base rates v[:3] that solve (I1): Newton from v, its matrix H_11 / h + G^T D G
+        (D the slopes of eq C1) plus the turn of the end configuration with theta_1 (by a
+        difference over a turn that moves no slip by more than 1e-3 epsilon), and a line search
+        that halves the step until the directional derivative of (I1) along it is no longer
+        positive (the step then lowers the convex part of the objective)."""
+        eps, l = self.epsilon, self.robot.l
+        fixed = (H[:3, 3:] @ (v[3:] - q_dot[3:])) / h + W[:3] - (H[:3, :3] @ q_dot[:3]) / h
+        H11 = H[:3, :3] / h
+        weight = np.concatenate((cx, cy, ct / l))  # generalised slope per slip (eqs C1, C2)
+        tol = max(NEWTON_TOL * eps, 1e-15)  # the floor: rounding of slips near 1 m/s
+        turn = 1e-3 * eps  # [rad]: slips move by at most |v| turn with |v| < 1 m/s
+
+        def friction(x: np.ndarray, dtheta: float = 0.0) -> np.ndarray:
+            q_e[:3] = q[:3] + h * x[:3]
+            q_e[2] += dtheta
+            return self._terms(q_e, x, cx, cy, ct)[1][:3]
+
+        def residual(x: np.ndarray) -> np.ndarray:
+            return H11 @ x[:3] + fixed + friction(x)  # eq I1
+
+        r = residual(v)
+        for _ in range(NEWTON_MAX):
+            self.stats.iterations += 1
+            C1 = r - H11 @ v[:3] - fixed
+            dC = (friction(v, turn) - C1) / turn  # d C_1 / d theta_1 at fixed rates
+            q_e[:3] = q[:3] + h * v[:3]
+            G = slip_map(q_e, self.robot)  # at the end configuration of the iterate
+            Gb = G[:, :3]
+            D = weight * _slope(G @ v, eps)
+            K = H11 + Gb.T @ (D[:, None] * Gb)
+            K[:, 2] += h * dC
+            d = -np.linalg.solve(K, r)
+            trial = v.copy()
+            if float(np.max(np.abs(Gb @ d))) <= tol:  # converged: no slip moves by tol
+                trial[:3] += d
+                return trial
+            g0 = float(d @ r)
+            a = 1.0
+            for _ in range(SEARCH_MAX):
+                trial[:3] = v[:3] + a * d
+                r1 = residual(trial)
+                g1 = float(d @ r1)
+                if g1 <= 0.0 or abs(g1) <= 0.1 * abs(g0):
+                    break
+                a *= 0.5
+            v, r = trial, r1
+        self.stats.unconverged += 1
+        return v
