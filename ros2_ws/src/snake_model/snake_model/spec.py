@@ -39,6 +39,7 @@ GAIT_TABLE: dict[str, Gait] = {g.name: g for g in (
 GAITS: tuple[str, ...] = tuple(GAIT_TABLE)
 K_PHI: dict[str, float] = {g.name: g.k_phi for g in GAIT_TABLE.values()}
 SHORT: dict[str, str] = {g.name: g.short for g in GAIT_TABLE.values()}  # "sidewinding" -> "SW"
+LIFTING: tuple[str, ...] = tuple(g.name for g in GAIT_TABLE.values() if g.lifts)
 END_LINKS: tuple[str, ...] = ("serpenoid", "zero", "single")  # docs/model.md, conventions
 ENV_NAMES: tuple[str, ...] = tuple(ENVIRONMENTS)
 LINKS_RANGE: tuple[int, int] = N_LINKS_RANGE

@@ -23,12 +23,13 @@ import numpy as np
 from snake_model.engine.case import Case
 from snake_model.engine.simulation import simulate as simulate_planar
 from snake_model.physics.environments import ENVIRONMENTS
+from snake_model.spec import GAIT_TABLE, GAITS
 
 from snake_mujoco.drive import LIFT_HEIGHT, TRANSITION, Lift, PitchPlan
 from snake_mujoco.engine import options_from
 
 WITHIN = 0.10  # the planar figure "holds" where |3D / planar - 1| <= WITHIN
-GAITS3 = ("lateral_undulation", "sidewinding", "sinus_lifting")
+GAITS3 = GAITS  # the registry's gaits (snake_model.spec.GAIT_TABLE)
 
 
 @dataclass(frozen=True)
@@ -52,7 +53,7 @@ class Grid:
         for law in self.laws:
             for gait in GAITS3:
                 for env in self.envs:
-                    varied = (gait != "lateral_undulation" and law in self.height_laws
+                    varied = (GAIT_TABLE[gait].lifts and law in self.height_laws
                               and env in self.height_envs)
                     for alpha in self.alphas:
                         hs = (self.heights if varied and (alpha in self.height_alphas
@@ -98,7 +99,7 @@ def candidates(p: Mapping[str, Any], case: Case) -> dict[str, float]:
     """Non-dimensional quantities that could organise the map (docs/validity.md)."""
     g, l = case.robot.g, case.robot.l
     plan = PitchPlan.of(case, Lift(h=p["h"], transition=TRANSITION))
-    lifts = case.gait != "lateral_undulation"
+    lifts = GAIT_TABLE[case.gait].lifts
     rises = sum(1 for runs in plan.intervals for a, _ in runs if a > 0.0) if lifts else 0
     return {
         "lift_work": rises * case.robot.m * g * p["h"] / 2.0,  # [J]: m g h / 2 per raised point
@@ -225,7 +226,7 @@ def engine_rows(rows: Iterable[Mapping[str, Any]], engine: str, law: str,
     suffix = "_2d" if engine == "planar" else "_3d"
     out = []
     for r in rows:
-        if r["law"] != law or (r["gait"] != "lateral_undulation" and r["h"] != h):
+        if r["law"] != law or (GAIT_TABLE[r["gait"]].lifts and r["h"] != h):
             continue
         c_xo, c_yo = ENVIRONMENTS[r["env"]]
         out.append({"gait": r["gait"], "env": r["env"], "c_xo": c_xo, "c_yo": c_yo,

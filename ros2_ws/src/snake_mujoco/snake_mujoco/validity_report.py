@@ -14,7 +14,7 @@ from typing import Any
 
 import mujoco
 import numpy as np
-from snake_model.spec import PAPER_LU_SW_CRITICAL
+from snake_model.spec import GAIT_TABLE, LIFTING, PAPER_LU_SW_CRITICAL, SHORT
 
 from snake_mujoco.drive import LIFT_HEIGHT, TRANSITION
 from snake_mujoco.model import DT, MU_REF_SPEED, TIMECONST
@@ -30,7 +30,7 @@ from snake_mujoco.validity import (
 )
 
 Rows = list[dict[str, Any]]
-SHORT = {"lateral_undulation": "LU", "sidewinding": "SW", "sinus_lifting": "SL"}
+LIFTS = {g: GAIT_TABLE[g].lifts for g in GAIT_TABLE}
 LAWS = ("viscous", "coulomb")
 
 
@@ -81,7 +81,7 @@ def critical_speeds(rows: Rows) -> dict[str, dict[str, list[float]]]:
 def ranking_agreement(rows: Rows, law: str) -> tuple[int, int]:
     """(agreeing, compared): the (env, alpha, omega) points where the most efficient of the
     three gaits is the same in 3D (``law``, default h) as in the planar engine (same law)."""
-    sub = [r for r in rows if r["law"] == law and (r["gait"] == "lateral_undulation"
+    sub = [r for r in rows if r["law"] == law and (not LIFTS[r["gait"]]
                                                   or r["h"] == LIFT_HEIGHT)]
     groups: dict[tuple, dict[str, Mapping[str, Any]]] = {}
     for r in sub:
@@ -161,7 +161,7 @@ def _forces_plot(rows: Rows, fig_dir: Path) -> str:
 
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(6, 4))
-    for gait in ("sidewinding", "sinus_lifting"):
+    for gait in LIFTING:
         sub = [r for r in rows if r["gait"] == gait and r["law"] == "viscous"]
         ax.scatter([r["lift_accel_g_3d"] for r in sub],
                    [r["p_rms_error_settled_3d"] for r in sub], s=14, color=GAIT_COLOR[gait],
@@ -218,7 +218,7 @@ def write_report(rows: Rows, out_md: Path, fig_dir: Path, table: Path, quick: bo
     all its processes)."""
     cpu_note = f", {cpu:.0f} s of CPU in all its processes" if cpu else ""
     figs = _maps(rows, fig_dir)
-    lifting = [r for r in rows if r["gait"] != "lateral_undulation" and r["law"] == "viscous"]
+    lifting = [r for r in rows if LIFTS[r["gait"]] and r["law"] == "viscous"]
     org = organisers(lifting)  # lateral undulation lifts nothing: every lift measure is 0
     org_all = organisers(rows)
     org_speed = organisers(lifting, figures=("speed",))  # where the speed alone holds
@@ -308,7 +308,7 @@ def write_report(rows: Rows, out_md: Path, fig_dir: Path, table: Path, quick: bo
             if not sub:
                 continue
             cells = [_share([r for r in sub if r["alpha"] == a]) for a in g.alphas]
-            cells += [_share([r for r in sub if r["h"] == h]) if gait != "lateral_undulation"
+            cells += [_share([r for r in sub if r["h"] == h]) if LIFTS[gait]
                       else "-" for h in g.heights]
             lines.append(f"| {SHORT[gait]} | {law} | " + " | ".join(cells) + " |")
     coul = [r for r in rows if r["law"] == "coulomb"]
@@ -351,7 +351,7 @@ def write_report(rows: Rows, out_md: Path, fig_dir: Path, table: Path, quick: bo
               "points where that figure alone holds (balanced accuracy, threshold):", "",
               "| gait | figure | by omega [rad/s] | by alpha [rad] | by h [mm] (alpha 1) | best "
               "candidate |", "|---|---|---|---|---|---|"]
-    for gait in ("sidewinding", "sinus_lifting"):
+    for gait in LIFTING:
         sub = [r for r in lifting if r["gait"] == gait and r["resolved"]]
         if not sub:
             continue
@@ -398,7 +398,7 @@ def reading(rows: Rows) -> list[str]:
     """One line per lifting gait under the viscous law: which figure departs and why, from
     the rows (the energy terms of both engines)."""
     out = []
-    for gait in ("sidewinding", "sinus_lifting"):
+    for gait in LIFTING:
         sub = [r for r in rows if r["gait"] == gait and r["law"] == "viscous" and r["resolved"]]
         if not sub:
             continue

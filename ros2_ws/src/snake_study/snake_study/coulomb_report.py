@@ -15,6 +15,7 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
+from snake_model.spec import LIFTING
 
 from snake_study.fronts import LABEL, Rows, analyse
 
@@ -90,7 +91,7 @@ def _range(rows: Rows, key: str) -> str:
 def _pitch_share(rows: Rows) -> str:
     """Median E_pitch / E_total of the ok runs, per lifting gait."""
     parts = []
-    for gait in ("sidewinding", "sinus_lifting"):
+    for gait in LIFTING:
         r = [float(x["E_pitch"]) / float(x["E_total"]) for x in rows
              if x.get("gait") == gait and x.get("status") == "ok" and float(x["E_total"]) > 0]
         parts.append(f"{LABEL[gait]} {np.median(r):.3f}" if r else f"{LABEL[gait]} -")

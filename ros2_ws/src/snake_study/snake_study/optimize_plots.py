@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from snake_model.spec import LIFTING
 
 from snake_study.optimize_tables import (
     LABEL,
@@ -60,7 +61,7 @@ def plot_patterns(rows: Rows, pt: list[dict], out: Path) -> str:
     fig, axes = grid(len(pt), min(4, max(1, len(pt))))
     for ax, p in zip(axes.ravel(), pt, strict=False):
         env = p["env"]
-        for gait in ("sidewinding", "sinus_lifting"):
+        for gait in LIFTING:
             _step(ax, log_front([r for r in rows if r["env"] == env and r["gait"] == gait
                                  and r["pattern"] == "paper"]), color=GAIT_COLOR[gait], lw=1,
                   label=f"paper {LABEL[gait]}")

@@ -14,6 +14,7 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
+from snake_model.spec import GAIT_TABLE
 
 from snake_study.energy_readings import PAPER_LU_SW, pitch_scale_scan
 from snake_study.fronts import Rows, analyse
@@ -104,9 +105,10 @@ def end_links_section(paper: Rows, variants: Mapping[str, Rows],
              "depends on the shape only):", "", "| convention | E_pitch [J] |", "|---|---|"]
     lines += [f"| {k} | {v:.4g} |" for k, v in pitch_energy.items()]
     analyses = {"serpenoid": an_p or analyse(paper)}
-    lu = [r for r in paper if r.get("gait") == "lateral_undulation"]
+    # the gaits that lift nothing do not depend on the end-link convention: shared rows
+    flat = [r for r in paper if r.get("gait") in GAIT_TABLE and not GAIT_TABLE[r["gait"]].lifts]
     for name, rows in variants.items():
-        analyses[name] = analyse(lu + rows)
+        analyses[name] = analyse(flat + rows)
     for pair in PAIRS_SHOWN:
         lines += ["", f"{pair} switch speeds [m/s] by convention (SW and SL rerun under each; "
                   "LU has no lifted links):", ""]
