@@ -84,3 +84,25 @@ def test_each_option_help_names_its_unit_and_range() -> None:
     assert "normal friction coefficient (coulomb: mu_y, no unit) [s/m], (0, 100]" in text
     assert "winding angle alpha [rad], (0, links/(4T))" in text
     assert "number of links n, [4, 64]" in text
+
+
+def test_integrator_implicit_is_for_coulomb_only(capsys) -> None:
+    """--integrator implicit with the viscous law is one line and exit 2; with Coulomb it
+    runs, and at a slip speed explicit RK4 could not afford, it reports the same speed as
+    RK4 at the default to the regularisation's and the step's speed errors (docs/model.md:
+    2e-4 and, at 1024 steps a period, 3e-4)."""
+    base = ["--gait", "sidewinding", "--alpha", "1", "--omega", "5", "--env", "f",
+            "--periods", "0.5", "--json"]
+    with pytest.raises(SystemExit) as info:
+        simulate.main([*base, "--integrator", "implicit"])
+    assert info.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["simulate: error: --integrator implicit is for --friction coulomb only"]
+    import json
+    assert simulate.main([*base, "--friction", "coulomb"]) == 0
+    rk4 = json.loads(capsys.readouterr().out)
+    assert simulate.main([*base, "--friction", "coulomb", "--integrator", "implicit",
+                          "--slip-speed", "1e-6", "--steps-per-period", "1024"]) == 0
+    implicit = json.loads(capsys.readouterr().out)
+    assert implicit["integrator"] == "implicit" and implicit["slip_speed"] == 1e-6
+    assert implicit["speed"] == pytest.approx(rk4["speed"], rel=2e-3)

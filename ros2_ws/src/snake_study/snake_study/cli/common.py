@@ -34,9 +34,10 @@ def add_energy_reading(parser: argparse.ArgumentParser) -> None:
 
 
 def add_friction(parser: argparse.ArgumentParser) -> None:
-    """``--friction viscous|coulomb`` (default viscous, the paper's law) and Coulomb's
-    ``--slip-speed`` (snake_model.physics.friction). For simulate, sweep and optimize."""
-    add_field_arguments(parser, ("friction", "slip_speed"))
+    """``--friction viscous|coulomb`` (default viscous, the paper's law), Coulomb's
+    ``--slip-speed`` (snake_model.physics.friction) and ``--integrator rk4|implicit``
+    (physics.implicit, Coulomb only). For simulate, sweep and optimize."""
+    add_field_arguments(parser, ("friction", "slip_speed", "integrator"))
 
 
 def friction_options(parser: Parser, args: argparse.Namespace) -> dict[str, Any]:
@@ -49,8 +50,11 @@ def friction_options(parser: Parser, args: argparse.Namespace) -> dict[str, Any]
     except ValueError as exc:
         parser.error(f"--{exc}")
     if args.friction == DEFAULT_LAW:
+        if args.integrator != "rk4":
+            parser.error(f"--integrator {args.integrator} is for --friction coulomb only")
         return {}
-    return {"friction": args.friction, "slip_speed": slip_speed}
+    extra = {"integrator": args.integrator} if args.integrator != "rk4" else {}
+    return {"friction": args.friction, "slip_speed": slip_speed, **extra}
 
 
 def add_study_options(parser: argparse.ArgumentParser, defaults: Mapping[str, Any],

@@ -85,7 +85,8 @@ def case_from_args(parser: Parser, args) -> Case:
     return Case(args.gait, args.alpha, args.omega, c_xo, c_yo, T=args.T, links=args.links,
                 periods=args.periods, end_links=args.end_links, k_phi=args.k_phi,
                 steps_per_period=args.steps_per_period, energy_reading=args.energy_reading,
-                friction=args.friction, slip_speed=args.slip_speed)
+                friction=args.friction, slip_speed=args.slip_speed,
+                integrator=args.integrator)
 
 
 def format_summary(result: Result) -> str:
