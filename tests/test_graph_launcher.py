@@ -132,7 +132,7 @@ def test_two_runs_in_one_second_get_their_own_folders(tmp_path) -> None:
 
 @pytest.mark.timeout(400)
 def test_a_second_publisher_is_refused_and_the_run_is_not_clean(tmp_path, domain) -> None:
-    """Issue 10 item 1: a node republishes real YawTargets with phi + 0.05 for 30 steps; the
+    """A node republishes real YawTargets with phi + 0.05 for 30 steps; the
     commands are refused, and the run says so (exit codes, faults, /sim/status). 40 periods,
     as in the issue: the hostile node has time to be discovered even on a loaded machine."""
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy

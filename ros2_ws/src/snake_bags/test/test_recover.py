@@ -86,7 +86,7 @@ def test_settings_in_metadata_at_close(tmp_path: Path) -> None:
 
 
 def test_recover_on_a_magic_only_mcap_is_an_error_leaving_it_in_place(tmp_path, capsys) -> None:
-    """Issue 20 item 8: 'success with 0 messages' and the original renamed, before."""
+    """'success with 0 messages' and the original renamed, before."""
     from snake_bags.recover import MAGIC
     bag = tmp_path / 'bag'
     bag.mkdir()
@@ -99,7 +99,7 @@ def test_recover_on_a_magic_only_mcap_is_an_error_leaving_it_in_place(tmp_path, 
 
 
 def test_chunks_carry_their_crc_and_damage_inside_one_is_found(tmp_path) -> None:
-    """Issue 20 item 8: rosbags wrote every chunk's CRC as 0, so a flipped byte inside a chunk
+    """Rosbags wrote every chunk's CRC as 0, so a flipped byte inside a chunk
     was read back silently; the recorder writes it, the reader and recover check it."""
     import struct
     from binascii import crc32

@@ -74,7 +74,7 @@ def test_launcher_arguments_never_traceback(values, tmp_path_factory, monkeypatc
                                      'lift-windows', 'gait', 'settings', 'nope', 'c_xo']),
                     NUM, max_size=4).map(lambda d: '\n'.join(f'{k}: {v}' for k, v in d.items()))))
 def test_settings_files_never_traceback(text, tmp_path_factory, monkeypatch, capsys) -> None:
-    """Issue 20 item 8: a settings file, whatever it holds, is one line and exit 1 or 2."""
+    """A settings file, whatever it holds, is one line and exit 1 or 2."""
     def unfindable(pkg, exe):
         raise FileNotFoundError(f'{pkg}/{exe} hidden by the test')
     monkeypatch.setattr(launcher, 'find_executable', unfindable)

@@ -153,7 +153,7 @@ def test_fuzz_analyze_recover_report_paths(args, capsys, tmp_path_factory, monke
     omega=st.tuples(numbers, numbers), alpha=st.tuples(numbers, numbers),
     k_phi=st.tuples(numbers, numbers))
 def test_fuzz_optimize(flags, omega, alpha, k_phi, capsys, tmp_path_factory, monkeypatch):
-    """Issue 20 items 5-6: optimize's every argument -- no traceback, one line for exit 2,
+    """Optimize's every argument -- no traceback, one line for exit 2,
     nothing runs for a bad one; an accepted search is one the engine would run."""
     from snake_study.cli import optimize as opt_cli
     from snake_study.optimize import Search

@@ -91,7 +91,7 @@ def test_a_second_optimizer_on_one_table_is_one_line(tmp_path, capsys):
     ["--batch", "3"],
 ])
 def test_a_resumed_table_must_match_its_search(extra, tmp_path, capsys):
-    """Issue 20 item 5: resuming with other ranges, reading, periods ... appended silently."""
+    """Resuming with other ranges, reading, periods ... appended silently."""
     assert run(opt_cli.main, argv(tmp_path), capsys)[0] == 0
     before = (tmp_path / "t.csv").read_bytes()
     code, _, err, _ = run(opt_cli.main, [*argv(tmp_path), *extra, "--budget", "20"], capsys)
@@ -102,7 +102,7 @@ def test_a_resumed_table_must_match_its_search(extra, tmp_path, capsys):
 
 
 def test_an_implausible_table_value_is_no_result() -> None:
-    """Issue 20 item 5: a table value 1e308 gave a hypervolume of 96946."""
+    """A table value 1e308 gave a hypervolume of 96946."""
     import numpy as np
     from snake_study.hypervolume import hypervolume, log_points
     from snake_study.optimize import objectives
