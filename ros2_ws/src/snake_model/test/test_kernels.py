@@ -81,8 +81,10 @@ def _run(path_first: Path | None) -> dict:
     env = dict(os.environ)
     if path_first is not None:
         env["PYTHONPATH"] = f"{path_first}{os.pathsep}{env.get('PYTHONPATH', '')}"
+    # cwd: ``python -c`` puts its working directory first on sys.path, ahead of PYTHONPATH (run
+    # from a package folder, as colcon test does, that is the sources with their .so)
     out = subprocess.run([sys.executable, "-c", RUN], env=env, capture_output=True, text=True,
-                         timeout=300)
+                         timeout=300, cwd=path_first)
     assert out.returncode == 0, out.stderr[-3000:]
     return json.loads(out.stdout)
 
