@@ -29,7 +29,7 @@ from snake_bags.recorder import SETTINGS_KEY, SETTINGS_TOPIC
 # key -> the topic's relative name (snake_ros_common.topics)
 NAMES = {
     "clock": topics.CLOCK, "yaw_targets": topics.YAW_TARGETS,
-    "grounding_mask": topics.GROUNDING_MASK, "pitch_torques": topics.PITCH_TORQUES,
+    "pitch_torques": topics.PITCH_TORQUES,
     "joint_states": topics.JOINT_STATES, "normal_forces": topics.NORMAL_FORCES,
     "base_odom": topics.BASE_ODOM, "cm_odom": topics.CM_ODOM, "markers": topics.MARKERS,
     "status": topics.STATUS, "energy": topics.ENERGY_STATE, "settings": topics.RUN_SETTINGS,
@@ -37,7 +37,7 @@ NAMES = {
 # key -> the topic's name in a bag of a run in the root namespace
 TOPICS = {k: resolve(name) for k, name in NAMES.items()}
 assert TOPICS["settings"] == SETTINGS_TOPIC
-_READ = ("yaw_targets", "grounding_mask", "pitch_torques", "joint_states", "normal_forces",
+_READ = ("yaw_targets", "pitch_torques", "joint_states", "normal_forces",
          "base_odom", "cm_odom", "status", "energy", "settings")
 DEFAULT_HALF_LINK = 1.0 / 32.0  # Robot().l (snake_model.physics.robot), when the bag does not say
 
@@ -157,7 +157,7 @@ def _default_typestore() -> Any:
     return store
 
 
-_COMMANDS = ("yaw_targets", "grounding_mask", "pitch_torques")
+_COMMANDS = ("yaw_targets", "pitch_torques")
 
 
 def _read_messages(bag: Path) -> tuple[dict[str, list[Any]], dict[str, int], str,
@@ -284,8 +284,9 @@ def _energy(msgs: list[Any], nj: int) -> EnergySeries:
 
 
 def _masks(out: dict[str, list[Any]], t: np.ndarray, n: int) -> np.ndarray:
-    for key in ("grounding_mask", "normal_forces", "pitch_torques"):
-        msgs = [m for m in _sorted(out[key]) if len(m.grounded) == n]
+    # the commanded mask (YawTargets.grounded; bags from before it travelled there: the contact)
+    for key in ("yaw_targets", "normal_forces", "pitch_torques"):
+        msgs = [m for m in _sorted(out[key]) if len(getattr(m, "grounded", ())) == n]
         if msgs:
             src = np.array([np.asarray(m.grounded, dtype=bool) for m in msgs])
             return src[_held(np.array([_stamp(m) for m in msgs]), t)]

@@ -108,7 +108,6 @@ def write_bag(path: Path, storage: StoragePlugin, friction: str | None = "normal
 
     topics = {
         "/clock": "rosgraph_msgs/msg/Clock", "/gait/yaw_targets": "snake_msgs/msg/YawTargets",
-        "/gait/grounding_mask": "snake_msgs/msg/GroundingMask",
         "/torque/pitch_torques": "snake_msgs/msg/PitchTorques",
         "/sim/joint_states": "sensor_msgs/msg/JointState",
         "/sim/normal_forces": "snake_msgs/msg/NormalForces",
@@ -139,12 +138,14 @@ def write_bag(path: Path, storage: StoragePlugin, friction: str | None = "normal
             put("/gait/yaw_targets", t, msg(
                 "YawTargets", header=hdr(t), step=k, gait=gait, alpha=0.5, omega=2.0,
                 t_shape=1.0, k_phi=0.3, phase=2.0 * t, phi=z, phi_dot=z + PHI_DOT, phi_ddot=z,
-                phi_hold=z, time=t, dt=DT if k < STEPS else 0.0, last=k == STEPS))
-            put("/gait/grounding_mask", t, msg("GroundingMask", header=hdr(t), step=k,
-                                               gait=gait, grounded=mask_of(k)))
-            if k == hostile_mask_step:  # a second, different mask for the step
-                put("/gait/grounding_mask", t, msg("GroundingMask", header=hdr(t), step=k,
-                                                   gait=gait, grounded=np.ones(N, dtype=bool)))
+                phi_hold=z, time=t, dt=DT if k < STEPS else 0.0, last=k == STEPS,
+                grounded=mask_of(k)))
+            if k == hostile_mask_step:  # the same targets with a second, different mask
+                put("/gait/yaw_targets", t, msg(
+                    "YawTargets", header=hdr(t), step=k, gait=gait, alpha=0.5, omega=2.0,
+                    t_shape=1.0, k_phi=0.3, phase=2.0 * t, phi=z, phi_dot=z + PHI_DOT,
+                    phi_ddot=z, phi_hold=z, time=t, dt=DT if k < STEPS else 0.0,
+                    last=k == STEPS, grounded=np.ones(N, dtype=bool)))
             put("/torque/pitch_torques", t, msg(
                 "PitchTorques", header=hdr(t), step=k, phi=z, grounded=mask_of(k),
                 tau_hat=z + tau_hat, n_roll=z, f=z, p=np.ones(N), solve_time=1e-4))
@@ -380,7 +381,7 @@ CLEAN = {"complete": True, "faults": [], "mode": "lockstep", "fallback_steps": 0
 def test_analyze_reads_the_faults_the_run_saw(tmp_path: Path, capsys) -> None:
     """Issue 20 item 2: the faults the monitor saw (a foreign publisher, a conflicting mask)
     are in the bag's settings and analyze reports them: the same run_checks definition."""
-    why = "foreign publisher /hostile on /gait/grounding_mask (only gait may publish it)"
+    why = "foreign publisher /hostile on /gait/yaw_targets (only gait may publish it)"
     b = write_bag(tmp_path / "bag", StoragePlugin.MCAP, settings={**CLEAN, "faults": [why]})
     run = read_run(b)
     assert run.complete and run.faults == [why]
@@ -393,7 +394,7 @@ def test_analyze_finds_a_conflicting_mask_in_the_bag(tmp_path: Path, capsys) -> 
     b = write_bag(tmp_path / "bag", StoragePlugin.MCAP, settings=CLEAN, hostile_mask_step=4)
     run = read_run(b)
     assert run.complete and len(run.faults) == 1
-    assert run.faults[0].startswith("1 conflicting /gait/grounding_mask (first at step 4)")
+    assert run.faults[0].startswith("1 conflicting /gait/yaw_targets (first at step 4)")
     assert run_figures(run)["clean"] is False
     assert read_run(write_bag(tmp_path / "ok", StoragePlugin.MCAP, settings=CLEAN)).faults == []
 

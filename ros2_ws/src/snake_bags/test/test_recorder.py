@@ -18,28 +18,29 @@ def test_roundtrip(tmp_path: Path, storage: str) -> None:
     Time = store.types['builtin_interfaces/msg/Time']
     Header = store.types['std_msgs/msg/Header']
     Clock = store.types['rosgraph_msgs/msg/Clock']
-    Mask = store.types['snake_msgs/msg/GroundingMask']
+    Forces = store.types['snake_msgs/msg/NormalForces']
     bag = tmp_path / 'bag'
     with BagRecorder(bag, storage, typestore=store) as rec:
         for k in range(3):
             clock = Clock(clock=Time(sec=k, nanosec=5))
             raw = store.serialize_cdr(clock, 'rosgraph_msgs/msg/Clock')
             assert rec.write('/clock', 'rosgraph_msgs/msg/Clock', raw, 10 + k)  # bytes
-            mask = Mask(header=Header(stamp=Time(sec=k, nanosec=0), frame_id=''), step=k,
-                        gait='sidewinding', grounded=np.array([True, False, k == 1]))
-            assert rec.write('/gait/grounding_mask', 'snake_msgs/msg/GroundingMask', mask, 20 + k)
-        assert rec.counts == {'/clock': 3, '/gait/grounding_mask': 3}
+            mask = Forces(header=Header(stamp=Time(sec=k, nanosec=0), frame_id=''), step=k,
+                          p=np.ones(3), grounded=np.array([True, False, k == 1]),
+                          fallback=False, c_xo=0.1, c_yo=0.5, friction='viscous')
+            assert rec.write('/sim/normal_forces', 'snake_msgs/msg/NormalForces', mask, 20 + k)
+        assert rec.counts == {'/clock': 3, '/sim/normal_forces': 3}
     assert not rec.write('/clock', 'rosgraph_msgs/msg/Clock', raw, 99)  # closed
     with AnyReader([bag]) as reader:
-        assert {c.topic for c in reader.connections} == {'/clock', '/gait/grounding_mask'}
+        assert {c.topic for c in reader.connections} == {'/clock', '/sim/normal_forces'}
         got = [(c.topic, t, reader.deserialize(d, c.msgtype))
                for c, t, d in reader.messages()]
     clocks = [m.clock.sec for topic, _, m in got if topic == '/clock']
-    masks = [m for topic, _, m in got if topic == '/gait/grounding_mask']
+    masks = [m for topic, _, m in got if topic == '/sim/normal_forces']
     assert clocks == [0, 1, 2]
     assert [m.step for m in masks] == [0, 1, 2]
     assert list(masks[1].grounded) == [True, False, True]
-    assert masks[0].gait == 'sidewinding'
+    assert masks[0].friction == 'viscous'
 
 
 def test_refuses_existing_path_and_bad_storage(tmp_path: Path) -> None:

@@ -1,15 +1,15 @@
-"""Gait node: serpenoid yaw targets and grounding masks, one pair per control step.
+"""Gait node: serpenoid yaw targets with the step's grounding mask, one message per control step.
 
-Topics (out): /gait/yaw_targets (snake_msgs/YawTargets), /gait/grounding_mask
-(snake_msgs/GroundingMask). In (lockstep): /sim/normal_forces, whose ``step`` tells how far the
-simulator got.
+Topics (out): /gait/yaw_targets (snake_msgs/YawTargets, its ``grounded`` the mask of the step).
+In (lockstep): /clock, the simulator's progress: it goes out at t_k as the simulator takes up
+step k (and at its RK4 sub-steps), so floor(t / control_period) is the step it got to.
 
 The targets of each step come from gait_generator.GaitGenerator (steps, the last one shortened
 to end on ``duration``; run-time changes take effect on the next unpublished step: alpha and T
 blended, the grounding rule -- gait, k_phi, lift_phase, lift_windows -- from that step whole).
 
 Lockstep: once the simulator, torque and energy-monitor nodes subscribe (``wait_for``), steps
-0..lookahead go out at once, then step k+lookahead+1 when /sim/normal_forces reports step k
+0..lookahead go out at once, then step k+lookahead+1 when /clock reports step k
 (with ``publish_batch`` B > 1: the steps due go out together once B of them are due, B <=
 lookahead, so the simulator never waits for them).
 Free-run: steps 0..lookahead go out once the subscribers are there, then a sim-time timer
@@ -23,22 +23,21 @@ import math
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from snake_model.gait.gait_generator import GaitGenerator, StepTarget
-from snake_msgs.msg import GroundingMask, NormalForces, YawTargets
+from rosgraph_msgs.msg import Clock as ClockMsg
+from snake_msgs.msg import YawTargets
 from snake_ros_common.discovery import PublisherWatch, missing_subscribers, node_names
 from snake_ros_common.message_fields import set_stamp, to_bool_list, to_float_seq
 from snake_ros_common.node_runner import counted_publisher, run_node
 from snake_ros_common.parameters import declare_parameters
 from snake_ros_common.qos import COMMAND_QOS, PROGRESS_QOS
 from snake_ros_common.run_checks import CONFLICT_EXIT
-from snake_ros_common.topics import GROUNDING_MASK, NORMAL_FORCES, YAW_TARGETS
+from snake_ros_common.topics import CLOCK, YAW_TARGETS
 
 from snake_gait_controller.gait_params import check_gait_values, gait_params
 
-MASK_USERS = ('torque', 'energy_monitor')  # the nodes of wait_for that take the masks
-
 
 class GaitNode(Node):
-    """Publishes YawTargets and GroundingMask of each control step."""
+    """Publishes the YawTargets (targets and mask) of each control step."""
 
     def __init__(self) -> None:
         super().__init__('gait')
@@ -50,19 +49,16 @@ class GaitNode(Node):
         self.events_executor_safe = v['mode'] == 'lockstep'
         self.publish_counts: dict[str, int] = {}
         self.yaw_pub = counted_publisher(self, YawTargets, YAW_TARGETS, COMMAND_QOS)
-        self.mask_pub = counted_publisher(self, GroundingMask, GROUNDING_MASK,
-                                          COMMAND_QOS)
         self.started = False
         self.progress = -1  # latest step the simulator reported
-        self._yaw_msg, self._mask_msg = YawTargets(), GroundingMask()
+        self._yaw_msg = YawTargets()
         wall = Clock(clock_type=ClockType.STEADY_TIME)
         self._discovery = self.create_timer(0.02, self.try_start, clock=wall)
         self._waited = 0
         self.exit_code = 0
         if v['mode'] == 'lockstep':
-            sub = self.create_subscription(NormalForces, NORMAL_FORCES, self.on_progress,
-                                           PROGRESS_QOS)
-            self.watch = PublisherWatch(self, [NORMAL_FORCES], self._foreign, {NORMAL_FORCES: sub})
+            sub = self.create_subscription(ClockMsg, CLOCK, self.on_progress, PROGRESS_QOS)
+            self.watch = PublisherWatch(self, [CLOCK], self._foreign, {CLOCK: sub})
         else:
             # sim time stands still until the simulator steps, and it steps once it has
             # targets: steps 0..lookahead go out from try_start (wall timer), then this timer
@@ -87,9 +83,7 @@ class GaitNode(Node):
 
     def try_start(self) -> None:
         names = node_names(self.values['wait_for'])
-        missing = missing_subscribers(self, {YAW_TARGETS: self.yaw_pub}, names) + \
-            missing_subscribers(self, {GROUNDING_MASK: self.mask_pub},
-                                [n for n in names if n in MASK_USERS])
+        missing = missing_subscribers(self, {YAW_TARGETS: self.yaw_pub}, names)
         if missing:
             self._waited += 1
             if self._waited % 100 == 0:
@@ -99,15 +93,19 @@ class GaitNode(Node):
         self.started = True
         self.publish_until(self.values['lookahead'])
 
-    def on_progress(self, msg: NormalForces) -> None:
+    def on_progress(self, msg: ClockMsg) -> None:
         if not self.started:
             return
         v, gen = self.values, self.gen
-        if msg.step >= gen.next_step:  # progress past what went out: not the simulator's
-            self.get_logger().warning(f'dropped /sim/normal_forces: step {msg.step} was never '
+        t = msg.clock.sec + 1e-9 * msg.clock.nanosec  # rounded to 1 ns: floor with a margin
+        step = math.floor(t / v['control_period'] + 1e-6)
+        if gen.n_steps is not None:
+            step = min(step, gen.n_steps)  # the closing target's time ends the last step
+        if step >= gen.next_step:  # progress past what went out: not the simulator's
+            self.get_logger().warning(f'dropped /clock: t = {t:.9f} s is step {step}, never '
                                       'published', throttle_duration_sec=2.0)
             return
-        self.progress = max(self.progress, int(msg.step))
+        self.progress = max(self.progress, step)
         k_max = self.progress + v['lookahead'] + 1
         due = k_max - gen.next_step + 1
         batch = max(1, min(v['publish_batch'], v['lookahead']))
@@ -128,17 +126,15 @@ class GaitNode(Node):
             self.publish(self.gen.next())
 
     def publish(self, s: StepTarget) -> None:
-        y, m = self._yaw_msg, self._mask_msg
+        y = self._yaw_msg
         set_stamp(y.header.stamp, s.t)
         y.step, y.gait, y.alpha, y.omega, y.t_shape = s.step, s.gait, s.alpha, s.omega, s.T
         y.k_phi, y.phase, y.time, y.dt, y.last = s.k_phi, s.psi, s.t, s.dt, s.last
         y.lift_phase, y.lift_windows = s.lift_phase, s.lift_windows
         y.phi, y.phi_dot = to_float_seq(s.phi), to_float_seq(s.phi_dot)
         y.phi_ddot, y.phi_hold = to_float_seq(s.phi_ddot), to_float_seq(s.phi_hold)
-        m.header.stamp = y.header.stamp
-        m.step, m.gait, m.grounded = s.step, s.gait, to_bool_list(s.grounded)
+        y.grounded = to_bool_list(s.grounded)
         self.yaw_pub.publish(y)
-        self.mask_pub.publish(m)
 
 
 def main(args=None) -> int:

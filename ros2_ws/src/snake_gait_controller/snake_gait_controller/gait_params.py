@@ -47,8 +47,8 @@ def gait_params() -> list[Param]:
         Param('mode', 'lockstep', 'lockstep: paced by the simulator; free_run: sim-time timer',
               choices=('lockstep', 'free_run'), read_only=True),
         Param('wait_for', 'simulator,torque',
-              'comma-separated nodes that must subscribe to /gait/yaw_targets (torque and '
-              'energy_monitor also to /gait/grounding_mask) before step 0 goes out'),
+              'comma-separated nodes that must subscribe to /gait/yaw_targets before step 0 '
+              'goes out'),
         counts_param(),
     ]
 

@@ -11,7 +11,7 @@ from snake_bags.recorder import STORAGES
 from snake_model.energy import READINGS
 from snake_model.physics.robot import N_LINKS_RANGE
 from snake_model.spec import GAITS
-from snake_msgs.msg import EnergyState, GroundingMask, NormalForces, PitchTorques, YawTargets
+from snake_msgs.msg import EnergyState, NormalForces, PitchTorques, YawTargets
 from snake_ros_common.commands import Target
 from snake_ros_common.message_fields import to_float_seq
 from snake_ros_common.parameters import Param, counts_param
@@ -19,7 +19,6 @@ from snake_ros_common.qos import COMMAND_QOS, LATCHED_QOS
 from snake_ros_common.run_checks import command_key
 from snake_ros_common.topics import (
     ENERGY_STATE,
-    GROUNDING_MASK,
     NORMAL_FORCES,
     PITCH_TORQUES,
     YAW_TARGETS,
@@ -39,7 +38,6 @@ RELIABLE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=500,
 BEST_EFFORT = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=500,
                          reliability=ReliabilityPolicy.BEST_EFFORT)
 _CLASSES = {'rosgraph_msgs/msg/Clock': ClockMsg, 'snake_msgs/msg/YawTargets': YawTargets,
-            'snake_msgs/msg/GroundingMask': GroundingMask,
             'snake_msgs/msg/PitchTorques': PitchTorques, 'sensor_msgs/msg/JointState': JointState,
             'snake_msgs/msg/NormalForces': NormalForces, 'nav_msgs/msg/Odometry': Odometry,
             'visualization_msgs/msg/MarkerArray': MarkerArray,
@@ -54,7 +52,7 @@ TOPICS = {name: (_CLASSES[t.type], t.type, _RECORD_QOS[t.qos]) for name, t in TA
 ENERGY_TOPIC, ENERGY_TYPE = ENERGY_STATE, TABLE[ENERGY_STATE].type
 
 
-COMMANDS = {YAW_TARGETS: YawTargets, GROUNDING_MASK: GroundingMask, PITCH_TORQUES: PitchTorques}
+COMMANDS = {YAW_TARGETS: YawTargets, PITCH_TORQUES: PitchTorques}
 
 
 def command_step(run: RunMonitor, topic: str, data: bytes) -> str | None:

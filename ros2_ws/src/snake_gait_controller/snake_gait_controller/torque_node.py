@@ -1,11 +1,11 @@
 """Torque node: the pitch torques that hold each commanded shape up (paper eqs 33-40).
 
-For every control step k it pairs YawTargets k and GroundingMask k, solves the minimum-norm
-vertical equilibrium of the shape held over the step (YawTargets.phi_hold) with that mask
-(one EquilibriumSolver, kept warm), and publishes PitchTorques k: STATUS_SOLVED with every
+For every control step k it takes YawTargets k, solves the minimum-norm vertical equilibrium
+of the shape held over the step (YawTargets.phi_hold) with the step's mask (YawTargets.grounded;
+one EquilibriumSolver, kept warm), and publishes PitchTorques k: STATUS_SOLVED with every
 array, or STATUS_INFEASIBLE with empty arrays and the reason.
 
-Every field of both inputs is validated (snake_ros_common.commands); a malformed message is dropped
+Every field of the input is validated (snake_ros_common.commands); a malformed message is dropped
 with a throttled warning. A second, different command for a step is refused (the first is
 kept): logged as an error, and the node's exit code is then 3.
 """
@@ -19,21 +19,21 @@ from rclpy.node import Node
 from snake_model.gait.grounding import GAITS
 from snake_model.physics.robot import Robot
 from snake_model.physics.statics import EquilibriumSolver
-from snake_msgs.msg import GroundingMask, PitchTorques, YawTargets
-from snake_ros_common.commands import Mask, StepCommands, Target
+from snake_msgs.msg import PitchTorques, YawTargets
+from snake_ros_common.commands import StepCommands, Target
 from snake_ros_common.discovery import PublisherWatch, missing_subscribers, node_names
 from snake_ros_common.message_fields import InvalidFieldError, set_stamp, to_bool_list, to_float_seq
 from snake_ros_common.node_runner import counted_publisher, run_node
 from snake_ros_common.parameters import Param, counts_param, declare_parameters, robot_params
 from snake_ros_common.qos import COMMAND_QOS
 from snake_ros_common.run_checks import CONFLICT_EXIT
-from snake_ros_common.topics import GROUNDING_MASK, PITCH_TORQUES, YAW_TARGETS
+from snake_ros_common.topics import PITCH_TORQUES, YAW_TARGETS
 
 KEEP = 500  # unpaired steps kept at most
 
 
 class TorqueNode(Node):
-    """PitchTorques for each (YawTargets, GroundingMask) pair of a step."""
+    """PitchTorques for the YawTargets of each step (its shape and its mask)."""
 
     def __init__(self) -> None:
         super().__init__('torque')
@@ -45,12 +45,9 @@ class TorqueNode(Node):
         self.events_executor_safe = True  # no timers
         self.pub = counted_publisher(self, PitchTorques, PITCH_TORQUES, COMMAND_QOS)
         subs = {YAW_TARGETS: self.create_subscription(YawTargets, YAW_TARGETS, self.on_targets,
-                                                      COMMAND_QOS),
-                GROUNDING_MASK: self.create_subscription(GroundingMask, GROUNDING_MASK,
-                                                         self.on_mask, COMMAND_QOS)}
+                                                      COMMAND_QOS)}
         self.watch = PublisherWatch(self, subs, self._fault, subs)
         self.targets = StepCommands(YAW_TARGETS)
-        self.masks = StepCommands(GROUNDING_MASK)
         self.solved_steps: set[int] = set()
         self.exit_code, self.ready = 0, not node_names(v['wait_for'])
         if not self.ready:
@@ -88,31 +85,20 @@ class TorqueNode(Node):
         if self._store(self.targets, target):
             self._pair(target.step)
 
-    def on_mask(self, msg: GroundingMask) -> None:
-        try:
-            mask = Mask(msg, self.robot.n, GAITS)
-        except InvalidFieldError as exc:
-            self.get_logger().warning(f'dropped /gait/grounding_mask: {exc}',
-                                      throttle_duration_sec=2.0)
-            return
-        if self._store(self.masks, mask):
-            self._pair(mask.step)
-
     def _pair(self, step: int) -> None:
-        target, mask = self.targets.get(step), self.masks.get(step)
-        if not self.ready or target is None or mask is None or step in self.solved_steps:
+        target = self.targets.get(step)
+        if not self.ready or target is None or step in self.solved_steps:
             return
         self.solved_steps.add(step)
         if step % 100 == 0:  # kept KEEP steps at least: later conflicts are spotted
-            for d in (self.targets, self.masks):
-                d.prune_below(step - KEEP)
+            self.targets.prune_below(step - KEEP)
             self.solved_steps = {s for s in self.solved_steps if s >= step - KEEP}
         t0 = time.perf_counter()
-        eq = self.solver.solve(target.phi_hold, mask.grounded, target.ref[1]) \
-            if mask.grounded.any() else None  # no link grounded: no equilibrium (infeasible)
+        eq = self.solver.solve(target.phi_hold, target.grounded, target.ref[1]) \
+            if target.grounded.any() else None  # no link grounded: no equilibrium (infeasible)
         out = PitchTorques(step=step)
         set_stamp(out.header.stamp, target.t)
-        out.phi, out.grounded = to_float_seq(target.phi_hold), to_bool_list(mask.grounded)
+        out.phi, out.grounded = to_float_seq(target.phi_hold), to_bool_list(target.grounded)
         if eq is not None and eq.solved:
             out.status = PitchTorques.STATUS_SOLVED
             out.tau_hat, out.n_roll = to_float_seq(eq.tau_hat), to_float_seq(eq.n_roll)

@@ -1,4 +1,4 @@
-"""The gait node's messages of one control step, built here from a GaitGenerator StepTarget
+"""The gait node's message of one control step, built here from a GaitGenerator StepTarget
 field by field (what test_gait_node checks the node publishes; what the other node tests feed
 their node)."""
 
@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from snake_gait_controller.gait_params import gait_params
 from snake_model.gait.gait_generator import GaitGenerator, StepTarget
-from snake_msgs.msg import GroundingMask, YawTargets
+from snake_msgs.msg import YawTargets
 from snake_ros_common.message_fields import set_stamp
 
 
@@ -19,14 +19,13 @@ def generator(**overrides) -> GaitGenerator:
     return GaitGenerator.from_params(gait_values(**overrides))
 
 
-def step_messages(s: StepTarget) -> tuple[YawTargets, GroundingMask]:
+def step_message(s: StepTarget) -> YawTargets:
     y = YawTargets(step=s.step, gait=s.gait, alpha=s.alpha, omega=s.omega, t_shape=s.T,
                    k_phi=s.k_phi, lift_phase=s.lift_phase, lift_windows=s.lift_windows,
                    phase=s.psi, time=s.t, dt=s.dt, last=s.last,
                    phi=[float(v) for v in s.phi], phi_dot=[float(v) for v in s.phi_dot],
                    phi_ddot=[float(v) for v in s.phi_ddot],
-                   phi_hold=[float(v) for v in s.phi_hold])
+                   phi_hold=[float(v) for v in s.phi_hold],
+                   grounded=[bool(v) for v in s.grounded])
     set_stamp(y.header.stamp, s.t)
-    m = GroundingMask(step=s.step, gait=s.gait, grounded=[bool(v) for v in s.grounded])
-    m.header.stamp = y.header.stamp
-    return y, m
+    return y

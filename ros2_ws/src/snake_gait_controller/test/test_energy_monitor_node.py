@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 import pytest
-from _gait_messages import generator, step_messages
+from _gait_messages import generator, step_message
 from _graph_tools import read_bag
 from _node_harness import Harness, check_table, counting, private_domain, run_main
 from nav_msgs.msg import Odometry
@@ -68,7 +68,7 @@ def test_each_joint_state_gives_an_energy_state_and_the_run_ends(tmp_path) -> No
         gen = generator(links=N, alpha=0.4)
         changed = generator(links=N, alpha=0.4, gait='sinus_lifting')
         changed.next()  # from step 1 on
-        y0, y1, y2 = (step_messages(g.next())[0] for g in (gen, changed, changed))
+        y0, y1, y2 = (step_message(g.next()) for g in (gen, changed, changed))
         y1.phi[0] = math.nan  # a gait change in a malformed message: not a change
         for y in (y0, y1, y2):
             pub['/gait/yaw_targets'].publish(y)

@@ -1,17 +1,19 @@
 """The gait node in this process (rclpy, a private domain): its parameter table, the messages of
 each step (the generator's, field by field), the wait_for gate, the pacing on
-/sim/normal_forces (a step never published is dropped), run-time changes (refused across
+/clock (a step never published is dropped), run-time changes (refused across
 parameters, or taken from the next unpublished step on) and a bad start-up parameter."""
 
 from __future__ import annotations
 
 import pytest
-from _gait_messages import gait_values, generator, step_messages
+from _gait_messages import gait_values, generator, step_message
 from _node_harness import Harness, check_table, counting, private_domain, run_main
 from snake_gait_controller import gait_node
 from snake_gait_controller.gait_node import PROGRESS_QOS, GaitNode
 from snake_gait_controller.gait_params import gait_params
-from snake_msgs.msg import GroundingMask, NormalForces, YawTargets
+from builtin_interfaces.msg import Time
+from rosgraph_msgs.msg import Clock
+from snake_msgs.msg import YawTargets
 from snake_ros_common.qos import COMMAND_QOS
 
 pytestmark = [pytest.mark.ros, pytest.mark.ros_in_process]
@@ -25,13 +27,18 @@ def domain():
         yield d
 
 
-def _listen(h: Harness) -> tuple[list, list]:
-    return (h.listen('/gait/yaw_targets', YawTargets, COMMAND_QOS),
-            h.listen('/gait/grounding_mask', GroundingMask, COMMAND_QOS))
+def _listen(h: Harness) -> list:
+    return h.listen('/gait/yaw_targets', YawTargets, COMMAND_QOS)
 
 
-def _wait_steps(h: Harness, yts: list, masks: list, count: int) -> None:
-    h.spin_until(lambda: len(yts) >= count and len(masks) >= count, f'{count} steps')
+def _wait_steps(h: Harness, yts: list, count: int) -> None:
+    h.spin_until(lambda: len(yts) >= count, f'{count} steps')
+
+
+def at_step(k: int, dt: float = 0.01) -> Clock:
+    """The simulator's /clock as it takes up step k (t_k = k dt, the default period)."""
+    ns = round(k * dt * 1e9)
+    return Clock(clock=Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000))
 
 
 def test_declares_its_parameter_table() -> None:
@@ -42,43 +49,41 @@ def test_declares_its_parameter_table() -> None:
 def test_each_step_is_the_generator_step_and_paced_by_the_simulator() -> None:
     gen = generator(**FREE)
     with Harness(counting(GaitNode, 'on_progress'), FREE) as h:
-        yts, masks = _listen(h)
-        _wait_steps(h, yts, masks, LOOKAHEAD + 1)  # steps 0..lookahead at once
-        expected = [step_messages(gen.next()) for _ in range(LOOKAHEAD + 2)]
-        assert yts == [y for y, _ in expected[:LOOKAHEAD + 1]]
-        assert masks == [m for _, m in expected[:LOOKAHEAD + 1]]
-        progress = h.publisher('/sim/normal_forces', NormalForces, PROGRESS_QOS)
-        progress.publish(NormalForces(step=LOOKAHEAD + 3))  # never published: not the simulator's
+        yts = _listen(h)
+        _wait_steps(h, yts, LOOKAHEAD + 1)  # steps 0..lookahead at once
+        expected = [step_message(gen.next()) for _ in range(LOOKAHEAD + 2)]
+        assert yts == expected[:LOOKAHEAD + 1]  # the mask of each step with its targets
+        progress = h.publisher('/clock', Clock, PROGRESS_QOS)
+        progress.publish(at_step(LOOKAHEAD + 3))  # never published: not the simulator's
         h.spin_for_calls('on_progress', 1)
         assert h.node.progress == -1 and len(yts) == LOOKAHEAD + 1
-        assert h.node.publish_counts == {'/gait/yaw_targets': LOOKAHEAD + 1,
-                                         '/gait/grounding_mask': LOOKAHEAD + 1}
-        progress.publish(NormalForces(step=0))  # the simulator did step 0: one more goes out
-        _wait_steps(h, yts, masks, LOOKAHEAD + 2)
+        assert h.node.publish_counts == {'/gait/yaw_targets': LOOKAHEAD + 1}
+        progress.publish(at_step(0))  # the simulator took up step 0: one more goes out
+        _wait_steps(h, yts, LOOKAHEAD + 2)
         h.spin_for_calls('on_progress', 2)
         assert h.node.progress == 0
-        assert (yts[-1], masks[-1]) == expected[-1] and len(yts) == LOOKAHEAD + 2
+        assert yts[-1] == expected[-1] and len(yts) == LOOKAHEAD + 2
 
 
 def test_a_batch_goes_out_once_due() -> None:
     params = {**FREE, 'publish_batch': 2}
     with Harness(counting(GaitNode, 'on_progress'), params) as h:
-        yts, masks = _listen(h)
-        _wait_steps(h, yts, masks, LOOKAHEAD + 1)
-        progress = h.publisher('/sim/normal_forces', NormalForces, PROGRESS_QOS)
-        progress.publish(NormalForces(step=0))  # step 3 due: one, less than the batch
+        yts = _listen(h)
+        _wait_steps(h, yts, LOOKAHEAD + 1)
+        progress = h.publisher('/clock', Clock, PROGRESS_QOS)
+        progress.publish(at_step(0))  # step 3 due: one, less than the batch
         h.spin_for_calls('on_progress', 1)
         assert len(yts) == LOOKAHEAD + 1
-        progress.publish(NormalForces(step=1))  # steps 3 and 4 due: out together
-        _wait_steps(h, yts, masks, LOOKAHEAD + 3)
+        progress.publish(at_step(1))  # steps 3 and 4 due: out together
+        _wait_steps(h, yts, LOOKAHEAD + 3)
         assert [y.step for y in yts] == list(range(LOOKAHEAD + 3))
 
 
 def test_run_time_changes_count_from_the_next_unpublished_step() -> None:
     gen = generator(**FREE)
     with Harness(GaitNode, FREE) as h:
-        yts, masks = _listen(h)
-        _wait_steps(h, yts, masks, LOOKAHEAD + 1)
+        yts = _listen(h)
+        _wait_steps(h, yts, LOOKAHEAD + 1)
         # T 4 makes links/(4T) = 1: alpha 1.0 breaks the cross-parameter bound
         (res,) = h.set(T=4.0)
         assert not res.successful and "'alpha'" in res.reason and '(0, 1)' in res.reason
@@ -87,25 +92,25 @@ def test_run_time_changes_count_from_the_next_unpublished_step() -> None:
         for _ in range(LOOKAHEAD + 1):
             gen.next()
         gen.update(gait_values(**FREE, omega=3.0, gait='sinus_lifting'))
-        expected = [step_messages(gen.next()) for _ in range(4)]
-        progress = h.publisher('/sim/normal_forces', NormalForces, PROGRESS_QOS)
-        progress.publish(NormalForces(step=0))  # lookahead 4 now: steps 3..5 go out
-        _wait_steps(h, yts, masks, 6)
+        expected = [step_message(gen.next()) for _ in range(4)]
+        progress = h.publisher('/clock', Clock, PROGRESS_QOS)
+        progress.publish(at_step(0))  # lookahead 4 now: steps 3..5 go out
+        _wait_steps(h, yts, 6)
         assert [y.step for y in yts] == list(range(6))
         assert {y.omega for y in yts[:3]} == {5.0} and {y.t_shape for y in yts} == {2.0}
-        assert [(y, m) for y, m in zip(yts[3:], masks[3:], strict=True)] == expected[:3]
-        assert {m.gait for m in masks[3:]} == {'sinus_lifting'}
+        assert yts[3:] == expected[:3]
+        assert {y.gait for y in yts[3:]} == {'sinus_lifting'}
 
 
 def test_the_first_step_waits_for_the_wait_for_nodes() -> None:
     node = counting(GaitNode, 'try_start')
     with Harness(node, {'wait_for': 'simulator,torque'}, peer='torque') as h:
-        yts, masks = _listen(h)  # the torque node is there, the simulator is not
+        yts = _listen(h)  # the torque node is there, the simulator is not
         h.spin_for_calls('try_start', h.node.calls['try_start'] + 2)
-        assert not h.node.started and not yts and not masks
+        assert not h.node.started and not yts
         (res,) = h.set(wait_for='torque')
         assert res.successful
-        _wait_steps(h, yts, masks, 1)
+        _wait_steps(h, yts, 1)
         assert h.node.started and yts[0].step == 0
 
 

@@ -135,11 +135,11 @@ def test_conflicting_commands_seen_by_the_monitor_make_the_run_not_clean():
     """Issue 20 item 2: a second, different mask for a step (a hostile one published ahead
     of the gait's) is a fault in the summary, whoever took which."""
     mon = RunMonitor(4, duration=0.02, control_period=0.01)
-    assert mon.on_command("gait/grounding_mask", 5, b"\x01\x01\x01\x01") is None
-    assert mon.on_command("gait/grounding_mask", 5, b"\x01\x00\x01\x01") is not None
+    assert mon.on_command("gait/yaw_targets", 5, b"\x01\x01\x01\x01") is None
+    assert mon.on_command("gait/yaw_targets", 5, b"\x01\x00\x01\x01") is not None
     feed(mon, 3)
     s = mon.summary(complete=True)
-    assert s["clean"] is False and "conflicting gait/grounding_mask" in s["faults"][0]
+    assert s["clean"] is False and "conflicting gait/yaw_targets" in s["faults"][0]
 
 
 def test_infeasible_steps_are_a_result_and_other_fallback_a_fault():

@@ -1,5 +1,5 @@
 """The torque node in this process (rclpy, a private domain): its parameter table, the answer to a
-(YawTargets, GroundingMask) pair, malformed and conflicting commands, the wait_for gate and a
+YawTargets (shape and mask), malformed and conflicting commands, the wait_for gate and a
 bad start-up parameter. The graph around it is tests/' business."""
 
 from __future__ import annotations
@@ -8,12 +8,12 @@ import math
 
 import numpy as np
 import pytest
-from _gait_messages import generator, step_messages
+from _gait_messages import generator, step_message
 from _node_harness import Harness, check_table, counting, private_domain, run_main
 from snake_gait_controller import torque_node
 from snake_gait_controller.torque_node import TorqueNode
 from snake_model.physics.robot import Robot
-from snake_msgs.msg import GroundingMask, PitchTorques, YawTargets
+from snake_msgs.msg import PitchTorques, YawTargets
 from snake_ros_common.parameters import counts_param, robot_params
 from snake_ros_common.qos import COMMAND_QOS
 
@@ -28,10 +28,9 @@ def domain():
 
 
 def _wired(h: Harness):
-    """(answers, yaw publisher, mask publisher) of a harness around the torque node."""
+    """(answers, yaw publisher) of a harness around the torque node."""
     out = h.listen(OUT, PitchTorques, COMMAND_QOS)
-    return (out, h.publisher('/gait/yaw_targets', YawTargets, COMMAND_QOS),
-            h.publisher('/gait/grounding_mask', GroundingMask, COMMAND_QOS))
+    return out, h.publisher('/gait/yaw_targets', YawTargets, COMMAND_QOS)
 
 
 def test_declares_its_parameter_table() -> None:
@@ -42,13 +41,12 @@ def test_declares_its_parameter_table() -> None:
         assert h.value('wait_for') == ''
 
 
-def test_a_pair_is_answered_with_the_weight_carried() -> None:
+def test_a_step_is_answered_with_the_weight_carried() -> None:
     gen = generator(gait='sinus_lifting')
     s0 = gen.next()
-    y, m = step_messages(s0)
+    y = m = step_message(s0)  # the mask travels in the targets
     with Harness(TorqueNode, peer='gait') as h:  # the gait's name: the topics' own publisher
-        out, yaw, mask = _wired(h)
-        mask.publish(m)  # the mask first: the pair is answered whichever comes last
+        out, yaw = _wired(h)
         yaw.publish(y)
         h.spin_until(lambda: out, 'PitchTorques 0')
         (pt,) = out
@@ -64,75 +62,72 @@ def test_a_pair_is_answered_with_the_weight_carried() -> None:
         assert h.node.publish_counts == {OUT: 1} and h.node.exit_code == 0
 
 
-def _malformed(y: YawTargets, m: GroundingMask) -> tuple[list, list]:
-    bad_y = [YawTargets(**{f: getattr(y, f) for f in y.get_fields_and_field_types()})
-             for _ in range(3)]
-    bad_y[0].phi_hold[3] = math.nan
-    bad_y[1].phi = bad_y[1].phi[:-1]  # n - 2 angles
-    bad_y[2].gait = 'crawling'
-    bad_m = [GroundingMask(step=0, gait=m.gait, grounded=list(m.grounded)[:-1]),
-             GroundingMask(step=0, gait='crawling', grounded=list(m.grounded))]
-    return bad_y, bad_m
+def _malformed(y: YawTargets) -> list:
+    bad = [YawTargets(**{f: getattr(y, f) for f in y.get_fields_and_field_types()})
+           for _ in range(4)]
+    bad[0].phi_hold[3] = math.nan
+    bad[1].phi = bad[1].phi[:-1]  # n - 2 angles
+    bad[2].gait = 'crawling'
+    bad[3].grounded = list(y.grounded)[:-1]  # n - 1 mask values
+    return bad
 
 
-def test_malformed_commands_are_dropped_and_a_later_valid_pair_answered() -> None:
-    y, m = step_messages(generator().next())
-    bad_y, bad_m = _malformed(y, m)
-    with Harness(counting(TorqueNode, 'on_targets', 'on_mask'), peer='gait') as h:
-        out, yaw, mask = _wired(h)
+def test_malformed_commands_are_dropped_and_a_later_valid_one_answered() -> None:
+    y = step_message(generator().next())
+    bad_y = _malformed(y)
+    with Harness(counting(TorqueNode, 'on_targets'), peer='gait') as h:
+        out, yaw = _wired(h)
         for msg in bad_y:
             yaw.publish(msg)
-        for msg in bad_m:
-            mask.publish(msg)
         h.spin_for_calls('on_targets', len(bad_y))
-        h.spin_for_calls('on_mask', len(bad_m))
         node = h.node
         assert not out and node.publish_counts == {OUT: 0}
-        assert len(node.targets) == len(node.masks) == 0 and not node.solved_steps
+        assert len(node.targets) == 0 and not node.solved_steps
         yaw.publish(y)
-        mask.publish(m)
         h.spin_until(lambda: out, 'PitchTorques 0 after the malformed ones')
         assert [pt.step for pt in out] == [0] and out[0].status == PitchTorques.STATUS_SOLVED
         assert node.exit_code == 0  # had a malformed one been kept, these would conflict
 
 
-def test_a_second_different_command_for_a_step_is_refused() -> None:
-    y, m = step_messages(generator().next())
-    y2, m2 = step_messages(generator(alpha=1.2).next())  # step 0 of another shape
-    with Harness(counting(TorqueNode, 'on_targets', 'on_mask'), peer='gait') as h:
-        out, yaw, mask = _wired(h)
+@pytest.mark.parametrize('other', ['shape', 'mask'])
+def test_a_second_different_command_for_a_step_is_refused(other) -> None:
+    y = step_message(generator().next())
+    if other == 'shape':
+        y2 = step_message(generator(alpha=1.2).next())  # step 0 of another shape
+    else:  # the same targets with another mask
+        y2 = step_message(generator().next())
+        y2.grounded = [not g for g in y.grounded]
+    with Harness(counting(TorqueNode, 'on_targets'), peer='gait') as h:
+        out, yaw = _wired(h)
         yaw.publish(y)
-        mask.publish(m)
         h.spin_until(lambda: out, 'PitchTorques 0')
         yaw.publish(y)  # an identical repeat: ignored, not a conflict
         h.spin_for_calls('on_targets', 2)
         assert h.node.exit_code == 0
         yaw.publish(y2)
-        mask.publish(m2)
         h.spin_for_calls('on_targets', 3)
-        h.spin_for_calls('on_mask', 2)
         assert h.node.exit_code == 3 and len(out) == 1
         assert np.array_equal(h.node.targets.get(0).phi_hold, y.phi_hold)  # the first kept
+        assert np.array_equal(h.node.targets.get(0).grounded, y.grounded)
 
 
-def _stored_not_answered(h: Harness, y: YawTargets, m: GroundingMask) -> None:
+def _stored_not_answered(h: Harness, y: YawTargets) -> None:
     h.publisher('/gait/yaw_targets', YawTargets, COMMAND_QOS).publish(y)
-    h.publisher('/gait/grounding_mask', GroundingMask, COMMAND_QOS).publish(m)
-    h.spin_until(lambda: 0 in h.node.targets and 0 in h.node.masks, 'the pair stored')
+    h.spin_until(lambda: 0 in h.node.targets, 'the step stored')
     h.spin_for_calls('try_start', h.node.calls['try_start'] + 2)  # the gate looked again
     assert not h.node.ready and h.node.publish_counts == {OUT: 0}
 
 
-def test_a_pair_waits_for_the_wait_for_nodes() -> None:
-    y, m = step_messages(generator().next())
+def test_a_step_waits_for_the_wait_for_nodes() -> None:
+    y = step_message(generator().next())
     node = counting(TorqueNode, 'try_start')
     with Harness(node, {'wait_for': 'simulator'}, peer='simulator') as h:
-        _stored_not_answered(h, y, m)
+        _stored_not_answered(h, y)
         out = h.listen(OUT, PitchTorques, COMMAND_QOS)  # 'simulator' subscribes now
         h.spin_until(lambda: out, 'PitchTorques 0 once the simulator subscribed')
         assert h.node.ready and [pt.step for pt in out] == [0]
     with Harness(node, {'wait_for': 'simulator'}) as h:  # no simulator: a run-time change
-        _stored_not_answered(h, y, m)
+        _stored_not_answered(h, y)
         out = h.listen(OUT, PitchTorques, COMMAND_QOS)
         (res,) = h.set(wait_for='test_peer')
         assert res.successful
@@ -151,12 +146,11 @@ def test_bad_start_parameter_is_one_line_and_exit_2(capfd) -> None:
 def test_a_mask_that_grounds_no_link_is_answered_infeasible() -> None:
     """Issue 20 item 4: no grounded link is a step with no equilibrium, answered
     STATUS_INFEASIBLE (the simulator marks the step infeasible), never silence (a hang)."""
-    y, m = step_messages(generator().next())
-    m.grounded = [False] * len(m.grounded)
+    y = step_message(generator().next())
+    y.grounded = [False] * len(y.grounded)
     with Harness(TorqueNode, peer='gait') as h:
-        out, yaw, mask = _wired(h)
+        out, yaw = _wired(h)
         yaw.publish(y)
-        mask.publish(m)
         h.spin_until(lambda: out, 'PitchTorques 0')
         (pt,) = out
         assert pt.status == PitchTorques.STATUS_INFEASIBLE and pt.reason == 'no link grounded'
@@ -166,8 +160,8 @@ def test_a_mask_that_grounds_no_link_is_answered_infeasible() -> None:
 def test_a_publisher_other_than_the_gait_makes_the_node_exit_3() -> None:
     """Issue 20 item 2: only the gait may publish the commands; any other node on the topic
     (here the harness's peer, 'test_peer') is a fault, whatever it sends."""
-    y, m = step_messages(generator().next())
+    y = step_message(generator().next())
     with Harness(TorqueNode) as h:
-        out, yaw, mask = _wired(h)
-        mask.publish(m)
+        out, yaw = _wired(h)
+        yaw.publish(y)
         h.spin_until(lambda: h.node.exit_code == 3, 'the foreign publisher seen')

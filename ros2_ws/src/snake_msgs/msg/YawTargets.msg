@@ -16,6 +16,9 @@ float64[] phi_dot        # n-1 joint rates [rad/s]
 float64[] phi_ddot       # n-1 joint accelerations [rad/s^2]
 float64[] phi_hold       # n-1 yaw angles of the posture held over the step, at its midpoint
                          # t + dt/2 [rad]: the shape of the step's equilibrium and mask
+bool[] grounded          # n values, link 1 (head) first: the grounding mask of the step
+                         # (paper sec V.A-B, or the lifting pattern above), read off phi_hold;
+                         # the torque node solves the equilibrium for it
 float64 time             # t_k, the step's start [s] (exact; header.stamp is rounded to 1 ns)
 float64 dt               # length of the step [s]: t_{k+1} - t_k; 0 for the closing target
 bool last                # the closing target of a run of given duration: t_k = duration,

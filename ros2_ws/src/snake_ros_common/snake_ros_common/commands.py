@@ -1,5 +1,6 @@
-"""The commands of a control step, validated field by field: YawTargets, GroundingMask and
-PitchTorques as the simulator and the torque node accept them, and one source per step.
+"""The commands of a control step, validated field by field: YawTargets (with the step's
+grounding mask) and PitchTorques as the simulator and the torque node accept them, and one
+source per step.
 
 No rclpy import: the messages are read through their attributes, so every check runs (and is
 fuzzed) without a ROS graph. A field that fails raises :class:`InvalidFieldError` naming it;
@@ -62,7 +63,7 @@ class Target:
     """A validated YawTargets message for a robot of n links (gaits: allowed gait names)."""
 
     __slots__ = ('step', 't', 'dt', 'last', 'gait', 'alpha', 'omega', 't_shape', 'phase',
-                 'k_phi', 'lift_phase', 'lift_windows', 'ref', 'phi_hold')
+                 'k_phi', 'lift_phase', 'lift_windows', 'ref', 'phi_hold', 'grounded')
     SCALARS = ('step', 't', 'dt', 'last', 'gait', 'alpha', 'omega', 't_shape', 'phase', 'k_phi',
                'lift_phase', 'lift_windows')
 
@@ -102,29 +103,16 @@ class Target:
         self.ref = (_angles(msg.phi, k, 'phi'), float_array(msg.phi_dot, k, 'phi_dot'),
                     float_array(msg.phi_ddot, k, 'phi_ddot'))
         self.phi_hold = _angles(msg.phi_hold, k, 'phi_hold')
-
-    def same(self, other: Target) -> bool:
-        """True when other commands exactly the same step: every field alike."""
-        return all(getattr(self, f) == getattr(other, f) for f in self.SCALARS) \
-            and all(np.array_equal(a, b) for a, b in zip((*self.ref, self.phi_hold),
-                                                         (*other.ref, other.phi_hold), strict=True))
-
-
-class Mask:
-    """A validated GroundingMask message."""
-
-    __slots__ = ('step', 'gait', 'grounded')
-
-    def __init__(self, msg, n: int, gaits: tuple[str, ...] | None = None) -> None:
-        self.step = _step(msg.step)
-        self.gait = _gait(msg.gait, gaits)
-        # no link grounded is a valid mask with no equilibrium: the torque node answers it
-        # STATUS_INFEASIBLE (a result, as offline), never silence
+        # the step's mask: no link grounded is a valid mask with no equilibrium, which the
+        # torque node answers STATUS_INFEASIBLE (a result, as offline), never silence
         self.grounded = bool_array(msg.grounded, n, 'grounded')
 
-    def same(self, other: Mask) -> bool:
-        return (self.step, self.gait) == (other.step, other.gait) and np.array_equal(
-            self.grounded, other.grounded)
+    def same(self, other: Target) -> bool:
+        """True when other commands exactly the same step: every field alike, the mask too."""
+        return all(getattr(self, f) == getattr(other, f) for f in self.SCALARS) \
+            and all(np.array_equal(a, b) for a, b in zip(
+                (*self.ref, self.phi_hold, self.grounded),
+                (*other.ref, other.phi_hold, other.grounded), strict=True))
 
 
 class Torques:

@@ -1,9 +1,10 @@
 """QoS of the graph's topics, shared by every node.
 
-Commands (targets, masks, pitch torques) are reliable and transient-local, deep enough for the
-whole lookahead; state topics are reliable; /sim/status is latched; /clock is best-effort
-depth 1, what rclpy's TimeSource subscribes with; the gait takes the simulator's progress
-(/sim/normal_forces) reliable, depth 1. robot_description and tf_static are latched as
+Commands (targets with their masks, pitch torques) are reliable and transient-local, deep
+enough for the whole lookahead; state topics are reliable; /sim/status is latched; /clock is
+published reliable, depth 1: it matches rclpy's TimeSource (best-effort, depth 1) and the gait,
+which takes it as the simulator's progress, reliable, depth 1 (a lost progress message would
+stall the lockstep loop). robot_description and tf_static are latched as
 robot_state_publisher and tf2_ros' StaticTransformBroadcaster publish them (reliable, transient
 local, depth 1); tf as tf2_ros' TransformBroadcaster (reliable, volatile, depth 100).
 """
@@ -19,8 +20,8 @@ STATUS_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=20,
                         reliability=ReliabilityPolicy.RELIABLE,
                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
 CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                       reliability=ReliabilityPolicy.BEST_EFFORT)
-# progress: only the latest /sim/normal_forces matters. A deeper queue let the gait fall behind
+                       reliability=ReliabilityPolicy.RELIABLE)
+# progress: only the latest /clock matters. A deeper queue let the gait fall behind
 # for good: one step out per message taken, so a backlog of L messages ate the whole lookahead
 # and the simulator waited for every target.
 PROGRESS_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,

@@ -15,7 +15,7 @@ the QoS profiles themselves are in ``qos.py``, keyed by ``Topic.qos``.
 
 from dataclasses import dataclass
 
-__all__ = ["CLOCK", "CM_ODOM", "BASE_ODOM", "ENERGY_STATE", "GROUNDING_MASK", "JOINT_STATES",
+__all__ = ["CLOCK", "CM_ODOM", "BASE_ODOM", "ENERGY_STATE", "JOINT_STATES",
            "MARKERS", "NORMAL_FORCES", "PREDICTED_FORCES", "PITCH_TORQUES", "RESET",
            "ROBOT_DESCRIPTION", "ROBOT_JOINT_STATES", "RUN_SETTINGS", "STATUS", "TF",
            "TF_STATIC", "TOPICS", "YAW_TARGETS", "Topic", "namespace_of", "resolve"]
@@ -35,7 +35,6 @@ class Topic:
 
 CLOCK = "clock"
 YAW_TARGETS = "gait/yaw_targets"
-GROUNDING_MASK = "gait/grounding_mask"
 PITCH_TORQUES = "torque/pitch_torques"
 JOINT_STATES = "sim/joint_states"
 NORMAL_FORCES = "sim/normal_forces"
@@ -55,7 +54,6 @@ RESET = "sim/reset"  # service (std_srvs/srv/Trigger) of the simulator
 TOPICS: dict[str, Topic] = {t.name: t for t in (
     Topic(CLOCK, "rosgraph_msgs/msg/Clock", "clock", "simulator"),
     Topic(YAW_TARGETS, "snake_msgs/msg/YawTargets", "command", "gait"),
-    Topic(GROUNDING_MASK, "snake_msgs/msg/GroundingMask", "command", "gait"),
     Topic(PITCH_TORQUES, "snake_msgs/msg/PitchTorques", "command", "torque"),
     Topic(JOINT_STATES, "sensor_msgs/msg/JointState", "state", "simulator"),
     Topic(NORMAL_FORCES, "snake_msgs/msg/NormalForces", "state", "simulator"),

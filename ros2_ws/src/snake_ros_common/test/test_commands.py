@@ -8,8 +8,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from snake_model.physics.robot import Robot
 from snake_model.physics.statics import EquilibriumSolver
-from snake_msgs.msg import GroundingMask, PitchTorques, YawTargets
-from snake_ros_common.commands import Mask, StepCommands, Target, Torques
+from snake_msgs.msg import PitchTorques, YawTargets
+from snake_ros_common.commands import StepCommands, Target, Torques
 from snake_ros_common.message_fields import InvalidFieldError, set_stamp
 
 N = 16
@@ -28,6 +28,7 @@ def yaw_targets(step: int = 3, dt: float = 0.01, last: bool = False) -> YawTarge
     m.phi_dot = (5.0 * beta * np.cos(5.0 * t - beta * i)).tolist()
     m.phi_ddot = (-25.0 * beta * np.sin(5.0 * t - beta * i)).tolist()
     m.phi_hold = (beta * np.sin(5.0 * (t + dt / 2) - beta * i)).tolist()
+    m.grounded = [True] * N
     return m
 
 
@@ -86,13 +87,13 @@ def test_the_stamp_must_be_the_time_and_last_must_have_dt_0() -> None:
 
 
 def test_masks() -> None:
-    m = GroundingMask(step=2, gait='sidewinding', grounded=[True] * N)
-    assert Mask(m, N).grounded.all()
+    m = yaw_targets(2)
+    assert Target(m, N).grounded.all()
     m.grounded = [True] * 3
     with pytest.raises(InvalidFieldError, match='grounded: expected 16'):
-        Mask(m, N)
+        Target(m, N)
     m.grounded = [False] * N  # a valid mask, answered infeasible, not dropped
-    assert not Mask(m, N).grounded.any()
+    assert not Target(m, N).grounded.any()
 
 
 def test_pitch_torques_are_checked_against_the_equilibrium() -> None:
@@ -195,9 +196,10 @@ def test_fuzz_pitch_torques_valid_or_refused(status, arrays, keep, solve_time) -
 @FUZZ
 @given(grounded=st.lists(st.booleans(), max_size=20), step=st.integers(0, 2**64 - 1))
 def test_fuzz_masks_valid_or_refused(grounded, step) -> None:
-    m = GroundingMask(step=step, gait='sidewinding', grounded=grounded)
+    m = yaw_targets()
+    m.step, m.grounded = step, grounded
     try:
-        mask = Mask(m, N)
+        mask = Target(m, N)
     except InvalidFieldError as exc:
         assert exc.field == 'grounded'
         return
@@ -205,7 +207,8 @@ def test_fuzz_masks_valid_or_refused(grounded, step) -> None:
 
 
 @pytest.mark.parametrize('field, value', [('k_phi', 0.5), ('lift_phase', 1.0), ('lift_windows', 2),
-                                          ('t_shape', 3.0), ('phase', 9.0)])
+                                          ('t_shape', 3.0), ('phase', 9.0),
+                                          ('grounded', [True] * (N - 1) + [False])])
 def test_a_republished_target_with_other_metadata_is_a_conflict(field, value) -> None:
     """Issue 20 item 3: the same phi with another k_phi, lift_phase, lift_windows, t_shape or
     phase is another command for the step: refused and counted, not taken as a repeat."""

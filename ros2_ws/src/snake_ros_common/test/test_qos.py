@@ -34,14 +34,20 @@ def test_status_is_latched():
 def test_clock_matches_rclpy_time_source():
     # rclpy.time_source subscribes /clock with QoSProfile(depth=1, reliability=BEST_EFFORT)
     time_source = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
-    assert qos.CLOCK_QOS == time_source
+    assert qos.CLOCK_QOS.depth == 1
     assert _compatible(qos.CLOCK_QOS, time_source)
+
+
+def test_clock_carries_the_gait_progress_reliably():
+    # the lockstep gait paces on /clock: its reliable subscription must match the publisher
+    assert qos.PROGRESS_QOS.reliability == ReliabilityPolicy.RELIABLE
+    assert _compatible(qos.CLOCK_QOS, qos.PROGRESS_QOS)
 
 
 def test_every_recorded_topic_matches_its_publisher():
     mi = pytest.importorskip("snake_gait_controller.monitor_interface")
     published = {"/clock": qos.CLOCK_QOS, "/sim/status": qos.STATUS_QOS,
-                 **dict.fromkeys(("/gait/yaw_targets", "/gait/grounding_mask",
+                 **dict.fromkeys(("/gait/yaw_targets",
                                   "/torque/pitch_torques"), qos.COMMAND_QOS),
                  **dict.fromkeys(("/sim/joint_states", "/sim/normal_forces", "/sim/base_odom",
                                   "/sim/cm_odom", "/sim/markers", "/joint_states",

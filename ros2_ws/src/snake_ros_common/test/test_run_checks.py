@@ -17,18 +17,18 @@ def test_only_the_table_publisher_counts() -> None:
     assert foreign_publisher('sim/joint_states', 'simulator', '/') is None
     why = foreign_publisher('sim/joint_states', 'hostile', '/')
     assert 'foreign publisher /hostile on /sim/joint_states (only simulator' in why
-    assert foreign_publisher('gait/grounding_mask', 'gait', '/other') is not None  # other ns
-    assert foreign_publisher('gait/grounding_mask', 'gait', '/snake', 'snake') is None
+    assert foreign_publisher('gait/yaw_targets', 'gait', '/other') is not None  # other ns
+    assert foreign_publisher('gait/yaw_targets', 'gait', '/snake', 'snake') is None
     assert foreign_publisher('sim/cm_odom', '_CREATED_BY_BARE_DDS_APP_', '/') is not None
 
 
 def test_a_second_different_message_for_a_step_is_a_conflict() -> None:
     led = StepLedger()
-    assert led.add('/gait/grounding_mask', 3, b'abc') is None
-    assert led.add('/gait/grounding_mask', 3, b'abc') is None  # a transient-local replay
-    assert led.add('/gait/grounding_mask', 3, b'abd') is not None
-    assert led.add('/gait/grounding_mask', 4, b'abd') is None
-    assert led.faults() == ['1 conflicting /gait/grounding_mask (first at step 3): a second, '
+    assert led.add('/gait/yaw_targets', 3, b'abc') is None
+    assert led.add('/gait/yaw_targets', 3, b'abc') is None  # a transient-local replay
+    assert led.add('/gait/yaw_targets', 3, b'abd') is not None
+    assert led.add('/gait/yaw_targets', 4, b'abd') is None
+    assert led.faults() == ['1 conflicting /gait/yaw_targets (first at step 3): a second, '
                             'different command for a step']
 
 
@@ -64,4 +64,4 @@ def test_a_torque_solved_again_is_the_same_command() -> None:
     key = command_key
     assert key('/torque/pitch_torques', a, b'x') == key('/torque/pitch_torques', b, b'y')
     assert key('/torque/pitch_torques', a, b'x') != key('/torque/pitch_torques', c, b'x')
-    assert key('/gait/grounding_mask', a, b'x') == b'x'
+    assert key('/gait/yaw_targets', a, b'x') == b'x'

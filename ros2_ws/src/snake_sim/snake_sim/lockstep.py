@@ -3,7 +3,8 @@
 No rclpy. Step k needs YawTargets k and k+1 (k only, when k is the closing target) and
 PitchTorques k. The PitchTorques carry the shape, the mask and the normal forces p they were
 solved for, already checked on arrival (commands.Torques: every field, and eqs 34-36), so the
-contact of the step is theirs when their shape is the target's held shape (phi_hold). Otherwise,
+contact of the step is theirs when their shape and mask are the target's (phi_hold, grounded).
+Otherwise,
 or without torques once ``torque_timeout`` has passed, every link is grounded with p = m g
 (the fallback).
 """
@@ -72,6 +73,8 @@ class Commands:
             why = f'infeasible: {got.reason}'
         elif np.max(np.abs(got.phi - self.targets.get(k).phi_hold)) > SHAPE_TOL:
             why = 'for another shape than YawTargets.phi_hold'
+        elif not np.array_equal(got.grounded, self.targets.get(k).grounded):
+            why = 'for another mask than YawTargets.grounded'
         else:
             return StepContact(got.p, got.grounded, got.tau_hat, False)
         if why == 'missing' and not allow_fallback:
