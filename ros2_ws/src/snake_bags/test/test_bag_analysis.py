@@ -206,7 +206,7 @@ def test_read_run_arrays(bag: Path) -> None:
     assert run.counts["/sim/joint_states"] == K
     assert run.counts["/clock"] == STEPS + 1
     assert run.counts["/sim/markers"] == STEPS + 1
-    assert len(run.counts) == 11
+    assert len(run.counts) == 10  # the topics the fixture writes
 
 
 def test_run_figures_hand_values(bag: Path) -> None:

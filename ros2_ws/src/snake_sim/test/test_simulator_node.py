@@ -47,14 +47,14 @@ def targets(step: int) -> YawTargets:
     m = YawTargets(step=step, gait='lateral_undulation', alpha=ALPHA, omega=OMEGA, t_shape=2.0,
                    k_phi=0.0, phase=OMEGA * t, time=t, dt=DT, phi=phi.tolist(),
                    phi_dot=phi_dot.tolist(), phi_ddot=phi_ddot.tolist(),
-                   phi_hold=_shape(t + 0.5 * DT)[0].tolist())
+                   phi_hold=_shape(t + 0.5 * DT)[0].tolist(), grounded=[True] * R.n)
     set_stamp(m.header.stamp, t)
     return m
 
 
 def torques(y: YawTargets) -> PitchTorques:
     """The equilibrium of the held shape, every link grounded (as the torque node answers)."""
-    grounded = np.ones(R.n, dtype=bool)
+    grounded = np.asarray(y.grounded, dtype=bool)
     eq = EquilibriumSolver(R.n, R.m, R.l, R.g).solve(np.asarray(y.phi_hold), grounded)
     assert eq.solved
     out = PitchTorques(step=y.step, status=PitchTorques.STATUS_SOLVED, phi=y.phi_hold,

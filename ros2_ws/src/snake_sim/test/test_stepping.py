@@ -101,6 +101,20 @@ def test_torques_for_another_shape_are_not_used() -> None:
     assert 'for another shape' in out.statuses[-1][1]
 
 
+def test_torques_for_another_mask_are_not_used() -> None:
+    """PitchTorques in equilibrium for the step's shape but another mask than the one the
+    YawTargets carry: the step falls back, it does not take the torque node's mask."""
+    s, out, _ = stepper(torque_timeout=0.0, command_timeout=0.0)
+    target = yaw_targets(0)
+    target.grounded = [True] * (N - 1) + [False]
+    give_target(s, target)
+    give_torques(s, pitch_torques(yaw_targets(0)))  # solved for every link grounded
+    assert 0 in s.cmd.torques
+    give_target(s, yaw_targets(1))
+    assert out.states[0][2] is True
+    assert 'for another mask' in out.statuses[-1][1]
+
+
 def test_conflicting_targets_are_refused_and_mark_the_run() -> None:
     s, out, log = stepper()
     give_target(s, yaw_targets(0))
