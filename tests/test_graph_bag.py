@@ -14,7 +14,7 @@ from _graph_tools import decimated_stamps, needs_graph, sim_param_default, stamp
 pytestmark = [needs_graph, pytest.mark.ros, pytest.mark.integration]
 
 NODES = ('simulator', 'gait', 'torque', 'energy_monitor')
-TOPICS = {'/clock', '/gait/yaw_targets', '/gait/grounding_mask', '/torque/pitch_torques',
+TOPICS = {'/clock', '/gait/yaw_targets', '/torque/pitch_torques',
           '/sim/joint_states', '/sim/normal_forces', '/sim/base_odom', '/sim/cm_odom',
           '/sim/markers', '/sim/status', '/energy/state', '/joint_states', '/tf', '/tf_static',
           '/robot_description'}

@@ -34,7 +34,7 @@ def _nf(probe: Probe) -> list:
 def outage(tmp_path_factory) -> dict:
     from diagnostic_msgs.msg import DiagnosticStatus
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-    from snake_msgs.msg import GroundingMask, NormalForces
+    from snake_msgs.msg import NormalForces, YawTargets
 
     run_dir = Path(tmp_path_factory.mktemp('outage')) / 'run'
     reliable = QoSProfile(depth=10000, reliability=ReliabilityPolicy.RELIABLE)
@@ -58,7 +58,7 @@ def outage(tmp_path_factory) -> dict:
         try:
             probe.subscribe('/sim/normal_forces', NormalForces, reliable)
             # transient-local, as published: a probe matched late still gets every mask
-            probe.subscribe('/gait/grounding_mask', GroundingMask, commands)
+            probe.subscribe('/gait/yaw_targets', YawTargets, commands)
             probe.subscribe('/sim/status', DiagnosticStatus, latched)
             graph.start_all()
 
@@ -93,7 +93,7 @@ def outage(tmp_path_factory) -> dict:
         finally:
             out['nf'] = _nf(probe)
             out['masks'] = {int(m.step): np.asarray(m.grounded, bool)
-                            for m in probe.get('/gait/grounding_mask')}
+                            for m in probe.get('/gait/yaw_targets')}
             out['status'] = probe.get('/sim/status')
             probe.close()
             out['returncodes'] = graph.stop()

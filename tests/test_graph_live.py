@@ -253,7 +253,7 @@ def test_gait_change_at_run_time_without_jump(live) -> None:
         assert math.isclose(yts[b].phase, yts[a].phase + yts[a].omega * yts[a].dt,
                             rel_tol=0, abs_tol=1e-9), a
     # masks by each step's own gait criterion (sinus_lifting: k_phi 0.92)
-    masks = {int(m.step): m for m in live['bag_msgs']['/gait/grounding_mask']
+    masks = {int(m.step): m for m in live['bag_msgs']['/gait/yaw_targets']
              if len(m.grounded) == N}
     # the graph is stopped mid-run: the last targets may be in the bag before their masks
     missing = [k for k in steps if k not in masks]

@@ -49,7 +49,7 @@ def offline(s: dict) -> dict:
 
 
 def by_step(msgs: list) -> dict[int, object]:
-    """YawTargets or GroundingMask messages by step."""
+    """YawTargets (each with its step's mask) by step."""
     return {int(m.step): m for m in msgs}
 
 
@@ -75,7 +75,7 @@ def test_best_f_pattern_through_the_graph_matches_offline_and_is_recorded(tmp_pa
 
     # the bag: its run settings name the pattern; every mask is the pattern's
     msgs, _ = read_bag(s['bag'])
-    yts, masks = by_step(msgs['/gait/yaw_targets']), by_step(msgs['/gait/grounding_mask'])
+    yts, masks = by_step(msgs['/gait/yaw_targets']), by_step(msgs['/gait/yaw_targets'])
     assert sorted(yts) == sorted(masks) == list(range(s['steps'] + 1))
     for k, yt in yts.items():
         assert (yt.gait, yt.k_phi, yt.lift_phase, yt.lift_windows) == tuple(p[r] for r in RULE)
@@ -152,7 +152,7 @@ def test_the_pattern_changes_on_the_live_gait_node(tmp_path: Path, domain: int) 
     assert all(r.successful for r in got['set']), [r.reason for r in got['set']]
 
     msgs, _ = read_bag(run_dir / 'bag')
-    yts, masks = by_step(msgs['/gait/yaw_targets']), by_step(msgs['/gait/grounding_mask'])
+    yts, masks = by_step(msgs['/gait/yaw_targets']), by_step(msgs['/gait/yaw_targets'])
     steps = sorted(k for k in yts if k in masks)
     rule = {k: tuple(getattr(yts[k], r) for r in RULE) for k in steps}
     new = tuple(p[r] for r in RULE)

@@ -12,7 +12,7 @@ from snake_bringup.launcher import find_executable, run_graph  # noqa: E402
 from snake_model.engine.simulation import Case, simulate  # noqa: E402
 
 CHECK = dict(gait='sidewinding', alpha=1.0, omega=5.0, c_xo=0.1, c_yo=0.5)  # env f
-TOPICS = {'/clock', '/gait/yaw_targets', '/gait/grounding_mask', '/torque/pitch_torques',
+TOPICS = {'/clock', '/gait/yaw_targets', '/torque/pitch_torques',
           '/sim/joint_states', '/sim/normal_forces', '/sim/base_odom', '/sim/cm_odom',
           '/sim/markers', '/sim/status', '/energy/state'}
 

@@ -13,7 +13,7 @@ from _graph_tools import CHECK, decimated_stamps, needs_graph, sim_param_default
 
 pytestmark = [needs_graph, pytest.mark.ros, pytest.mark.integration]
 
-STEPPED = ('/gait/yaw_targets', '/gait/grounding_mask', '/torque/pitch_torques',
+STEPPED = ('/gait/yaw_targets', '/torque/pitch_torques',
            '/sim/normal_forces', '/energy/state')
 UNSTEPPED = ('/sim/joint_states', '/sim/cm_odom')
 DECIMATED = '/sim/base_odom'  # every base_odom_period sim seconds (default 0.05 s), and at t_N

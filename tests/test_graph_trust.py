@@ -110,27 +110,55 @@ def test_a_foreign_state_publisher_does_not_fake_a_run(tmp_path, domain) -> None
     assert any('foreign publisher /hostile' in f for f in faults)
 
 
+def _targets_ahead(first: int, last: int) -> list:
+    """The check case's YawTargets of steps first..last as the gait computes them (its
+    generator, the gait node's parameter defaults), each a valid message."""
+    from snake_gait_controller.gait_params import gait_params
+    from snake_model.gait.gait_generator import GaitGenerator
+    from snake_msgs.msg import YawTargets
+    from snake_ros_common.message_fields import set_stamp
+    values = {**{p.name: p.default for p in gait_params()},
+              **{k: CHECK[k] for k in ('gait', 'alpha', 'omega')}}
+    gen, out = GaitGenerator.from_params(values), []
+    while gen.next_step <= last:
+        s = gen.next()
+        if s.step < first:
+            continue
+        y = YawTargets(step=s.step, gait=s.gait, alpha=s.alpha, omega=s.omega, t_shape=s.T,
+                       k_phi=s.k_phi, lift_phase=s.lift_phase, lift_windows=s.lift_windows,
+                       phase=s.psi, time=s.t, dt=s.dt, last=s.last,
+                       phi=[float(v) for v in s.phi], phi_dot=[float(v) for v in s.phi_dot],
+                       phi_ddot=[float(v) for v in s.phi_ddot],
+                       phi_hold=[float(v) for v in s.phi_hold],
+                       grounded=[bool(v) for v in s.grounded])
+        set_stamp(y.header.stamp, s.t)
+        out.append(y)
+    return out
+
+
 @pytest.mark.timeout(600)
 def test_a_hostile_mask_ahead_of_the_gait_is_a_fault_everywhere(tmp_path, domain) -> None:
-    """Issue 20 item 2: masks with every link grounded, published ahead of the gait for 40
-    steps: the torque node, the monitor, the launcher and analyze all say not clean."""
-    from snake_msgs.msg import GroundingMask, YawTargets
+    """Issue 20 item 2: the targets of 40 steps with another mask (every link grounded),
+    published ahead of the gait: the torque node, the monitor, the launcher and analyze all
+    say not clean."""
+    from snake_msgs.msg import YawTargets
 
     def attack(probe: Probe, sent: list) -> None:
-        pub = probe.node.create_publisher(GroundingMask, '/gait/grounding_mask', _latched())
+        pub = probe.node.create_publisher(YawTargets, '/gait/yaw_targets', _latched())
 
         def on_targets(msg) -> None:
-            # the torque node and the monitor take the masks: 2 subscribers
-            if sent or msg.step < 20 or pub.get_subscription_count() < 2:
+            # simulator, torque, monitor and this node's own subscription: 4
+            if sent or msg.step < 20 or pub.get_subscription_count() < 4:
                 return
-            for k in range(msg.step + 60, msg.step + 100):
-                pub.publish(GroundingMask(step=k, gait=msg.gait, grounded=[True] * 16))
-                sent.append(k)
+            for y in _targets_ahead(msg.step + 60, msg.step + 99):
+                y.grounded = [True] * 16
+                pub.publish(y)
+                sent.append(y.step)
         probe.node.create_subscription(YawTargets, '/gait/yaw_targets', on_targets,
                                        _latched())
 
     s, _ = _run_with(tmp_path, domain, attack)
-    assert any('foreign publisher /hostile on /gait/grounding_mask' in f
+    assert any('foreign publisher /hostile on /gait/yaw_targets' in f
                for f in s['faults']), s['faults']
     assert s['returncodes']['torque'] == 3, s['returncodes']
     _analyze_agrees(tmp_path, s)
