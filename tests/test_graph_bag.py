@@ -38,12 +38,16 @@ def test_bag_opens_and_is_consistent(check_run) -> None:
     assert {t: len(m) for t, m in msgs.items()} == counts  # metadata = what is in it
     assert counts == check_run['summary']['counts']  # = what the monitor wrote
     steps = check_run['summary']['steps']
+    views = ('/sim/cm_odom', '/joint_states', '/tf')  # at the view rate
     for t in TOPICS - {'/sim/markers', '/sim/status', '/clock', '/sim/base_odom', '/tf_static',
-                       '/robot_description'}:
+                       '/robot_description', *views}:
         assert counts[t] == steps + 1, t
+    stamps = [stamp_ns(m.header.stamp) for m in msgs['/sim/joint_states']]
     assert counts['/sim/base_odom'] == len(decimated_stamps(  # every 0.05 s of sim time
-        [stamp_ns(m.header.stamp) for m in msgs['/sim/joint_states']],
-        sim_param_default('base_odom_period')))
+        stamps, sim_param_default('base_odom_period')))
+    for t in views:  # the first and the closing state, and every 1/view_rate in between
+        assert counts[t] == len(decimated_stamps(stamps, 1.0 / sim_param_default('view_rate')))
+        assert counts[t] < steps + 1, t
     assert counts['/tf_static'] == counts['/robot_description'] == 1  # latched, once
 
 

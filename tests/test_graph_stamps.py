@@ -15,7 +15,8 @@ pytestmark = [needs_graph, pytest.mark.ros, pytest.mark.integration]
 
 STEPPED = ('/gait/yaw_targets', '/torque/pitch_torques',
            '/sim/normal_forces', '/energy/state')
-UNSTEPPED = ('/sim/joint_states', '/sim/cm_odom')
+UNSTEPPED = ('/sim/joint_states',)
+VIEWS = ('/sim/cm_odom', '/joint_states')  # at view_rate, t_0 and the closing state included
 DECIMATED = '/sim/base_odom'  # every base_odom_period sim seconds (default 0.05 s), and at t_N
 CONTROL_PERIOD = 0.01
 
@@ -56,6 +57,11 @@ def test_every_topic_of_step_k_has_the_same_stamp(check_run) -> None:
     for topic in UNSTEPPED:  # one message per step, at t_k, in step order
         got = [stamp_ns(m.header.stamp) for m in msgs[topic]]
         assert got == stamps, topic
+    views = decimated_stamps(stamps, 1.0 / sim_param_default('view_rate'))
+    assert views[0] == stamps[0] and views[-1] == stamps[-1] and len(views) < len(stamps)
+    for topic in VIEWS:
+        assert [stamp_ns(m.header.stamp) for m in msgs[topic]] == views, topic
+    assert [stamp_ns(m.transforms[0].header.stamp) for m in msgs['/tf']] == views
     expected = decimated_stamps(stamps, sim_param_default('base_odom_period'))
     assert [stamp_ns(m.header.stamp) for m in msgs[DECIMATED]] == expected
     assert expected[0] == stamps[0] and expected[-1] == stamps[-1] and len(expected) == 54

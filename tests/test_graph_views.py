@@ -48,13 +48,16 @@ def test_robot_topics_in_the_bag(check_run) -> None:
     links = {e.get('name') for e in root.findall('link')}
     assert len(root.findall("joint[@type='revolute']")) == 2 * 15  # 16 links
     js = msgs['/joint_states']
-    assert len(js) == steps + 1 and list(js[0].name) == description.joint_names(16)
-    assert [stamp_ns(m.header.stamp) for m in js] == [
-        stamp_ns(m.header.stamp) for m in msgs['/sim/joint_states']]
+    assert list(js[0].name) == description.joint_names(16)
+    sim = {stamp_ns(m.header.stamp): m for m in msgs['/sim/joint_states']}
+    assert len(sim) == steps + 1
+    # at the view rate: the first and the closing state among them, each the same JointState
+    # as /sim/joint_states of its step
+    assert stamp_ns(js[0].header.stamp) == min(sim) and stamp_ns(js[-1].header.stamp) == max(sim)
+    assert all(sim[stamp_ns(m.header.stamp)] == m for m in js) and len(js) < steps + 1
     (static,) = msgs['/tf_static']
     tf = msgs['/tf']
-    assert len(tf) == steps + 1  # at the joint-state rate, the same stamps
-    assert [stamp_ns(m.transforms[0].header.stamp) for m in tf] == [
+    assert [stamp_ns(m.transforms[0].header.stamp) for m in tf] == [  # with the joint states
         stamp_ns(m.header.stamp) for m in js]
     children = {t.child_frame_id for m in (static, tf[-1]) for t in m.transforms}
     assert children == links  # every URDF link has its frame (REP 105: odom the root)

@@ -96,6 +96,7 @@ class RunMonitor:
         self.fallback_at: set[int] = set()
         self.infeasible_at: set[int] = set()
         self.cm_samples = 0
+        self.cm_every = 1  # control steps between CM samples (the simulator's view rate)
         self.t_end: float | None = duration if duration > 0 else None
         self.energy = EnergyAccumulator(links - 1)
         self.segments: list[GaitSegment] = []
@@ -170,12 +171,17 @@ class RunMonitor:
             self.fallback_steps += 1
 
     def on_cm(self, stamp_ns: int, x: float, y: float) -> None:
-        """A CM sample (ValueError when not finite)."""
+        """A CM sample (ValueError when not finite or off the grid). The CM goes out at the
+        simulator's view rate: at t_0, every m-th step after it and at the closing state; m is
+        read off the second sample (the first one after t_0), and every later sample i must be
+        stamped t_{i m} (the closing one t_end)."""
         if not (math.isfinite(x) and math.isfinite(y)):
             raise ValueError('pose.position: non-finite')
         if self.dt > 0 and self.end_stamp is not None and stamp_ns > self.end_stamp:
             return  # after the end (free-run steps on)
-        self._on_grid('/sim/cm_odom', self.cm_samples, stamp_ns)
+        if self.cm_samples == 1 and self.dt > 0:  # the closing state may end a short step
+            self.cm_every = max(1, math.ceil(stamp_ns * 1e-9 / self.dt - 1e-6))
+        self._on_grid('/sim/cm_odom', self.cm_samples * self.cm_every, stamp_ns)
         self.cm_samples += 1
         self.cm_latest = (x, y)
         if self.cm_start is None:

@@ -131,6 +131,28 @@ def test_a_foreign_sample_stamped_at_t_end_neither_ends_nor_fakes_the_run():
     assert s["clean"] is False and any("off the step grid" in f for f in s["faults"])
 
 
+def test_cm_samples_at_the_view_rate_are_on_the_grid_and_end_at_t_end():
+    """The CM goes out every m-th step (the simulator's view rate) and at the closing state:
+    the run ends clean on the exact end CM; a CM sample between the views is a fault."""
+    def run(extra: int | None = None) -> dict:
+        mon = RunMonitor(4, duration=0.995, control_period=0.01)  # the last step 5 ms long
+        for i in range(101):
+            stamp = round(min(i * 0.01, 0.995) * NS)
+            if i % 4 == 0 or i == 100:
+                mon.on_cm(stamp, 0.001 * i, 0.0)
+            if extra == i:
+                with pytest.raises(ValueError, match="step grid"):
+                    mon.on_cm(stamp, 0.001 * i, 0.0)
+            mon.on_joint_state(stamp, np.full(3, 0.2), np.full(3, 1.0), np.full(3, 0.1))
+        assert mon.ended
+        return mon.summary(complete=True)
+    s = run()
+    assert s["clean"] is True and s["cm_end"] == [pytest.approx(0.1), 0.0]
+    assert s["distance"] == pytest.approx(0.1)
+    s = run(extra=50)  # sample 13 of the view grid would be step 52
+    assert s["clean"] is False and any("off the step grid" in f for f in s["faults"])
+
+
 def test_conflicting_commands_seen_by_the_monitor_make_the_run_not_clean():
     """Issue 20 item 2: a second, different mask for a step (a hostile one published ahead
     of the gait's) is a fault in the summary, whoever took which."""

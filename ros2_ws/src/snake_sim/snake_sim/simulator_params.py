@@ -49,8 +49,12 @@ def simulator_params() -> list[Param]:
               'from the graph, or after malformed torques for the step', 0.0, 3600.0),
         Param('marker_period', 0.05, 'sim seconds between /sim/markers', 0.0, 60.0),
         Param('base_odom_period', 0.05, 'sim seconds between /sim/base_odom (also at the '
-              "run's closing state; 0: every control step, like /sim/joint_states, "
-              '/sim/normal_forces and /sim/cm_odom)', 0.0, 60.0),
+              "run's closing state; 0: every control step, like /sim/joint_states and "
+              '/sim/normal_forces)', 0.0, 60.0),
+        Param('view_rate', 25.0, 'Hz of sim time of the views: joint_states, tf and '
+              "/sim/cm_odom go out at the run's first state, then every 1/view_rate sim "
+              "seconds (on the step grid) and at the run's closing state (0: every control "
+              'step)', 0.0, 1000.0),
         Param('lift_height', DEFAULT_LIFT_HEIGHT, 'tf: a link the mask lifts is drawn this '
               'high above the ground [m] (0: every link on the ground)', 0.0, 1.0,
               read_only=True),

@@ -1,14 +1,16 @@
 """The simulator's state topics: one publisher each, messages allocated once and filled in place.
 
-At the start t_k of every control step: /clock, /sim/normal_forces (contact of step k),
-/sim/cm_odom and /sim/joint_states (efforts of step k at t_k) every step (engine:=mujoco: also
-/sim/predicted_normal_forces, the torque node's p beside the measured ones), the same JointState on
-joint_states and the frames on tf (robot_messages.py: robot_description and tf_static once),
-/sim/base_odom every ``base_odom_period``, /sim/markers every ``marker_period`` sim seconds
-(both also at the run's closing state); /clock also at every RK4 sub-step; /sim/status on
+At the start t_k of every control step: /clock (the gait's progress), /sim/normal_forces
+(contact of step k) and /sim/joint_states (efforts of step k at t_k): what the energy monitor
+needs at every step (engine:=mujoco: also /sim/predicted_normal_forces, the torque node's p
+beside the measured ones). The views go out at ``view_rate`` Hz of sim time: the same
+JointState on joint_states, the frames on tf (robot_messages.py: robot_description and
+tf_static once) and /sim/cm_odom; /sim/base_odom every ``base_odom_period``, /sim/markers every
+``marker_period`` sim seconds. Every view goes out at the run's first state (t_0, the first
+step's start) and at its closing state, so a bag holds both ends; in between, at the first
+t_k at least one period after the last one. /clock also at every RK4 sub-step; /sim/status on
 change. Frames per REP 105: the odometry and markers in ``odom``, the base odometry's child
-``base_link`` (snake_model.description). The two decimated
-topics are for visualisation and the head's trajectory, off the lockstep path: each message
+``base_link`` (snake_model.description). The views are off the lockstep path: each message
 every step is one more publish and delivery per step (bench/bench_graph.py).
 """
 
@@ -75,7 +77,7 @@ class StatePublisher:
         for o, child in ((self.base, BASE_LINK), (self.cmo, 'cm')):
             o.header.frame_id, o.child_frame_id = ODOM, child
         self._zeros = np.zeros(self.n - 1)
-        self.next_marker_t = self.next_base_t = 0.0
+        self.next_marker_t = self.next_base_t = self.next_view_t = 0.0
         self.markers: MarkerArray | None = None  # built on first use, then refilled
         self._points: list[Point] = []
 
@@ -113,7 +115,10 @@ class StatePublisher:
         if PREDICTED_FORCES in self.pubs:
             nf.p = to_float_seq(step.p)
             self.pubs[PREDICTED_FORCES].publish(nf)
-        odoms = [(self.cmo, CM_ODOM, cm, self.physics.cm_velocity(y), None, 0.0)]
+        view = last or v['view_rate'] <= 0 or t >= self.next_view_t - 1e-9
+        if view:
+            self.next_view_t = t + (1.0 / v['view_rate'] if v['view_rate'] > 0 else 0.0)
+        odoms = [(self.cmo, CM_ODOM, cm, self.physics.cm_velocity(y), None, 0.0)] if view else []
         if last or v['base_odom_period'] <= 0 or t >= self.next_base_t - 1e-9:
             self.next_base_t = t + v['base_odom_period']
             odoms.insert(0, (self.base, BASE_ODOM, y[:2], y[n2:n2 + 2], y[2],
@@ -136,8 +141,9 @@ class StatePublisher:
             (tau, step.tau_hat if tau_pitch is None else tau_pitch)))
         raw = serialize_message(js)  # once, for both topics
         self.pubs[JOINT_STATES].publish(raw)
-        self.pubs[ROBOT_JOINT_STATES].publish(raw)
-        self.robot_out.publish(t, y, step.grounded)
+        if view:
+            self.pubs[ROBOT_JOINT_STATES].publish(raw)
+            self.robot_out.publish(t, y, step.grounded)
         if v['marker_period'] > 0 and (last or t >= self.next_marker_t - 1e-9):
             self.next_marker_t = t + v['marker_period']
             self.publish_markers(t, y, cm, step.grounded)

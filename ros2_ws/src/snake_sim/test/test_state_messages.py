@@ -27,7 +27,7 @@ class _Pub:
 class _Node:
     def __init__(self) -> None:
         self.values = {'base_odom_period': 0.05, 'marker_period': 0.1, 'lift_height': 0.02,
-                       'publish_tf': True}
+                       'publish_tf': True, 'view_rate': 20.0}
         self.pubs: dict[str, _Pub] = {}
 
     def create_publisher(self, msg_type, topic, qos) -> _Pub:
@@ -63,8 +63,15 @@ def test_the_state_of_a_step_goes_out_as_documented() -> None:
     assert len(node.pubs['/sim/base_odom'].sent) == 2  # at t = 0 and 0.06: every 0.05 s
     assert len(node.pubs['/sim/markers'].sent) == 1  # at t = 0 (then every 0.1 s)
     assert len(node.pubs['/clock'].sent) == 3
+    # the views at 20 Hz: at t = 0 and 0.06 (the first step at least 0.05 s after t = 0)
+    for topic in ('/sim/cm_odom', '/joint_states', '/tf'):
+        assert len(node.pubs[topic].sent) == 2, topic
+    assert node.pubs['/joint_states'].sent[-1] == js  # the same JointState
     out.publish(3, 0.07, y, tau, physics.contact(p), step, last=True)  # the closing state
     assert len(node.pubs['/sim/base_odom'].sent) == 3 and len(node.pubs['/sim/markers'].sent) == 2
+    for topic in ('/sim/cm_odom', '/joint_states', '/tf'):  # the closing state: on every view
+        assert len(node.pubs[topic].sent) == 3, topic
+    assert len(node.pubs['/sim/joint_states'].sent) == 4  # every step
     out.status('error', 'conflicting', 2, 0.06)
     s = node.pubs['/sim/status'].sent[-1]
     assert s.message == 'conflicting' and s.values[0].value == '2'
@@ -100,6 +107,7 @@ def test_robot_description_tf_and_joint_states() -> None:
 
     from snake_model import description
     node = _Node()
+    node.values['view_rate'] = 0.0  # the views at every step
     robot = Robot(n=N)
     physics = Physics(robot, 0.1, 0.5, 400.0, 40.0, 0.01)
     out = StatePublisher(node, physics)
