@@ -10,7 +10,17 @@ RTF 5.6) as ratios; the CPU time of each node per control step, the messages per
 floor of the messaging: a two-process rclpy ping-pong (bench/_pingpong.py) measured in the same
 call, its CPU per message times the deliveries per step.
 
-Run: `make bench` (or `python bench/bench_graph.py [--repeats N]` after
+Deliveries are counted, not kept in a table: during each run a probe node on the run's domain
+reads the graph's subscriptions of every topic (``get_subscriptions_info_by_topic``), and each
+topic's deliveries are its publishes (the nodes' counts) times its subscriptions.
+
+``--baseline REF`` (``make bench``: the commit before the branch's work, the merge-base with
+main) builds REF in a git worktree under the temp dir (scripts/setup.sh there; its .venv is
+this checkout's, the requirements being the same) and runs its graph and this one alternately,
+``--repeats`` each, every run a process of its own checkout's environment; it prints the
+figures of both side by side and their ratios (this / REF). ``--baseline ''``: this one alone.
+
+Run: `make bench` (or `python bench/bench_graph.py [--repeats N] [--baseline REF]` after
 `source scripts/env.sh`).
 """
 
@@ -20,26 +30,21 @@ import argparse
 import json
 import os
 import re
+import shlex
 import statistics
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from pathlib import Path
-
-from snake_bringup.domains import domain
-from snake_bringup.launcher import run_graph
-from snake_model.engine.simulation import Case, simulate
 
 CHECK = dict(gait='sidewinding', alpha=1.0, omega=5.0, c_xo=0.1, c_yo=0.5)  # env f
 TARGET_OVERHEAD, TARGET_RTF = 0.5e-3, 10.0  # s per control step; t_end / stepping time
 EARLIER_OVERHEAD, EARLIER_RTF = 0.87e-3, 5.6  # the figures of an earlier session
 NODES = ('simulator', 'gait', 'torque', 'energy_monitor')
-SUBSCRIBERS = {  # topic -> subscriptions in the lockstep graph (the monitor records every one)
-    '/clock': 1, '/sim/joint_states': 1, '/sim/normal_forces': 2, '/sim/base_odom': 1,
-    '/sim/cm_odom': 1, '/sim/markers': 1, '/sim/status': 1, '/gait/yaw_targets': 3,
-    '/gait/grounding_mask': 2, '/torque/pitch_torques': 2, '/energy/state': 0,
-    '/joint_states': 1, '/tf': 1, '/tf_static': 1, '/robot_description': 1}
+BASE_COMMIT = '0a2396f'  # the commit before this branch's work (when main is not an ancestor)
+ROOT = Path(__file__).resolve().parents[1]
 CORES = os.cpu_count() or 1
 
 
@@ -55,10 +60,13 @@ def node_cpu(log_dir: Path, steps: int, main_thread: bool = False) -> dict[str, 
     return out
 
 
-def graph_once(run_dir: Path) -> dict:
+def graph_once(run_dir: Path, domain_id: int | None = None) -> dict:
+    """One lockstep run of the check case with the snake_bringup on the path (this checkout's
+    or, in a child process, the baseline's)."""
+    from snake_bringup.launcher import run_graph
     t0 = time.perf_counter()
     s = run_graph(**CHECK, links=16, control_period=0.01, mode='lockstep', run_dir=run_dir,
-                  timeout=600)
+                  timeout=600, domain_id=domain_id)
     total = time.perf_counter() - t0  # start of the processes to all of them stopped
     if not s.get('complete') or s.get('fallback_steps'):
         raise RuntimeError(f'graph run incomplete or with fallback steps: {s["run_dir"]}')
@@ -70,10 +78,64 @@ def graph_once(run_dir: Path) -> dict:
             'stepping': s['wall_time_steps'], 'steps': s['steps'], 't_end': s['t_end'],
             'cpu': node_cpu(run_dir / 'logs', s['steps']),
             'cpu_main': node_cpu(run_dir / 'logs', s['steps'], main_thread=True),
-            'published': published}
+            'published': published,
+            'figures': {k: s[k] for k in ('speed', 'efficiency', 'E_yaw', 'E_pitch')}}
+
+
+class SubscriberProbe:
+    """A node on a run's domain that counts the graph's subscriptions of each topic (the most
+    seen while the run lasts: every node subscribes at start-up and keeps them)."""
+
+    def __init__(self, domain_id: int) -> None:
+        import rclpy
+        from rclpy.context import Context
+        self.context = Context()
+        rclpy.init(context=self.context, domain_id=domain_id)
+        self.node = rclpy.create_node('bench_probe', context=self.context)
+        self.counts: dict[str, int] = {}
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._poll, daemon=True)
+        self._thread.start()
+
+    def _poll(self) -> None:
+        while not self._stop.wait(0.1):
+            for topic, _types in self.node.get_topic_names_and_types():
+                n = len(self.node.get_subscriptions_info_by_topic(topic))
+                self.counts[topic] = max(self.counts.get(topic, 0), n)
+
+    def close(self) -> dict[str, int]:
+        self._stop.set()
+        self._thread.join()
+        self.node.destroy_node()
+        self.context.try_shutdown()
+        return dict(self.counts)
+
+
+def arm_once(root: Path, run_dir: Path) -> dict:
+    """One run of the checkout at ``root``, in a process of its own environment (a clean one:
+    scripts/env.sh of that checkout), its subscriptions counted by a probe."""
+    from snake_bringup.domains import domain
+    with domain(None) as dom:
+        probe = SubscriberProbe(dom)
+        keep = {k: os.environ[k] for k in ('HOME', 'USER', 'LANG', 'TMPDIR') if k in os.environ}
+        cmd = (f'source {shlex.quote(str(root / "scripts/env.sh"))} >/dev/null && exec python '
+               f'{shlex.quote(__file__)} --one {shlex.quote(str(run_dir))} --domain {dom}')
+        try:
+            p = subprocess.run(['bash', '-c', cmd], capture_output=True, text=True, timeout=900,
+                               env={**keep, 'PATH': '/usr/local/bin:/usr/bin:/bin',
+                                    'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'})
+        finally:
+            subs = probe.close()
+    if p.returncode != 0:
+        raise RuntimeError(f'{root}: graph run failed ({p.returncode}):\n{p.stderr[-3000:]}')
+    r = json.loads(p.stdout.strip().splitlines()[-1])
+    r['subscribers'] = {t: subs.get(t, 0) for t in r['published']}
+    r['deliveries'] = sum(n * r['subscribers'][t] for t, n in r['published'].items())
+    return r
 
 
 def offline_once() -> dict:
+    from snake_model.engine.simulation import Case, simulate
     t0 = time.perf_counter()
     r = simulate(Case(**CHECK))
     return {'wall': time.perf_counter() - t0, 'steps': r.steps}
@@ -81,6 +143,7 @@ def offline_once() -> dict:
 
 def ping_pong(n: int = 2000) -> dict:
     """Round trip and CPU per round trip of bench/_pingpong.py on a private domain."""
+    from snake_bringup.domains import domain
     script = str(Path(__file__).with_name('_pingpong.py'))
     with domain(None) as dom:
         env = dict(os.environ, ROS_DOMAIN_ID=str(dom), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
@@ -94,64 +157,150 @@ def ping_pong(n: int = 2000) -> dict:
     return res
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument('--repeats', type=int, default=3)
-    a = ap.parse_args(argv)
-    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+def baseline_checkout(ref: str) -> Path:
+    """A built worktree of ``ref`` under the temp dir (reused when it is there and built)."""
+    sha = subprocess.run(['git', '-C', str(ROOT), 'rev-parse', '--verify', f'{ref}^{{commit}}'],
+                         capture_output=True, text=True, check=True).stdout.strip()
+    path = Path(tempfile.gettempdir()) / f'snake_bench_{sha[:12]}'
+    if not (path / '.git').exists():
+        subprocess.run(['git', '-C', str(ROOT), 'worktree', 'add', '--detach', str(path), sha],
+                       check=True, capture_output=True)
+    if not (path / '.venv').exists():  # the same pins: this checkout's venv serves
+        same = subprocess.run(['git', '-C', str(ROOT), 'diff', '--quiet', sha, 'HEAD', '--',
+                               'requirements.txt']).returncode == 0
+        if same:
+            (path / '.venv').symlink_to(ROOT / '.venv')
+    print(f'baseline {ref} = {sha[:12]}: building {path} (scripts/setup.sh)', flush=True)
+    subprocess.run(['bash', str(path / 'scripts/setup.sh')], check=True,
+                   stdout=subprocess.DEVNULL)
+    return path
 
-    offline_once()  # warm-up: imports, caches
-    offline = [offline_once() for _ in range(a.repeats)]
-    graph = []
-    with tempfile.TemporaryDirectory(prefix='bench_graph_') as tmp:
-        for i in range(a.repeats):
-            graph.append(graph_once(Path(tmp) / f'run{i}'))
-    pp = ping_pong()
 
+def default_baseline() -> str:
+    """The merge-base with main, or the commit before this branch's work where main has moved
+    on past it."""
+    p = subprocess.run(['git', '-C', str(ROOT), 'merge-base', 'HEAD', 'main'],
+                       capture_output=True, text=True)
+    head = subprocess.run(['git', '-C', str(ROOT), 'rev-parse', 'HEAD'], capture_output=True,
+                          text=True).stdout.strip()
+    base = p.stdout.strip()
+    return BASE_COMMIT if p.returncode != 0 or base == head else base
+
+
+def summarize(graph: list[dict], off_wall: float) -> dict:
     med = statistics.median
-    off_wall = med(r['wall'] for r in offline)
-    g_total = med(r['total'] for r in graph)
-    g_launch = med(r['launch_to_summary'] for r in graph)
-    g_step = med(r['stepping'] for r in graph)
-    steps, t_end = graph[0]['steps'], graph[0]['t_end']
-    overhead = med((r['stepping'] - off_wall) / r['steps'] for r in graph)
-    rtf = med(r['t_end'] / r['stepping'] for r in graph)
+    steps = graph[0]['steps']
+    return {
+        'steps': steps, 't_end': graph[0]['t_end'],
+        'total': med(r['total'] for r in graph),
+        'launch': med(r['launch_to_summary'] for r in graph),
+        'stepping': med(r['stepping'] for r in graph),
+        'overhead': med((r['stepping'] - off_wall) / r['steps'] for r in graph),
+        'rtf': med(r['t_end'] / r['stepping'] for r in graph),
+        'cpu': {n: med(r['cpu'][n] for r in graph) for n in NODES},
+        'cpu_main': {n: med(r['cpu_main'][n] for r in graph) for n in NODES},
+        'published': med(sum(r['published'].values()) / (r['steps'] + 1) for r in graph),
+        'delivered': med(r['deliveries'] / (r['steps'] + 1) for r in graph),
+        'by_topic': {t: n * graph[0]['subscribers'][t] / (steps + 1)
+                     for t, n in sorted(graph[0]['published'].items())
+                     if graph[0]['subscribers'][t]},
+        'figures': graph[0]['figures'],
+        'runs': [r['stepping'] for r in graph],
+    }
 
-    print(f'check case: sidewinding alpha=1.0 omega=5 env f, 16 links, dt = 10 ms, '
-          f't_end = {t_end:.6f} s, {steps} control steps (median of {a.repeats})')
+
+def report(name: str, g: dict, off_wall: float, offline: list[dict], pp: dict) -> None:
+    steps, t_end = g['steps'], g['t_end']
+    print(f'{name}: check case: sidewinding alpha=1.0 omega=5 env f, 16 links, dt = 10 ms, '
+          f't_end = {t_end:.6f} s, {steps} control steps')
     print(f'  {"":34}{"graph":>12}{"offline":>12}')
-    print(f'  {"whole run wall time [s]":34}{g_total:12.3f}{off_wall:12.3f}'
-          f'   (graph: processes started to stopped; launch to summary {g_launch:.3f} s)')
-    print(f'  {"stepping wall time [s]":34}{g_step:12.3f}{off_wall:12.3f}'
+    print(f'  {"whole run wall time [s]":34}{g["total"]:12.3f}{off_wall:12.3f}'
+          f'   (graph: processes started to stopped; launch to summary {g["launch"]:.3f} s)')
+    print(f'  {"stepping wall time [s]":34}{g["stepping"]:12.3f}{off_wall:12.3f}'
           f'   (graph: first to last joint-state sample)')
-    print(f'  {"real-time factor (t_end/stepping)":34}{rtf:12.2f}{t_end / off_wall:12.2f}')
-    print(f'  {"control steps per second":34}{steps / g_step:12.1f}{steps / off_wall:12.1f}'
-          f'   (offline: {offline[0]["steps"]} RK4 steps over the same t_end)')
-    print(f'  graph overhead per control step: {overhead * 1e3:.3f} ms (target '
-          f'{TARGET_OVERHEAD * 1e3:.1f} ms: ratio {overhead / TARGET_OVERHEAD:.2f}; earlier '
-          f'{EARLIER_OVERHEAD * 1e3:.2f} ms: ratio {overhead / EARLIER_OVERHEAD:.2f})')
+    print(f'  {"real-time factor (t_end/stepping)":34}{g["rtf"]:12.2f}{t_end / off_wall:12.2f}')
+    print(f'  {"control steps per second":34}{steps / g["stepping"]:12.1f}'
+          f'{steps / off_wall:12.1f}   (offline: {offline[0]["steps"]} RK4 steps)')
+    o, rtf = g['overhead'], g['rtf']
+    print(f'  graph overhead per control step: {o * 1e3:.3f} ms (target '
+          f'{TARGET_OVERHEAD * 1e3:.1f} ms: ratio {o / TARGET_OVERHEAD:.2f}; earlier '
+          f'{EARLIER_OVERHEAD * 1e3:.2f} ms: ratio {o / EARLIER_OVERHEAD:.2f})')
     print(f'  real-time factor: {rtf:.2f} (target {TARGET_RTF:.0f}: ratio {rtf / TARGET_RTF:.2f}; '
           f'earlier {EARLIER_RTF}: ratio {rtf / EARLIER_RTF:.2f})')
-    print('  graph runs: ' + ', '.join(f'{r["stepping"]:.3f}' for r in graph)
-          + ' s stepping; offline: ' + ', '.join(f'{r["wall"]:.3f}' for r in offline) + ' s')
-    cpu = {n: med(r['cpu'][n] for r in graph) for n in NODES}
+    print('  graph runs: ' + ', '.join(f'{v:.3f}' for v in g['runs']) + ' s stepping')
+    cpu, main = g['cpu'], g['cpu_main']
     print('  CPU per control step [ms], all threads of each node while it spun: '
           + ', '.join(f'{n} {v * 1e3:.3f}' for n, v in cpu.items())
           + f'; all four {sum(cpu.values()) * 1e3:.3f} on {CORES} cores')
-    main = {n: med(r['cpu_main'][n] for r in graph) for n in NODES}
     print('  of which in the Python main thread [ms]: '
           + ', '.join(f'{n} {v * 1e3:.3f}' for n, v in main.items())
           + ' (the rest: the DDS threads)')
-    pub = graph[0]['published']
-    n_pub = sum(pub.values()) / (steps + 1)
-    n_del = sum(pub.get(t, 0) * k for t, k in SUBSCRIBERS.items()) / (steps + 1)
+    print(f'  messages per control step: {g["published"]:.1f} published, '
+          f'{g["delivered"]:.2f} delivered: '
+          + ', '.join(f'{t} {v:.2f}' for t, v in g['by_topic'].items()))
     per_msg = 0.5 * (pp['ping_cpu'] + pp['echo_cpu'])  # one publish and its delivery
-    floor_cpu = n_del * per_msg
-    print(f'  messages per control step: {n_pub:.1f} published, {n_del:.1f} delivered')
+    floor_cpu = g['delivered'] * per_msg
     print(f'  messaging floor: rclpy ping-pong round trip {pp["rtt"] * 1e6:.0f} us, CPU '
           f'{per_msg * 1e6:.0f} us per message (publish + delivery, both processes); x '
-          f'{n_del:.1f} deliveries = {floor_cpu * 1e3:.2f} ms CPU per control step, '
+          f'{g["delivered"]:.1f} deliveries = {floor_cpu * 1e3:.2f} ms CPU per control step, '
           f'{floor_cpu / CORES * 1e3:.2f} ms wall on {CORES} cores at best')
+    print('  summary figures: ' + ', '.join(f'{k} {v:.10g}' for k, v in g['figures'].items()))
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument('--repeats', type=int, default=3)
+    ap.add_argument('--baseline', default=None, metavar='REF',
+                    help="git ref run alternately with this checkout (default: the merge-base "
+                    "with main; '': none)")
+    ap.add_argument('--keep-baseline', action='store_true',
+                    help="keep the baseline's worktree (the next call reuses it)")
+    ap.add_argument('--one', type=Path, help=argparse.SUPPRESS)  # a child: one run, JSON out
+    ap.add_argument('--domain', type=int, help=argparse.SUPPRESS)
+    a = ap.parse_args(argv)
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    if a.one is not None:
+        print(json.dumps(graph_once(a.one, a.domain)))
+        return 0
+
+    ref = default_baseline() if a.baseline is None else a.baseline
+    arms = {'this': ROOT}
+    if ref:
+        arms = {f'baseline {ref}': baseline_checkout(ref), 'this': ROOT}
+    try:
+        offline_once()  # warm-up: imports, caches
+        offline = [offline_once() for _ in range(a.repeats)]
+        graph: dict[str, list[dict]] = {name: [] for name in arms}
+        with tempfile.TemporaryDirectory(prefix='bench_graph_') as tmp:
+            for i in range(a.repeats):  # alternately: the machine's drift hits both alike
+                for j, (name, root) in enumerate(arms.items()):
+                    graph[name].append(arm_once(root, Path(tmp) / f'run{i}_{j}'))
+        pp = ping_pong()
+    finally:
+        if ref and not a.keep_baseline:
+            subprocess.run(['git', '-C', str(ROOT), 'worktree', 'remove', '--force',
+                            str(arms[f'baseline {ref}'])], capture_output=True)
+    off_wall = statistics.median(r['wall'] for r in offline)
+    load = os.getloadavg()
+    print(f'{time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())}, {CORES} cores, load average '
+          f'{load[0]:.1f} / {load[1]:.1f} / {load[2]:.1f} at the end; median of {a.repeats}; '
+          f'offline ' + ', '.join(f'{r["wall"]:.3f}' for r in offline) + ' s')
+    res = {name: summarize(runs, off_wall) for name, runs in graph.items()}
+    for name, g in res.items():
+        report(name, g, off_wall, offline, pp)
+    if len(res) == 2:
+        (bn, b), (tn, t) = res.items()
+        print(f'side by side ({tn} / {bn}, medians of {a.repeats} runs each, alternated):')
+        for label, key, fmt in (('deliveries per step', 'delivered', '.2f'),
+                                ('publishes per step', 'published', '.2f'),
+                                ('overhead per step [ms]', 'overhead', '.3f'),
+                                ('real-time factor', 'rtf', '.2f')):
+            scale = 1e3 if key == 'overhead' else 1.0
+            bv, tv = b[key] * scale, t[key] * scale
+            print(f'  {label:26}{bv:10{fmt}}{tv:10{fmt}}   ratio {tv / bv:.2f}')
+        same = {k: t['figures'][k] / b['figures'][k] - 1 for k in t['figures']}
+        print('  summary figures, relative difference: '
+              + ', '.join(f'{k} {v:+.2e}' for k, v in same.items()))
     return 0
 
 

@@ -10,6 +10,7 @@ import re
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
+import numpy as np
 import pytest
 from _graph_tools import needs_graph, stamp_ns
 
@@ -54,7 +55,9 @@ def test_robot_topics_in_the_bag(check_run) -> None:
     # at the view rate: the first and the closing state among them, each the same JointState
     # as /sim/joint_states of its step
     assert stamp_ns(js[0].header.stamp) == min(sim) and stamp_ns(js[-1].header.stamp) == max(sim)
-    assert all(sim[stamp_ns(m.header.stamp)] == m for m in js) and len(js) < steps + 1
+    assert len(js) < steps + 1 and all(all(np.array_equal(getattr(sim[stamp_ns(
+        m.header.stamp)], f), getattr(m, f)) for f in ('position', 'velocity', 'effort'))
+        for m in js)
     (static,) = msgs['/tf_static']
     tf = msgs['/tf']
     assert [stamp_ns(m.transforms[0].header.stamp) for m in tf] == [  # with the joint states
