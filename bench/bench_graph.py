@@ -111,19 +111,24 @@ class SubscriberProbe:
         return dict(self.counts)
 
 
+def clean_env() -> dict[str, str]:
+    """An environment without this checkout's (scripts/env.sh of another one sources into it)."""
+    keep = {k: os.environ[k] for k in ('HOME', 'USER', 'LANG', 'TMPDIR') if k in os.environ}
+    return {**keep, 'PATH': os.environ.get('PATH', '/usr/local/bin:/usr/bin:/bin'),
+            'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
+
+
 def arm_once(root: Path, run_dir: Path) -> dict:
     """One run of the checkout at ``root``, in a process of its own environment (a clean one:
     scripts/env.sh of that checkout), its subscriptions counted by a probe."""
     from snake_bringup.domains import domain
     with domain(None) as dom:
         probe = SubscriberProbe(dom)
-        keep = {k: os.environ[k] for k in ('HOME', 'USER', 'LANG', 'TMPDIR') if k in os.environ}
         cmd = (f'source {shlex.quote(str(root / "scripts/env.sh"))} >/dev/null && exec python '
                f'{shlex.quote(__file__)} --one {shlex.quote(str(run_dir))} --domain {dom}')
         try:
             p = subprocess.run(['bash', '-c', cmd], capture_output=True, text=True, timeout=900,
-                               env={**keep, 'PATH': '/usr/local/bin:/usr/bin:/bin',
-                                    'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'})
+                               env=clean_env())
         finally:
             subs = probe.close()
     if p.returncode != 0:
@@ -172,7 +177,7 @@ def baseline_checkout(ref: str) -> Path:
             (path / '.venv').symlink_to(ROOT / '.venv')
     print(f'baseline {ref} = {sha[:12]}: building {path} (scripts/setup.sh)', flush=True)
     subprocess.run(['bash', str(path / 'scripts/setup.sh')], check=True,
-                   stdout=subprocess.DEVNULL)
+                   stdout=subprocess.DEVNULL, env=clean_env())
     return path
 
 

@@ -22,8 +22,8 @@ import math
 
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from snake_model.gait.gait_generator import GaitGenerator, StepTarget
 from rosgraph_msgs.msg import Clock as ClockMsg
+from snake_model.gait.gait_generator import GaitGenerator, StepTarget
 from snake_msgs.msg import YawTargets
 from snake_ros_common.discovery import PublisherWatch, missing_subscribers, node_names
 from snake_ros_common.message_fields import set_stamp, to_bool_list, to_float_seq

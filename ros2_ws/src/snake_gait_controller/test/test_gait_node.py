@@ -8,11 +8,11 @@ from __future__ import annotations
 import pytest
 from _gait_messages import gait_values, generator, step_message
 from _node_harness import Harness, check_table, counting, private_domain, run_main
+from builtin_interfaces.msg import Time
+from rosgraph_msgs.msg import Clock
 from snake_gait_controller import gait_node
 from snake_gait_controller.gait_node import PROGRESS_QOS, GaitNode
 from snake_gait_controller.gait_params import gait_params
-from builtin_interfaces.msg import Time
-from rosgraph_msgs.msg import Clock
 from snake_msgs.msg import YawTargets
 from snake_ros_common.qos import COMMAND_QOS
 
