@@ -101,10 +101,14 @@ class GaitNode(Node):
         step = math.floor(t / v['control_period'] + 1e-6)
         if gen.n_steps is not None:
             step = min(step, gen.n_steps)  # the closing target's time ends the last step
-        if step >= gen.next_step:  # progress past what went out: not the simulator's
-            self.get_logger().warning(f'dropped /clock: t = {t:.9f} s is step {step}, never '
-                                      'published', throttle_duration_sec=2.0)
-            return
+        if step >= gen.next_step:
+            # the simulator got past what went out: it took another publisher's targets (a
+            # foreign /gait/yaw_targets publisher, a fault the nodes report). Catch up: dropping
+            # this progress would leave the simulator waiting for the next step for good. A
+            # foreign /clock publisher is a fault of its own (PublisherWatch).
+            self.get_logger().warning(f'/clock: t = {t:.9f} s is step {step}, past the published '
+                                      f'steps (0..{gen.next_step - 1}): another publisher\'s '
+                                      'targets were taken', throttle_duration_sec=2.0)
         self.progress = max(self.progress, step)
         k_max = self.progress + v['lookahead'] + 1
         due = k_max - gen.next_step + 1

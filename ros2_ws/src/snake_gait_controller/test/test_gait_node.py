@@ -1,6 +1,6 @@
 """The gait node in this process (rclpy, a private domain): its parameter table, the messages of
 each step (the generator's, field by field), the wait_for gate, the pacing on
-/clock (a step never published is dropped), run-time changes (refused across
+/clock (a simulator past the published steps is caught up with), run-time changes (refused across
 parameters, or taken from the next unpublished step on) and a bad start-up parameter."""
 
 from __future__ import annotations
@@ -54,15 +54,27 @@ def test_each_step_is_the_generator_step_and_paced_by_the_simulator() -> None:
         expected = [step_message(gen.next()) for _ in range(LOOKAHEAD + 2)]
         assert yts == expected[:LOOKAHEAD + 1]  # the mask of each step with its targets
         progress = h.publisher('/clock', Clock, PROGRESS_QOS)
-        progress.publish(at_step(LOOKAHEAD + 3))  # never published: not the simulator's
-        h.spin_for_calls('on_progress', 1)
-        assert h.node.progress == -1 and len(yts) == LOOKAHEAD + 1
-        assert h.node.publish_counts == {'/gait/yaw_targets': LOOKAHEAD + 1}
+        assert h.node.progress == -1 and h.node.publish_counts == {
+            '/gait/yaw_targets': LOOKAHEAD + 1}
         progress.publish(at_step(0))  # the simulator took up step 0: one more goes out
         _wait_steps(h, yts, LOOKAHEAD + 2)
-        h.spin_for_calls('on_progress', 2)
+        h.spin_for_calls('on_progress', 1)
         assert h.node.progress == 0
         assert yts[-1] == expected[-1] and len(yts) == LOOKAHEAD + 2
+
+
+def test_a_simulator_past_the_published_steps_is_caught_up_with() -> None:
+    """A simulator that took another publisher's targets gets past what the gait published:
+    the gait publishes up to that step plus its lookahead, so the run cannot stall waiting
+    for the next step (the foreign publisher is a fault of its own)."""
+    with Harness(counting(GaitNode, 'on_progress'), FREE) as h:
+        yts = _listen(h)
+        _wait_steps(h, yts, LOOKAHEAD + 1)
+        progress = h.publisher('/clock', Clock, PROGRESS_QOS)
+        progress.publish(at_step(LOOKAHEAD + 3))  # past the published steps 0..lookahead
+        _wait_steps(h, yts, 2 * LOOKAHEAD + 5)
+        assert h.node.progress == LOOKAHEAD + 3
+        assert [y.step for y in yts] == list(range(2 * LOOKAHEAD + 5))
 
 
 def test_a_batch_goes_out_once_due() -> None:
