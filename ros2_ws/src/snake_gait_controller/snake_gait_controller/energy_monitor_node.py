@@ -64,16 +64,18 @@ class EnergyMonitorNode(Node):
             if self.bag is not None:
                 self.bag.write(resolved, type_name, data, time.time_ns())
             try:
-                if topic in mi.COMMANDS and (why := mi.command_step(self.run, topic, data)):
+                msg = deserialize_message(data, mi.COMMANDS[topic]) if topic in mi.COMMANDS \
+                    else None  # decoded once, for the ledger and the run
+                if msg is not None and (why := mi.command_step(self.run, topic, data, msg)):
                     self.logs[topic].error(why, throttle_duration_sec=2.0)
                 elif handler is not None:  # a conflicting command is never acted on
-                    handler(data)
+                    handler(data) if msg is None else handler(data, msg)
             except (ValueError, RuntimeError, TypeError) as exc:  # bad field, stamp, bytes
                 self.logs[topic].warning(f'dropped {resolved}: {exc}', throttle_duration_sec=2.0)
         return callback
 
-    def on_targets(self, data: bytes) -> None:
-        mi.feed(self.run, YAW_TARGETS, data)
+    def on_targets(self, data: bytes, msg=None) -> None:
+        mi.feed(self.run, YAW_TARGETS, data, msg)
         self._check_end()
 
     def on_forces(self, data: bytes) -> None:

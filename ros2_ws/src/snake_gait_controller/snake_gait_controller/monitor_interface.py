@@ -55,21 +55,21 @@ ENERGY_TOPIC, ENERGY_TYPE = ENERGY_STATE, TABLE[ENERGY_STATE].type
 COMMANDS = {YAW_TARGETS: YawTargets, PITCH_TORQUES: PitchTorques}
 
 
-def command_step(run: RunMonitor, topic: str, data: bytes) -> str | None:
-    """A command message (raw) into the run's ledger: why it conflicts, or None. Infeasible
-    pitch torques are counted (a result, as offline)."""
-    m = deserialize_message(data, COMMANDS[topic])
+def command_step(run: RunMonitor, topic: str, data: bytes, m=None) -> str | None:
+    """A command message (raw, and ``m`` decoded when it is at hand) into the run's ledger:
+    why it conflicts, or None. Infeasible pitch torques are counted (a result, as offline)."""
+    m = deserialize_message(data, COMMANDS[topic]) if m is None else m
     if topic == PITCH_TORQUES:
         run.on_torques(m.step, m.status == PitchTorques.STATUS_SOLVED)
     why = run.on_command(topic, m.step, command_key(topic, m, data))
     return None if why is None else f'{why}: a second, different command; run not clean'
 
 
-def feed(run: RunMonitor, topic: str, data: bytes) -> None:
-    """A YawTargets, NormalForces or CM Odometry message (raw) into the run (ValueError,
-    InvalidFieldError for a bad one: dropped)."""
+def feed(run: RunMonitor, topic: str, data: bytes, m=None) -> None:
+    """A YawTargets, NormalForces or CM Odometry message (raw, and ``m`` decoded when it is at
+    hand) into the run (ValueError, InvalidFieldError for a bad one: dropped)."""
     if topic == YAW_TARGETS:
-        m = deserialize_message(data, YawTargets)
+        m = deserialize_message(data, YawTargets) if m is None else m
         seg = GaitSegment.of_targets(m)
         if run.changes_gait(seg):  # a run-time change counts only from a valid message
             Target(m, run.links, GAITS)
