@@ -46,6 +46,7 @@ class Stepper:
         self.cmd = Commands(physics.robot, values['max_ahead'])
         self.y, self.k, self.t, self.finished, self.fallback = None, 0, 0.0, False, False
         self.latest: Target | None = None
+        self.closing_t: float | None = None  # free-run: the closing target's time, until due
         self.step_contact = self.cmd.fallback
         self.contact = physics.contact(self.step_contact.p)
         self.wait_since = self.last_wait_log = self.ready_since = time.monotonic()
@@ -90,6 +91,8 @@ class Stepper:
         """A new valid target: the first one (step 0) sets the initial state."""
         if self.latest is None or target.step >= self.latest.step:
             self.latest = target
+        if target.last and not self.lockstep and self.closing_t is None:
+            self.closing_t = target.t
         if self.y is None and target.step == 0:
             self.y = self.physics.initial_state(target.alpha, target.ref[0], target.ref[1])
             self.t, self.k = target.t, 0
@@ -136,13 +139,14 @@ class Stepper:
             return False
         return self.torque_seen
 
-    def step(self, t0: float, start, end, dt: float) -> None:
-        """Publish the state at t0, then integrate over dt on the reference from start to end
-        (end None: Taylor extrapolation of start)."""
+    def step(self, t0: float, start, end, dt: float, closing: bool = False) -> None:
+        """Publish the state at t0 (``closing``: the run's closing state, on every view),
+        then integrate over dt on the reference from start to end (end None: Taylor
+        extrapolation of start)."""
         self.t = t0
         tau, tau_pitch = self.physics.efforts(self.y, start, self.contact, self.step_contact)
         self.out.publish(self.k, t0, self.y, tau, self.contact, self.step_contact,
-                         tau_pitch=tau_pitch)
+                         last=closing, tau_pitch=tau_pitch)
         self.y = self.physics.integrate(self.y, start, end, dt, self.contact,
                                         lambda s: self.out.publish_clock(t0 + s))
         self.cmd.done(self.k)
@@ -179,7 +183,12 @@ class Stepper:
         age = self.t - target.t
         self._set_contact(target.step, True)
         start = taylor(target.ref, age) if age > 0 else target.ref
-        self.step(self.t, start, None, self.values['control_period'])
+        # the first step at or past the closing target's time is the run's end for the
+        # monitor (its first sample at t_end or later): its state goes out on every view
+        closing = self.closing_t is not None and self.t >= self.closing_t - 1e-9
+        if closing:
+            self.closing_t = float('inf')  # once; a free run steps on past its end
+        self.step(self.t, start, None, self.values['control_period'], closing)
 
     def reset(self) -> tuple[bool, str]:
         """Robot back to x = y = 0, theta_1 = alpha, the joints as they are, base at rest."""

@@ -13,10 +13,12 @@ N = 16
 
 class Out:
     def __init__(self) -> None:
-        self.states, self.clocks, self.statuses = [], [], []
+        self.states, self.clocks, self.statuses, self.closing = [], [], [], []
 
     def publish(self, k, t, y, tau, contact, step_contact, last=False, **kw) -> None:
         self.states.append((k, t, step_contact.fallback))
+        if last:
+            self.closing.append((k, t))
 
     def publish_clock(self, t) -> None:
         self.clocks.append(t)
@@ -175,3 +177,16 @@ def test_lockstep_waits_for_a_torque_node_not_yet_discovered() -> None:
     s.torque_source = lambda: False  # it was there and is gone: torque_timeout
     s.advance()
     assert s.k == 1 and out.states[0][2] is True
+
+
+def test_a_free_run_publishes_its_closing_state_once_at_the_closing_target() -> None:
+    """Free-run steps on past its end; the first state at or past the closing target's time is
+    the run's end (the monitor's last sample), so it goes out as the closing state (on every
+    view), once."""
+    s, out, _ = stepper(mode='free_run', torque_timeout=0.0)
+    for msg in [*(yaw_targets(k) for k in range(3)), yaw_targets(3, dt=0.0, last=True)]:
+        s.on_target(s.accept('/gait/yaw_targets', lambda m=msg: Target(m, N), s.cmd.targets))
+    for _ in range(6):
+        s.tick()
+    assert [k for k, _t, _f in out.states] == list(range(6))
+    assert out.closing == [(3, pytest.approx(0.03))]
