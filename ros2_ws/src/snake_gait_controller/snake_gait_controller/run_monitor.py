@@ -174,14 +174,21 @@ class RunMonitor:
         """A CM sample (ValueError when not finite or off the grid). The CM goes out at the
         simulator's view rate: at t_0, every m-th step after it and at the closing state; m is
         read off the second sample (the first one after t_0), and every later sample i must be
-        stamped t_{i m} (the closing one t_end)."""
+        stamped t_{i m}, but for the closing one: the first step at or past t_end, before the
+        next view."""
         if not (math.isfinite(x) and math.isfinite(y)):
             raise ValueError('pose.position: non-finite')
         if self.dt > 0 and self.end_stamp is not None and stamp_ns > self.end_stamp:
             return  # after the end (free-run steps on)
         if self.cm_samples == 1 and self.dt > 0:  # the closing state may end a short step
             self.cm_every = max(1, math.ceil(stamp_ns * 1e-9 / self.dt - 1e-6))
-        self._on_grid('/sim/cm_odom', self.cm_samples * self.cm_every, stamp_ns)
+        i, t = self.cm_samples * self.cm_every, stamp_ns * 1e-9
+        # the closing state, before the next view: the first step at or past t_end (a free
+        # run's need not be on the views' grid)
+        if (self.dt > 0 and self.t_end is not None and t >= self.t_end - 1e-9
+                and t <= i * self.dt + GRID_TOL):
+            i = math.ceil(t / self.dt - 1e-6)
+        self._on_grid('/sim/cm_odom', i, stamp_ns)
         self.cm_samples += 1
         self.cm_latest = (x, y)
         if self.cm_start is None:

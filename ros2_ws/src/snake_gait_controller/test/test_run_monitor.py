@@ -151,6 +151,16 @@ def test_cm_samples_at_the_view_rate_are_on_the_grid_and_end_at_t_end():
     assert s["distance"] == pytest.approx(0.1)
     s = run(extra=50)  # sample 13 of the view grid would be step 52
     assert s["clean"] is False and any("off the step grid" in f for f in s["faults"])
+    # a free run steps on past its end: its closing state, the first step at or past t_end
+    # (step 63 of a 0.625 s run), need not be on the views' grid
+    mon = RunMonitor(4, duration=0.625, control_period=0.01, mode="free_run")
+    for i in range(70):
+        stamp = round(i * 0.01 * NS)
+        if i % 4 == 0 or i == 63:
+            mon.on_cm(stamp, 0.001 * i, 0.0)
+        mon.on_joint_state(stamp, np.full(3, 0.2), np.full(3, 1.0), np.full(3, 0.1))
+    s = mon.summary(complete=mon.ended)
+    assert mon.ended and s["clean"] is True and s["cm_end"] == [pytest.approx(0.063), 0.0]
 
 
 def test_conflicting_commands_seen_by_the_monitor_make_the_run_not_clean():
