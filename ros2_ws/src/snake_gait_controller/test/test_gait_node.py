@@ -133,3 +133,11 @@ def test_bad_start_parameter_is_one_line_and_exit_2(capfd) -> None:
     lines = [ln for ln in err.splitlines() if 'alpha' in ln]
     assert len(lines) == 1 and lines[0].startswith('error: ') and '(0, 1)' in lines[0], err
     assert 'Traceback' not in err
+
+
+def test_subscribes_to_what_the_topic_table_says() -> None:
+    """The table's subscribers (bench/bench_graph.py counts the deliveries by it)."""
+    from snake_ros_common.topics import TOPICS, resolve
+    with Harness(GaitNode, FREE) as h:
+        got = {s.topic_name for s in h.node.subscriptions}
+    assert got == {resolve(t.name) for t in TOPICS.values() if 'gait' in t.subscribers}

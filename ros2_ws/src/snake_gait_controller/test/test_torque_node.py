@@ -165,3 +165,11 @@ def test_a_publisher_other_than_the_gait_makes_the_node_exit_3() -> None:
         out, yaw = _wired(h)
         yaw.publish(y)
         h.spin_until(lambda: h.node.exit_code == 3, 'the foreign publisher seen')
+
+
+def test_subscribes_to_what_the_topic_table_says() -> None:
+    """The table's subscribers (bench/bench_graph.py counts the deliveries by it)."""
+    from snake_ros_common.topics import TOPICS, resolve
+    with Harness(TorqueNode) as h:
+        got = {s.topic_name for s in h.node.subscriptions}
+    assert got == {resolve(t.name) for t in TOPICS.values() if 'torque' in t.subscribers}

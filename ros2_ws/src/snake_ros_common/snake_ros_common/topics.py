@@ -24,13 +24,16 @@ __all__ = ["CLOCK", "CM_ODOM", "BASE_ODOM", "ENERGY_STATE", "JOINT_STATES",
 @dataclass(frozen=True)
 class Topic:
     """One topic of the run: relative ``name``, ROS ``type``, the ``qos`` key of
-    qos.QOS, the node that publishes it, and whether the recorder keeps it."""
+    qos.QOS, the node that publishes it, whether the recorder keeps it, and the run's nodes
+    that take it in lockstep besides the energy monitor, which subscribes to every topic but
+    its own (the deliveries per step of bench/bench_graph.py)."""
 
     name: str
     type: str
     qos: str
     publisher: str
     recorded: bool = True
+    subscribers: tuple[str, ...] = ()
 
 
 CLOCK = "clock"
@@ -52,9 +55,11 @@ TF, TF_STATIC = "tf", "tf_static"
 RESET = "sim/reset"  # service (std_srvs/srv/Trigger) of the simulator
 
 TOPICS: dict[str, Topic] = {t.name: t for t in (
-    Topic(CLOCK, "rosgraph_msgs/msg/Clock", "clock", "simulator"),
-    Topic(YAW_TARGETS, "snake_msgs/msg/YawTargets", "command", "gait"),
-    Topic(PITCH_TORQUES, "snake_msgs/msg/PitchTorques", "command", "torque"),
+    Topic(CLOCK, "rosgraph_msgs/msg/Clock", "clock", "simulator", subscribers=("gait",)),
+    Topic(YAW_TARGETS, "snake_msgs/msg/YawTargets", "command", "gait",
+          subscribers=("torque", "simulator")),
+    Topic(PITCH_TORQUES, "snake_msgs/msg/PitchTorques", "command", "torque",
+          subscribers=("simulator",)),
     Topic(JOINT_STATES, "sensor_msgs/msg/JointState", "state", "simulator"),
     Topic(NORMAL_FORCES, "snake_msgs/msg/NormalForces", "state", "simulator"),
     Topic(PREDICTED_FORCES, "snake_msgs/msg/NormalForces", "state", "simulator"),
