@@ -10,9 +10,10 @@ RTF 5.6) as ratios; the CPU time of each node per control step, the messages per
 floor of the messaging: a two-process rclpy ping-pong (bench/_pingpong.py) measured in the same
 call, its CPU per message times the deliveries per step.
 
-Deliveries are counted, not kept in a table: during each run a probe node on the run's domain
-reads the graph's subscriptions of every topic (``get_subscriptions_info_by_topic``), and each
-topic's deliveries are its publishes (the nodes' counts) times its subscriptions.
+Deliveries per step: each topic's publishes (the nodes' counts) times its subscriptions in the
+lockstep graph, read off the checkout's own topic table (``Topic.subscribers``, which the node
+tests check against each node's subscriptions, plus the energy monitor, which records every
+topic but its own; a checkout from before the table named them: its bench's hand-kept dict).
 
 ``--baseline REF`` (``make bench``: the commit before the branch's work, the merge-base with
 main) builds REF in a git worktree under the temp dir (scripts/setup.sh there; its .venv is
@@ -35,7 +36,6 @@ import statistics
 import subprocess
 import sys
 import tempfile
-import threading
 import time
 from pathlib import Path
 
@@ -82,33 +82,21 @@ def graph_once(run_dir: Path, domain_id: int | None = None) -> dict:
             'figures': {k: s[k] for k in ('speed', 'efficiency', 'E_yaw', 'E_pitch')}}
 
 
-class SubscriberProbe:
-    """A node on a run's domain that counts the graph's subscriptions of each topic (the most
-    seen while the run lasts: every node subscribes at start-up and keeps them)."""
-
-    def __init__(self, domain_id: int) -> None:
-        import rclpy
-        from rclpy.context import Context
-        self.context = Context()
-        rclpy.init(context=self.context, domain_id=domain_id)
-        self.node = rclpy.create_node('bench_probe', context=self.context)
-        self.counts: dict[str, int] = {}
-        self._stop = threading.Event()
-        self._thread = threading.Thread(target=self._poll, daemon=True)
-        self._thread.start()
-
-    def _poll(self) -> None:
-        while not self._stop.wait(0.1):
-            for topic, _types in self.node.get_topic_names_and_types():
-                n = len(self.node.get_subscriptions_info_by_topic(topic))
-                self.counts[topic] = max(self.counts.get(topic, 0), n)
-
-    def close(self) -> dict[str, int]:
-        self._stop.set()
-        self._thread.join()
-        self.node.destroy_node()
-        self.context.try_shutdown()
-        return dict(self.counts)
+def table_subscribers() -> dict[str, int]:
+    """Subscriptions of each topic in the lockstep graph of the checkout on the path, from its
+    topic table: the nodes it names as taking the topic, and the energy monitor, which records
+    every topic but its own. A checkout whose table does not name them (before the field):
+    the SUBSCRIBERS dict its own bench/bench_graph.py kept by hand."""
+    from snake_ros_common.topics import TOPICS, resolve
+    if all(hasattr(t, 'subscribers') for t in TOPICS.values()):
+        return {resolve(t.name): len(t.subscribers) + (t.publisher != 'energy_monitor')
+                for t in TOPICS.values()}
+    import ast
+    tree = ast.parse((Path(os.environ['SNAKE_ROOT']) / 'bench/bench_graph.py').read_text())
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Assign) and getattr(node.targets[0], 'id', '') == 'SUBSCRIBERS':
+            return ast.literal_eval(node.value)
+    raise RuntimeError('no subscriber table in that checkout')
 
 
 def clean_env() -> dict[str, str]:
@@ -120,22 +108,17 @@ def clean_env() -> dict[str, str]:
 
 def arm_once(root: Path, run_dir: Path) -> dict:
     """One run of the checkout at ``root``, in a process of its own environment (a clean one:
-    scripts/env.sh of that checkout), its subscriptions counted by a probe."""
+    scripts/env.sh of that checkout), its deliveries counted by its own topic table."""
     from snake_bringup.domains import domain
     with domain(None) as dom:
-        probe = SubscriberProbe(dom)
         cmd = (f'source {shlex.quote(str(root / "scripts/env.sh"))} >/dev/null && exec python '
                f'{shlex.quote(__file__)} --one {shlex.quote(str(run_dir))} --domain {dom}')
-        try:
-            p = subprocess.run(['bash', '-c', cmd], capture_output=True, text=True, timeout=900,
-                               env=clean_env())
-        finally:
-            subs = probe.close()
+        p = subprocess.run(['bash', '-c', cmd], capture_output=True, text=True, timeout=900,
+                           env=clean_env())
     if p.returncode != 0:
         raise RuntimeError(f'{root}: graph run failed ({p.returncode}):\n{p.stderr[-3000:]}')
     r = json.loads(p.stdout.strip().splitlines()[-1])
-    r['subscribers'] = {t: subs.get(t, 0) for t in r['published']}
-    r['deliveries'] = sum(n * r['subscribers'][t] for t, n in r['published'].items())
+    r['deliveries'] = sum(n * r['subscribers'].get(t, 0) for t, n in r['published'].items())
     return r
 
 
@@ -206,9 +189,9 @@ def summarize(graph: list[dict], off_wall: float) -> dict:
         'cpu_main': {n: med(r['cpu_main'][n] for r in graph) for n in NODES},
         'published': med(sum(r['published'].values()) / (r['steps'] + 1) for r in graph),
         'delivered': med(r['deliveries'] / (r['steps'] + 1) for r in graph),
-        'by_topic': {t: n * graph[0]['subscribers'][t] / (steps + 1)
+        'by_topic': {t: n * graph[0]['subscribers'].get(t, 0) / (steps + 1)
                      for t, n in sorted(graph[0]['published'].items())
-                     if graph[0]['subscribers'][t]},
+                     if graph[0]['subscribers'].get(t, 0)},
         'figures': graph[0]['figures'],
         'runs': [r['stepping'] for r in graph],
     }
@@ -265,7 +248,7 @@ def main(argv: list[str] | None = None) -> int:
     a = ap.parse_args(argv)
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     if a.one is not None:
-        print(json.dumps(graph_once(a.one, a.domain)))
+        print(json.dumps({**graph_once(a.one, a.domain), 'subscribers': table_subscribers()}))
         return 0
 
     ref = default_baseline() if a.baseline is None else a.baseline
