@@ -27,8 +27,8 @@ def gait_params() -> list[Param]:
         Param('ramp_time', 0.5, 'blend time of an alpha or T change [s]', 0.0, 60.0),
         *field_params('gait', ('mode',)),
         Param('wait_for', 'simulator,torque',
-              'comma-separated nodes that must subscribe to /gait/yaw_targets (torque and '
-              'energy_monitor also to /gait/grounding_mask) before step 0 goes out'),
+              'comma-separated nodes that must subscribe to /gait/yaw_targets before step 0 '
+              'goes out'),
         counts_param(),
     ]
 

@@ -8,7 +8,7 @@ from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from snake_model.spec import GAITS
-from snake_msgs.msg import EnergyState, GroundingMask, NormalForces, PitchTorques, YawTargets
+from snake_msgs.msg import EnergyState, NormalForces, PitchTorques, YawTargets
 from snake_ros_common.commands import Target
 from snake_ros_common.message_fields import to_float_seq
 from snake_ros_common.parameters import Param, counts_param, field_params
@@ -16,7 +16,6 @@ from snake_ros_common.qos import COMMAND_QOS, LATCHED_QOS
 from snake_ros_common.run_checks import command_key
 from snake_ros_common.topics import (
     ENERGY_STATE,
-    GROUNDING_MASK,
     NORMAL_FORCES,
     PITCH_TORQUES,
     YAW_TARGETS,
@@ -36,7 +35,6 @@ RELIABLE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=500,
 BEST_EFFORT = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=500,
                          reliability=ReliabilityPolicy.BEST_EFFORT)
 _CLASSES = {'rosgraph_msgs/msg/Clock': ClockMsg, 'snake_msgs/msg/YawTargets': YawTargets,
-            'snake_msgs/msg/GroundingMask': GroundingMask,
             'snake_msgs/msg/PitchTorques': PitchTorques, 'sensor_msgs/msg/JointState': JointState,
             'snake_msgs/msg/NormalForces': NormalForces, 'nav_msgs/msg/Odometry': Odometry,
             'visualization_msgs/msg/MarkerArray': MarkerArray,
@@ -51,24 +49,24 @@ TOPICS = {name: (_CLASSES[t.type], t.type, _RECORD_QOS[t.qos]) for name, t in TA
 ENERGY_TOPIC, ENERGY_TYPE = ENERGY_STATE, TABLE[ENERGY_STATE].type
 
 
-COMMANDS = {YAW_TARGETS: YawTargets, GROUNDING_MASK: GroundingMask, PITCH_TORQUES: PitchTorques}
+COMMANDS = {YAW_TARGETS: YawTargets, PITCH_TORQUES: PitchTorques}
 
 
-def command_step(run: RunMonitor, topic: str, data: bytes) -> str | None:
-    """A command message (raw) into the run's ledger: why it conflicts, or None. Infeasible
-    pitch torques are counted (a result, as offline)."""
-    m = deserialize_message(data, COMMANDS[topic])
+def command_step(run: RunMonitor, topic: str, data: bytes, m=None) -> str | None:
+    """A command message (raw, and ``m`` decoded when it is at hand) into the run's ledger:
+    why it conflicts, or None. Infeasible pitch torques are counted (a result, as offline)."""
+    m = deserialize_message(data, COMMANDS[topic]) if m is None else m
     if topic == PITCH_TORQUES:
         run.on_torques(m.step, m.status == PitchTorques.STATUS_SOLVED)
     why = run.on_command(topic, m.step, command_key(topic, m, data))
     return None if why is None else f'{why}: a second, different command; run not clean'
 
 
-def feed(run: RunMonitor, topic: str, data: bytes) -> None:
-    """A YawTargets, NormalForces or CM Odometry message (raw) into the run (ValueError,
-    InvalidFieldError for a bad one: dropped)."""
+def feed(run: RunMonitor, topic: str, data: bytes, m=None) -> None:
+    """A YawTargets, NormalForces or CM Odometry message (raw, and ``m`` decoded when it is at
+    hand) into the run (ValueError, InvalidFieldError for a bad one: dropped)."""
     if topic == YAW_TARGETS:
-        m = deserialize_message(data, YawTargets)
+        m = deserialize_message(data, YawTargets) if m is None else m
         seg = GaitSegment.of_targets(m)
         if run.changes_gait(seg):  # a run-time change counts only from a valid message
             Target(m, run.links, GAITS)

@@ -47,14 +47,14 @@ def targets(step: int) -> YawTargets:
     m = YawTargets(step=step, gait='lateral_undulation', alpha=ALPHA, omega=OMEGA, t_shape=2.0,
                    k_phi=0.0, phase=OMEGA * t, time=t, dt=DT, phi=phi.tolist(),
                    phi_dot=phi_dot.tolist(), phi_ddot=phi_ddot.tolist(),
-                   phi_hold=_shape(t + 0.5 * DT)[0].tolist())
+                   phi_hold=_shape(t + 0.5 * DT)[0].tolist(), grounded=[True] * R.n)
     set_stamp(m.header.stamp, t)
     return m
 
 
 def torques(y: YawTargets) -> PitchTorques:
     """The equilibrium of the held shape, every link grounded (as the torque node answers)."""
-    grounded = np.ones(R.n, dtype=bool)
+    grounded = np.asarray(y.grounded, dtype=bool)
     eq = EquilibriumSolver(R.n, R.m, R.l, R.g).solve(np.asarray(y.phi_hold), grounded)
     assert eq.solved
     out = PitchTorques(step=y.step, status=PitchTorques.STATUS_SOLVED, phi=y.phi_hold,
@@ -161,3 +161,11 @@ def test_bad_start_parameter_is_one_line_and_exit_2(capfd) -> None:
     lines = [ln for ln in err.splitlines() if 'integration_step' in ln]
     assert len(lines) == 1 and lines[0].startswith('error: ') and '[1e-05, 1]' in lines[0], err
     assert 'Traceback' not in err
+
+
+def test_subscribes_to_what_the_topic_table_says() -> None:
+    """The table's subscribers (bench/bench_graph.py counts the deliveries by it)."""
+    from snake_ros_common.topics import TOPICS, resolve
+    with Harness(SimulatorNode) as h:
+        got = {s.topic_name for s in h.node.subscriptions}
+    assert got == {resolve(t.name) for t in TOPICS.values() if 'simulator' in t.subscribers}
