@@ -13,7 +13,7 @@ from _graph_tools import CHECK, Probe, needs_graph
 
 pytestmark = [needs_graph, pytest.mark.ros, pytest.mark.integration]
 
-PERIODS = 8.0  # about 1,000 steps of the check case: time for the hostile node to be seen
+PERIODS = 30.0  # 3,770 steps of the check case: seconds for the hostile node to be matched
 
 
 @pytest.mark.timeout(600)
@@ -32,17 +32,22 @@ def test_a_foreign_predicted_force_publisher_makes_the_run_not_clean(tmp_path: P
     probe = Probe(domain, 'hostile')
     pub = probe.node.create_publisher(NormalForces, '/sim/predicted_normal_forces', qos)
     sent: list[int] = []
+    latest: list = []
 
     def on_state(msg: JointState) -> None:
-        # once the monitor (the only subscriber) has matched this writer
-        if sent or pub.get_subscription_count() < 1:
+        latest[:] = [msg.header.stamp]
+
+    def send() -> None:
+        # every 20 ms once the monitor (the only subscriber) has matched this writer
+        if not latest or pub.get_subscription_count() < 1:
             return
         fake = NormalForces(step=5, p=[1.0] * 16, grounded=[True] * 16)
-        fake.header.stamp = msg.header.stamp
+        fake.header.stamp = latest[0]
         pub.publish(fake)
-        sent.append(msg.header.stamp.sec)
+        sent.append(latest[0].sec)
 
     probe.node.create_subscription(JointState, '/sim/joint_states', on_state, qos)
+    probe.node.create_timer(0.02, send)
     result: dict = {}
 
     def run() -> None:
