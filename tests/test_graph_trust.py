@@ -68,7 +68,7 @@ def _analyze_agrees(tmp_path: Path, summary: dict) -> list[str]:
 
 @pytest.mark.timeout(600)
 def test_a_foreign_state_publisher_does_not_fake_a_run(tmp_path, domain) -> None:
-    """Issue 20 item 1: one /sim/joint_states and one /sim/cm_odom stamped at t_end, the CM
+    """One /sim/joint_states and one /sim/cm_odom stamped at t_end, the CM
     100 m away, sent once the real run passed t = 1 s: the run is not clean (launcher and
     analyze), it ends at its own end with its own figures."""
     from nav_msgs.msg import Odometry
@@ -138,7 +138,7 @@ def _targets_ahead(first: int, last: int) -> list:
 
 @pytest.mark.timeout(600)
 def test_a_hostile_mask_ahead_of_the_gait_is_a_fault_everywhere(tmp_path, domain) -> None:
-    """Issue 20 item 2: the targets of 40 steps with another mask (every link grounded),
+    """The targets of 40 steps with another mask (every link grounded),
     published ahead of the gait: the torque node, the monitor, the launcher and analyze all
     say not clean."""
     from snake_msgs.msg import YawTargets
@@ -166,7 +166,7 @@ def test_a_hostile_mask_ahead_of_the_gait_is_a_fault_everywhere(tmp_path, domain
 
 @pytest.mark.timeout(600)
 def test_a_republished_target_with_other_metadata_is_a_conflict(tmp_path, domain) -> None:
-    """Issue 20 item 3: the gait's own YawTargets republished with the same phi but another
+    """The gait's own YawTargets republished with the same phi but another
     k_phi and lifting pattern: conflicts, not run-time changes; the run is not clean."""
     from snake_msgs.msg import YawTargets
 
@@ -192,7 +192,7 @@ def test_a_republished_target_with_other_metadata_is_a_conflict(tmp_path, domain
 
 @pytest.mark.timeout(300)
 def test_a_rule_with_steps_that_ground_no_link_ends_infeasible(tmp_path, domain) -> None:
-    """Issue 20 item 4: sinus lifting with 4 windows at phase 6.28 grounds no link at 2 steps
+    """Sinus lifting with 4 windows at phase 6.28 grounds no link at 2 steps
     of 3: those steps are infeasible (all links grounded, as offline), the run ends with that
     status and says so; no hang."""
     p = launcher(['--gait', 'sinus_lifting', '--alpha', '0.7', '--omega', '2',
@@ -217,7 +217,7 @@ def test_a_rule_that_never_grounds_a_link_is_refused_up_front(tmp_path) -> None:
 
 @pytest.mark.timeout(300)
 def test_a_free_run_reads_as_what_it_was(tmp_path, domain) -> None:
-    """Issue 20 item 5: a free run with 154 fallback steps in 126 read as clean (rc 0) and
+    """A free run with 154 fallback steps in 126 read as clean (rc 0) and
     analyze read joint states past t_end. Now the exit code, the summary and analyze agree
     on clean (fallback within the mode's share) and on t_end, whatever the machine's load."""
     from snake_bags.bag_analysis import read_run
@@ -234,3 +234,41 @@ def test_a_free_run_reads_as_what_it_was(tmp_path, domain) -> None:
     assert s['fallback_steps'] <= s['steps'] + 1
     row = run_figures(read_run(run_dir / 'bag'))
     assert row['clean'] == s['clean'] and row['t_end'] == pytest.approx(s['t_end'], abs=1e-9)
+
+
+@pytest.mark.timeout(600)
+def test_a_foreign_predicted_force_publisher_makes_the_run_not_clean(tmp_path, domain) -> None:
+    """A foreign writer on /sim/predicted_normal_forces, a topic the planar engine never
+    publishes itself, sending every 20 ms once the monitor matched it: the run is not clean
+    (summary, launcher, analyze) and its figures are its own (the offline engine's, to the
+    graph's stepping: test_graph_offline)."""
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from sensor_msgs.msg import JointState
+    from snake_model.engine.case import Case
+    from snake_model.engine.simulation import simulate
+    from snake_msgs.msg import NormalForces
+    qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+
+    def attack(probe: Probe, sent: list) -> None:
+        pub = probe.node.create_publisher(NormalForces, '/sim/predicted_normal_forces', qos)
+        latest: list = []
+
+        def send() -> None:
+            if latest and pub.get_subscription_count() >= 1:  # the monitor's
+                fake = NormalForces(step=5, p=[1.0] * 16, grounded=[True] * 16)
+                fake.header.stamp = latest[0]
+                pub.publish(fake)
+                sent.append(latest[0].sec)
+        probe.node.create_subscription(JointState, '/sim/joint_states',
+                                       lambda m: latest.__setitem__(slice(None),
+                                                                    [m.header.stamp]), qos)
+        probe.node.create_timer(0.02, send)
+
+    s, _ = _run_with(tmp_path, domain, attack)
+    assert any('foreign publisher /hostile on /sim/predicted_normal_forces' in f
+               for f in s['faults']), s['faults']
+    assert s['complete'] is True and s['clean'] is False
+    ref = simulate(Case(**CHECK, periods=PERIODS))
+    assert s['speed'] == pytest.approx(ref.speed, rel=5e-3)
+    faults = _analyze_agrees(tmp_path, s)
+    assert any('/sim/predicted_normal_forces' in f for f in faults), faults

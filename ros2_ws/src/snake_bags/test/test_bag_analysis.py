@@ -353,7 +353,7 @@ def test_a_bag_without_settings_is_not_complete(bag: Path, capsys) -> None:
 
 
 def test_faults_are_the_distinct_status_errors() -> None:
-    """Issue 10 item 1: the simulator's ERROR on /sim/status (conflicting commands refused)
+    """The simulator's ERROR on /sim/status (conflicting commands refused)
     reaches the figures; rosbags gives the level byte as int or as bytes."""
     from types import SimpleNamespace as M
 
@@ -379,7 +379,7 @@ CLEAN = {"complete": True, "faults": [], "mode": "lockstep", "fallback_steps": 0
 
 
 def test_analyze_reads_the_faults_the_run_saw(tmp_path: Path, capsys) -> None:
-    """Issue 20 item 2: the faults the monitor saw (a foreign publisher, a conflicting mask)
+    """The faults the monitor saw (a foreign publisher, a conflicting mask)
     are in the bag's settings and analyze reports them: the same run_checks definition."""
     why = "foreign publisher /hostile on /gait/yaw_targets (only gait may publish it)"
     b = write_bag(tmp_path / "bag", StoragePlugin.MCAP, settings={**CLEAN, "faults": [why]})
@@ -400,7 +400,7 @@ def test_analyze_finds_a_conflicting_mask_in_the_bag(tmp_path: Path, capsys) -> 
 
 
 def test_analyze_reads_no_sample_past_the_runs_end(tmp_path: Path) -> None:
-    """Issue 20 item 5: a free run steps on past t_end; the run is what the monitor took."""
+    """A free run steps on past t_end; the run is what the monitor took."""
     b = write_bag(tmp_path / "bag", StoragePlugin.MCAP, settings={**CLEAN, "t_end": 0.5})
     run = read_run(b)
     assert run.t[-1] == pytest.approx(0.5) and run_figures(run)["t_end"] == pytest.approx(0.5)

@@ -15,6 +15,7 @@ import types
 from pathlib import Path
 
 import pytest
+from _range_edges import edges
 from snake_bringup import launcher
 from snake_bringup import run_graph as run_graph_cli
 from snake_bringup.graph_params import RunSettings, launch_arguments
@@ -26,20 +27,6 @@ from snake_sim.simulator_params import simulator_params
 
 TABLES = {'gait': gait_params, 'simulator': simulator_params,
           'energy_monitor': monitor_params, 'torque': lambda: robot_params('torque')}
-
-
-def edges(r: Range, kind: type) -> list:
-    """The values at and just beyond each finite end of ``r``, and just inside it."""
-    out = []
-    for end, inward in ((r.lo, math.inf), (r.hi, -math.inf)):
-        if end is None:
-            continue
-        if kind is int:
-            step = 1 if inward > 0 else -1
-            out += [end, end - step, end + step]
-        else:
-            out += [end, math.nextafter(end, -inward), math.nextafter(end, inward)]
-    return out
 
 
 def mismatches(refuses, r: Range, kind: type) -> list:

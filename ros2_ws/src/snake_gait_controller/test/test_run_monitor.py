@@ -110,7 +110,7 @@ def test_fuzz_monitor_inputs(events):
 
 
 def test_a_foreign_sample_stamped_at_t_end_neither_ends_nor_fakes_the_run():
-    """Issue 20 item 1: one joint state and one CM sample stamped t_end (the CM 100 m away),
+    """One joint state and one CM sample stamped t_end (the CM 100 m away),
     sent after t = 0.5 s of a 1 s run, are off the step grid: refused, the run goes on to its
     real end with the real CM, and the summary says it is not clean."""
     mon = RunMonitor(4, periods=1.0, control_period=0.01)
@@ -164,7 +164,7 @@ def test_cm_samples_at_the_view_rate_are_on_the_grid_and_end_at_t_end():
 
 
 def test_conflicting_commands_seen_by_the_monitor_make_the_run_not_clean():
-    """Issue 20 item 2: a second, different mask for a step (a hostile one published ahead
+    """A second, different mask for a step (a hostile one published ahead
     of the gait's) is a fault in the summary, whoever took which."""
     mon = RunMonitor(4, duration=0.02, control_period=0.01)
     assert mon.on_command("gait/yaw_targets", 5, b"\x01\x01\x01\x01") is None

@@ -144,7 +144,7 @@ def test_bad_start_parameter_is_one_line_and_exit_2(capfd) -> None:
 
 
 def test_a_mask_that_grounds_no_link_is_answered_infeasible() -> None:
-    """Issue 20 item 4: no grounded link is a step with no equilibrium, answered
+    """No grounded link is a step with no equilibrium, answered
     STATUS_INFEASIBLE (the simulator marks the step infeasible), never silence (a hang)."""
     y = step_message(generator().next())
     y.grounded = [False] * len(y.grounded)
@@ -158,7 +158,7 @@ def test_a_mask_that_grounds_no_link_is_answered_infeasible() -> None:
 
 
 def test_a_publisher_other_than_the_gait_makes_the_node_exit_3() -> None:
-    """Issue 20 item 2: only the gait may publish the commands; any other node on the topic
+    """Only the gait may publish the commands; any other node on the topic
     (here the harness's peer, 'test_peer') is a fault, whatever it sends."""
     y = step_message(generator().next())
     with Harness(TorqueNode) as h:

@@ -8,25 +8,12 @@ import dataclasses
 import math
 
 import pytest
+from _range_edges import edges
 from snake_model import fields, spec
 from snake_model.engine.case import Case
 from snake_model.fields import CASE, FIELDS, Field, Range, fields_of
 
 BASE = dict(gait="sidewinding", alpha=1.0, omega=5.0, c_xo=0.1, c_yo=0.5)
-
-
-def edges(r: Range, kind: type) -> list:
-    """The values at and just beyond each finite end of ``r``, and just inside it."""
-    out = []
-    for end, inward in ((r.lo, math.inf), (r.hi, -math.inf)):
-        if end is None:
-            continue
-        if kind is int:
-            step = 1 if inward > 0 else -1
-            out += [end, end - step, end + step]
-        else:
-            out += [end, math.nextafter(end, -inward), math.nextafter(end, inward)]
-    return out
 
 
 def refused_by_case(name: str, value) -> bool:

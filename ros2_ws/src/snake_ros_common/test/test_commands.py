@@ -210,7 +210,7 @@ def test_fuzz_masks_valid_or_refused(grounded, step) -> None:
                                           ('t_shape', 3.0), ('phase', 9.0),
                                           ('grounded', [True] * (N - 1) + [False])])
 def test_a_republished_target_with_other_metadata_is_a_conflict(field, value) -> None:
-    """Issue 20 item 3: the same phi with another k_phi, lift_phase, lift_windows, t_shape or
+    """The same phi with another k_phi, lift_phase, lift_windows, t_shape or
     phase is another command for the step: refused and counted, not taken as a repeat."""
     from snake_ros_common.commands import StepCommands
     store = StepCommands('gait/yaw_targets')

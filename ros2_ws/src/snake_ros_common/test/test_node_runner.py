@@ -49,7 +49,7 @@ def test_node_names() -> None:
 
 
 def test_rclpy_init_errors_are_one_line_and_exit_2(capfd) -> None:
-    """Issue 20 item 8: a node started by hand with '-p x:=' (or a read-only HOME) printed
+    """A node started by hand with '-p x:=' (or a read-only HOME) printed
     rclpy.init's RCLError traceback: run_node called it outside its error handling."""
     from rclpy.signals import uninstall_signal_handlers
     from snake_gait_controller import torque_node

@@ -5,27 +5,13 @@ help of each option says its unit and range."""
 
 from __future__ import annotations
 
-import math
-
 import pytest
-from snake_model.fields import CLI, FIELDS, Range, fields_of
+from _range_edges import edges
+from snake_model.fields import CLI, FIELDS, fields_of
 from snake_study.cli import simulate, statics, sweep
 
 BASE = ["--gait", "sidewinding", "--alpha", "1.0", "--omega", "5", "--c-xo", "0.1",
         "--c-yo", "0.5"]
-
-
-def edges(r: Range, kind: type) -> list:
-    out = []
-    for end, inward in ((r.lo, math.inf), (r.hi, -math.inf)):
-        if end is None:
-            continue
-        if kind is int:
-            step = 1 if inward > 0 else -1
-            out += [end, end - step, end + step]
-        else:
-            out += [end, math.nextafter(end, -inward), math.nextafter(end, inward)]
-    return out
 
 
 def _refused(name: str, action, capsys) -> bool:
