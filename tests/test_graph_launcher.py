@@ -136,8 +136,9 @@ def test_a_second_publisher_is_refused_and_the_run_is_not_clean(tmp_path, domain
     commands are refused, and the run says so (exit codes, faults, /sim/status). 40 periods,
     as in the issue: the hostile node has time to be discovered even on a loaded machine."""
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from rosgraph_msgs.msg import Clock
     from snake_bringup.launcher import UncleanRunError, run_graph
-    from snake_msgs.msg import NormalForces, YawTargets
+    from snake_msgs.msg import YawTargets
 
     probe = Probe(domain, 'hostile')
     qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
@@ -145,16 +146,18 @@ def test_a_second_publisher_is_refused_and_the_run_is_not_clean(tmp_path, domain
     pub = probe.node.create_publisher(YawTargets, '/gait/yaw_targets', qos)
     sent = []
 
-    progress = probe.node.create_publisher(NormalForces, '/sim/normal_forces', 10)
+    progress = probe.node.create_publisher(Clock, '/clock', 10)
 
     bogus = []
 
     def corrupt(msg) -> None:
-        # progress that never was, once the gait and the monitor take it: the gait must not run
-        # ahead on it. Sent 20 times: the gait keeps only the latest progress (depth 1), so a
-        # single one can be overwritten by the simulator's before the gait takes it
+        # progress that never was (a clock 10^6 s ahead), once the gait and the monitor take
+        # it: the gait may catch up by a bounded burst only, and the run still ends on its own
+        # clock. Sent 20 times: the gait keeps only the latest clock (depth 1)
         if len(bogus) < 20 and msg.step >= 20 and progress.get_subscription_count() >= 2:
-            progress.publish(NormalForces(step=10**12))
+            bad = Clock()
+            bad.clock.sec = 10**6
+            progress.publish(bad)
             bogus.append(msg.step)
         # once the simulator, the torque node and the monitor all take this publisher's
         # messages (discovery may lag under load), 30 consecutive steps are corrupted; the
@@ -193,6 +196,8 @@ def test_a_second_publisher_is_refused_and_the_run_is_not_clean(tmp_path, domain
     errors = [m.message for m, lv in zip(msgs['/sim/status'], levels, strict=True) if lv == 2]
     assert any('conflicting' in e for e in errors) and any(
         'foreign publisher /hostile' in e for e in errors), errors
-    assert math.isfinite(exc.summary['speed'])
+    assert math.isfinite(exc.summary['speed']) and exc.summary['complete'] is True
+    assert bogus, 'the bogus clock was never sent'
+    assert any('foreign publisher /hostile on /clock' in f for f in faults), faults
     gait_log = (tmp_path / 'run' / 'logs' / 'gait.log').read_text()
-    assert 'dropped /sim/normal_forces: step 1000000000000 was never published' in gait_log
+    assert 'past the published steps' in gait_log

@@ -35,6 +35,8 @@ from snake_ros_common.topics import CLOCK, YAW_TARGETS
 
 from snake_gait_controller.gait_params import check_gait_values, gait_params
 
+CATCH_UP = 500  # steps past the published ones one clock may ask for (simulator max_ahead 1000)
+
 
 class GaitNode(Node):
     """Publishes the YawTargets (targets and mask) of each control step."""
@@ -101,15 +103,14 @@ class GaitNode(Node):
         step = math.floor(t / v['control_period'] + 1e-6)
         if gen.n_steps is not None:
             step = min(step, gen.n_steps)  # the closing target's time ends the last step
-        if step >= gen.next_step:
-            # the simulator got past what went out: it took another publisher's targets (a
-            # foreign /gait/yaw_targets publisher, a fault the nodes report). Catch up: dropping
-            # this progress would leave the simulator waiting for the next step for good. A
-            # foreign /clock publisher is a fault of its own (PublisherWatch).
-            self.get_logger().warning(f'/clock: t = {t:.9f} s is step {step}, past the published '
-                                      f'steps (0..{gen.next_step - 1}): another publisher\'s '
-                                      'targets were taken', throttle_duration_sec=2.0)
-        self.progress = max(self.progress, step)
+        if step >= gen.next_step:  # past what went out: another publisher's targets were
+            # taken, or a foreign /clock (both faults the nodes report). Catch up, by at most
+            # CATCH_UP steps, from the latest clock (not the largest): a foreign clock far
+            # ahead is one bounded burst inside the simulator's max_ahead window
+            self.get_logger().warning(f'/clock: t = {t:.9f} s is step {step}, past the '
+                                      f'published steps (0..{gen.next_step - 1})',
+                                      throttle_duration_sec=2.0)
+        self.progress = min(step, gen.next_step + CATCH_UP)
         k_max = self.progress + v['lookahead'] + 1
         due = k_max - gen.next_step + 1
         batch = max(1, min(v['publish_batch'], v['lookahead']))
