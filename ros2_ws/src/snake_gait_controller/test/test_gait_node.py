@@ -77,6 +77,26 @@ def test_a_simulator_past_the_published_steps_is_caught_up_with() -> None:
         assert [y.step for y in yts] == list(range(2 * LOOKAHEAD + 5))
 
 
+def test_a_clock_far_ahead_is_one_bounded_burst() -> None:
+    """A foreign /clock 10^6 s ahead (an endless run: no closing step bounds it): the gait
+    publishes at most CATCH_UP steps past what went out, once; the simulator's next clock (its
+    real step) asks for nothing more."""
+    from snake_gait_controller.gait_node import CATCH_UP
+    with Harness(counting(GaitNode, 'on_progress'), FREE) as h:
+        yts = _listen(h)
+        _wait_steps(h, yts, LOOKAHEAD + 1)
+        progress = h.publisher('/clock', Clock, PROGRESS_QOS)
+        bad = Clock()
+        bad.clock.sec = 10**6
+        progress.publish(bad)
+        _wait_steps(h, yts, LOOKAHEAD + 1 + CATCH_UP + LOOKAHEAD + 1)
+        assert h.node.progress == LOOKAHEAD + 1 + CATCH_UP
+        progress.publish(at_step(1))  # the simulator's own clock
+        h.spin_for_calls('on_progress', 2)
+        assert h.node.progress == 1
+        assert [y.step for y in yts] == list(range(LOOKAHEAD + 1 + CATCH_UP + LOOKAHEAD + 1))
+
+
 def test_a_batch_goes_out_once_due() -> None:
     params = {**FREE, 'publish_batch': 2}
     with Harness(counting(GaitNode, 'on_progress'), params) as h:
