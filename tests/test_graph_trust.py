@@ -113,26 +113,12 @@ def test_a_foreign_state_publisher_does_not_fake_a_run(tmp_path, domain) -> None
 def _targets_ahead(first: int, last: int) -> list:
     """The check case's YawTargets of steps first..last as the gait computes them (its
     generator, the gait node's parameter defaults), each a valid message."""
-    from snake_gait_controller.gait_params import gait_params
-    from snake_model.gait.gait_generator import GaitGenerator
-    from snake_msgs.msg import YawTargets
-    from snake_ros_common.message_fields import set_stamp
-    values = {**{p.name: p.default for p in gait_params()},
-              **{k: CHECK[k] for k in ('gait', 'alpha', 'omega')}}
-    gen, out = GaitGenerator.from_params(values), []
+    from _gait_messages import generator, step_message
+    gen, out = generator(**{k: CHECK[k] for k in ('gait', 'alpha', 'omega')}), []
     while gen.next_step <= last:
         s = gen.next()
-        if s.step < first:
-            continue
-        y = YawTargets(step=s.step, gait=s.gait, alpha=s.alpha, omega=s.omega, t_shape=s.T,
-                       k_phi=s.k_phi, lift_phase=s.lift_phase, lift_windows=s.lift_windows,
-                       phase=s.psi, time=s.t, dt=s.dt, last=s.last,
-                       phi=[float(v) for v in s.phi], phi_dot=[float(v) for v in s.phi_dot],
-                       phi_ddot=[float(v) for v in s.phi_ddot],
-                       phi_hold=[float(v) for v in s.phi_hold],
-                       grounded=[bool(v) for v in s.grounded])
-        set_stamp(y.header.stamp, s.t)
-        out.append(y)
+        if s.step >= first:
+            out.append(step_message(s))
     return out
 
 
