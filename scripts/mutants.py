@@ -63,26 +63,28 @@ GROUPS: dict[str, dict[str, list[str]]] = {
     },
     "energy": {"mutate": [f"{M}/energy.py"],
                "tests": [f"{M}/test_energy.py", f"{M}/test_energy_laws.py"]},
-    "gait": {"mutate": [f"{M}/gait/grounding.py", f"{M}/gait/lifting_patterns.py"],
-             "tests": [f"{M}/test_grounding.py", f"{M}/test_lifting_patterns.py",
-                       f"{M}/test_pattern_geometry.py"],
+    # gait: the grounding rules in full (grounding, lifting_patterns, rules, serpenoid) but
+    # the feasibility pre-screen (an equilibrium solve per sample: minutes a mutant)
+    "gait": {"mutate": [f"{M}/gait/{m}.py" for m in
+                        ("grounding", "lifting_patterns", "rules", "serpenoid")],
+             "tests": [f"{M}/test_{t}.py" for t in
+                       ("grounding", "lifting_patterns", "pattern_geometry", "serpenoid")],
              "only": [f"snake_model.gait.{f}__mutmut_*" for f in (
-                 "grounding.x_switch_phases", "grounding.x__sinusoid_roots",
-                 "grounding.x_grounded_links", "grounding.x_equilibrium_jump_phases",
-                 "lifting_patterns.xǁLiftingPatternǁswitch_phases",
-                 "lifting_patterns.xǁLiftingPatternǁlifting_wave")]},
+                 "grounding.x_*", "lifting_patterns.xǁLiftingPatternǁ*",
+                 "lifting_patterns.x_paper_pattern", "rules.x*", "serpenoid.x_*")]},
     # Left out of the selections: the plots and the CLIs (seconds each, per mutant: they draw
     # figures and check no values the others miss) and the recorder killed mid-run (a child
     # writing 4,000 messages; the byte-level recover tests cover what it checks of recover.py).
     # bag, study, gait: 800-1,100 mutants each, 10-90 min a group on this machine; by default
     # the functions that compute the figures the issue names (mutant-name patterns). Set
     # MUTANTS_ALL=1 for every function of the group's files.
-    "bag": {"mutate": [f"{B}/bag_analysis.py", f"{B}/run_figures.py"],
-            "tests": [f"{B}/test_bag_analysis.py", f"{B}/test_bag_readings.py"],
+    "bag": {"mutate": [f"{B}/bag_analysis.py", f"{B}/run_figures.py", f"{B}/recorder.py"],
+            "tests": [f"{B}/test_bag_analysis.py", f"{B}/test_bag_readings.py",
+                      f"{B}/test_recorder.py"],
             "pytest": ["-k", "not plot and not test_cli"],
             "only": [f"snake_bags.{f}__mutmut_*" for f in (
                 "bag_analysis.x__yaw_of", "bag_analysis.x__odom", "bag_analysis.x__interp",
-                "run_figures.x_joint_state_energy")]},
+                "run_figures.x_*", "recorder.x*")]},
     "recover": {"mutate": [f"{B}/recover.py"],
                 "tests": [f"{B}/test_recover.py", f"{B}/test_recover_counts.py"],
                 "pytest": ["-k", "not killed_recording"]},
@@ -146,7 +148,10 @@ def scratch_tree(group: str, dest: Path) -> list[str]:
 
 
 def only(group: str) -> list[str]:
-    """The group's mutant-name patterns (none: every mutant of its files)."""
+    """The group's mutant-name patterns (none: every mutant of its files); MUTANTS_ONLY
+    (space-separated mutmut name globs) narrows a run to some functions."""
+    if os.environ.get("MUTANTS_ONLY"):
+        return os.environ["MUTANTS_ONLY"].split()
     if os.environ.get("MUTANTS_ALL") == "1" and group != "physics":
         return []
     return GROUPS[group].get("only", [])
