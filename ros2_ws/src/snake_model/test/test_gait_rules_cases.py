@@ -131,3 +131,35 @@ def test_refused_gaits_are_named():
     want = r"^gait must be sidewinding or sinus_lifting; got 'lateral_undulation'$"
     with pytest.raises(ValueError, match=want):
         paper_pattern("lateral_undulation")
+
+
+def test_direction_switches_by_hand():
+    """n = 2, T = 0.75 (beta = 3 pi/4), serpenoid ends, k_phi = 1, direction on: the mask
+    changes only where neighbours cross, w_0 = w_1 (sin psi = sin(psi - 3pi/4): psi = 7pi/8 +
+    k pi) and w_1 = w_2 (psi = 5pi/8 + k pi); w_0 = w_2 (pi/4 + k pi) is no neighbour pair."""
+    rule = LiftingPattern(1.0, True)
+    got = rule.switch_phases(0.75, 2, "serpenoid", 0.0, 2 * math.pi)
+    want = [5 * math.pi / 8, 7 * math.pi / 8, 13 * math.pi / 8, 15 * math.pi / 8]
+    assert got == pytest.approx(want, abs=1e-12)
+    # a switch closer than MERGE (1e-9 rad) to an end of the window is the end: left out
+    got = rule.switch_phases(0.75, 2, "serpenoid", want[0] - 1e-10, want[-1] + 1e-10)
+    assert got == pytest.approx(want[1:-1], abs=1e-12)
+    got = rule.switch_phases(0.75, 2, "serpenoid", want[0] - 1e-8, want[-1] + 1e-8)
+    assert got == pytest.approx(want, abs=1e-12)  # farther than MERGE: kept
+
+
+def test_windows_bounds():
+    assert LiftingPattern(0.9, True, 0.0, 4).windows == 4  # MAX_WINDOWS is allowed
+    with pytest.raises(ValueError, match="windows must be an integer in"):
+        LiftingPattern(0.9, True, 0.0, 5)
+    with pytest.raises(ValueError, match="windows must be an integer in"):
+        LiftingPattern(0.9, True, 0.0, True)  # a bool is no count
+
+
+def test_grounding_rule_takes_phase_mod_two_pi_and_windows():
+    rule = grounding_rule("sidewinding", 0.8, phase=1.0, windows=3)
+    assert (rule.k_phi, rule.direction, rule.phase, rule.windows) == (0.8, True, 1.0, 3)
+    assert grounding_rule("sinus_lifting", phase=2 * math.pi + 0.5).phase == pytest.approx(0.5)
+    assert grounding_rule("sinus_lifting", phase=-1.0).phase == pytest.approx(2 * math.pi - 1)
+    assert grounding_rule("sinus_lifting", phase=7.0).phase == pytest.approx(7.0 - 2 * math.pi)
+    assert grounding_rule("sinus_lifting").k_phi == 0.92  # sec V.C's by default
