@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 import pytest
-from snake_model.gait.grounding import end_joint_angles, equilibrium_jump_phases
+from snake_model.gait.grounding import _sinusoid_roots, end_joint_angles, equilibrium_jump_phases
 from snake_model.gait.lifting_patterns import LiftingPattern, paper_pattern
 from snake_model.gait.rules import ALL_GROUNDED, AllGrounded, grounding_rule
 from snake_model.gait.serpenoid import serpenoid
@@ -163,3 +163,15 @@ def test_grounding_rule_takes_phase_mod_two_pi_and_windows():
     assert grounding_rule("sinus_lifting", phase=-1.0).phase == pytest.approx(2 * math.pi - 1)
     assert grounding_rule("sinus_lifting", phase=7.0).phase == pytest.approx(7.0 - 2 * math.pi)
     assert grounding_rule("sinus_lifting").k_phi == 0.92  # sec V.C's by default
+
+
+def test_sinusoid_roots_are_sign_changes():
+    """a sin + b cos + c: sin psi = 1/2 at pi/6, 5 pi/6 (+ 2 pi); a sinusoid that only touches
+    zero (R = |c|) or stays off it (R < |c|) has no sign change."""
+    assert _sinusoid_roots(1.0, 0.0, -0.5, 0.0, 2 * math.pi) == pytest.approx(
+        [math.pi / 6, 5 * math.pi / 6], abs=1e-12)
+    got = sorted(_sinusoid_roots(0.0, 2.0, -1.0, -math.pi, 3 * math.pi))  # cos psi = 1/2
+    assert got == pytest.approx([-math.pi / 3, math.pi / 3, 5 * math.pi / 3, 7 * math.pi / 3])
+    for a, b, c in ((1.0, 0.0, 1.0), (0.0, 1.0, -1.0), (0.0, -2.0, 2.0), (1.0, 0.0, 1.5),
+                    (0.0, 0.0, 0.0)):
+        assert _sinusoid_roots(a, b, c, -10.0, 10.0) == [], (a, b, c)
