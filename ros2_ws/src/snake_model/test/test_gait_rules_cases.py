@@ -7,7 +7,12 @@ import math
 
 import numpy as np
 import pytest
-from snake_model.gait.grounding import _sinusoid_roots, end_joint_angles, equilibrium_jump_phases
+from snake_model.gait.grounding import (
+    _sinusoid_roots,
+    end_joint_angles,
+    equilibrium_jump_phases,
+    grounded_links,
+)
 from snake_model.gait.lifting_patterns import LiftingPattern, paper_pattern
 from snake_model.gait.rules import ALL_GROUNDED, AllGrounded, grounding_rule
 from snake_model.gait.serpenoid import serpenoid
@@ -175,3 +180,10 @@ def test_sinusoid_roots_are_sign_changes():
     for a, b, c in ((1.0, 0.0, 1.0), (0.0, 1.0, -1.0), (0.0, -2.0, 2.0), (1.0, 0.0, 1.5),
                     (0.0, 0.0, 0.0)):
         assert _sinusoid_roots(a, b, c, -10.0, 10.0) == [], (a, b, c)
+
+
+def test_a_lone_link_is_grounded():
+    """n = 1: no joint; under every convention the one link has nothing that lifts it."""
+    for direction in (False, True):
+        assert grounded_links(np.empty(0), direction, 0.5, None).tolist() == [True]
+        assert grounded_links(np.empty(0), False, 0.5, (0.0, 0.0)).tolist() == [True]
