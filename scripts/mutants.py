@@ -68,7 +68,8 @@ GROUPS: dict[str, dict[str, list[str]]] = {
     "gait": {"mutate": [f"{M}/gait/{m}.py" for m in
                         ("grounding", "lifting_patterns", "rules", "serpenoid")],
              "tests": [f"{M}/test_{t}.py" for t in
-                       ("grounding", "lifting_patterns", "pattern_geometry", "serpenoid")],
+                       ("grounding", "lifting_patterns", "pattern_geometry", "serpenoid",
+                        "gait_rules_cases")],
              "only": [f"snake_model.gait.{f}__mutmut_*" for f in (
                  "grounding.x_*", "lifting_patterns.xǁLiftingPatternǁ*",
                  "lifting_patterns.x_paper_pattern", "rules.x*", "serpenoid.x_*")]},
@@ -79,8 +80,8 @@ GROUPS: dict[str, dict[str, list[str]]] = {
     # the functions that compute the figures the issue names (mutant-name patterns). Set
     # MUTANTS_ALL=1 for every function of the group's files.
     "bag": {"mutate": [f"{B}/bag_analysis.py", f"{B}/run_figures.py", f"{B}/recorder.py"],
-            "tests": [f"{B}/test_bag_analysis.py", f"{B}/test_bag_readings.py",
-                      f"{B}/test_recorder.py"],
+            "tests": [f"{B}/test_{t}.py" for t in ("bag_analysis", "bag_readings", "recorder",
+                                                    "run_figures_cases", "recorder_cases")],
             "pytest": ["-k", "not plot and not test_cli"],
             "only": [f"snake_bags.{f}__mutmut_*" for f in (
                 "bag_analysis.x__yaw_of", "bag_analysis.x__odom", "bag_analysis.x__interp",
