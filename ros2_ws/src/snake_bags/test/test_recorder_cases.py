@@ -208,3 +208,42 @@ def test_refusals_name_the_problem(tmp_path: Path) -> None:
     (tmp_path / 'taken').mkdir()
     with pytest.raises(FileExistsError, match='taken exists'):
         BagRecorder(tmp_path / 'taken', 'mcap')
+
+
+def test_defaults_are_mcap_and_the_snake_msgs_store(tmp_path: Path) -> None:
+    """No storage, no typestore: an MCAP bag whose typestore knows snake_msgs (found under
+    AMENT_PREFIX_PATH), the settings on the root namespace's topic."""
+    with BagRecorder(tmp_path / 'bag') as rec:
+        assert rec.storage == 'mcap' and rec.settings_topic == '/energy/run_settings'
+        mask = rec.typestore.types['snake_msgs/msg/GroundingMask'](
+            header=rec.typestore.types['std_msgs/msg/Header'](
+                stamp=rec.typestore.types['builtin_interfaces/msg/Time'](sec=1, nanosec=2),
+                frame_id=''), step=4, gait='sidewinding', grounded=np.array([True, False]))
+        assert rec.write('/gait/grounding_mask', 'snake_msgs/msg/GroundingMask', mask, 5)
+    assert [p.suffix for p in (tmp_path / 'bag').iterdir() if p.name != 'metadata.yaml'] == [
+        '.mcap']
+    with AnyReader([tmp_path / 'bag']) as reader:
+        (got,) = [reader.deserialize(d, c.msgtype) for c, _, d in reader.messages()]
+    assert got.step == 4 and list(got.grounded) == [True, False]
+
+
+def test_a_given_typestore_is_used(tmp_path: Path) -> None:
+    d = tmp_path / 'p' / 'share' / 'mypkg' / 'msg'
+    d.mkdir(parents=True)
+    (d / 'Sample.msg').write_text('float64 value\n')
+    store = make_typestore(('mypkg',), [str(tmp_path / 'p')])
+    with BagRecorder(tmp_path / 'bag', 'sqlite3', typestore=store) as rec:
+        assert rec.typestore is store
+        msg = store.types['mypkg/msg/Sample'](value=np.float64(1.25))
+        assert rec.write('/s', 'mypkg/msg/Sample', msg, 7)
+    with AnyReader([tmp_path / 'bag']) as reader:  # the bag carries the definition
+        got = [(c.msgtype, t, reader.deserialize(d, c.msgtype).value)
+               for c, t, d in reader.messages()]
+    assert got == [('mypkg/msg/Sample', 7, 1.25)]
+
+
+def test_no_ament_prefix_path_finds_nothing(monkeypatch) -> None:
+    monkeypatch.delenv('AMENT_PREFIX_PATH', raising=False)
+    assert find_msg_files('snake_msgs') == []
+    with pytest.raises(FileNotFoundError, match='snake_msgs'):
+        make_typestore()
