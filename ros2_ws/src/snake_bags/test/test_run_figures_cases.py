@@ -103,7 +103,9 @@ def test_the_lifting_pattern_of_the_run():
                {"params": {"alpha": 0.7, "omega": 3.0, "t_shape": 2.0}}):
         f = run_figures(make_run(**kw))
         assert (f["lift_phase"], f["lift_windows"], f["pattern"]) == (None, None, None), kw
-    assert math.isnan(run_figures(make_run(params={}))["alpha"])
+    f = run_figures(make_run(params={}))  # no YawTargets: the gait's parameters unknown
+    assert all(math.isnan(f[k]) for k in ("alpha", "omega", "T", "k_phi"))
+    assert f["pattern"] is None
 
 
 def test_one_cm_sample_has_no_speed():
@@ -153,6 +155,11 @@ def test_zero_energy_has_no_ratio_or_efficiency():
                                        speed=(0.0, 0.0))))
     assert (f["E_yaw"], f["E_pitch"], f["E_total"]) == (0.0, 0.0, 0.0)
     assert math.isnan(f["E_pitch_ratio"]) and math.isnan(f["efficiency"])
+    # under a joule: the ratio is still a ratio
+    f = run_figures(make_run(es=energy(totals=((0.0, 0.0, 0.0), (0.3, 0.2, 0.5)),
+                                       distance=(0.0, 1.0), speed=(0.0, 2.0))))
+    assert f["E_pitch_ratio"] == pytest.approx(0.4, rel=1e-15)
+    assert f["efficiency"] == 10.0  # 5 m per 0.5 J
 
 
 def test_settings_missing():
