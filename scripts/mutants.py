@@ -194,7 +194,9 @@ def main(argv: list[str]) -> int:
         if only(group):  # the mutants outside the patterns were not run
             status.pop("not checked", None)
         n = {k: len(v) for k, v in status.items()}
-        killed = n.get("killed", 0) + n.get("timeout", 0)  # a timeout is a caught mutant
+        # a timeout is a caught mutant, and so is a "segfault": mutmut's name for a child it
+        # had to SIGKILL after its CPU limit (an endless loop that allocates) or that crashed
+        killed = n.get("killed", 0) + n.get("timeout", 0) + n.get("segfault", 0)
         total = sum(n.values())
         summary = {"group": group, "tests": tests, "only": only(group),
                    "seconds": round(time.monotonic() - t0),
