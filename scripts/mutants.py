@@ -81,10 +81,14 @@ GROUPS: dict[str, dict[str, list[str]]] = {
     # MUTANTS_ALL=1 for every function of the group's files.
     "bag": {"mutate": [f"{B}/bag_analysis.py", f"{B}/run_figures.py", f"{B}/recorder.py"],
             "tests": [f"{B}/test_{t}.py" for t in ("bag_analysis", "bag_readings", "recorder",
-                                                    "run_figures_cases", "recorder_cases")],
+                                                    "run_figures_cases", "recorder_cases",
+                                                    "bag_readers_cases")],
             "pytest": ["-k", "not plot and not test_cli"],
             "only": [f"snake_bags.{f}__mutmut_*" for f in (
                 "bag_analysis.x__yaw_of", "bag_analysis.x__odom", "bag_analysis.x__interp",
+                "bag_analysis.x__held", "bag_analysis.x__masks", "bag_analysis.x__joint_index",
+                "bag_analysis.x__settings", "bag_analysis.x__law", "bag_analysis.x__faults",
+                "bag_analysis.x__as_float", "bag_analysis.x__stamp",
                 "run_figures.x_*", "recorder.x*")]},
     "recover": {"mutate": [f"{B}/recover.py"],
                 "tests": [f"{B}/test_recover.py", f"{B}/test_recover_counts.py"],
