@@ -41,6 +41,8 @@ def test_held_sample_is_the_latest_at_or_before():
     assert _held(src, t).tolist() == [0, 0, 0, 1, 2, 1, 2, 2]
     assert _held(np.array([5.0]), np.array([0.0, 5.0, 9.0])).tolist() == [0, 0, 0]
     assert _held(np.empty(0), np.array([1.0, 2.0])).tolist() == [0, 0]
+    # exactly 1e-9 below a stamp still counts as at it
+    assert _held(np.array([0.5, 1.0 + 1e-9]), np.array([1.0])).tolist() == [1]
 
 
 def test_mask_in_effect_at_each_stamp():
@@ -66,6 +68,10 @@ def test_mask_in_effect_at_each_stamp():
                             stamped(1.5, grounded=[False, False, True])]
     assert _masks(out, t, n).astype(int).tolist() == [[1, 0, 0]] * 3 + [[0, 0, 1]] * 2
     # none at all: every link grounded
+    # a mask recorded as 0/1 integers reads as booleans
+    out["pitch_torques"] = [stamped(0.0, grounded=np.array([1, 0, 2], dtype=np.uint8))]
+    as_int = _masks(out, t, n)
+    assert as_int.dtype == bool and as_int.tolist() == [[True, False, True]] * 5
     empty = _masks({"grounding_mask": [], "normal_forces": [], "pitch_torques": []}, t, n)
     assert empty.dtype == bool and empty.shape == (5, 3) and empty.all()
 
@@ -78,7 +84,7 @@ def test_joint_index_orders_by_number():
 
 
 def test_settings_from_the_metadata_else_the_last_message():
-    msgs = [M(data='{"a": 1}'), M(data='{"b": 2}')]
+    msgs = [M(data='{"a": 1}'), M(data='{"c": 3}'), M(data='{"b": 2}')]
     custom = [None, {}, {"other": "{}"}, {SETTINGS_KEY: "not json"}, {SETTINGS_KEY: "[1, 2]"},
               {SETTINGS_KEY: '{"complete": true}'}, {SETTINGS_KEY: '{"late": 1}'}]
     assert _settings(custom, msgs) == {"complete": True}  # the first object; wins over msgs
