@@ -50,7 +50,7 @@ def test_mask_in_effect_at_each_stamp():
     t = np.array([0.0, 0.5, 1.0, 1.7, 2.5])
     out = {
         # out of order in the bag; a message of another length is ignored
-        "grounding_mask": [stamped(1.0, grounded=[False, True, True]),
+        "yaw_targets": [stamped(1.0, grounded=[False, True, True]),
                            stamped(0.0, grounded=[True, True, False]),
                            stamped(0.5, grounded=[True, True, True, True]),
                            stamped(2.0, grounded=[True, False, True])],
@@ -60,8 +60,8 @@ def test_mask_in_effect_at_each_stamp():
     got = _masks(out, t, n)
     assert got.dtype == bool and got.shape == (5, 3)
     assert got.astype(int).tolist() == [[1, 1, 0], [1, 1, 0], [0, 1, 1], [0, 1, 1], [1, 0, 1]]
-    # no GroundingMask of the right length: the NormalForces', then the PitchTorques'
-    out["grounding_mask"] = [stamped(0.0, grounded=[True])]
+    # no YawTargets mask of the right length: the NormalForces', then the PitchTorques'
+    out["yaw_targets"] = [stamped(0.0, grounded=[True])]
     assert _masks(out, t, n).astype(int).tolist() == [[0, 0, 0]] * 5
     out["normal_forces"] = []
     out["pitch_torques"] = [stamped(0.0, grounded=[True, False, False]),
@@ -72,7 +72,7 @@ def test_mask_in_effect_at_each_stamp():
     out["pitch_torques"] = [stamped(0.0, grounded=np.array([1, 0, 2], dtype=np.uint8))]
     as_int = _masks(out, t, n)
     assert as_int.dtype == bool and as_int.tolist() == [[True, False, True]] * 5
-    empty = _masks({"grounding_mask": [], "normal_forces": [], "pitch_torques": []}, t, n)
+    empty = _masks({"yaw_targets": [], "normal_forces": [], "pitch_torques": []}, t, n)
     assert empty.dtype == bool and empty.shape == (5, 3) and empty.all()
 
 

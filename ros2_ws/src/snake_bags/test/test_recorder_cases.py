@@ -215,11 +215,12 @@ def test_defaults_are_mcap_and_the_snake_msgs_store(tmp_path: Path) -> None:
     AMENT_PREFIX_PATH), the settings on the root namespace's topic."""
     with BagRecorder(tmp_path / 'bag') as rec:
         assert rec.storage == 'mcap' and rec.settings_topic == '/energy/run_settings'
-        mask = rec.typestore.types['snake_msgs/msg/GroundingMask'](
+        forces = rec.typestore.types['snake_msgs/msg/NormalForces'](
             header=rec.typestore.types['std_msgs/msg/Header'](
                 stamp=rec.typestore.types['builtin_interfaces/msg/Time'](sec=1, nanosec=2),
-                frame_id=''), step=4, gait='sidewinding', grounded=np.array([True, False]))
-        assert rec.write('/gait/grounding_mask', 'snake_msgs/msg/GroundingMask', mask, 5)
+                frame_id=''), step=4, p=np.array([1.5, 0.0]), grounded=np.array([True, False]),
+            fallback=False, c_xo=0.1, c_yo=0.5, friction='viscous')
+        assert rec.write('/sim/normal_forces', 'snake_msgs/msg/NormalForces', forces, 5)
     assert [p.suffix for p in (tmp_path / 'bag').iterdir() if p.name != 'metadata.yaml'] == [
         '.mcap']
     with AnyReader([tmp_path / 'bag']) as reader:
