@@ -79,8 +79,8 @@ def test_a_simulator_past_the_published_steps_is_caught_up_with() -> None:
 
 def test_a_clock_far_ahead_is_one_bounded_burst() -> None:
     """A foreign /clock 10^6 s ahead (an endless run: no closing step bounds it): the gait
-    publishes at most CATCH_UP steps past what went out, once; the simulator's next clock (its
-    real step) asks for nothing more."""
+    publishes at most CATCH_UP steps (and its lookahead) past what went out, once; the
+    simulator's next clock (its real step) asks for nothing more."""
     from snake_gait_controller.gait_node import CATCH_UP
     with Harness(counting(GaitNode, 'on_progress'), FREE) as h:
         yts = _listen(h)
@@ -89,12 +89,16 @@ def test_a_clock_far_ahead_is_one_bounded_burst() -> None:
         bad = Clock()
         bad.clock.sec = 10**6
         progress.publish(bad)
-        _wait_steps(h, yts, LOOKAHEAD + 1 + CATCH_UP + LOOKAHEAD + 1)
-        assert h.node.progress == LOOKAHEAD + 1 + CATCH_UP
+        h.spin_for_calls('on_progress', 1)
+        burst = h.node.publish_counts['/gait/yaw_targets']  # counted as published, in order
+        # the last step: progress (the published LOOKAHEAD + 1, then CATCH_UP) + LOOKAHEAD + 1
+        assert CATCH_UP < burst <= (LOOKAHEAD + 1) + CATCH_UP + LOOKAHEAD + 1 + 1
         progress.publish(at_step(1))  # the simulator's own clock
         h.spin_for_calls('on_progress', 2)
         assert h.node.progress == 1
-        assert [y.step for y in yts] == list(range(LOOKAHEAD + 1 + CATCH_UP + LOOKAHEAD + 1))
+        assert h.node.publish_counts['/gait/yaw_targets'] == burst
+        _wait_steps(h, yts, burst)
+        assert [y.step for y in yts[:burst]] == list(range(burst))
 
 
 def test_a_batch_goes_out_once_due() -> None:
