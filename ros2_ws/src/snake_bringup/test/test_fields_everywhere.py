@@ -8,13 +8,11 @@ and a planted wrong range is caught by these probes."""
 from __future__ import annotations
 
 import dataclasses
-import importlib.util
 import math
-import sys
-import types
 from pathlib import Path
 
 import pytest
+from _launch_stubs import load_launch_file
 from _range_edges import edges
 from snake_bringup import launcher
 from snake_bringup import run_graph as run_graph_cli
@@ -135,36 +133,7 @@ def test_launcher_options_refuse_exactly_outside_the_gait_nodes_or_the_table_ran
 
 @pytest.fixture
 def launch_file(monkeypatch):
-    class _Action:
-        def __init__(self, *args, **kw) -> None:
-            self.args, self.kw = args, kw
-
-    class _Config:
-        def __init__(self, name: str) -> None:
-            self.name = name
-
-        def perform(self, context) -> str:
-            return context[self.name]
-
-    stubs = {'launch': ['LaunchDescription'],
-             'launch.actions': ['DeclareLaunchArgument', 'EmitEvent', 'OpaqueFunction',
-                                'RegisterEventHandler'],
-             'launch.event_handlers': ['OnProcessExit'], 'launch.events': ['Shutdown'],
-             'launch_ros.actions': ['Node']}
-    for mod, names in stubs.items():
-        m = types.ModuleType(mod)
-        for n in names:
-            setattr(m, n, type(n, (_Action,), {}))
-        monkeypatch.setitem(sys.modules, mod, m)
-    subs = types.ModuleType('launch.substitutions')
-    subs.LaunchConfiguration = _Config
-    monkeypatch.setitem(sys.modules, 'launch.substitutions', subs)
-    monkeypatch.setitem(sys.modules, 'launch_ros', types.ModuleType('launch_ros'))
-    path = Path(__file__).resolve().parents[1] / 'launch' / 'snake.launch.py'
-    spec = importlib.util.spec_from_file_location('snake_launch_fields', path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load_launch_file(monkeypatch, 'snake_launch_fields')
 
 
 def test_the_launch_arguments_are_exactly_the_table_launch_fields(launch_file) -> None:

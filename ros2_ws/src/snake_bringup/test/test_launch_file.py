@@ -3,48 +3,13 @@ stand-ins of the launch API, checking the namespace, the remappings and rviz:=tr
 
 from __future__ import annotations
 
-import importlib.util
-import sys
-import types
-from pathlib import Path
-
 import pytest
-
-LAUNCH = Path(__file__).resolve().parents[1] / 'launch' / 'snake.launch.py'
-
-
-class _Action:
-    def __init__(self, *args, **kw) -> None:
-        self.args, self.kw = args, kw
-
-
-class _Config:
-    def __init__(self, name: str) -> None:
-        self.name = name
-
-    def perform(self, context) -> str:
-        return context[self.name]
+from _launch_stubs import load_launch_file
 
 
 @pytest.fixture
 def launch_file(monkeypatch):
-    stubs = {'launch': ['LaunchDescription'],
-             'launch.actions': ['DeclareLaunchArgument', 'EmitEvent', 'OpaqueFunction',
-                                'RegisterEventHandler'],
-             'launch.event_handlers': ['OnProcessExit'], 'launch.events': ['Shutdown'],
-             'launch_ros.actions': ['Node']}
-    for mod, names in stubs.items():
-        m = types.ModuleType(mod)
-        for n in names:
-            setattr(m, n, type(n, (_Action,), {}))
-        monkeypatch.setitem(sys.modules, mod, m)
-    subs = types.ModuleType('launch.substitutions')
-    subs.LaunchConfiguration = _Config
-    monkeypatch.setitem(sys.modules, 'launch.substitutions', subs)
-    monkeypatch.setitem(sys.modules, 'launch_ros', types.ModuleType('launch_ros'))
-    spec = importlib.util.spec_from_file_location('snake_launch', LAUNCH)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
+    mod = load_launch_file(monkeypatch)
     monkeypatch.setattr(mod, 'get_package_share_directory', lambda pkg: f'/share/{pkg}')
     return mod
 
