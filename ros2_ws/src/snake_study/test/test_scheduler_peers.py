@@ -53,21 +53,35 @@ def _peer(mode: str) -> tuple[socket.socket, int]:
     return srv, srv.getsockname()[1]
 
 
+CONNECT = """
+import sys
+import snake_study.sweep as sw
+sw.SCHEDULER_TIMEOUT_S = 2
+try:
+    sw.dask_executor(sys.argv[1])
+except RuntimeError as exc:
+    print(exc)
+    sys.exit(1)
+"""
+
+
 @pytest.mark.parametrize("mode", ["garbage", "huge", "close", "silent"])
-def test_a_peer_that_is_no_dask_scheduler_is_one_line(mode: str, monkeypatch) -> None:
+def test_a_peer_that_is_no_dask_scheduler_is_one_line(mode: str) -> None:
+    """In a process of its own, as the CLI runs it: a connection left hanging in this one
+    would hold Dask's shared event loop for every later test."""
     pytest.importorskip("distributed")
-    monkeypatch.setattr(sw, "SCHEDULER_TIMEOUT_S", 2)
     srv, port = _peer(mode)
     try:
         t0 = time.monotonic()
-        with pytest.raises(RuntimeError) as info:
-            sw.dask_executor(f"tcp://127.0.0.1:{port}")
+        out = subprocess.run([sys.executable, "-c", CONNECT, f"tcp://127.0.0.1:{port}"],
+                             capture_output=True, text=True, timeout=60)
         waited = time.monotonic() - t0
     finally:
         srv.close()
-    msg = str(info.value)
+    assert out.returncode == 1, out.stderr[-2000:]
+    msg = out.stdout.strip()
     assert msg.startswith(f"cannot connect to the Dask scheduler at tcp://127.0.0.1:{port}")
-    assert "\n" not in msg
+    assert "\n" not in msg and "Traceback" not in out.stderr, out.stderr[-2000:]
     assert waited < 2 + 5 + 10, waited  # bounded: the hard deadline, not a hang
 
 
