@@ -15,6 +15,6 @@ if [[ "${QUICK:-0}" == "1" ]]; then
     python -m snake_mujoco.validity_report --quick --out "$out/validity.md" \
         --figures "$out/figures" --table "$out/validity.csv"
 else
-    python -m snake_mujoco.validity_report --out "$ROOT/docs/validity.md" \
-        --figures "$ROOT/docs/figures" --table "$ROOT/runs/validity/validity.csv"
+    python -m snake_mujoco.validity_report --out docs/validity.md \
+        --figures docs/figures --table runs/validity/validity.csv
 fi
