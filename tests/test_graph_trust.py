@@ -54,6 +54,14 @@ def _run_with(tmp_path: Path, domain: int, attack) -> tuple[dict, list]:
     return exc.summary, sent
 
 
+def _foreign_on(faults: list[str], topic: str) -> bool:
+    """A foreign writer on ``topic`` among the faults: named (its node known to the graph), or,
+    where the run ended before the graph named it, counted unnamed (discovery.PublisherWatch)."""
+    return any(f'foreign publisher /hostile on {topic}' in f
+               or f'publisher of unknown node on {topic}' in f
+               or f'unidentified publisher(s) on {topic}' in f for f in faults)
+
+
 def _analyze_agrees(tmp_path: Path, summary: dict) -> list[str]:
     """analyze reads the bag: not clean, with the faults the monitor saw."""
     from snake_bags.bag_analysis import read_run
@@ -144,8 +152,7 @@ def test_a_hostile_mask_ahead_of_the_gait_is_a_fault_everywhere(tmp_path, domain
                                        _latched())
 
     s, _ = _run_with(tmp_path, domain, attack)
-    assert any('foreign publisher /hostile on /gait/yaw_targets' in f
-               for f in s['faults']), s['faults']
+    assert _foreign_on(s['faults'], '/gait/yaw_targets'), s['faults']
     assert s['returncodes']['torque'] == 3, s['returncodes']
     _analyze_agrees(tmp_path, s)
 
@@ -159,18 +166,25 @@ def test_a_republished_target_with_other_metadata_is_a_conflict(tmp_path, domain
     def attack(probe: Probe, sent: list) -> None:
         pub = probe.node.create_publisher(YawTargets, '/gait/yaw_targets', _latched())
 
+        seen: dict = {}
+
         def on_targets(msg) -> None:
-            # simulator, torque, monitor and this node's own subscription: 4
-            if len(sent) >= 42 or msg.step in sent or pub.get_subscription_count() < 4:
+            # the copy of step k goes out once the gait's step k + 2 came: the gait's own step
+            # k was then delivered first everywhere (one writer, in order), so the copy is the
+            # second command of its step, whatever the timing (simulator, torque, monitor and
+            # this node's own subscription: 4)
+            seen[msg.step] = msg
+            old = seen.pop(msg.step - 2, None)
+            if old is None or len(sent) >= 42 or pub.get_subscription_count() < 4:
                 return
-            msg.k_phi, msg.lift_phase, msg.lift_windows = 0.5, 1.0, 2
-            pub.publish(msg)
-            sent.append(msg.step)
+            old.k_phi, old.lift_phase, old.lift_windows = 0.5, 1.0, 2
+            pub.publish(old)
+            sent.append(old.step)
         probe.node.create_subscription(YawTargets, '/gait/yaw_targets', on_targets,
                                        _latched())
 
     s, _ = _run_with(tmp_path, domain, attack)
-    assert any('foreign publisher /hostile on /gait/yaw_targets' in f for f in s['faults']), s
+    assert _foreign_on(s['faults'], '/gait/yaw_targets'), (s['faults'], s.get('changes'))
     assert 'changes' not in s, s.get('changes')  # none happened
     assert s['k_phi'] == 1.0 and s['lift_windows'] == 1
     _analyze_agrees(tmp_path, s)
@@ -251,8 +265,7 @@ def test_a_foreign_predicted_force_publisher_makes_the_run_not_clean(tmp_path, d
         probe.node.create_timer(0.02, send)
 
     s, _ = _run_with(tmp_path, domain, attack)
-    assert any('foreign publisher /hostile on /sim/predicted_normal_forces' in f
-               for f in s['faults']), s['faults']
+    assert _foreign_on(s['faults'], '/sim/predicted_normal_forces'), s['faults']
     assert s['complete'] is True and s['clean'] is False
     ref = simulate(Case(**CHECK, periods=PERIODS))
     assert s['speed'] == pytest.approx(ref.speed, rel=5e-3)
