@@ -133,8 +133,9 @@ def test_two_runs_in_one_second_get_their_own_folders(tmp_path) -> None:
 @pytest.mark.timeout(400)
 def test_a_second_publisher_is_refused_and_the_run_is_not_clean(tmp_path, domain) -> None:
     """A node republishes real YawTargets with phi + 0.05 for 30 steps; the
-    commands are refused, and the run says so (exit codes, faults, /sim/status). 40 periods,
-    as in the issue: the hostile node has time to be discovered even on a loaded machine."""
+    commands are refused, and the run says so (exit codes, faults, /sim/status). 100 periods
+    (about 12 s at the graph's real-time factor of 10): the hostile node has time to be
+    discovered even on a loaded machine."""
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
     from rosgraph_msgs.msg import Clock
     from snake_bringup.launcher import UncleanRunError, run_graph
@@ -171,7 +172,7 @@ def test_a_second_publisher_is_refused_and_the_run_is_not_clean(tmp_path, domain
 
     def run() -> None:
         try:
-            result['summary'] = run_graph(**CHECK, periods=40.0, run_dir=tmp_path / 'run',
+            result['summary'] = run_graph(**CHECK, periods=100.0, run_dir=tmp_path / 'run',
                                           domain_id=domain, timeout=300)
         except Exception as exc:  # noqa: BLE001 - inspected below
             result['error'] = exc

@@ -18,7 +18,8 @@ from _graph_tools import CHECK, Probe, launcher, needs_graph, stamp_ns
 
 pytestmark = [needs_graph, pytest.mark.ros, pytest.mark.integration]
 
-PERIODS = 20.0  # 2,513 steps of the check case: time for the hostile node to be discovered
+PERIODS = 100.0  # 12,566 steps of the check case (about 12 s at a real-time factor of 10):
+# time for the hostile node to be discovered (the attacks wait for it, never for a time)
 
 
 def _latched(depth: int = 1000):
@@ -113,7 +114,10 @@ def test_a_foreign_state_publisher_does_not_fake_a_run(tmp_path, domain) -> None
     assert any('foreign publisher /hostile' in f for f in s['faults']), s['faults']
     assert s['returncodes']['simulator'] == 3, s['returncodes']  # and /sim/status said so
     assert s['complete'] is True and s['t_end'] == pytest.approx(t_end, abs=1e-9)
-    assert s['distance'] < 10.0 and s['speed'] < 1.0, s  # the real run's, not the fake's
+    from snake_model.engine.case import Case
+    from snake_model.engine.simulation import simulate
+    ref = simulate(Case(**CHECK, periods=PERIODS))  # the real run's figures, not the fake's
+    assert s['speed'] == pytest.approx(ref.speed, rel=5e-3), (s['speed'], ref.speed)
     faults = _analyze_agrees(tmp_path, s)
     assert any('foreign publisher /hostile' in f for f in faults)
 
