@@ -16,6 +16,7 @@ import numpy as np
 from snake_model.energy import (
     DEFAULT_READING,
     EnergyAccumulator,
+    PitchWorkEnergy,
     RunFigures,
     check_reading,
 )
@@ -236,7 +237,7 @@ class RunMonitor:
         cm_end = self.cm.get(self.end_stamp, self.cm_latest) if complete else self.cm_latest
         f = self.figures(cm_end)
         cols = f.columns()
-        if hasattr(f.energy, 'pitch_work'):  # the pitch joints moved (engine:=mujoco)
+        if isinstance(f.energy, PitchWorkEnergy):  # the pitch joints moved (engine:=mujoco)
             cols['E_pitch_work'] = f.energy.pitch_work
         finite = all(math.isfinite(cols[k]) for k in ('E_total', 'distance')) and (
             f.duration == 0 or math.isfinite(cols['speed']))

@@ -48,11 +48,13 @@ class MaskForecast:
     mask: the rule's at the phase of the step's midpoint (a settled serpenoid, serpenoid end
     links). A forecast is only used where it gives the step's own mask (``masks``), so a rule
     this cannot read (a blend of shapes, other end links, a changed rule) falls back on the
-    causal lift. Cached by phase: each step adds one mask."""
+    causal lift. The rule and the masks are cached per rule (by phase: each step adds one
+    mask); the horizon is two transitions of steps and one more."""
 
-    def __init__(self, n: int, horizon: int) -> None:
-        self.n, self.horizon = n, horizon
+    def __init__(self, n: int, transition: float) -> None:
+        self.n, self.transition = n, transition
         self.key: tuple | None = None
+        self.rule = None
         self.cache: dict[float, np.ndarray] = {}
 
     def _mask(self, rule, target, psi: float) -> np.ndarray:
@@ -70,10 +72,13 @@ class MaskForecast:
                target.alpha, target.t_shape, target.omega, dt)
         if key != self.key:
             self.key, self.cache = key, {}
-        try:
-            rule = grounding_rule(target.gait, target.k_phi, target.lift_phase,
-                                  target.lift_windows)
-        except ValueError:
+            try:
+                self.rule = grounding_rule(target.gait, target.k_phi, target.lift_phase,
+                                           target.lift_windows)
+            except ValueError:
+                self.rule = None
+        rule = self.rule
+        if rule is None:
             return np.zeros((0, self.n), dtype=bool)
         phase = target.phase + target.omega * (t - target.t)  # psi at t
 
@@ -82,7 +87,8 @@ class MaskForecast:
 
         if not np.array_equal(self._mask(rule, target, psi(0)), grounded):
             return np.zeros((0, self.n), dtype=bool)
-        out = np.array([self._mask(rule, target, psi(j)) for j in range(1, self.horizon + 1)])
+        horizon = math.ceil(2.0 * self.transition / dt) + 1
+        out = np.array([self._mask(rule, target, psi(j)) for j in range(1, horizon + 1)])
         low = round(psi(0), 9)
         self.cache = {k: v for k, v in self.cache.items() if k >= low}
         return out
@@ -116,7 +122,7 @@ class MujocoPhysics:
         self.kp_p, self.kv_p = servo_gains(self.robot, mopts.servo_hz, "pitch")
         self.start = (float(alpha), np.array(phi, dtype=float), np.array(phi_dot, dtype=float))
         self.plan = MaskLift(self.robot.l, self.lift, n)
-        self.forecast = MaskForecast(n, math.ceil(2.0 * self.lift.transition / 1e-3))
+        self.forecast = MaskForecast(n, self.lift.transition)
         self.target = None
         self.t, self.settled, self.efforts_at = 0.0, False, None
         self._pose(np.ones(n, dtype=bool))
@@ -145,7 +151,6 @@ class MujocoPhysics:
         """The step's mask from self.t on, and the masks ahead over two transitions."""
         self.plan.switch(self.t, grounded)
         if self.target is not None and dt > 0:
-            self.forecast.horizon = math.ceil(2.0 * self.lift.transition / dt) + 1
             ahead = self.forecast.masks(self.target, self.t, dt, np.asarray(grounded, bool))
             self.plan.anticipate(self.t, dt, ahead)
 

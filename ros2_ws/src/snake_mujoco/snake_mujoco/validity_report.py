@@ -30,7 +30,6 @@ from snake_mujoco.validity import (
 )
 
 Rows = list[dict[str, Any]]
-LIFTS = {g: GAIT_TABLE[g].lifts for g in GAIT_TABLE}
 LAWS = ("viscous", "coulomb")
 
 
@@ -81,7 +80,7 @@ def critical_speeds(rows: Rows) -> dict[str, dict[str, list[float]]]:
 def ranking_agreement(rows: Rows, law: str) -> tuple[int, int]:
     """(agreeing, compared): the (env, alpha, omega) points where the most efficient of the
     three gaits is the same in 3D (``law``, default h) as in the planar engine (same law)."""
-    sub = [r for r in rows if r["law"] == law and (not LIFTS[r["gait"]]
+    sub = [r for r in rows if r["law"] == law and (not GAIT_TABLE[r["gait"]].lifts
                                                   or r["h"] == LIFT_HEIGHT)]
     groups: dict[tuple, dict[str, Mapping[str, Any]]] = {}
     for r in sub:
@@ -218,7 +217,7 @@ def write_report(rows: Rows, out_md: Path, fig_dir: Path, table: Path, quick: bo
     all its processes)."""
     cpu_note = f", {cpu:.0f} s of CPU in all its processes" if cpu else ""
     figs = _maps(rows, fig_dir)
-    lifting = [r for r in rows if LIFTS[r["gait"]] and r["law"] == "viscous"]
+    lifting = [r for r in rows if GAIT_TABLE[r["gait"]].lifts and r["law"] == "viscous"]
     org = organisers(lifting)  # lateral undulation lifts nothing: every lift measure is 0
     org_all = organisers(rows)
     org_speed = organisers(lifting, figures=("speed",))  # where the speed alone holds
@@ -308,7 +307,7 @@ def write_report(rows: Rows, out_md: Path, fig_dir: Path, table: Path, quick: bo
             if not sub:
                 continue
             cells = [_share([r for r in sub if r["alpha"] == a]) for a in g.alphas]
-            cells += [_share([r for r in sub if r["h"] == h]) if LIFTS[gait]
+            cells += [_share([r for r in sub if r["h"] == h]) if GAIT_TABLE[gait].lifts
                       else "-" for h in g.heights]
             lines.append(f"| {SHORT[gait]} | {law} | " + " | ".join(cells) + " |")
     coul = [r for r in rows if r["law"] == "coulomb"]
