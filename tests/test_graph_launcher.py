@@ -133,7 +133,8 @@ def test_two_runs_in_one_second_get_their_own_folders(tmp_path) -> None:
 @pytest.mark.timeout(400)
 def test_a_second_publisher_is_refused_and_the_run_is_not_clean(tmp_path, domain) -> None:
     """A node republishes real YawTargets with phi + 0.05 for 30 steps; the
-    commands are refused, and the run says so (exit codes, faults, /sim/status). 100 periods
+    commands are refused, and the run says so (exit codes, faults, /sim/status). With the DDS
+    guard off: the copies then reach the nodes, whose own checks are tested. 100 periods
     (about 12 s at the graph's real-time factor of 10): the hostile node has time to be
     discovered even on a loaded machine."""
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -173,7 +174,7 @@ def test_a_second_publisher_is_refused_and_the_run_is_not_clean(tmp_path, domain
     def run() -> None:
         try:
             result['summary'] = run_graph(**CHECK, periods=100.0, run_dir=tmp_path / 'run',
-                                          domain_id=domain, timeout=300)
+                                          domain_id=domain, timeout=300, dds_guard='off')
         except Exception as exc:  # noqa: BLE001 - inspected below
             result['error'] = exc
     t = threading.Thread(target=run)

@@ -4,7 +4,10 @@ sends and whenever, makes the run not clean -- in the summary, the launcher's ex
 link gives infeasible steps, a run that ends with that status, never a hang.
 
 Each attack runs in a node of the test process named ``hostile``, on the run's private domain;
-it waits for discovery (its publisher matched with the run's subscribers), never for a time.
+it waits for discovery, never for a time: for the run's subscriptions in the graph where the
+DDS guard is on (the default: the run's readers are in a partition of their own, so the hostile
+writer is never matched with them, dds_guard.py), for its publisher matched with them where the
+guard is off (the attacks then reach the nodes, whose own checks are tested).
 """
 
 from __future__ import annotations
@@ -28,9 +31,10 @@ def _latched(depth: int = 1000):
                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
-def _run_with(tmp_path: Path, domain: int, attack) -> tuple[dict, list]:
-    """Run the check case through the launcher's run_graph while ``attack(probe, sent)`` sets
-    up the hostile node; return (the summary of the UncleanRunError or the run, sent)."""
+def _run_with(tmp_path: Path, domain: int, attack, guard: str = 'partition') -> tuple[dict, list]:
+    """Run the check case through the launcher's run_graph (DDS guard ``guard``) while
+    ``attack(probe, sent)`` sets up the hostile node; return (the summary of the
+    UncleanRunError or the run, sent)."""
     from snake_bringup.launcher import UncleanRunError, run_graph
     probe = Probe(domain, 'hostile')
     sent: list = []
@@ -40,7 +44,7 @@ def _run_with(tmp_path: Path, domain: int, attack) -> tuple[dict, list]:
     def run() -> None:
         try:
             result['summary'] = run_graph(**CHECK, periods=PERIODS, run_dir=tmp_path / 'run',
-                                          domain_id=domain, timeout=500)
+                                          domain_id=domain, timeout=500, dds_guard=guard)
         except Exception as exc:  # noqa: BLE001 - inspected below
             result['error'] = exc
     t = threading.Thread(target=run)
@@ -52,7 +56,13 @@ def _run_with(tmp_path: Path, domain: int, attack) -> tuple[dict, list]:
     assert sent, f'the hostile node never got to send: {result}'
     exc = result.get('error')
     assert isinstance(exc, UncleanRunError), result
+    assert exc.summary['dds_guard'] == guard, exc.summary.get('dds_guard')
     return exc.summary, sent
+
+
+def _in_graph(probe: Probe, topic: str, nodes: set[str]) -> bool:
+    """The graph lists a subscription of each of ``nodes`` on ``topic``."""
+    return nodes <= {i.node_name for i in probe.node.get_subscriptions_info_by_topic(topic)}
 
 
 def _foreign_on(faults: list[str], topic: str) -> bool:
@@ -78,8 +88,9 @@ def _analyze_agrees(tmp_path: Path, summary: dict) -> list[str]:
 @pytest.mark.timeout(600)
 def test_a_foreign_state_publisher_does_not_fake_a_run(tmp_path, domain) -> None:
     """One /sim/joint_states and one /sim/cm_odom stamped at t_end, the CM
-    100 m away, sent once the real run passed t = 1 s: the run is not clean (launcher and
-    analyze), it ends at its own end with its own figures."""
+    100 m away, sent once the real run passed t = 1 s, the DDS guard off (the messages reach
+    the monitor): the run is not clean (launcher and analyze), it ends at its own end with its
+    own figures."""
     from nav_msgs.msg import Odometry
     from rclpy.qos import QoSProfile, ReliabilityPolicy
     from sensor_msgs.msg import JointState
@@ -110,7 +121,7 @@ def test_a_foreign_state_publisher_does_not_fake_a_run(tmp_path, domain) -> None
         probe.node.create_subscription(JointState, '/sim/joint_states', on_state, state_qos)
         probe.node.create_subscription(Odometry, '/sim/cm_odom', lambda m: None, state_qos)
 
-    s, _ = _run_with(tmp_path, domain, attack)
+    s, _ = _run_with(tmp_path, domain, attack, guard='off')
     assert any('foreign publisher /hostile' in f for f in s['faults']), s['faults']
     assert s['returncodes']['simulator'] == 3, s['returncodes']  # and /sim/status said so
     assert s['complete'] is True and s['t_end'] == pytest.approx(t_end, abs=1e-9)
@@ -137,8 +148,8 @@ def _targets_ahead(first: int, last: int) -> list:
 @pytest.mark.timeout(600)
 def test_a_hostile_mask_ahead_of_the_gait_is_a_fault_everywhere(tmp_path, domain) -> None:
     """The targets of 40 steps with another mask (every link grounded),
-    published ahead of the gait: the torque node, the monitor, the launcher and analyze all
-    say not clean."""
+    published ahead of the gait, the DDS guard off: the torque node, the monitor, the launcher
+    and analyze all say not clean."""
     from snake_msgs.msg import YawTargets
 
     def attack(probe: Probe, sent: list) -> None:
@@ -155,16 +166,56 @@ def test_a_hostile_mask_ahead_of_the_gait_is_a_fault_everywhere(tmp_path, domain
         probe.node.create_subscription(YawTargets, '/gait/yaw_targets', on_targets,
                                        _latched())
 
-    s, _ = _run_with(tmp_path, domain, attack)
+    s, _ = _run_with(tmp_path, domain, attack, guard='off')
     assert _foreign_on(s['faults'], '/gait/yaw_targets'), s['faults']
     assert s['returncodes']['torque'] == 3, s['returncodes']
     _analyze_agrees(tmp_path, s)
 
 
 @pytest.mark.timeout(600)
+def test_the_dds_guard_keeps_a_hostile_mask_from_every_node(tmp_path, domain) -> None:
+    """The same attack with the DDS guard on (the default), sent once the graph lists the
+    simulator's, the torque node's and the monitor's subscriptions: no node receives it. The
+    simulator grounded, at each attacked step, exactly the links the gait's own rule grounds
+    (its generator, computed here), the monitor recorded one command per step, and the run is
+    still not clean everywhere (the graph names the writer)."""
+    from snake_bags.bag_analysis import _read_messages, resolve_bag
+    from snake_msgs.msg import YawTargets
+    run_nodes = {'simulator', 'torque', 'energy_monitor'}
+
+    def attack(probe: Probe, sent: list) -> None:
+        pub = probe.node.create_publisher(YawTargets, '/gait/yaw_targets', _latched())
+
+        def on_targets(msg) -> None:
+            if sent or msg.step < 20 or not _in_graph(probe, '/gait/yaw_targets', run_nodes):
+                return
+            for y in _targets_ahead(msg.step + 60, msg.step + 99):
+                y.grounded = [True] * 16
+                pub.publish(y)
+                sent.append(y.step)
+        probe.node.create_subscription(YawTargets, '/gait/yaw_targets', on_targets,
+                                       _latched())
+
+    s, sent = _run_with(tmp_path, domain, attack)
+    assert _foreign_on(s['faults'], '/gait/yaw_targets'), s['faults']
+    assert s['returncodes']['torque'] == 3, s['returncodes']
+    out = _read_messages(resolve_bag(tmp_path / 'run' / 'bag'))[0]
+    said = [m.message for m in out['status']]
+    assert not any('conflicting' in m for m in said), said  # no copy reached a node
+    own = {y.step: list(y.grounded) for y in _targets_ahead(sent[0], sent[-1])}
+    used = {m.step: list(m.grounded) for m in out['normal_forces'] if m.step in own}
+    assert used == own and any(not all(g) for g in own.values())  # the gait's, not all-True
+    steps = [y.step for y in out['yaw_targets']]
+    assert len(steps) == len(set(steps))  # one command a step: the gait's
+    assert {y.step: list(y.grounded) for y in out['yaw_targets'] if y.step in own} == own
+    _analyze_agrees(tmp_path, s)
+
+
+@pytest.mark.timeout(600)
 def test_a_republished_target_with_other_metadata_is_a_conflict(tmp_path, domain) -> None:
     """The gait's own YawTargets republished with the same phi but another
-    k_phi and lifting pattern: conflicts, not run-time changes; the run is not clean."""
+    k_phi and lifting pattern, the DDS guard off: conflicts, not run-time changes; the run is
+    not clean."""
     from snake_msgs.msg import YawTargets
 
     def attack(probe: Probe, sent: list) -> None:
@@ -187,7 +238,7 @@ def test_a_republished_target_with_other_metadata_is_a_conflict(tmp_path, domain
         probe.node.create_subscription(YawTargets, '/gait/yaw_targets', on_targets,
                                        _latched())
 
-    s, _ = _run_with(tmp_path, domain, attack)
+    s, _ = _run_with(tmp_path, domain, attack, guard='off')
     assert _foreign_on(s['faults'], '/gait/yaw_targets'), (s['faults'], s.get('changes'))
     assert 'changes' not in s, s.get('changes')  # none happened
     assert s['k_phi'] == 1.0 and s['lift_windows'] == 1
@@ -243,7 +294,8 @@ def test_a_free_run_reads_as_what_it_was(tmp_path, domain) -> None:
 @pytest.mark.timeout(600)
 def test_a_foreign_predicted_force_publisher_makes_the_run_not_clean(tmp_path, domain) -> None:
     """A foreign writer on /sim/predicted_normal_forces, a topic the planar engine never
-    publishes itself, sending every 20 ms once the monitor matched it: the run is not clean
+    publishes itself, sending every 20 ms once the graph lists the monitor's subscription (the
+    DDS guard on: none of it reaches the monitor): the run is not clean
     (summary, launcher, analyze) and its figures are its own (the offline engine's, to the
     graph's stepping: test_graph_offline)."""
     from rclpy.qos import QoSProfile, ReliabilityPolicy
@@ -258,7 +310,7 @@ def test_a_foreign_predicted_force_publisher_makes_the_run_not_clean(tmp_path, d
         latest: list = []
 
         def send() -> None:
-            if latest and pub.get_subscription_count() >= 1:  # the monitor's
+            if latest and _in_graph(probe, '/sim/predicted_normal_forces', {'energy_monitor'}):
                 fake = NormalForces(step=5, p=[1.0] * 16, grounded=[True] * 16)
                 fake.header.stamp = latest[0]
                 pub.publish(fake)

@@ -7,7 +7,9 @@ records nothing), storage (mcap|sqlite3), and the grounding rule k_phi, lift_pha
 lift_windows (a lifting pattern; defaults: the paper's criterion of the gait; the best
 pattern found for (f): the values of config/best_pattern_f.yaml as name:=value arguments),
 namespace (every node and topic in it: two snakes share a domain under two namespaces) and
-rviz (true: RViz2 with rviz/snake.rviz, its topics remapped into the namespace).
+rviz (true: RViz2 with rviz/snake.rviz, its topics remapped into the namespace), and dds_guard
+(partition, the default: the run's readers in a DDS partition of their own, so no writer outside
+the run reaches them, snake_ros_common.dds_guard; off: DDS as configured).
 The arguments, their defaults and ranges are the table's launch fields (snake_model.fields);
 the node parameters come from graph_params.graph_params on the RunSettings they make, the
 builder launcher.py uses, and are checked the same way before anything starts. The energy
@@ -15,6 +17,8 @@ monitor ends the run after ``periods`` gait periods and writes summary.json besi
 the other nodes then stop.
 """
 
+import os
+import tempfile
 from pathlib import Path
 
 from ament_index_python.packages import get_package_share_directory
@@ -33,6 +37,7 @@ from snake_bringup.graph_params import (
     node_remaps,
     settings_from_launch,
 )
+from snake_ros_common.dds_guard import check_guard, guard_env, guard_state
 from snake_ros_common.topics import TOPICS, resolve
 
 DECLARED = launch_arguments()  # DeclareLaunchArgument's keywords: the table's launch fields
@@ -45,15 +50,21 @@ def _nodes(context):
     params = graph_params(settings, a['bag'], '')
     check_graph_params(params, settings.periods)
     ns = check_namespace(settings.namespace)
+    env = {}
+    if check_guard(settings.dds_guard) == 'partition' and guard_state(dict(os.environ)) == \
+            'partition':
+        env = guard_env(Path(tempfile.mkdtemp(prefix='snake-dds-guard-')), ns)
     nodes = {name: Node(package=pkg, executable=exe, name=name, namespace=ns, output='screen',
-                        parameters=[params[name]], remappings=node_remaps(ns, params[name]))
+                        parameters=[params[name]], remappings=node_remaps(ns, params[name]),
+                        additional_env=env)
              for name, pkg, exe in NODES}
     views = []
     if a['rviz'].lower() in ('true', '1', 'yes'):
         config = Path(get_package_share_directory('snake_bringup')) / 'rviz' / 'snake.rviz'
         views.append(Node(package='rviz2', executable='rviz2', arguments=['-d', str(config)],
-                          output='screen', remappings=[(resolve(t), resolve(t, ns))
-                                                       for t in TOPICS] if ns else []))
+                          output='screen', additional_env=env,
+                          remappings=[(resolve(t), resolve(t, ns)) for t in TOPICS]
+                          if ns else []))
     return [*nodes.values(), *views,
             RegisterEventHandler(OnProcessExit(target_action=nodes['energy_monitor'],
                                                on_exit=[EmitEvent(event=Shutdown())]))]

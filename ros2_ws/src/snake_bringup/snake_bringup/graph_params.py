@@ -91,6 +91,7 @@ class RunSettings:
     slip_speed: float = _D['slip_speed']
     engine: str = _D['engine']
     namespace: str = _D['namespace']
+    dds_guard: str = _D['dds_guard']
 
     def replace(self, **changes) -> RunSettings:
         return dataclasses.replace(self, **changes)

@@ -35,6 +35,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from snake_ros_common.dds_guard import GuardError, check_guard, guard_env, guard_state
 from snake_ros_common.parameters import ParameterError
 from snake_ros_common.run_checks import run_faults
 
@@ -114,6 +115,10 @@ def run_graph(settings: RunSettings | None = None, *, run_dir: str | Path | None
     the bag then holds this snake's topics only, under the namespace.
 
     ``extra_params`` adds or overrides node parameters: {'simulator': {'k_p': 100.0}, ...}.
+    Its ``dds_guard``: 'partition' (default) puts the run's readers in a DDS partition of
+    their own, so no writer outside the run reaches them (snake_ros_common.dds_guard); 'off'
+    leaves DDS as it is (a foreign writer is then delivered, and still makes the run not
+    clean). The summary's ``dds_guard`` says which held.
     The returned dict is summary.json plus: run_dir, bag, summary_path, logs (node -> path),
     domain_id, wall_time (launch to summary, s), returncodes (node -> exit code), published
     (node -> {topic: messages published}, from run_dir/logs/<node>.counts.json; {} for a node
@@ -125,6 +130,7 @@ def run_graph(settings: RunSettings | None = None, *, run_dir: str | Path | None
     if not (timeout > 0 and stop_timeout > 0):
         raise ParameterError(f"parameter 'timeout' must be in (0, inf) s; got {timeout!r}")
     settings = settings_of(settings, fields)
+    check_guard(settings.dds_guard)
     params = graph_params(settings, 'bag', 'summary.json')
     check_graph_params(params, settings.periods)
     namespace = check_namespace(settings.namespace)
@@ -153,6 +159,12 @@ def run_graph(settings: RunSettings | None = None, *, run_dir: str | Path | None
                    PYTHONUNBUFFERED='1')
         env.pop('ROS_LOCALHOST_ONLY', None)
         env.setdefault('ROS_LOG_DIR', str(log_dir / 'ros'))  # HOME may be read-only
+        guard = guard_state(env) if settings.dds_guard == 'partition' else 'off'
+        if guard == 'partition':
+            try:
+                env.update(guard_env(log_dir, namespace, env))
+            except (GuardError, OSError) as exc:
+                raise ParameterError(f"parameter 'dds_guard': {exc}") from None
         procs: dict = {}
         logs = {name: log_dir / f'{name}.log' for name, _, _ in NODES}
         t0 = time.monotonic()
@@ -184,7 +196,7 @@ def run_graph(settings: RunSettings | None = None, *, run_dir: str | Path | None
     summary = json.loads(summary_path.read_text())
     summary.update(run_dir=str(run_dir), bag=str(bag_path), summary_path=str(summary_path),
                    logs={k: str(v) for k, v in logs.items()}, domain_id=dom, wall_time=wall,
-                   namespace=namespace,
+                   namespace=namespace, dds_guard=guard,
                    returncodes=codes, published={k: _read_counts(v) for k, v in counts.items()})
     faults = run_faults(summary, codes)  # the one definition of a clean run
     summary['clean'] = not faults

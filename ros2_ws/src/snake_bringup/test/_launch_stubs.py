@@ -17,11 +17,12 @@ class Action:
 
 
 class Config:
-    def __init__(self, name: str) -> None:
-        self.name = name
+    def __init__(self, name: str, default: str | None = None) -> None:
+        self.name, self.default = name, default
 
     def perform(self, context) -> str:
-        return context[self.name]
+        return context[self.name] if self.default is None else context.get(self.name,
+                                                                            self.default)
 
 
 STUBS = {'launch': ['LaunchDescription'],

@@ -41,3 +41,22 @@ def test_a_bad_namespace_is_refused(launch_file) -> None:
     from snake_ros_common.parameters import ParameterError
     with pytest.raises(ParameterError, match="'namespace'"):
         _actions(launch_file, namespace='1bad')
+
+
+def test_the_nodes_get_the_run_partition(launch_file, monkeypatch) -> None:
+    """dds_guard:=partition (default): every node and RViz read the same new profiles file
+    (readable by this user only); dds_guard:=off: none; another value is refused."""
+    import os
+    import stat
+    monkeypatch.delenv('RMW_IMPLEMENTATION', raising=False)
+    nodes = [a for a in _actions(launch_file, rviz='true') if type(a).__name__ == 'Node']
+    envs = [n.kw['additional_env'] for n in nodes]
+    assert len(nodes) == 5 and all(e == envs[0] for e in envs) and envs[0]
+    path = envs[0]['FASTRTPS_DEFAULT_PROFILES_FILE']
+    assert stat.S_IMODE(os.stat(path).st_mode) == 0o600
+    assert 'snake-run-' in open(path).read()
+    off = [a for a in _actions(launch_file, dds_guard='off') if type(a).__name__ == 'Node']
+    assert all(n.kw['additional_env'] == {} for n in off)
+    from snake_ros_common.parameters import ParameterError
+    with pytest.raises(ParameterError, match="'dds_guard'"):
+        _actions(launch_file, dds_guard='maybe')

@@ -258,6 +258,10 @@ FIELDS: dict[str, Field] = {f.name: f for f in (
           where={'simulator'}, read_only=True),
     Field('namespace', '', "ROS namespace of the snake's nodes and topics ('': the root)", str,
           where={*_GRAPH}),
+    Field('dds_guard', 'partition', "partition: the run's readers in a DDS partition of their "
+          "own, so no writer outside the run reaches them; off: DDS as configured (a foreign "
+          "writer is then delivered, and still makes the run not clean)", str,
+          choices=('partition', 'off'), where={*_GRAPH}),
     Field('bag', '', "bag directory to create ('': record nothing)", str, where={LAUNCH}),
     Field('rviz', False, 'start RViz2 with rviz/snake.rviz', bool, where={LAUNCH}),
 )}
