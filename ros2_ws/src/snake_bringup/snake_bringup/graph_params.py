@@ -138,7 +138,7 @@ def graph_params(settings: RunSettings | None = None, bag_path: Path | str = '',
         'energy_monitor': {'links': common['links'], 'use_sim_time': False,
                            'bag_path': str(bag_path), 'storage': s.storage,
                            'duration': duration, 'control_period': common['control_period'],
-                           'mode': s.mode,
+                           'mode': s.mode, 'dds_guard': s.dds_guard,
                            **({'summary_path': str(summary_path)} if summary_path else {})},
     }
 

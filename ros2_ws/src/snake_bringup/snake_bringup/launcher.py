@@ -160,6 +160,7 @@ def run_graph(settings: RunSettings | None = None, *, run_dir: str | Path | None
         env.pop('ROS_LOCALHOST_ONLY', None)
         env.setdefault('ROS_LOG_DIR', str(log_dir / 'ros'))  # HOME may be read-only
         guard = guard_state(env) if settings.dds_guard == 'partition' else 'off'
+        params['energy_monitor']['dds_guard'] = 'partition' if guard == 'partition' else 'off'
         if guard == 'partition':
             try:
                 env.update(guard_env(log_dir, namespace, env))

@@ -117,7 +117,8 @@ class EnergyMonitorNode(Node):
     def write_summary(self, complete: bool) -> None:
         """Run settings into the bag, and the summary file."""
         if self.bag is not None and not self.bag.closed:
-            params = {k: self.values[k] for k in ('duration', 'periods', 'storage')}
+            params = {k: self.values[k] for k in ('duration', 'periods', 'storage',
+                                                  'dds_guard')}
             self.bag.set_settings(time.time_ns(), **self.run.settings(complete, **params))
         if self.summary_path is not None:
             w = self.wall

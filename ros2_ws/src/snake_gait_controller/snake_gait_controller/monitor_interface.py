@@ -86,7 +86,7 @@ def monitor_params() -> list[Param]:
         Param('bag_path', '', "bag directory to create (must not exist); '': no bag",
               read_only=True),
         *field_params('energy_monitor', ('storage', 'energy_reading', 'duration', 'periods',
-                                         'control_period', 'mode')),
+                                         'control_period', 'mode', 'dds_guard')),
         Param('summary_path', '', "summary JSON file; '': summary.json beside the bag",
               read_only=True),
         Param('drain_time', 0.3, 'wall seconds to collect in-flight messages at the end '
