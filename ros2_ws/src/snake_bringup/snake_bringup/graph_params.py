@@ -123,9 +123,10 @@ def graph_params(settings: RunSettings | None = None, bag_path: Path | str = '',
                       'slip_speed': _number(s.slip_speed, float),
                       'wait_for': monitor.lstrip(',')},
         # sim time only where a node reads its clock: the free-run gait (a sim-time timer); the
-        # energy monitor records /clock (raw) and reads no clock. In lockstep the gait is paced by
-        # /sim/normal_forces and the torque node never reads a clock: every /clock subscriber
-        # is one more delivery (and wake-up) per integration sub-step on the simulator's path.
+        # energy monitor records /clock (raw) and reads no clock. In lockstep the gait takes
+        # /clock as the simulator's progress (a subscription of its own, not sim time) and the
+        # torque node never reads a clock: every /clock subscriber is one more delivery (and
+        # wake-up) per /clock message on the simulator's path.
         'gait': {**common, 'use_sim_time': s.mode == 'free_run',
                  'wait_for': 'simulator,torque' + monitor,
                  'gait': s.gait, 'alpha': _number(s.alpha, float),
