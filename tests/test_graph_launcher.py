@@ -174,7 +174,7 @@ def test_a_second_publisher_is_refused_and_the_run_is_not_clean(tmp_path, domain
     def run() -> None:
         try:
             result['summary'] = run_graph(**CHECK, periods=100.0, run_dir=tmp_path / 'run',
-                                          domain_id=domain, timeout=300, dds_guard='off')
+                                          domain_id=domain, timeout=300, dds_guard='none')
         except Exception as exc:  # noqa: BLE001 - inspected below
             result['error'] = exc
     t = threading.Thread(target=run)

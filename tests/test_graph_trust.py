@@ -121,7 +121,7 @@ def test_a_foreign_state_publisher_does_not_fake_a_run(tmp_path, domain) -> None
         probe.node.create_subscription(JointState, '/sim/joint_states', on_state, state_qos)
         probe.node.create_subscription(Odometry, '/sim/cm_odom', lambda m: None, state_qos)
 
-    s, _ = _run_with(tmp_path, domain, attack, guard='off')
+    s, _ = _run_with(tmp_path, domain, attack, guard='none')
     assert any('foreign publisher /hostile' in f for f in s['faults']), s['faults']
     assert s['returncodes']['simulator'] == 3, s['returncodes']  # and /sim/status said so
     assert s['complete'] is True and s['t_end'] == pytest.approx(t_end, abs=1e-9)
@@ -166,7 +166,7 @@ def test_a_hostile_mask_ahead_of_the_gait_is_a_fault_everywhere(tmp_path, domain
         probe.node.create_subscription(YawTargets, '/gait/yaw_targets', on_targets,
                                        _latched())
 
-    s, _ = _run_with(tmp_path, domain, attack, guard='off')
+    s, _ = _run_with(tmp_path, domain, attack, guard='none')
     assert _foreign_on(s['faults'], '/gait/yaw_targets'), s['faults']
     assert s['returncodes']['torque'] == 3, s['returncodes']
     _analyze_agrees(tmp_path, s)
@@ -238,7 +238,7 @@ def test_a_republished_target_with_other_metadata_is_a_conflict(tmp_path, domain
         probe.node.create_subscription(YawTargets, '/gait/yaw_targets', on_targets,
                                        _latched())
 
-    s, _ = _run_with(tmp_path, domain, attack, guard='off')
+    s, _ = _run_with(tmp_path, domain, attack, guard='none')
     assert _foreign_on(s['faults'], '/gait/yaw_targets'), (s['faults'], s.get('changes'))
     assert 'changes' not in s, s.get('changes')  # none happened
     assert s['k_phi'] == 1.0 and s['lift_windows'] == 1

@@ -9,7 +9,7 @@ pattern found for (f): the values of config/best_pattern_f.yaml as name:=value a
 namespace (every node and topic in it: two snakes share a domain under two namespaces) and
 rviz (true: RViz2 with rviz/snake.rviz, its topics remapped into the namespace), and dds_guard
 (partition, the default: the run's readers in a DDS partition of their own, so no writer outside
-the run reaches them, snake_ros_common.dds_guard; off: DDS as configured).
+the run reaches them, snake_ros_common.dds_guard; none: DDS as configured).
 The arguments, their defaults and ranges are the table's launch fields (snake_model.fields);
 the node parameters come from graph_params.graph_params on the RunSettings they make, the
 builder launcher.py uses, and are checked the same way before anything starts. The energy

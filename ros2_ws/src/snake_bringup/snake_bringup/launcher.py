@@ -74,6 +74,8 @@ def _value(v) -> str:
         return repr(v)
     if isinstance(v, (list, tuple)):
         return '[' + ', '.join(_value(x) for x in v) + ']'
+    if isinstance(v, str):  # rcl reads the value as YAML: 'off', 'yes', '1e3' unquoted are not
+        return "'" + v.replace("'", "''") + "'"  # strings (a bool, a float)
     return str(v)
 
 
@@ -116,7 +118,7 @@ def run_graph(settings: RunSettings | None = None, *, run_dir: str | Path | None
 
     ``extra_params`` adds or overrides node parameters: {'simulator': {'k_p': 100.0}, ...}.
     Its ``dds_guard``: 'partition' (default) puts the run's readers in a DDS partition of
-    their own, so no writer outside the run reaches them (snake_ros_common.dds_guard); 'off'
+    their own, so no writer outside the run reaches them (snake_ros_common.dds_guard); 'none'
     leaves DDS as it is (a foreign writer is then delivered, and still makes the run not
     clean). The summary's ``dds_guard`` says which held.
     The returned dict is summary.json plus: run_dir, bag, summary_path, logs (node -> path),
@@ -159,8 +161,8 @@ def run_graph(settings: RunSettings | None = None, *, run_dir: str | Path | None
                    PYTHONUNBUFFERED='1')
         env.pop('ROS_LOCALHOST_ONLY', None)
         env.setdefault('ROS_LOG_DIR', str(log_dir / 'ros'))  # HOME may be read-only
-        guard = guard_state(env) if settings.dds_guard == 'partition' else 'off'
-        params['energy_monitor']['dds_guard'] = 'partition' if guard == 'partition' else 'off'
+        guard = guard_state(env) if settings.dds_guard == 'partition' else 'none'
+        params['energy_monitor']['dds_guard'] = 'partition' if guard == 'partition' else 'none'
         if guard == 'partition':
             try:
                 env.update(guard_env(log_dir, namespace, env))

@@ -45,7 +45,7 @@ def test_a_bad_namespace_is_refused(launch_file) -> None:
 
 def test_the_nodes_get_the_run_partition(launch_file, monkeypatch) -> None:
     """dds_guard:=partition (default): every node and RViz read the same new profiles file
-    (readable by this user only); dds_guard:=off: none; another value is refused."""
+    (readable by this user only); dds_guard:=none: none; another value is refused."""
     import os
     import stat
     monkeypatch.delenv('RMW_IMPLEMENTATION', raising=False)
@@ -55,7 +55,7 @@ def test_the_nodes_get_the_run_partition(launch_file, monkeypatch) -> None:
     path = envs[0]['FASTRTPS_DEFAULT_PROFILES_FILE']
     assert stat.S_IMODE(os.stat(path).st_mode) == 0o600
     assert 'snake-run-' in open(path).read()
-    off = [a for a in _actions(launch_file, dds_guard='off') if type(a).__name__ == 'Node']
+    off = [a for a in _actions(launch_file, dds_guard='none') if type(a).__name__ == 'Node']
     assert all(n.kw['additional_env'] == {} for n in off)
     from snake_ros_common.parameters import ParameterError
     with pytest.raises(ParameterError, match="'dds_guard'"):

@@ -48,3 +48,25 @@ def test_the_bag_reader_finds_the_namespace() -> None:
     assert bag_namespace(['/tf']) == ''
     with pytest.raises(BagError, match='several snakes'):
         bag_namespace(['/s1/sim/joint_states', '/s2/sim/joint_states'])
+
+
+def test_every_word_reaches_the_node_as_the_word() -> None:
+    """rcl reads ``-p name:=value`` as YAML 1.1: 'off', 'yes', '1e3' or '' would arrive as a
+    bool, a number or nothing. Every choice of the table's word fields, and such words, parsed
+    by rcl itself (a node of a private context, no graph), arrive as the strings sent."""
+    import rclpy
+    from rclpy.context import Context
+    from snake_model.fields import FIELDS
+    words = {c for f in FIELDS.values() if f.type is str for c in (f.choices or ())}
+    words |= {'off', 'on', 'yes', 'no', 'true', 'null', '1e3', '0', '', "it's", 'a: b', '[x]'}
+    params = {f'w{i}': w for i, w in enumerate(sorted(words))}
+    ctx = Context()
+    rclpy.init(args=['x', *ros_args(params)], context=ctx)
+    try:
+        node = rclpy.create_node('words', context=ctx,
+                                 automatically_declare_parameters_from_overrides=True)
+        got = {name: node.get_parameter(name).value for name in params}
+        node.destroy_node()
+    finally:
+        rclpy.shutdown(context=ctx)
+    assert got == params

@@ -259,9 +259,9 @@ FIELDS: dict[str, Field] = {f.name: f for f in (
     Field('namespace', '', "ROS namespace of the snake's nodes and topics ('': the root)", str,
           where={*_GRAPH}),
     Field('dds_guard', 'partition', "partition: the run's readers in a DDS partition of their "
-          "own, so no writer outside the run reaches them; off: DDS as configured (a foreign "
+          "own, so no writer outside the run reaches them; none: DDS as configured (a foreign "
           "writer is then delivered, and still makes the run not clean)", str,
-          choices=('partition', 'off'), where={*_GRAPH, 'energy_monitor'}, read_only=True),
+          choices=('partition', 'none'), where={*_GRAPH, 'energy_monitor'}, read_only=True),
     Field('bag', '', "bag directory to create ('': record nothing)", str, where={LAUNCH}),
     Field('rviz', False, 'start RViz2 with rviz/snake.rviz', bool, where={LAUNCH}),
 )}

@@ -36,7 +36,7 @@ from snake_ros_common.topics import TOPICS, resolve
 __all__ = ["GUARDS", "PROFILE_ENV", "GuardError", "check_guard", "guard_env", "guard_state",
            "guard_xml", "new_partition"]
 
-GUARDS = FIELDS["dds_guard"].choices  # the run field's choices: 'partition', 'off'
+GUARDS = FIELDS["dds_guard"].choices  # the run field's choices: 'partition', 'none'
 PROFILE_ENV = ("FASTRTPS_DEFAULT_PROFILES_FILE", "FASTDDS_DEFAULT_PROFILES_FILE")
 FASTDDS_NS = "http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"
 _FASTRTPS_RMWS = ("", "rmw_fastrtps_cpp", "rmw_fastrtps_dynamic_cpp")
@@ -108,10 +108,10 @@ def guard_xml(partition: str, namespace: str = "", base: str | None = None) -> s
 
 def guard_state(environ: dict) -> str:
     """'partition' when the processes of ``environ`` run Fast DDS (which reads the profiles),
-    else 'off: <why>'."""
+    else 'none: <why>'."""
     rmw = environ.get("RMW_IMPLEMENTATION", "")
     if rmw not in _FASTRTPS_RMWS:
-        return f"off: RMW_IMPLEMENTATION={rmw} does not read Fast DDS profiles"
+        return f"none: RMW_IMPLEMENTATION={rmw} does not read Fast DDS profiles"
     return "partition"
 
 

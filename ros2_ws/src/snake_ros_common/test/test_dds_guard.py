@@ -81,15 +81,15 @@ def test_bad_input_is_one_error() -> None:
     for bad in ('', 'a;b'):
         with pytest.raises(GuardError, match='partition'):
             guard_xml(bad)
-    with pytest.raises(ParameterError, match="'dds_guard' must be one of partition, off"):
-        check_guard('on')
-    assert check_guard('off') == 'off'
+    with pytest.raises(ParameterError, match="'dds_guard' must be one of partition, none"):
+        check_guard('off')
+    assert check_guard('none') == 'none'
 
 
 def test_other_rmws_read_no_profiles() -> None:
     assert guard_state({}) == 'partition'
     assert guard_state({'RMW_IMPLEMENTATION': 'rmw_fastrtps_cpp'}) == 'partition'
-    assert guard_state({'RMW_IMPLEMENTATION': 'rmw_cyclonedds_cpp'}).startswith('off: ')
+    assert guard_state({'RMW_IMPLEMENTATION': 'rmw_cyclonedds_cpp'}).startswith('none: ')
 
 
 def test_the_file_is_private_and_both_variables_name_it(tmp_path) -> None:
