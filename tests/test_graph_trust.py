@@ -145,19 +145,23 @@ def _targets_ahead(first: int, last: int) -> list:
     return out
 
 
-@pytest.mark.timeout(600)
-def test_a_hostile_mask_ahead_of_the_gait_is_a_fault_everywhere(tmp_path, domain) -> None:
-    """The targets of 40 steps with another mask (every link grounded),
-    published ahead of the gait, the DDS guard off: the torque node, the monitor, the launcher
-    and analyze all say not clean."""
+def _all_grounded_ahead(guard: str):
+    """The attack: once the gait reached step 20, the targets of its steps k + 60 .. k + 99
+    with every link grounded, published at once. Sent once the graph lists the simulator's,
+    the torque node's and the monitor's subscriptions; with the guard off, once this writer
+    is matched with them too (and with this node's own subscription: 4)."""
     from snake_msgs.msg import YawTargets
+    run_nodes = {'simulator', 'torque', 'energy_monitor'}
 
     def attack(probe: Probe, sent: list) -> None:
         pub = probe.node.create_publisher(YawTargets, '/gait/yaw_targets', _latched())
 
+        def ready() -> bool:
+            return _in_graph(probe, '/gait/yaw_targets', run_nodes) and (
+                guard != 'none' or pub.get_subscription_count() >= 4)
+
         def on_targets(msg) -> None:
-            # simulator, torque, monitor and this node's own subscription: 4
-            if sent or msg.step < 20 or pub.get_subscription_count() < 4:
+            if sent or msg.step < 20 or not ready():
                 return
             for y in _targets_ahead(msg.step + 60, msg.step + 99):
                 y.grounded = [True] * 16
@@ -165,8 +169,15 @@ def test_a_hostile_mask_ahead_of_the_gait_is_a_fault_everywhere(tmp_path, domain
                 sent.append(y.step)
         probe.node.create_subscription(YawTargets, '/gait/yaw_targets', on_targets,
                                        _latched())
+    return attack
 
-    s, _ = _run_with(tmp_path, domain, attack, guard='none')
+
+@pytest.mark.timeout(600)
+def test_a_hostile_mask_ahead_of_the_gait_is_a_fault_everywhere(tmp_path, domain) -> None:
+    """The targets of 40 steps with another mask (every link grounded),
+    published ahead of the gait, the DDS guard off: the torque node, the monitor, the launcher
+    and analyze all say not clean."""
+    s, _ = _run_with(tmp_path, domain, _all_grounded_ahead('none'), guard='none')
     assert _foreign_on(s['faults'], '/gait/yaw_targets'), s['faults']
     assert s['returncodes']['torque'] == 3, s['returncodes']
     _analyze_agrees(tmp_path, s)
@@ -180,23 +191,7 @@ def test_the_dds_guard_keeps_a_hostile_mask_from_every_node(tmp_path, domain) ->
     (its generator, computed here), the monitor recorded one command per step, and the run is
     still not clean everywhere (the graph names the writer)."""
     from snake_bags.bag_analysis import _read_messages, resolve_bag
-    from snake_msgs.msg import YawTargets
-    run_nodes = {'simulator', 'torque', 'energy_monitor'}
-
-    def attack(probe: Probe, sent: list) -> None:
-        pub = probe.node.create_publisher(YawTargets, '/gait/yaw_targets', _latched())
-
-        def on_targets(msg) -> None:
-            if sent or msg.step < 20 or not _in_graph(probe, '/gait/yaw_targets', run_nodes):
-                return
-            for y in _targets_ahead(msg.step + 60, msg.step + 99):
-                y.grounded = [True] * 16
-                pub.publish(y)
-                sent.append(y.step)
-        probe.node.create_subscription(YawTargets, '/gait/yaw_targets', on_targets,
-                                       _latched())
-
-    s, sent = _run_with(tmp_path, domain, attack)
+    s, sent = _run_with(tmp_path, domain, _all_grounded_ahead('partition'))
     assert _foreign_on(s['faults'], '/gait/yaw_targets'), s['faults']
     assert s['returncodes']['torque'] == 3, s['returncodes']
     out = _read_messages(resolve_bag(tmp_path / 'run' / 'bag'))[0]
