@@ -84,10 +84,51 @@ def sl_deep() -> None:
                 + f" ({n} steps, {cpu:.1f} CPU s)", flush=True)
 
 
+LIMIT_EPS = (1e-6, 1e-7, 1e-8, 1e-9)  # the regularised law against the set-valued step
+
+
+def run_limit(gait: str, steps: int, selection: str = "regularised"):
+    """The check case on the set-valued law (epsilon = 0, implicit.SetValuedCoulomb) with the
+    stuck forces' ``selection``; the figures, steps, CPU s and the limit step's counts."""
+    from snake_model.engine import simulation
+    from snake_model.physics.implicit import SetValuedCoulomb
+
+    made: list = []
+
+    def make(dyn, robot):
+        made.append(SetValuedCoulomb(dyn, robot, selection))
+        return made[-1]
+
+    keep, simulation.SetValuedCoulomb = simulation.SetValuedCoulomb, make
+    try:
+        figs, steps_run, cpu = run(gait, 1e-7, steps, "set-valued")
+    finally:
+        simulation.SetValuedCoulomb = keep
+    return figs, steps_run, cpu, made[0].limit
+
+
+def limit_study(gait: str, steps: int = STEPS_FINE) -> None:
+    """The regularised law's figures at LIMIT_EPS against the set-valued step's (the
+    epsilon -> 0 limit computed directly), all at T/steps; and the limit's figures under the
+    other selection of the undetermined stuck forces (min-norm)."""
+    friction.SLIP_SPEED_RANGE = (1e-9, 1.0)  # this script only: below the engine's range
+    limit, n, cpu, stats = run_limit(gait, steps)
+    alt, *_ = run_limit(gait, steps, "min-norm")
+    rows = [(eps, *run(gait, eps, steps)) for eps in LIMIT_EPS]
+    table(f"{gait}, epsilon at h = T/{steps} against the set-valued step", "epsilon", rows,
+          limit)
+    print(f"  set-valued: {n} steps, {cpu:.1f} CPU s, {stats}; min-norm selection: "
+          + ", ".join(f"{k} {v:.8g} ({abs(v - w) / abs(w) if w else 0.0:.1e})"
+                      for k, v, w in zip(FIGURES, alt, limit, strict=True)), flush=True)
+
+
 def main() -> None:
     what = sys.argv[1] if len(sys.argv) > 1 else "all"
     if what in ("sl-deep", "all"):
         sl_deep()
+    if what == "limit":
+        for gait in GAITS:
+            limit_study(gait, int(sys.argv[2]) if len(sys.argv) > 2 else STEPS_FINE)
     for gait in GAITS:
         if what in ("converged", "all"):
             converged(gait)

@@ -199,9 +199,10 @@ FIELDS: dict[str, Field] = {f.name: f for f in (
     Field('slip_speed', SLIP_SPEED, "coulomb: the regularisation's slip speed epsilon",
           unit='m/s', range=Range(*SLIP_SPEED_RANGE), where={CASE, CLI, LAUNCHER, 'simulator'},
           read_only=True),
-    Field('integrator', 'rk4', 'coulomb: rk4 (explicit, its step bound by the slip speed) or '
-          'implicit (physics.implicit: backward-Euler friction, Richardson-extrapolated)', str,
-          choices=('rk4', 'implicit'), where={CASE, CLI}, read_only=True),
+    Field('integrator', 'rk4', 'coulomb: rk4 (explicit, its step bound by the slip speed), '
+          'implicit (physics.implicit: backward-Euler friction, Richardson-extrapolated) or '
+          'set-valued (the same step on the unregularised law, epsilon = 0; slip_speed unused)',
+          str, choices=('rk4', 'implicit', 'set-valued'), where={CASE, CLI}, read_only=True),
     Field('links', _ROBOT.n, 'number of links n', int, range=Range(*N_LINKS_RANGE),
           where={CASE, CLI, *_GRAPH, *NODES}, read_only=True),
     # the nodes take any positive robot (their range open at 0), the offline tools the

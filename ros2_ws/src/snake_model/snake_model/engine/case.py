@@ -37,7 +37,8 @@ class Case:
     environment is the law ``friction`` with c_xo, c_yo (s/m viscous, friction coefficients
     under Coulomb) and Coulomb's slip speed (m/s). ``integrator``: ``rk4`` (explicit, its step
     bound by the friction's stiffness) or, for Coulomb friction only, ``implicit``
-    (physics.implicit: the step is a period over steps_per_period whatever the slip speed)."""
+    (physics.implicit: the step is a period over steps_per_period whatever the slip speed) or
+    ``set-valued`` (the same step on the unregularised law, epsilon = 0: slip_speed unused)."""
 
     gait: str
     alpha: float
@@ -58,7 +59,7 @@ class Case:
     def __post_init__(self) -> None:
         check_case(self)  # every field against the table (snake_model.fields)
         if self.implicit and not self.environment.coulomb:
-            raise ValueError("integrator 'implicit' is for friction 'coulomb' only")
+            raise ValueError(f"integrator {self.integrator!r} is for friction 'coulomb' only")
         budget = (MAX_STEPS_IMPLICIT if self.implicit else MAX_STEPS_COULOMB
                   if self.environment.coulomb else MAX_STEPS)
         if self.max_steps() > budget:
@@ -70,8 +71,9 @@ class Case:
 
     @property
     def implicit(self) -> bool:
-        """Whether the run steps the Coulomb friction implicitly (physics.implicit)."""
-        return self.integrator == "implicit"
+        """Whether the run steps the Coulomb friction implicitly (physics.implicit): on the
+        regularised law (``implicit``) or on the set-valued one, epsilon = 0 (``set-valued``)."""
+        return self.integrator in ("implicit", "set-valued")
 
     @property
     def robot(self) -> Robot:

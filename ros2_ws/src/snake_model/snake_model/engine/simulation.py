@@ -4,7 +4,8 @@ normal forces from the vertical equilibrium and the DC-motor energy model.
 The yaw joints follow eq 54 exactly (phi_ddot = u, eq 52, from a state on the reference). The
 grounding mask switches at closed-form phases; the integration is split there and each piece is
 integrated on equal sub-steps with classical RK4 or, for Coulomb friction with
-``Case.integrator == "implicit"``, the extrapolated backward-Euler step of physics.implicit.
+``Case.integrator == "implicit"``, the extrapolated backward-Euler step of physics.implicit
+(``"set-valued"``: the same step on the unregularised law, epsilon = 0).
 """
 
 from collections.abc import Sequence
@@ -18,7 +19,7 @@ from snake_model.engine.result import Result, center_of_mass_of_state, make_resu
 from snake_model.gait.serpenoid import serpenoid
 from snake_model.physics.dynamics import base_velocity_at_rest, dynamics_of
 from snake_model.physics.friction import DEFAULT_LAW, SLIP_SPEED, coefficients
-from snake_model.physics.implicit import ImplicitCoulomb, extrapolated_integral
+from snake_model.physics.implicit import ImplicitCoulomb, SetValuedCoulomb, extrapolated_integral
 from snake_model.physics.integrator import rk4_steps, rk4_weights
 from snake_model.physics.statics import EquilibriumSolver
 from snake_model.physics.tracking import Contact, closed_loop, max_stable_step
@@ -128,8 +129,9 @@ def simulate_batch(cases: Sequence[Case], record: bool = False,
     solver = solver or EquilibriumSolver(robot.n, robot.m, robot.l, robot.g)
     stages = _Stages(cases, solver)
     dyn = dynamics_of(robot, case.friction, case.slip_speed)  # the law, once per run
-    steppers = ([ImplicitCoulomb(dyn, robot, case.slip_speed) for _ in cases] if case.implicit
-                else [])  # the integrator, once per run
+    steppers = ([SetValuedCoulomb(dyn, robot) if case.integrator == "set-valued"
+                 else ImplicitCoulomb(dyn, robot, case.slip_speed) for _ in cases]
+                if case.implicit else [])  # the integrator, once per run
     full = initial_state(case) if y0 is None else np.asarray(y0, dtype=float)
     y = np.tile(full[:2 * n2], (len(cases), 1))
     # eq 41, integrated per joint and per term: yaw work, yaw heat, pitch heat

@@ -203,3 +203,203 @@ class ImplicitCoulomb:
             v, r = trial, r1
         self.stats.unconverged += 1
         return v
+
+
+# ------------------------------------------------------------- the epsilon = 0 limit (eq L1)
+
+STUCK_SLIP = 1e-9  # [m/s]: a component whose limit slip is below this is stuck
+PERTURB = 1e-11  # [m/s]: l1_qp's perturbation of the slips (above rounding, below STUCK_SLIP)
+ACTIVE_MAX = 200  # active-set iterations per convex solve at most
+TURN_MAX = 30  # fixed-point passes over the end angles at most
+
+
+@dataclass
+class LimitStats:
+    """The set-valued step's work: solves, active-set iterations, solves whose stuck
+    components carry forces the base equations leave undetermined (more stuck components than
+    the rank of their slip rows), and solves without a certificate of optimality."""
+
+    steps: int = 0
+    iterations: int = 0
+    indeterminate: int = 0
+    uncertified: int = 0
+
+
+def l1_qp(A: np.ndarray, b: np.ndarray, g: np.ndarray, a: np.ndarray, w: np.ndarray,
+          x0: np.ndarray) -> tuple[np.ndarray, int]:
+    """The minimiser of 1/2 x.A x + b.x + sum_j w_j |g_j.x + a_j| (A SPD, x in R^d; eq L1's
+    problem at fixed angles) by a primal active-set method from x0: on a face (the components
+    of the working set S held at zero slip, the others' signs fixed) minimise the quadratic,
+    stop at the first kink crossed (its component joins S), and at a face's minimiser release
+    the component of S whose multiplier exceeds its bound w_j (it slips the multiplier's way:
+    the directional derivative (w_j - mu_j sgn(g_j.d)) |g_j.d| is then negative). The slips
+    are perturbed by PERTURB (a fixed pattern), so that no more than d kinks meet at a point
+    (structural ties, as the collinear links of sinus-lifting, would otherwise cycle); the
+    method is then finite; its last face is then solved unperturbed. Returns (x, iterations;
+    ACTIVE_MAX where it did not finish)."""
+    d = x0.size
+    x = x0.copy()
+    a0 = a
+    a = a + PERTURB * np.sin(1.0 + 2.399963 * np.arange(a.size))
+    s = g @ x + a
+    S: list[int] = []
+    sigma = np.where(s >= 0.0, 1.0, -1.0)
+    scale = 1.0 + float(np.max(np.abs(g), initial=0.0)) * (1.0 + float(np.max(np.abs(x))))
+    tiny = 1e-15 * scale
+    for it in range(1, ACTIVE_MAX + 1):
+        free = np.ones(g.shape[0], dtype=bool)
+        free[S] = False
+        c = b + g[free].T @ (w[free] * sigma[free])
+        k = len(S)
+        K = np.zeros((d + k, d + k))
+        K[:d, :d] = A
+        K[:d, d:] = g[S].T
+        K[d:, :d] = g[S]
+        sol = np.linalg.solve(K, np.concatenate((-c, -a[S])))
+        x_face, mu = sol[:d], sol[d:]
+        step = x_face - x
+        gs = g @ step
+        toward = free & (sigma * gs < -tiny)  # free slips moving toward their kink
+        if k:  # less those whose rows lie in S's span: constant on the face, they cannot
+            Q = np.linalg.qr(g[S].T)[0]
+            off = np.linalg.norm(g - (g @ Q) @ Q.T, axis=1)
+            toward &= off > 1e-9 * np.linalg.norm(g, axis=1)
+        if np.any(toward):
+            t = np.full(g.shape[0], np.inf)
+            t[toward] = np.maximum(sigma[toward] * s[toward], 0.0) / -(sigma[toward] * gs[toward])
+            j = int(np.argmin(t))
+            if t[j] < 1.0:
+                x = x + t[j] * step
+                s = g @ x + a
+                if k < d and np.linalg.matrix_rank(np.vstack((g[S], g[j])),
+                                                   tol=1e-12 * scale) > k:
+                    S.append(j)  # an independent kink: the component sticks
+                else:
+                    sigma[j] = -sigma[j]  # its kink lies in S's: it crosses
+                continue
+        x = x_face
+        s = g @ x + a
+        over = np.abs(mu) - w[S]
+        if k == 0 or float(np.max(over)) <= 1e-12 * (1.0 + float(np.max(w))):
+            # the face of the perturbed problem, solved unperturbed: the exact minimiser
+            # where the free slips keep their signs on it
+            exact = np.linalg.solve(K, np.concatenate((-c, -a0[S])))[:d]
+            s0 = g[free] @ exact + a0[free]
+            return (exact if np.all(sigma[free] * s0 >= -PERTURB) else x), it
+        i = int(np.argmax(over))
+        sigma[S[i]] = 1.0 if mu[i] > 0.0 else -1.0
+        del S[i]
+    return x, ACTIVE_MAX
+
+
+def stuck_forces(g_Z: np.ndarray, w_Z: np.ndarray, r: np.ndarray,
+                 selection: str = "regularised") -> np.ndarray:
+    """Forces lambda_Z (|lambda_j| <= w_j) of the stuck components with g_Z^T lambda_Z = r.
+    Where the stuck rows have full column rank and |Z| = rank the solution is unique; else a
+    selection: ``regularised``, the epsilon -> 0 limit of the tanh law (lambda_j =
+    w_j tanh(g_j.delta), delta the minimiser of sum w_j log cosh(g_j.delta) - r.delta: the
+    stuck slips are epsilon g_j.delta in the regularised step), or ``min-norm``, the least
+    sum (lambda_j / w_j)^2."""
+    if g_Z.shape[0] == 0:
+        return np.zeros(0)
+    if selection == "min-norm":
+        Wm = w_Z**2
+        M = (g_Z.T * Wm) @ g_Z
+        lam = Wm * (g_Z @ np.linalg.lstsq(M, r, rcond=None)[0])
+        if np.all(np.abs(lam) <= w_Z * (1 + 1e-9)):
+            return lam
+    delta = np.zeros(g_Z.shape[1])
+    for _ in range(100):
+        u = np.clip(g_Z @ delta, -30.0, 30.0)
+        lam = w_Z * np.tanh(u)
+        grad = g_Z.T @ lam - r
+        Hs = (g_Z.T * (w_Z / np.cosh(u) ** 2)) @ g_Z
+        step = -np.linalg.lstsq(Hs + 1e-14 * np.trace(Hs) * np.eye(Hs.shape[0]), grad,
+                                rcond=None)[0]
+
+        def psi(dl):
+            uu = g_Z @ dl
+            return float(np.sum(w_Z * (np.abs(uu) + np.log1p(np.exp(-2 * np.abs(uu))))
+                                ) - float(r @ dl))
+
+        f0, a = psi(delta), 1.0
+        while a > 1e-12 and psi(delta + a * step) > f0 - 1e-4 * a * float(step @ -grad):
+            a *= 0.5
+        delta = delta + a * step
+        if float(np.max(np.abs(grad))) <= 1e-13 * max(1.0, float(np.max(np.abs(r)))):
+            break
+    return w_Z * np.tanh(np.clip(g_Z @ delta, -30.0, 30.0))
+
+
+class SetValuedCoulomb(ImplicitCoulomb):
+    """The step (I1)-(I4) on the set-valued Coulomb law itself (epsilon = 0, docs/model.md
+    "The epsilon -> 0 limit"): at fixed angles (I1) is the stationarity condition of
+
+        (1/2h) |v - v_k|^2_{H_11} + b . v + sum_j w_j |g_j . v + a_j|                    (L1)
+
+    (w = mu p along, across, mu_theta p / l in rotation; g_j . v + a_j the slips of eq C1/C2
+    through the slip map G, a_j the joints' part), the friction potential's epsilon -> 0
+    limit, strictly convex, so v is unique; l1_qp solves it exactly, and a fixed point over
+    the end angles (G at theta_1,k + h theta_1_dot) closes (I1). The forces are those of the
+    slipping components, -w sgn(slip), and on the stuck ones (zero slip) any that balance
+    (I1): ``stuck_forces`` picks them (``selection``) where the base equations leave them
+    undetermined. The yaw torques follow from (I2) with those forces."""
+
+    def __init__(self, dyn: Dynamics, robot: Robot, selection: str = "regularised") -> None:
+        super().__init__(dyn, robot, 1.0)
+        self.selection = selection
+        self.limit = LimitStats()
+
+    def euler_step(self, q, q_dot, h, phi_mid, phi_end, phi_dot_end, cx, cy, ct, guess=None):
+        n2 = q.size
+        q_m = np.empty(n2)
+        q_m[:3] = q[:3] + 0.5 * h * q_dot[:3]
+        q_m[3:] = phi_mid
+        self.dyn.terms(q_m, q_dot, cx, cy, ct, self.H, self._W, self._C)
+        H, W = self.H.copy(), self._W.copy()  # eq I1: H and W at q_m and q_dot_k
+        v = q_dot.copy()
+        v[3:] = phi_dot_end
+        if guess is not None:
+            v[:3] = guess
+        A = H[:3, :3] / h
+        b = (H[:3, 3:] @ (v[3:] - q_dot[3:])) / h + W[:3] - A @ q_dot[:3]
+        w = np.concatenate((cx, cy, ct / self.robot.l))  # eq L1's weights
+        on = w > 0.0
+        q_e = np.empty(n2)
+        q_e[3:] = phi_end
+        for _ in range(TURN_MAX):
+            q_e[:3] = q[:3] + h * v[:3]
+            G = slip_map(q_e, self.robot)[on]
+            x, it = l1_qp(A, b, G[:, :3], G[:, 3:] @ v[3:], w[on], v[:3])
+            self.limit.iterations += it
+            moved = float(np.max(np.abs(x - v[:3])))
+            v[:3] = x
+            if moved <= 1e-15 * (1.0 + float(np.max(np.abs(x)))):
+                break
+        q_e[:3] = q[:3] + h * v[:3]
+        G = slip_map(q_e, self.robot)[on]
+        lam = self._forces(A, b, G, v, w[on])
+        C = G.T @ lam  # eq C3 with the limit's forces
+        tau = (H[3:] @ (v - q_dot)) / h + W[3:] + C[3:]  # eq I2
+        self.limit.steps += 1
+        return q_e, v, tau
+
+    def _forces(self, A, b, G, v, w) -> np.ndarray:
+        """The link forces of the limit at the solved v: -w sgn(slip) where it slips, the
+        selection on the stuck components, checked to balance (I1)."""
+        s = G @ v
+        Z = np.abs(s) <= STUCK_SLIP
+        lam = w * np.sign(s)
+        lam[Z] = 0.0
+        r = -(A @ v[:3] + b + G[:, :3].T @ lam)  # what the stuck forces must supply
+        gZ = G[Z, :3]
+        rank = np.linalg.matrix_rank(gZ) if gZ.size else 0
+        self.undetermined = int(Z.sum()) - rank  # the dimension of the stuck forces' set
+        if self.undetermined > 0:
+            self.limit.indeterminate += 1
+        lam[Z] = stuck_forces(gZ, w[Z], r, self.selection)
+        resid = float(np.max(np.abs(gZ.T @ lam[Z] - r))) if gZ.size else float(
+            np.max(np.abs(r)))
+        if resid > 1e-9 * max(1.0, float(np.max(np.abs(A @ v[:3])))):
+            self.limit.uncertified += 1
+        return lam
