@@ -68,10 +68,15 @@ def cost(gait: str) -> None:
 
 
 def converged(gait: str) -> None:
+    """The converged setting against the set-valued step (the epsilon -> 0 limit) at the same
+    step: the distance is the regularisation's alone."""
     figs, steps, cpu = run(gait, CONVERGED_SLIP_SPEED, CONVERGED_STEPS_PER_PERIOD)
+    lim, _, cpu_lim, stats = run_limit(gait, CONVERGED_STEPS_PER_PERIOD)
     print(f"{gait}: implicit at epsilon {CONVERGED_SLIP_SPEED:g}, T/{CONVERGED_STEPS_PER_PERIOD}: "
-          f"{steps} steps, {cpu:.1f} CPU s; figures "
-          + ", ".join(f"{k} {v:.6g}" for k, v in zip(FIGURES, figs, strict=True)), flush=True)
+          f"{steps} steps, {cpu:.1f} CPU s; figures (relative distance from the set-valued "
+          f"step's, {cpu_lim:.1f} CPU s, {stats}) "
+          + ", ".join(f"{k} {v:.8g} ({abs(v - w) / abs(w) if w else 0.0:.1e})"
+                      for k, v, w in zip(FIGURES, figs, lim, strict=True)), flush=True)
 
 
 def sl_deep() -> None:
@@ -126,7 +131,7 @@ def main() -> None:
     what = sys.argv[1] if len(sys.argv) > 1 else "all"
     if what in ("sl-deep", "all"):
         sl_deep()
-    if what == "limit":
+    if what == "limit":  # python bench/implicit_convergence.py limit [STEPS_PER_PERIOD]
         for gait in GAITS:
             limit_study(gait, int(sys.argv[2]) if len(sys.argv) > 2 else STEPS_FINE)
     for gait in GAITS:

@@ -24,9 +24,10 @@ LAWS: dict[str, int] = {"viscous": VISCOUS, "coulomb": COULOMB}
 DEFAULT_LAW = "viscous"
 # Coulomb's slip speed [m/s]: explicit RK4's compromise by the convergence study of
 # docs/model.md (speed within 2e-4 of the epsilon -> 0 limit on the check cases, energies not
-# within 1e-3); the implicit step's converged setting is physics.implicit.CONVERGED_SLIP_SPEED
+# within 1e-3); the implicit step's converged setting is physics.implicit.CONVERGED_SLIP_SPEED,
+# its epsilon -> 0 limit the set-valued step (integrator 'set-valued', no slip speed)
 SLIP_SPEED = 1e-4
-SLIP_SPEED_RANGE: tuple[float, float] = (1e-7, 1.0)
+SLIP_SPEED_RANGE: tuple[float, float] = (1e-8, 1.0)
 UNITS: dict[str, str] = {"viscous": "s/m", "coulomb": "(friction coefficient, 1)"}
 
 

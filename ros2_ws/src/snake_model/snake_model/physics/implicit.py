@@ -45,12 +45,13 @@ from snake_model.physics.kinematics import J_q_qbar, link_angles, link_jacobians
 from snake_model.physics.robot import Robot
 
 # The converged setting of the convergence study (docs/model.md, "Implicit Coulomb
-# stepping"): lateral undulation's and sidewinding's figures within 1e-3 of their
-# epsilon -> 0, h -> 0 limits on the check cases (sinus-lifting's energies still drift in epsilon)
-CONVERGED_SLIP_SPEED = 1e-7  # [m/s]
+# stepping" and "The epsilon -> 0 limit"): every check case's figures (LU, SW, SL) within 1e-3
+# of their epsilon -> 0 limit, the set-valued step's (SetValuedCoulomb) at the same h
+CONVERGED_SLIP_SPEED = 1e-8  # [m/s]
 CONVERGED_STEPS_PER_PERIOD = 1024
 NEWTON_TOL = 1e-9  # Newton stops when no link slip changes by more than this times epsilon
-NEWTON_MAX = 60  # Newton iterations per pass at most (the step's cost is bounded a priori)
+NEWTON_MAX = 300  # Newton iterations per pass at most (the step's cost is bounded a priori;
+# at 60, passes that reach plateaus at epsilon 1e-9 stopped short and gave E_yaw outliers)
 SEARCH_MAX = 30  # line-search iterations per Newton iteration at most
 
 
