@@ -5,10 +5,12 @@ first-order Richardson extrapolation of the two finest (epsilon: the change from
 one to the last, times r / (1 - r), r their ratio; h: halving, so twice the change); and the
 CPU cost of a check case against explicit RK4 at epsilon 1e-4.
 
-Run: `python bench/implicit_convergence.py [eps|h|cost|converged|sl-deep|all]` after
-`source scripts/env.sh` (minutes each; `all` is about half an hour). docs/model.md quotes it.
-`sl-deep` follows sinus-lifting below the engine's slip-speed range (to 1e-9, the range widened
-for this script only), where its energies keep drifting in epsilon.
+Run: `python bench/implicit_convergence.py [eps|h|cost|converged|sl-deep|all]` or
+`... limit [STEPS_PER_PERIOD]` after `source scripts/env.sh` (minutes each; `all` is about half
+an hour). docs/model.md quotes it. `limit` sets the regularised law at epsilon 1e-6 .. 1e-9
+against the set-valued step (integrator 'set-valued', the epsilon -> 0 limit itself) at the
+same step, and `converged` the converged setting against it; `sl-deep` follows sinus-lifting
+below the engine's slip-speed range (to 1e-9, the range widened for this script only).
 """
 
 import sys

@@ -32,6 +32,11 @@ one step of h and two of h/2; second order where the motion is smooth. Its stabi
 R(z) = 2 / (1 - z/2)^2 - 1 / (1 - z) has |R| < 1 on the whole negative axis (friction's modes:
 the slopes are symmetric, dissipative) and R -> 0 as z -> -infinity, so a link held inside the
 band by a slope mu p / epsilon far beyond 1/h is damped within the step at any epsilon.
+
+SetValuedCoulomb is the same step on the unregularised law (epsilon = 0, eq L1): at fixed angles
+(I1) is then the optimality condition of (1/2h) |v - v_k|^2_{H_11} + b . v + sum_j w_j |slip_j|,
+solved exactly by an active-set method (l1_qp); the velocity is unique, the forces of stuck
+components may not be, and stuck_forces picks them (by default the limit of the tanh law).
 """
 
 from __future__ import annotations
