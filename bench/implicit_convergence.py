@@ -129,10 +129,25 @@ def limit_study(gait: str, steps: int = STEPS_FINE) -> None:
                       for k, v, w in zip(FIGURES, alt, limit, strict=True)), flush=True)
 
 
+def limit_h_study(gait: str = "sinus_lifting") -> None:
+    """The set-valued step in h, under both selections of the undetermined stuck forces, and
+    how many solves met them: whether the energies' scatter in h follows the degenerate
+    instants a step grid happens to hit."""
+    for steps in STEPS_LIST:
+        reg, n, cpu, stats = run_limit(gait, steps)
+        alt, *_ = run_limit(gait, steps, "min-norm")
+        print(f"{gait} set-valued T/{steps}: " + ", ".join(
+            f"{k} {v:.8g}" for k, v in zip(FIGURES, reg, strict=True))
+            + f"; min-norm E_yaw {alt[2]:.8g} ({(alt[2] - reg[2]) / reg[2]:+.1e}); {n} steps, "
+            f"{cpu:.1f} CPU s, {stats.indeterminate} undetermined solves", flush=True)
+
+
 def main() -> None:
     what = sys.argv[1] if len(sys.argv) > 1 else "all"
     if what in ("sl-deep", "all"):
         sl_deep()
+    if what == "limit-h":
+        limit_h_study()
     if what == "limit":  # python bench/implicit_convergence.py limit [STEPS_PER_PERIOD]
         for gait in GAITS:
             limit_study(gait, int(sys.argv[2]) if len(sys.argv) > 2 else STEPS_FINE)
