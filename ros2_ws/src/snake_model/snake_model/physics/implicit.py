@@ -391,8 +391,10 @@ class SetValuedCoulomb(ImplicitCoulomb):
         return q_e, v, tau
 
     def _forces(self, A, b, G, v, w) -> np.ndarray:
-        """The link forces of the limit at the solved v: -w sgn(slip) where it slips, the
-        selection on the stuck components, checked to balance (I1)."""
+        """The link forces of the limit at the solved v: w sgn(slip) where it slips (on the
+        left of (I1)), on the stuck components the balance's unique solution or, where it has
+        many, the selection; a solve whose stuck forces do not balance (I1) within their
+        bounds counts as uncertified."""
         s = G @ v
         Z = np.abs(s) <= STUCK_SLIP
         lam = w * np.sign(s)
@@ -403,9 +405,13 @@ class SetValuedCoulomb(ImplicitCoulomb):
         self.undetermined = int(Z.sum()) - rank  # the dimension of the stuck forces' set
         if self.undetermined > 0:
             self.limit.indeterminate += 1
-        lam[Z] = stuck_forces(gZ, w[Z], r, self.selection)
+        if self.undetermined == 0 and gZ.size:  # unique: the balance alone gives them
+            lam[Z] = np.linalg.lstsq(gZ.T, r, rcond=None)[0]
+        else:
+            lam[Z] = stuck_forces(gZ, w[Z], r, self.selection)
         resid = float(np.max(np.abs(gZ.T @ lam[Z] - r))) if gZ.size else float(
             np.max(np.abs(r)))
-        if resid > 1e-9 * max(1.0, float(np.max(np.abs(A @ v[:3])))):
+        inside = bool(np.all(np.abs(lam[Z]) <= w[Z] * (1.0 + 1e-6)))  # within the cone
+        if resid > 1e-9 * max(1.0, float(np.max(np.abs(A @ v[:3])))) or not inside:
             self.limit.uncertified += 1
         return lam
