@@ -67,8 +67,10 @@ MAX_STEPS = 500_000
 # force as the whole weight, 16 times the all-grounded one.
 MAX_STEPS_COULOMB = 5_000_000
 # The same for the implicit Coulomb step (physics.implicit), which is not friction-bound: three
-# backward-Euler solves of at most implicit.NEWTON_MAX Newton iterations each, 2 to 10 ms a
-# step of a 16-link robot on this machine, so at most about 10 minutes.
+# backward-Euler solves of at most implicit.NEWTON_MAX Newton iterations each (the set-valued
+# step: implicit.ACTIVE_MAX active-set iterations a pass), typically 2 to 10 ms a step of a
+# 16-link robot on this machine, so about 10 minutes at most in practice; the caps bound a step
+# a priori at a few times that.
 MAX_STEPS_IMPLICIT = 100_000
 # A bound on the mask pieces per gait period: each link's criteria are at most three
 # comparisons of sinusoids of the phase, each with at most two roots per period.
