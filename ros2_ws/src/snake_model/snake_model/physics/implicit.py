@@ -51,9 +51,11 @@ from snake_model.physics.robot import Robot
 
 # The converged setting of the convergence study (docs/model.md, "Implicit Coulomb
 # stepping" and "The epsilon -> 0 limit"): every check case's figures (LU, SW, SL) within 1e-3
-# of their epsilon -> 0 limit, the set-valued step's (SetValuedCoulomb) at the same h
+# of their epsilon -> 0 limit, the set-valued step's (SetValuedCoulomb) at the same h, and
+# within 1e-3 of the h -> 0 estimates of the set-valued step run to T/8192-T/16384 (at T/1024
+# sinus-lifting's energies were 2.6e-3 below theirs)
 CONVERGED_SLIP_SPEED = 1e-8  # [m/s]
-CONVERGED_STEPS_PER_PERIOD = 1024
+CONVERGED_STEPS_PER_PERIOD = 2048
 NEWTON_TOL = 1e-9  # Newton stops when no link slip changes by more than this times epsilon
 NEWTON_MAX = 300  # Newton iterations per pass at most (the step's cost is bounded a priori;
 # at 60, passes that reach plateaus at epsilon 1e-9 stopped short and gave E_yaw outliers)
