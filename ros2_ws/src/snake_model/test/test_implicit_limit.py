@@ -181,3 +181,29 @@ def test_power_balance_of_the_set_valued_step():
                                             np.zeros(n), robot)[0] @ qd[i] for i in (0, -1)]
     assert lost > 0.0
     assert abs(work - lost - (ke[1] - ke[0])) < 1e-4 * lost, (work, lost, ke)
+
+
+def test_sinus_lifting_converges_in_epsilon_to_the_set_valued_step(monkeypatch):
+    """Sinus-lifting, half a period at T/128, where the grounded links pass through collinear
+    instants (their transverse and rotational slips all zero: stuck forces the base equations
+    leave undetermined): the set-valued step meets such solves and certifies every solve; the
+    regularised law's energies approach it slowly while epsilon is above the 3e-7 m/s slip of
+    the nearly degenerate steps (1e-6, 1e-7: over 1e-3 away) and reach it at 1e-8 (within
+    1e-5; docs/model.md, "Where sinus-lifting's slow approach lives"). Speed is within 1e-6 at
+    every epsilon."""
+    from snake_model.engine import simulation
+
+    made = []
+    real = simulation.SetValuedCoulomb
+    monkeypatch.setattr(simulation, "SetValuedCoulomb",
+                        lambda dyn, robot: made.append(real(dyn, robot)) or made[-1])
+    kw = {"periods": 0.5, "friction": "coulomb", "steps_per_period": 128}
+    lim = simulate(Case("sinus_lifting", 1.0, 5.0, MU_X, MU_Y, integrator="set-valued", **kw))
+    assert made[0].limit.indeterminate > 0 and made[0].limit.uncertified == 0
+    want = np.array([getattr(lim, f) for f in FIGURES])
+    errs = np.array([np.abs(np.array([getattr(simulate(Case(
+        "sinus_lifting", 1.0, 5.0, MU_X, MU_Y, integrator="implicit", slip_speed=eps, **kw)), f)
+        for f in FIGURES]) - want) / np.abs(want) for eps in (1e-6, 1e-7, 1e-8)])
+    assert np.all(errs[:, 0] < 1e-6), errs
+    assert np.all(errs[:-1, 1:] > 1e-3) and np.all(errs[-1, 1:] < 1e-5), errs
+    assert np.all(np.diff(errs[:, 1:], axis=0) < 0.0), errs
