@@ -28,7 +28,7 @@ def test_a_mass_at_rest_under_a_force_below_mu_p_stays_exactly_at_rest(ratio):
     the regularised law would slip at epsilon atanh(F / mu p))."""
     m, h, mu_p = 2.0, 1e-3, 3.0
     for F in (ratio * mu_p, -ratio * mu_p):
-        v, _ = l1_qp(np.array([[m / h]]), np.array([-F]), np.array([[1.0]]), np.zeros(1),
+        v, *_ = l1_qp(np.array([[m / h]]), np.array([-F]), np.array([[1.0]]), np.zeros(1),
                      np.array([mu_p]), np.array([0.3]))
         assert v[0] == 0.0 or abs(v[0]) < 1e-12
 
@@ -39,7 +39,7 @@ def test_a_mass_pushed_above_mu_p_slips_at_f_minus_mu_p_over_m(ratio):
     m, h, mu_p = 2.0, 1e-3, 3.0
     for sign in (1.0, -1.0):
         F = sign * ratio * mu_p
-        v, _ = l1_qp(np.array([[m / h]]), np.array([-F]), np.array([[1.0]]), np.zeros(1),
+        v, *_ = l1_qp(np.array([[m / h]]), np.array([-F]), np.array([[1.0]]), np.zeros(1),
                      np.array([mu_p]), np.array([0.0]))
         assert v[0] == pytest.approx(h * (F - sign * mu_p) / m, rel=1e-9, abs=1e-14)
 
@@ -75,7 +75,7 @@ def test_the_convex_solve_meets_its_optimality_conditions_in_random_and_degenera
             a[:] = 0.0
         w = rng.uniform(0.0, 2.0, m)
         b = rng.normal(size=3)
-        x, it = l1_qp(A, b, g, a, w, rng.normal(size=3))
+        x, it, _ = l1_qp(A, b, g, a, w, rng.normal(size=3))
         assert it < 200
         assert _certified(A, b, g, a, w, x), trial
 

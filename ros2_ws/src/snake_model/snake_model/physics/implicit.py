@@ -234,7 +234,7 @@ class LimitStats:
 
 
 def l1_qp(A: np.ndarray, b: np.ndarray, g: np.ndarray, a: np.ndarray, w: np.ndarray,
-          x0: np.ndarray) -> tuple[np.ndarray, int]:
+          x0: np.ndarray, start: list[int] | None = None) -> tuple[np.ndarray, int, list[int]]:
     """The minimiser of 1/2 x.A x + b.x + sum_j w_j |g_j.x + a_j| (A SPD, x in R^d; eq L1's
     problem at fixed angles) by a primal active-set method from x0: on a face (the components
     of the working set S held at zero slip, the others' signs fixed) minimise the quadratic,
@@ -243,14 +243,15 @@ def l1_qp(A: np.ndarray, b: np.ndarray, g: np.ndarray, a: np.ndarray, w: np.ndar
     the directional derivative (w_j - mu_j sgn(g_j.d)) |g_j.d| is then negative). The slips
     are perturbed by PERTURB (a fixed pattern), so that no more than d kinks meet at a point
     (structural ties, as the collinear links of sinus-lifting, would otherwise cycle); the
-    method is then finite; its last face is then solved unperturbed. Returns (x, iterations;
-    ACTIVE_MAX where it did not finish)."""
+    method is then finite; its last face is then solved unperturbed. ``start``: a first working
+    set (the last pass's, over the end angles). Returns (x, iterations, ACTIVE_MAX where it did
+    not finish; the final working set)."""
     d = x0.size
     x = x0.copy()
     a0 = a
     a = a + PERTURB * np.sin(1.0 + 2.399963 * np.arange(a.size))
     s = g @ x + a
-    S: list[int] = []
+    S: list[int] = list(start or [])  # a warm start: the stuck set of a nearby problem
     sigma = np.where(s >= 0.0, 1.0, -1.0)
     scale = 1.0 + float(np.max(np.abs(g), initial=0.0)) * (1.0 + float(np.max(np.abs(x))))
     tiny = 1e-15 * scale
@@ -293,11 +294,11 @@ def l1_qp(A: np.ndarray, b: np.ndarray, g: np.ndarray, a: np.ndarray, w: np.ndar
             # where the free slips keep their signs on it
             exact = np.linalg.solve(K, np.concatenate((-c, -a0[S])))[:d]
             s0 = g[free] @ exact + a0[free]
-            return (exact if np.all(sigma[free] * s0 >= -PERTURB) else x), it
+            return (exact if np.all(sigma[free] * s0 >= -PERTURB) else x), it, S
         i = int(np.argmax(over))
         sigma[S[i]] = 1.0 if mu[i] > 0.0 else -1.0
         del S[i]
-    return x, ACTIVE_MAX
+    return x, ACTIVE_MAX, S
 
 
 def stuck_forces(g_Z: np.ndarray, w_Z: np.ndarray, r: np.ndarray,
@@ -375,14 +376,15 @@ class SetValuedCoulomb(ImplicitCoulomb):
         on = w > 0.0
         q_e = np.empty(n2)
         q_e[3:] = phi_end
+        stuck: list[int] = []
         for _ in range(TURN_MAX):
             q_e[:3] = q[:3] + h * v[:3]
             G = slip_map(q_e, self.robot)[on]
-            x, it = l1_qp(A, b, G[:, :3], G[:, 3:] @ v[3:], w[on], v[:3])
+            x, it, stuck = l1_qp(A, b, G[:, :3], G[:, 3:] @ v[3:], w[on], v[:3], stuck)
             self.limit.iterations += it
             moved = float(np.max(np.abs(x - v[:3])))
             v[:3] = x
-            if moved <= 1e-15 * (1.0 + float(np.max(np.abs(x)))):
+            if moved <= 1e-13 * (1.0 + float(np.max(np.abs(x)))):  # [m/s, rad/s]
                 break
         q_e[:3] = q[:3] + h * v[:3]
         G = slip_map(q_e, self.robot)[on]
