@@ -11,7 +11,8 @@ HERE = Path(__file__).resolve().parent
 
 # The physics kernels, compiled ahead of time (Cython pure-Python mode: each .py also runs as
 # plain Python, for debugging, when the source folder comes first on sys.path).
-KERNELS = ['physics.dynamics', 'physics.statics_chain', 'physics.statics_kkt', 'physics.integrator']
+KERNELS = ['physics.dynamics', 'physics.statics_chain', 'physics.statics_kkt', 'physics.integrator',
+           'physics.l1qp']
 ext_modules = cythonize(
     [Extension(f'{package_name}.{name}', [f"{package_name}/{name.replace('.', '/')}.py"],
                extra_compile_args=['-O3']) for name in KERNELS],

@@ -10,10 +10,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from snake_model.physics import dynamics, integrator, kernel_stamp, statics_chain, statics_kkt
+from snake_model.physics import dynamics, integrator, kernel_stamp, l1qp, statics_chain, statics_kkt
 
 # Every module snake_model/setup.py compiles (its KERNELS list).
-KERNELS = (dynamics, statics_chain, statics_kkt, integrator)
+KERNELS = (dynamics, statics_chain, statics_kkt, integrator, l1qp)
 SRC = Path(__file__).resolve().parents[1] / "snake_model" / "physics"
 
 # Each kernel called directly on one irregular case (no symmetric angles, no zero rates, five
@@ -27,12 +27,13 @@ import snake_model.physics.dynamics as d
 import snake_model.physics.statics_chain as c
 import snake_model.physics.statics_kkt as s
 import snake_model.physics.integrator as i
+import snake_model.physics.l1qp as lq
 from snake_model.physics.robot import Robot
 from snake_model.physics.statics import EquilibriumSolver, equilibrium_residual
 from snake_model.physics.tracking import Contact, closed_loop
 from snake_model.engine.simulation import Case, simulate
 
-out = {"compiled": [d.COMPILED, c.COMPILED, s.COMPILED, i.COMPILED]}
+out = {"compiled": [d.COMPILED, c.COMPILED, s.COMPILED, i.COMPILED, lq.COMPILED]}
 n = 11
 rng = np.random.default_rng(7)
 robot = Robot(n=n)
@@ -69,6 +70,14 @@ cr = simulate(Case("sidewinding", 1.0, 5.0, 0.1, 0.5, periods=0.05, friction="co
                    slip_speed=1e-2))
 out["integrator"] = [r.speed, r.E_yaw, r.E_pitch, r.steps]
 out["coulomb"] = [cr.speed, cr.E_yaw, cr.steps]
+L = rng.normal(size=(3, 3))
+gq = rng.normal(size=(9, 3))
+xq, Sq = rng.normal(size=3), np.full(3, -1, dtype=np.intp)
+itq = lq.solve(L @ L.T + 0.1 * np.eye(3), rng.normal(size=3), gq, 0.01 * rng.normal(size=9),
+               rng.uniform(0.1, 2.0, 9), xq, Sq, 0, 1e-11, 200)
+sv = simulate(Case("sinus_lifting", 1.0, 5.0, 0.1, 0.5, periods=0.1, friction="coulomb",
+                   integrator="set-valued", steps_per_period=128))
+out["l1qp"] = [xq.tolist(), Sq.tolist(), itq, sv.speed, sv.E_yaw]
 print(json.dumps(out))
 """
 
@@ -141,7 +150,7 @@ def test_kernels_are_compiled_where_built():
 def test_pure_python_mode_gives_the_same_results(tmp_path, compiled_run):
     """The kernel sources without their compiled modules, first on the path, run as Python."""
     plain = _run(_pure_copy(tmp_path))
-    assert plain["compiled"] == [False] * 4
+    assert plain["compiled"] == [False] * len(KERNELS)
     assert plain["integrator"][3] == compiled_run["integrator"][3]  # steps
     assert plain["coulomb"][2] == compiled_run["coulomb"][2]  # the Coulomb law's steps
     assert _differences(compiled_run, plain) == []
@@ -155,11 +164,13 @@ PLANTS = [
      "w[0], w[1] = self.s[g - 1] / self.l if g > 0 else 0.0, -2.02"),
     ("statics_chain.py", "p[k] = mg + f_lo", "p[k] = 1.001 * mg + f_lo"),
     ("integrator.py", "y[b, m] += h / 6.0 * (", "y[b, m] += h / 6.01 * ("),
+    ("l1qp.py", "M[i, j] = A[i, j]", "M[i, j] = 1.01 * A[i, j]"),
 ]
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("plant", PLANTS, ids=["dynamics", "chain_row", "chain_walk", "rk4"])
+@pytest.mark.parametrize("plant", PLANTS, ids=["dynamics", "chain_row", "chain_walk", "rk4",
+                                                    "l1qp"])
 def test_comparison_sees_a_changed_coefficient(tmp_path, compiled_run, plant):
     """The test above must be able to fail: a kernel edited without a rebuild (what the pure
     copy with one planted change stands for) differs from the compiled one."""

@@ -45,6 +45,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from snake_model.physics import l1qp
 from snake_model.physics.dynamics import Dynamics
 from snake_model.physics.kinematics import J_q_qbar, link_angles, link_jacobians
 from snake_model.physics.robot import Robot
@@ -235,8 +236,9 @@ class LimitStats:
 
 def l1_qp(A: np.ndarray, b: np.ndarray, g: np.ndarray, a: np.ndarray, w: np.ndarray,
           x0: np.ndarray, start: list[int] | None = None) -> tuple[np.ndarray, int, list[int]]:
-    """The minimiser of 1/2 x.A x + b.x + sum_j w_j |g_j.x + a_j| (A SPD, x in R^d; eq L1's
-    problem at fixed angles) by a primal active-set method from x0: on a face (the components
+    """The minimiser of 1/2 x.A x + b.x + sum_j w_j |g_j.x + a_j| (A SPD, x in R^d, d <= 3;
+    eq L1's problem at fixed angles; the compiled kernel physics/l1qp.py) by a primal
+    active-set method from x0: on a face (the components
     of the working set S held at zero slip, the others' signs fixed) minimise the quadratic,
     stop at the first kink crossed (its component joins S), and at a face's minimiser release
     the component of S whose multiplier exceeds its bound w_j (it slips the multiplier's way:
@@ -246,59 +248,15 @@ def l1_qp(A: np.ndarray, b: np.ndarray, g: np.ndarray, a: np.ndarray, w: np.ndar
     method is then finite; its last face is then solved unperturbed. ``start``: a first working
     set (the last pass's, over the end angles). Returns (x, iterations, ACTIVE_MAX where it did
     not finish; the final working set)."""
-    d = x0.size
-    x = x0.copy()
-    a0 = a
-    a = a + PERTURB * np.sin(1.0 + 2.399963 * np.arange(a.size))
-    s = g @ x + a
-    S: list[int] = list(start or [])  # a warm start: the stuck set of a nearby problem
-    sigma = np.where(s >= 0.0, 1.0, -1.0)
-    scale = 1.0 + float(np.max(np.abs(g), initial=0.0)) * (1.0 + float(np.max(np.abs(x))))
-    tiny = 1e-15 * scale
-    for it in range(1, ACTIVE_MAX + 1):
-        free = np.ones(g.shape[0], dtype=bool)
-        free[S] = False
-        c = b + g[free].T @ (w[free] * sigma[free])
-        k = len(S)
-        K = np.zeros((d + k, d + k))
-        K[:d, :d] = A
-        K[:d, d:] = g[S].T
-        K[d:, :d] = g[S]
-        sol = np.linalg.solve(K, np.concatenate((-c, -a[S])))
-        x_face, mu = sol[:d], sol[d:]
-        step = x_face - x
-        gs = g @ step
-        toward = free & (sigma * gs < -tiny)  # free slips moving toward their kink
-        if k:  # less those whose rows lie in S's span: constant on the face, they cannot
-            Q = np.linalg.qr(g[S].T)[0]
-            off = np.linalg.norm(g - (g @ Q) @ Q.T, axis=1)
-            toward &= off > 1e-9 * np.linalg.norm(g, axis=1)
-        if np.any(toward):
-            t = np.full(g.shape[0], np.inf)
-            t[toward] = np.maximum(sigma[toward] * s[toward], 0.0) / -(sigma[toward] * gs[toward])
-            j = int(np.argmin(t))
-            if t[j] < 1.0:
-                x = x + t[j] * step
-                s = g @ x + a
-                if k < d and np.linalg.matrix_rank(np.vstack((g[S], g[j])),
-                                                   tol=1e-12 * scale) > k:
-                    S.append(j)  # an independent kink: the component sticks
-                else:
-                    sigma[j] = -sigma[j]  # its kink lies in S's: it crosses
-                continue
-        x = x_face
-        s = g @ x + a
-        over = np.abs(mu) - w[S]
-        if k == 0 or float(np.max(over)) <= 1e-12 * (1.0 + float(np.max(w))):
-            # the face of the perturbed problem, solved unperturbed: the exact minimiser
-            # where the free slips keep their signs on it
-            exact = np.linalg.solve(K, np.concatenate((-c, -a0[S])))[:d]
-            s0 = g[free] @ exact + a0[free]
-            return (exact if np.all(sigma[free] * s0 >= -PERTURB) else x), it, S
-        i = int(np.argmax(over))
-        sigma[S[i]] = 1.0 if mu[i] > 0.0 else -1.0
-        del S[i]
-    return x, ACTIVE_MAX, S
+    d = len(x0)  # the kernel solves three unknowns: fewer are padded with free, uncoupled ones
+    A3, b3, g3, x = np.eye(3), np.zeros(3), np.zeros((len(a), 3)), np.zeros(3)
+    A3[:d, :d], b3[:d], g3[:, :d], x[:d] = A, b, g, x0
+    S = np.full(3, -1, dtype=np.intp)
+    k0 = len(start or [])
+    S[:k0] = start or []
+    it = l1qp.solve(A3, b3, g3, np.ascontiguousarray(a, dtype=float),
+                    np.ascontiguousarray(w, dtype=float), x, S, k0, PERTURB, ACTIVE_MAX)
+    return x[:d], int(it), [int(j) for j in S if j >= 0]
 
 
 def stuck_forces(g_Z: np.ndarray, w_Z: np.ndarray, r: np.ndarray,
