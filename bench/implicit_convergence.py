@@ -5,10 +5,12 @@ first-order Richardson extrapolation of the two finest (epsilon: the change from
 one to the last, times r / (1 - r), r their ratio; h: halving, so twice the change); and the
 CPU cost of a check case against explicit RK4 at epsilon 1e-4.
 
-Run: `python bench/implicit_convergence.py [eps|h|cost|converged|sl-deep|all]` after
-`source scripts/env.sh` (minutes each; `all` is about half an hour). docs/model.md quotes it.
-`sl-deep` follows sinus-lifting below the engine's slip-speed range (to 1e-9, the range widened
-for this script only), where its energies keep drifting in epsilon.
+Run: `python bench/implicit_convergence.py [eps|h|cost|converged|sl-deep|all]` or
+`... limit [STEPS_PER_PERIOD]` after `source scripts/env.sh` (minutes each; `all` is about half
+an hour). docs/model.md quotes it. `limit` sets the regularised law at epsilon 1e-6 .. 1e-9
+against the set-valued step (integrator 'set-valued', the epsilon -> 0 limit itself) at the
+same step, and `converged` the converged setting against it; `sl-deep` follows sinus-lifting
+below the engine's slip-speed range (to 1e-9, the range widened for this script only).
 """
 
 import sys
@@ -68,10 +70,15 @@ def cost(gait: str) -> None:
 
 
 def converged(gait: str) -> None:
+    """The converged setting against the set-valued step (the epsilon -> 0 limit) at the same
+    step: the distance is the regularisation's alone."""
     figs, steps, cpu = run(gait, CONVERGED_SLIP_SPEED, CONVERGED_STEPS_PER_PERIOD)
+    lim, _, cpu_lim, stats = run_limit(gait, CONVERGED_STEPS_PER_PERIOD)
     print(f"{gait}: implicit at epsilon {CONVERGED_SLIP_SPEED:g}, T/{CONVERGED_STEPS_PER_PERIOD}: "
-          f"{steps} steps, {cpu:.1f} CPU s; figures "
-          + ", ".join(f"{k} {v:.6g}" for k, v in zip(FIGURES, figs, strict=True)), flush=True)
+          f"{steps} steps, {cpu:.1f} CPU s; figures (relative distance from the set-valued "
+          f"step's, {cpu_lim:.1f} CPU s, {stats}) "
+          + ", ".join(f"{k} {v:.8g} ({abs(v - w) / abs(w) if w else 0.0:.1e})"
+                      for k, v, w in zip(FIGURES, figs, lim, strict=True)), flush=True)
 
 
 def sl_deep() -> None:
@@ -84,10 +91,66 @@ def sl_deep() -> None:
                 + f" ({n} steps, {cpu:.1f} CPU s)", flush=True)
 
 
+LIMIT_EPS = (1e-6, 1e-7, 1e-8, 1e-9)  # the regularised law against the set-valued step
+
+
+def run_limit(gait: str, steps: int, selection: str = "regularised"):
+    """The check case on the set-valued law (epsilon = 0, implicit.SetValuedCoulomb) with the
+    stuck forces' ``selection``; the figures, steps, CPU s and the limit step's counts."""
+    from snake_model.engine import simulation
+    from snake_model.physics.implicit import SetValuedCoulomb
+
+    made: list = []
+
+    def make(dyn, robot):
+        made.append(SetValuedCoulomb(dyn, robot, selection))
+        return made[-1]
+
+    keep, simulation.SetValuedCoulomb = simulation.SetValuedCoulomb, make
+    try:
+        figs, steps_run, cpu = run(gait, 1e-7, steps, "set-valued")
+    finally:
+        simulation.SetValuedCoulomb = keep
+    return figs, steps_run, cpu, made[0].limit
+
+
+def limit_study(gait: str, steps: int = STEPS_FINE) -> None:
+    """The regularised law's figures at LIMIT_EPS against the set-valued step's (the
+    epsilon -> 0 limit computed directly), all at T/steps; and the limit's figures under the
+    other selection of the undetermined stuck forces (min-norm)."""
+    friction.SLIP_SPEED_RANGE = (1e-9, 1.0)  # this script only: below the engine's range
+    limit, n, cpu, stats = run_limit(gait, steps)
+    alt, *_ = run_limit(gait, steps, "min-norm")
+    rows = [(eps, *run(gait, eps, steps)) for eps in LIMIT_EPS]
+    table(f"{gait}, epsilon at h = T/{steps} against the set-valued step", "epsilon", rows,
+          limit)
+    print(f"  set-valued: {n} steps, {cpu:.1f} CPU s, {stats}; min-norm selection: "
+          + ", ".join(f"{k} {v:.8g} ({abs(v - w) / abs(w) if w else 0.0:.1e})"
+                      for k, v, w in zip(FIGURES, alt, limit, strict=True)), flush=True)
+
+
+def limit_h_study(gait: str = "sinus_lifting") -> None:
+    """The set-valued step in h, under both selections of the undetermined stuck forces, and
+    how many solves met them: whether the energies' scatter in h follows the degenerate
+    instants a step grid happens to hit."""
+    for steps in STEPS_LIST:
+        reg, n, cpu, stats = run_limit(gait, steps)
+        alt, *_ = run_limit(gait, steps, "min-norm")
+        print(f"{gait} set-valued T/{steps}: " + ", ".join(
+            f"{k} {v:.8g}" for k, v in zip(FIGURES, reg, strict=True))
+            + f"; min-norm E_yaw {alt[2]:.8g} ({(alt[2] - reg[2]) / reg[2]:+.1e}); {n} steps, "
+            f"{cpu:.1f} CPU s, {stats.indeterminate} undetermined solves", flush=True)
+
+
 def main() -> None:
     what = sys.argv[1] if len(sys.argv) > 1 else "all"
     if what in ("sl-deep", "all"):
         sl_deep()
+    if what == "limit-h":
+        limit_h_study()
+    if what == "limit":  # python bench/implicit_convergence.py limit [STEPS_PER_PERIOD]
+        for gait in GAITS:
+            limit_study(gait, int(sys.argv[2]) if len(sys.argv) > 2 else STEPS_FINE)
     for gait in GAITS:
         if what in ("converged", "all"):
             converged(gait)

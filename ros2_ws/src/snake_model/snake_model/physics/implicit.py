@@ -32,6 +32,11 @@ one step of h and two of h/2; second order where the motion is smooth. Its stabi
 R(z) = 2 / (1 - z/2)^2 - 1 / (1 - z) has |R| < 1 on the whole negative axis (friction's modes:
 the slopes are symmetric, dissipative) and R -> 0 as z -> -infinity, so a link held inside the
 band by a slope mu p / epsilon far beyond 1/h is damped within the step at any epsilon.
+
+SetValuedCoulomb is the same step on the unregularised law (epsilon = 0, eq L1): at fixed angles
+(I1) is then the optimality condition of (1/2h) |v - v_k|^2_{H_11} + b . v + sum_j w_j |slip_j|,
+solved exactly by an active-set method (l1_qp); the velocity is unique, the forces of stuck
+components may not be, and stuck_forces picks them (by default the limit of the tanh law).
 """
 
 from __future__ import annotations
@@ -40,17 +45,21 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from snake_model.physics import l1qp
 from snake_model.physics.dynamics import Dynamics
 from snake_model.physics.kinematics import J_q_qbar, link_angles, link_jacobians
 from snake_model.physics.robot import Robot
 
 # The converged setting of the convergence study (docs/model.md, "Implicit Coulomb
-# stepping"): lateral undulation's and sidewinding's figures within 1e-3 of their
-# epsilon -> 0, h -> 0 limits on the check cases (sinus-lifting's energies still drift in epsilon)
-CONVERGED_SLIP_SPEED = 1e-7  # [m/s]
-CONVERGED_STEPS_PER_PERIOD = 1024
+# stepping" and "The epsilon -> 0 limit"): every check case's figures (LU, SW, SL) within 1e-3
+# of their epsilon -> 0 limit, the set-valued step's (SetValuedCoulomb) at the same h, and
+# within 1e-3 of the h -> 0 estimates of the set-valued step run to T/8192-T/16384 (at T/1024
+# sinus-lifting's energies were 2.6e-3 below theirs)
+CONVERGED_SLIP_SPEED = 1e-8  # [m/s]
+CONVERGED_STEPS_PER_PERIOD = 2048
 NEWTON_TOL = 1e-9  # Newton stops when no link slip changes by more than this times epsilon
-NEWTON_MAX = 60  # Newton iterations per pass at most (the step's cost is bounded a priori)
+NEWTON_MAX = 300  # Newton iterations per pass at most (the step's cost is bounded a priori;
+# at 60, passes that reach plateaus at epsilon 1e-9 stopped short and gave E_yaw outliers)
 SEARCH_MAX = 30  # line-search iterations per Newton iteration at most
 
 
@@ -203,3 +212,168 @@ class ImplicitCoulomb:
             v, r = trial, r1
         self.stats.unconverged += 1
         return v
+
+
+# ------------------------------------------------------------- the epsilon = 0 limit (eq L1)
+
+STUCK_SLIP = 1e-9  # [m/s]: a component whose limit slip is below this is stuck
+PERTURB = 1e-11  # [m/s]: l1_qp's perturbation of the slips (above rounding, below STUCK_SLIP)
+ACTIVE_MAX = 200  # active-set iterations per convex solve at most
+TURN_MAX = 30  # fixed-point passes over the end angles at most
+
+
+@dataclass
+class LimitStats:
+    """The set-valued step's work: solves, active-set iterations, solves whose stuck
+    components carry forces the base equations leave undetermined (more stuck components than
+    the rank of their slip rows), and solves without a certificate of optimality."""
+
+    steps: int = 0
+    iterations: int = 0
+    indeterminate: int = 0
+    uncertified: int = 0
+
+
+def l1_qp(A: np.ndarray, b: np.ndarray, g: np.ndarray, a: np.ndarray, w: np.ndarray,
+          x0: np.ndarray, start: list[int] | None = None) -> tuple[np.ndarray, int, list[int]]:
+    """The minimiser of 1/2 x.A x + b.x + sum_j w_j |g_j.x + a_j| (A SPD, x in R^d, d <= 3;
+    eq L1's problem at fixed angles; the compiled kernel physics/l1qp.py) by a primal
+    active-set method from x0: on a face (the components
+    of the working set S held at zero slip, the others' signs fixed) minimise the quadratic,
+    stop at the first kink crossed (its component joins S), and at a face's minimiser release
+    the component of S whose multiplier exceeds its bound w_j (it slips the multiplier's way:
+    the directional derivative (w_j - mu_j sgn(g_j.d)) |g_j.d| is then negative). The slips
+    are perturbed by PERTURB (a fixed pattern), so that no more than d kinks meet at a point
+    (structural ties, as the collinear links of sinus-lifting, would otherwise cycle); the
+    method is then finite; its last face is then solved unperturbed. ``start``: a first working
+    set (the last pass's, over the end angles). Returns (x, iterations, ACTIVE_MAX where it did
+    not finish; the final working set)."""
+    d = len(x0)  # the kernel solves three unknowns: fewer are padded with free, uncoupled ones
+    A3, b3, g3, x = np.eye(3), np.zeros(3), np.zeros((len(a), 3)), np.zeros(3)
+    A3[:d, :d], b3[:d], g3[:, :d], x[:d] = A, b, g, x0
+    S = np.full(3, -1, dtype=np.intp)
+    k0 = len(start or [])
+    S[:k0] = start or []
+    it = l1qp.solve(A3, b3, g3, np.ascontiguousarray(a, dtype=float),
+                    np.ascontiguousarray(w, dtype=float), x, S, k0, PERTURB, ACTIVE_MAX)
+    return x[:d], int(it), [int(j) for j in S if j >= 0]
+
+
+def stuck_forces(g_Z: np.ndarray, w_Z: np.ndarray, r: np.ndarray,
+                 selection: str = "regularised") -> np.ndarray:
+    """Forces lambda_Z (|lambda_j| <= w_j) of the stuck components with g_Z^T lambda_Z = r.
+    Where the stuck rows have full column rank and |Z| = rank the solution is unique; else a
+    selection: ``regularised``, the epsilon -> 0 limit of the tanh law (lambda_j =
+    w_j tanh(g_j.delta), delta the minimiser of sum w_j log cosh(g_j.delta) - r.delta: the
+    stuck slips are epsilon g_j.delta in the regularised step), or ``min-norm``, the least
+    sum (lambda_j / w_j)^2."""
+    if g_Z.shape[0] == 0:
+        return np.zeros(0)
+    if selection == "min-norm":
+        Wm = w_Z**2
+        M = (g_Z.T * Wm) @ g_Z
+        lam = Wm * (g_Z @ np.linalg.lstsq(M, r, rcond=None)[0])
+        if np.all(np.abs(lam) <= w_Z * (1 + 1e-9)):
+            return lam
+    delta = np.zeros(g_Z.shape[1])
+    for _ in range(100):
+        u = np.clip(g_Z @ delta, -30.0, 30.0)
+        lam = w_Z * np.tanh(u)
+        grad = g_Z.T @ lam - r
+        Hs = (g_Z.T * (w_Z / np.cosh(u) ** 2)) @ g_Z
+        step = -np.linalg.lstsq(Hs + 1e-14 * np.trace(Hs) * np.eye(Hs.shape[0]), grad,
+                                rcond=None)[0]
+
+        def psi(dl):
+            uu = g_Z @ dl
+            return float(np.sum(w_Z * (np.abs(uu) + np.log1p(np.exp(-2 * np.abs(uu))))
+                                ) - float(r @ dl))
+
+        f0, a = psi(delta), 1.0
+        while a > 1e-12 and psi(delta + a * step) > f0 - 1e-4 * a * float(step @ -grad):
+            a *= 0.5
+        delta = delta + a * step
+        if float(np.max(np.abs(grad))) <= 1e-13 * max(1.0, float(np.max(np.abs(r)))):
+            break
+    return w_Z * np.tanh(np.clip(g_Z @ delta, -30.0, 30.0))
+
+
+class SetValuedCoulomb(ImplicitCoulomb):
+    """The step (I1)-(I4) on the set-valued Coulomb law itself (epsilon = 0, docs/model.md
+    "The epsilon -> 0 limit"): at fixed angles (I1) is the stationarity condition of
+
+        (1/2h) |v - v_k|^2_{H_11} + b . v + sum_j w_j |g_j . v + a_j|                    (L1)
+
+    (w = mu p along, across, mu_theta p / l in rotation; g_j . v + a_j the slips of eq C1/C2
+    through the slip map G, a_j the joints' part), the friction potential's epsilon -> 0
+    limit, strictly convex, so v is unique; l1_qp solves it exactly, and a fixed point over
+    the end angles (G at theta_1,k + h theta_1_dot) closes (I1). The forces are those of the
+    slipping components, -w sgn(slip), and on the stuck ones (zero slip) any that balance
+    (I1): ``stuck_forces`` picks them (``selection``) where the base equations leave them
+    undetermined. The yaw torques follow from (I2) with those forces."""
+
+    def __init__(self, dyn: Dynamics, robot: Robot, selection: str = "regularised") -> None:
+        super().__init__(dyn, robot, 1.0)
+        self.selection = selection
+        self.limit = LimitStats()
+
+    def euler_step(self, q, q_dot, h, phi_mid, phi_end, phi_dot_end, cx, cy, ct, guess=None):
+        n2 = q.size
+        q_m = np.empty(n2)
+        q_m[:3] = q[:3] + 0.5 * h * q_dot[:3]
+        q_m[3:] = phi_mid
+        self.dyn.terms(q_m, q_dot, cx, cy, ct, self.H, self._W, self._C)
+        H, W = self.H.copy(), self._W.copy()  # eq I1: H and W at q_m and q_dot_k
+        v = q_dot.copy()
+        v[3:] = phi_dot_end
+        if guess is not None:
+            v[:3] = guess
+        A = H[:3, :3] / h
+        b = (H[:3, 3:] @ (v[3:] - q_dot[3:])) / h + W[:3] - A @ q_dot[:3]
+        w = np.concatenate((cx, cy, ct / self.robot.l))  # eq L1's weights
+        on = w > 0.0
+        q_e = np.empty(n2)
+        q_e[3:] = phi_end
+        stuck: list[int] = []
+        for _ in range(TURN_MAX):
+            q_e[:3] = q[:3] + h * v[:3]
+            G = slip_map(q_e, self.robot)[on]
+            x, it, stuck = l1_qp(A, b, G[:, :3], G[:, 3:] @ v[3:], w[on], v[:3], stuck)
+            self.limit.iterations += it
+            moved = float(np.max(np.abs(x - v[:3])))
+            v[:3] = x
+            if moved <= 1e-13 * (1.0 + float(np.max(np.abs(x)))):  # [m/s, rad/s]
+                break
+        q_e[:3] = q[:3] + h * v[:3]
+        G = slip_map(q_e, self.robot)[on]
+        lam = self._forces(A, b, G, v, w[on])
+        C = G.T @ lam  # eq C3 with the limit's forces
+        tau = (H[3:] @ (v - q_dot)) / h + W[3:] + C[3:]  # eq I2
+        self.limit.steps += 1
+        return q_e, v, tau
+
+    def _forces(self, A, b, G, v, w) -> np.ndarray:
+        """The link forces of the limit at the solved v: w sgn(slip) where it slips (on the
+        left of (I1)), on the stuck components the balance's unique solution or, where it has
+        many, the selection; a solve whose stuck forces do not balance (I1) within their
+        bounds counts as uncertified."""
+        s = G @ v
+        Z = np.abs(s) <= STUCK_SLIP
+        lam = w * np.sign(s)
+        lam[Z] = 0.0
+        r = -(A @ v[:3] + b + G[:, :3].T @ lam)  # what the stuck forces must supply
+        gZ = G[Z, :3]
+        rank = np.linalg.matrix_rank(gZ) if gZ.size else 0
+        self.undetermined = int(Z.sum()) - rank  # the dimension of the stuck forces' set
+        if self.undetermined > 0:
+            self.limit.indeterminate += 1
+        if self.undetermined == 0 and gZ.size:  # unique: the balance alone gives them
+            lam[Z] = np.linalg.lstsq(gZ.T, r, rcond=None)[0]
+        else:
+            lam[Z] = stuck_forces(gZ, w[Z], r, self.selection)
+        resid = float(np.max(np.abs(gZ.T @ lam[Z] - r))) if gZ.size else float(
+            np.max(np.abs(r)))
+        inside = bool(np.all(np.abs(lam[Z]) <= w[Z] * (1.0 + 1e-6)))  # within the cone
+        if resid > 1e-9 * max(1.0, float(np.max(np.abs(A @ v[:3])))) or not inside:
+            self.limit.uncertified += 1
+        return lam
