@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 import pytest
+from _link_velocities import link_slips
 from snake_model.engine.case import Case
 from snake_model.engine.simulation import simulate, simulate_batch
 from snake_model.physics.dynamics import dynamics_of, equations_of_motion
@@ -139,12 +140,7 @@ def test_implicit_converges_at_second_order_in_the_step():
 def _dissipation(q, q_dot, p, eps, l):
     """sum_i (-F_i . v_i - T_i w_i) of eqs C1-C2 with the link velocities of eq 9 written out
     here."""
-    theta = q[2] + np.concatenate(([0.0], np.cumsum(q[3:])))
-    w = q_dot[2] + np.concatenate(([0.0], np.cumsum(q_dot[3:])))
-    s, c = np.sin(theta), np.cos(theta)
-    vx = q_dot[0] - l * (2 * np.concatenate(([0.0], np.cumsum(s * w)[:-1])) + s * w)
-    vy = q_dot[1] + l * (2 * np.concatenate(([0.0], np.cumsum(c * w)[:-1])) + c * w)
-    v_par, v_perp = c * vx + s * vy, c * vy - s * vx
+    v_par, v_perp, w = link_slips(q, q_dot, l)
     return float(np.sum(MU_X * p * v_par * np.tanh(v_par / eps)
                         + MU_Y * p * v_perp * np.tanh(v_perp / eps)
                         + p * l * MU_X / 2 * w * np.tanh(l * w / eps)))

@@ -7,6 +7,7 @@ law converges to it as epsilon -> 0, and the yaw work balances the dissipation."
 
 import numpy as np
 import pytest
+from _link_velocities import link_slips
 from scipy.optimize import linprog
 from snake_model.engine.case import Case
 from snake_model.engine.simulation import simulate
@@ -153,12 +154,7 @@ def test_the_regularised_law_converges_to_the_set_valued_step():
 def _dissipation(q, q_dot, p, l):
     """sum_i mu p_i (|v_par| MU_X + |v_perp| MU_Y) + mu_theta p_i |w_i| l: the set-valued law's
     dissipation (eqs C1-C2 with sgn), the link velocities of eq 9 written out here."""
-    theta = q[2] + np.concatenate(([0.0], np.cumsum(q[3:])))
-    w = q_dot[2] + np.concatenate(([0.0], np.cumsum(q_dot[3:])))
-    s, c = np.sin(theta), np.cos(theta)
-    vx = q_dot[0] - l * (2 * np.concatenate(([0.0], np.cumsum(s * w)[:-1])) + s * w)
-    vy = q_dot[1] + l * (2 * np.concatenate(([0.0], np.cumsum(c * w)[:-1])) + c * w)
-    v_par, v_perp = c * vx + s * vy, c * vy - s * vx
+    v_par, v_perp, w = link_slips(q, q_dot, l)
     return float(np.sum(MU_X * p * np.abs(v_par) + MU_Y * p * np.abs(v_perp)
                         + p * l * MU_X / 2 * np.abs(w)))
 

@@ -136,6 +136,19 @@ class ImplicitCoulomb:
         self.stats.steps += 1
         return 2.0 * q_b - q_h, 2.0 * v_b - v_h, np.stack((tau_h, tau_a, tau_b))  # eq I4
 
+    def _start(self, q, q_dot, h, phi_mid, phi_dot_end, cx, cy, ct, guess):
+        """H, W (eq I1: at q_m = q_k + h/2 q_dot_k and q_dot_k) and the first iterate v
+        (n+2,): the joints' end rates phi_dot_end, the base rates ``guess`` or q_dot_k's."""
+        q_m = np.empty(q.size)
+        q_m[:3] = q[:3] + 0.5 * h * q_dot[:3]
+        q_m[3:] = phi_mid
+        self.dyn.terms(q_m, q_dot, cx, cy, ct, self.H, self._W, self._C)
+        v = q_dot.copy()
+        v[3:] = phi_dot_end
+        if guess is not None:
+            v[:3] = guess
+        return self.H.copy(), self._W.copy(), v
+
     def euler_step(self, q: np.ndarray, q_dot: np.ndarray, h: float, phi_mid: np.ndarray,
                    phi_end: np.ndarray, phi_dot_end: np.ndarray, cx: np.ndarray,
                    cy: np.ndarray, ct: np.ndarray, guess: np.ndarray | None = None
@@ -145,18 +158,9 @@ class ImplicitCoulomb:
         friction coefficients of the midpoint (cx, cy, ct: (n,)); Newton starts from the base
         rates ``guess`` (3,), default q_dot's. Returns (q_{k+1}, q_dot_{k+1}, tau (n-1,)), tau
         the step's mean yaw torque (eq I2)."""
-        n2 = q.size
-        q_m = np.empty(n2)
-        q_m[:3] = q[:3] + 0.5 * h * q_dot[:3]
-        q_m[3:] = phi_mid
-        self.dyn.terms(q_m, q_dot, cx, cy, ct, self.H, self._W, self._C)
-        H, W = self.H.copy(), self._W.copy()  # eq I1: H and W at q_m and q_dot_k
-        q_e = np.empty(n2)  # eq I3: the end configuration, a function of the base rates
+        H, W, v = self._start(q, q_dot, h, phi_mid, phi_dot_end, cx, cy, ct, guess)
+        q_e = np.empty(q.size)  # eq I3: the end configuration, a function of the base rates
         q_e[3:] = phi_end
-        v = q_dot.copy()
-        v[3:] = phi_dot_end
-        if guess is not None:
-            v[:3] = guess
         v = self._solve(H, q, q_e, q_dot, v, W, h, cx, cy, ct)
         q_e[:3] = q[:3] + h * v[:3]
         _, C = self._terms(q_e, v, cx, cy, ct)
@@ -319,15 +323,7 @@ class SetValuedCoulomb(ImplicitCoulomb):
 
     def euler_step(self, q, q_dot, h, phi_mid, phi_end, phi_dot_end, cx, cy, ct, guess=None):
         n2 = q.size
-        q_m = np.empty(n2)
-        q_m[:3] = q[:3] + 0.5 * h * q_dot[:3]
-        q_m[3:] = phi_mid
-        self.dyn.terms(q_m, q_dot, cx, cy, ct, self.H, self._W, self._C)
-        H, W = self.H.copy(), self._W.copy()  # eq I1: H and W at q_m and q_dot_k
-        v = q_dot.copy()
-        v[3:] = phi_dot_end
-        if guess is not None:
-            v[:3] = guess
+        H, W, v = self._start(q, q_dot, h, phi_mid, phi_dot_end, cx, cy, ct, guess)
         A = H[:3, :3] / h
         b = (H[:3, 3:] @ (v[3:] - q_dot[3:])) / h + W[:3] - A @ q_dot[:3]
         w = np.concatenate((cx, cy, ct / self.robot.l))  # eq L1's weights
