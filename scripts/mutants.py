@@ -40,6 +40,15 @@ PACKAGES = ["snake_model", "snake_ros_common", "snake_bags", "snake_study",
             "snake_gait_controller"]
 
 M, B, S = "snake_model", "snake_bags", "snake_study"
+# the physics package in full (implicit.py, the implicit Coulomb step, is another engineer's;
+# statics_osqp.py is the fallback solver's problem set-up, kernel_stamp.py the build stamp)
+PHYSICS = ("dynamics", "friction", "kinematics", "tracking", "integrator", "statics",
+           "statics_chain", "statics_kkt", "reference", "robot", "environments")
+PHYSICS_TESTS = ("dynamics_laws", "dynamics", "statics", "statics_chain", "integrator",
+                 "friction", "reference")
+# the whole-run simulations of test_friction (10-600 s each as plain Python) and the n = 64
+# cases are left out: the fast cases check the same terms
+PHYSICS_PYTEST = ["-k", "not 64 and not whole_run and not converge and not viscous_is_the_default"]
 GROUPS: dict[str, dict[str, list[str]]] = {
     # The physics kernels run as plain Python here (see above), 10-100 times slower than
     # compiled: the whole of snake_model/physics (about 2,000 mutants) takes hours on two
@@ -54,12 +63,9 @@ GROUPS: dict[str, dict[str, list[str]]] = {
         "pytest": ["-k", "not 64"],
     },
     "physics-all": {
-        "mutate": [f"{M}/physics/{m}.py" for m in
-                   ("dynamics", "statics_chain", "statics_kkt", "integrator", "statics",
-                    "kinematics", "tracking", "environments", "robot")],
-        "tests": [f"{M}/test_{t}.py" for t in
-                  ("dynamics", "statics", "statics_chain", "integrator")],
-        "pytest": ["-k", "not 64"],
+        "mutate": [f"{M}/physics/{m}.py" for m in PHYSICS],
+        "tests": [f"{M}/test_{t}.py" for t in PHYSICS_TESTS],
+        "pytest": PHYSICS_PYTEST,
     },
     "energy": {"mutate": [f"{M}/energy.py"],
                "tests": [f"{M}/test_energy.py", f"{M}/test_energy_laws.py"]},
@@ -111,7 +117,7 @@ ENV["PYTHONPATH"] = os.pathsep.join(
     p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep)
     if p and not any(f"/install/{pkg}/" in p for pkg in PACKAGES))
 CYTHON_DECORATOR = re.compile(
-    r"^\s*@cython\.(ccall|cfunc|inline|boundscheck|wraparound|cdivision)\b.*\n", re.M)
+    r"^\s*@cython\.(ccall|cfunc|cclass|inline|boundscheck|wraparound|cdivision)\b.*\n", re.M)
 
 
 def scratch_tree(group: str, dest: Path) -> list[str]:
