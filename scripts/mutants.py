@@ -69,16 +69,17 @@ GROUPS: dict[str, dict[str, list[str]]] = {
     },
     "energy": {"mutate": [f"{M}/energy.py"],
                "tests": [f"{M}/test_energy.py", f"{M}/test_energy_laws.py"]},
-    # gait: the grounding rules in full (grounding, lifting_patterns, rules, serpenoid) but
-    # the feasibility pre-screen (an equilibrium solve per sample: minutes a mutant)
+    # gait: the grounding rules in full (grounding, lifting_patterns, rules, serpenoid), the
+    # feasibility pre-screen included (test_feasibility_cases: a recording solver, n = 8)
     "gait": {"mutate": [f"{M}/gait/{m}.py" for m in
                         ("grounding", "lifting_patterns", "rules", "serpenoid")],
              "tests": [f"{M}/test_{t}.py" for t in
                        ("grounding", "lifting_patterns", "pattern_geometry", "serpenoid",
-                        "gait_rules_cases")],
+                        "gait_rules_cases", "feasibility_cases")],
              "only": [f"snake_model.gait.{f}__mutmut_*" for f in (
                  "grounding.x_*", "lifting_patterns.xǁLiftingPatternǁ*",
-                 "lifting_patterns.x_paper_pattern", "rules.x*", "serpenoid.x_*")]},
+                 "lifting_patterns.x_paper_pattern", "lifting_patterns.x_feasibility",
+                 "rules.x*", "serpenoid.x_*")]},
     # Left out of the selections: the plots and the CLIs (seconds each, per mutant: they draw
     # figures and check no values the others miss) and the recorder killed mid-run (a child
     # writing 4,000 messages; the byte-level recover tests cover what it checks of recover.py).
