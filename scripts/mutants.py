@@ -44,7 +44,8 @@ M, B, S = "snake_model", "snake_bags", "snake_study"
 # statics_osqp.py is the fallback solver's problem set-up, kernel_stamp.py the build stamp)
 PHYSICS = ("dynamics", "friction", "kinematics", "tracking", "integrator", "statics",
            "statics_chain", "statics_kkt", "reference", "robot", "environments")
-PHYSICS_TESTS = ("dynamics_laws", "dynamics", "statics", "statics_chain", "integrator",
+PHYSICS_TESTS = ("dynamics_laws", "integrator_cases", "statics_paths", "dynamics", "statics",
+                 "statics_chain", "integrator",
                  "friction", "reference")
 # the whole-run simulations of test_friction (10-600 s each as plain Python) and the n = 64
 # cases are left out: the fast cases check the same terms

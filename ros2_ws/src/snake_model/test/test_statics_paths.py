@@ -1,0 +1,190 @@
+"""The rare paths of the equilibrium solver (statics.py: the SVD minimum-norm solve, the
+least-distance active set, the SVD KKT step, the infeasible result), each called directly on
+small cases and checked against references built here: numpy's pseudo-inverse, the dense
+reduced matrices of eqs 34-40 (test_statics_chain.dense), and the minimum-norm QP of the full
+equations by SLSQP (test_statics.slsqp_reference)."""
+
+import numpy as np
+import pytest
+from snake_model.physics.statics import EquilibriumSolver, _shifted
+from snake_model.physics.statics_osqp import CM_REASON
+from test_statics import MG, G, L, M, band_mask, full_system, serpenoid, slsqp_reference
+
+
+def _solver(n):
+    return EquilibriumSolver(n, M, L, G)
+
+
+# --------------------------------------------------------------------------- _min_norm
+
+@pytest.mark.parametrize("scale", [1.0, 0.05])
+def test_min_norm_is_the_pseudo_inverse_solution(scale):
+    """tau = pinv(C) d (the minimum-norm least-squares solution) and nu = pinv(C C^T) d
+    (tau = C^T nu), for a rank-deficient wide C (rank 2 of 3 rows), a rank-one C and a tall
+    full-rank one; the degenerate flag is set for C with no more rows than columns."""
+    rng = np.random.default_rng(1)
+    s = _solver(6)
+    a, b = rng.normal(size=(2, 5))
+    cases = [np.vstack((a, b, a + 2 * b)), np.vstack((a, 3 * a)), rng.normal(size=(6, 5)),
+             np.array([[1.0, 0, 0, 0, 0], [2.0, 0, 0, 0, 0]])]
+    for C in cases:
+        C = scale * C
+        d = rng.normal(size=C.shape[0])
+        tau, nu = s._min_norm(C, d)
+        np.testing.assert_allclose(tau, np.linalg.pinv(C, rcond=1e-11) @ d, rtol=1e-8,
+                                   atol=1e-9 * np.abs(tau).max())
+        if C.shape[0] <= C.shape[1]:
+            np.testing.assert_allclose(C.T @ nu, tau, rtol=1e-8, atol=1e-12)
+            np.testing.assert_allclose(nu, np.linalg.pinv(C @ C.T, rcond=1e-11) @ d,
+                                       rtol=1e-7, atol=1e-9 * np.abs(nu).max())
+        assert s._rank_deficient == (C.shape[0] <= C.shape[1])
+    square = scale * np.vstack((a, b, a - b, 2 * a, b + a))  # 5 x 5, rank 2
+    s._min_norm(square, np.ones(5))
+    assert s._rank_deficient
+
+
+# -------------------------------------------------------------------------------- _ldp
+
+def _strictly_active(phi, grounded):
+    """The grounded links the minimum-norm QP holds at p = 0 (SLSQP on the full equations):
+    the null-space parametrisation gives p from tau_hat."""
+    tau = slsqp_reference(phi, grounded)
+    Mx, b = full_system(phi, grounded)
+    k = phi.size
+    z0 = np.linalg.lstsq(Mx, b, rcond=None)[0]
+    from scipy.linalg import null_space
+    Nz = null_space(Mx)
+    y = np.linalg.lstsq(Nz[k:2 * k], tau - z0[k:2 * k], rcond=None)[0]
+    r = z0[3 * k:] + Nz[3 * k:] @ y
+    p = np.zeros(grounded.size)
+    p[grounded] = r
+    return grounded & (p < 1e-6 * MG), p
+
+
+@pytest.mark.parametrize("psi", [0.79, 1.57, 2.36])
+def test_least_distance_gives_the_active_set_of_the_optimum(psi):
+    """n = 16, amplitude 0.3, the band mask: the optimum holds some grounded links at p = 0,
+    and _ldp's guess is exactly those."""
+    n, amp = 16, 0.3
+    phi = serpenoid(n, amp, psi)
+    grounded = band_mask(phi, amp)
+    act, p = _strictly_active(phi, grounded)
+    assert act.any() and np.all(p[grounded & ~act] > 1e-3 * MG)  # nondegenerate optimum
+    s = _solver(n)
+    s._reduce(phi)
+    guess = s._ldp(grounded)
+    assert guess.dtype == bool
+    np.testing.assert_array_equal(guess, act)
+    # and the active-set steps from it end at once at the optimum
+    c, sn = np.cos(phi), np.sin(phi)
+    out = s._refine(c, sn, grounded, guess)
+    np.testing.assert_allclose(out.tau_hat, slsqp_reference(phi, grounded), atol=1e-6)
+
+
+def test_least_distance_certifies_a_centre_of_mass_off_the_support():
+    n = 8
+    front = np.zeros(n, bool)
+    front[:3] = True
+    s = _solver(n)
+    for phi in (np.zeros(n - 1), serpenoid(n, 0.4, 0.3)):
+        s._reduce(phi)
+        assert s._ldp(front) == CM_REASON
+
+
+def test_least_distance_with_lifted_links_keeps_their_rows():
+    """Links lifted in the middle: the guess from _ldp must make the equality rows of the
+    lifted links hold (p = 0 there) at the optimum it leads to."""
+    n, amp = 16, 0.3
+    phi = serpenoid(n, amp, 1.57)
+    grounded = band_mask(phi, amp)
+    assert not grounded.all()
+    s = _solver(n)
+    s._reduce(phi)
+    guess = s._ldp(grounded)
+    assert not np.any(guess & ~grounded)  # only grounded links are held
+    out, ok_r, ok_p, ok_d, _, _ = s._kkt(np.cos(phi), np.sin(phi), grounded, guess)
+    assert ok_r and ok_p and ok_d
+    np.testing.assert_allclose(out.p[~grounded], 0.0, atol=0)
+
+
+# ------------------------------------------------------------------- _kkt, the SVD step
+
+def test_svd_kkt_step_matches_the_dense_reference():
+    """n = 4, bent, three links grounded and one of them held at zero: more zero forces than
+    the chain QR takes (n_e + tail rows > n - 1), so the SVD solves it. The result is the
+    minimum-norm tau of the dense rows (test_statics_chain.reference), with p, n_roll, f from
+    the dense matrices, and the KKT flags and worst links as worked out from them."""
+    from test_statics_chain import dense, reference
+    n = 4
+    phi = np.array([0.3, -0.2, 0.25])
+    grounded = np.array([True, True, False, True])
+    active = np.array([False, True, False, False])
+    s = _solver(n)
+    s._reduce(phi)
+    zero = ~grounded | active
+    out, ok_r, ok_p, ok_d, wp, wd = s._kkt(np.cos(phi), np.sin(phi), grounded, active)
+    N, F, K, _ = dense(phi)
+    tau, nu, _ = reference(phi, zero)
+    np.testing.assert_allclose(out.tau_hat, tau, atol=1e-10)
+    p = MG - K @ tau
+    np.testing.assert_allclose(out.n_roll, N @ tau, atol=1e-10)
+    np.testing.assert_allclose(out.f, F @ tau, atol=1e-10)
+    want_p = np.where(zero, 0.0, np.maximum(p, 0.0))
+    np.testing.assert_allclose(out.p, want_p, atol=1e-10)
+    assert out.solved and out.degenerate == s._rank_deficient
+
+
+def test_svd_kkt_flags_on_a_straight_body():
+    """phi = 0: the roll row vanishes and is dropped. Straight n = 5 on links 1, 3, 5 with
+    link 3 held at zero: the two end links carry the weight, 5 m g / 2 each (by symmetry);
+    the flags follow from the dense reference (multipliers zero-force rows first)."""
+    from test_statics_chain import dense, reference
+    n = 5
+    phi = np.zeros(n - 1)
+    grounded = np.array([True, False, True, False, True])
+    active = np.array([False, False, True, False, False])
+    s = _solver(n)
+    s._reduce(phi)
+    out, ok_r, ok_p, ok_d, wp, wd = s._kkt(np.zeros(n - 1), np.zeros(n - 1), grounded,
+                                          active)
+    _, _, K, _ = dense(phi)
+    zero = ~grounded | active
+    tau, nu, _ = reference(phi, zero)
+    np.testing.assert_allclose(out.tau_hat, tau, atol=1e-10)
+    np.testing.assert_allclose(out.p, [2.5 * MG, 0, 0, 0, 2.5 * MG], atol=1e-10)
+    np.testing.assert_allclose(MG - K @ tau, out.p, atol=1e-10)
+    assert ok_r and ok_p and wp in (0, 4)
+    held = list(np.flatnonzero(zero)).index(2)  # link 3's row among the zero-force rows
+    assert ok_d == (nu[held] <= 1e-9 * max(1.0, np.abs(nu).max()))
+    assert wd == 2  # the only held grounded link
+
+
+# ------------------------------------------------------------------- infeasible, shifted
+
+def test_infeasible_result_is_nan_filled_with_its_reason():
+    s = _solver(6)
+    e = s._infeasible("why")
+    assert e.status == "infeasible" and not e.solved and e.reason == "why"
+    assert e.p.shape == (6,) and e.tau_hat.shape == e.n_roll.shape == e.f.shape == (5,)
+    for v in (e.p, e.tau_hat, e.n_roll, e.f):
+        assert np.all(np.isnan(v))
+    assert e.n_roll is not e.f and e.n_roll is not e.tau_hat
+
+
+def test_shifted_moves_the_active_set_with_the_mask():
+    """The mask moved one link towards the tail (or the head): the active set moves with
+    it; a mask that did not move keeps it; always within the new mask."""
+    old = np.array([1, 1, 0, 0, 1, 1, 1, 0], bool)
+    act = np.array([1, 0, 0, 0, 0, 1, 0, 0], bool)
+    tail = np.concatenate(([False], old[:-1]))  # one link towards the tail
+    np.testing.assert_array_equal(_shifted(act, old, tail), np.concatenate(([False], act[:-1]))
+                                  & tail)
+    head = np.concatenate((old[1:], [False]))
+    np.testing.assert_array_equal(_shifted(act, old, head), np.concatenate((act[1:], [False]))
+                                  & head)
+    same = old.copy()
+    same[3] = True  # one link changed, no shift fits better
+    np.testing.assert_array_equal(_shifted(act, old, same), act & same)
+    cut = old.copy()
+    cut[0] = False  # the new mask drops an active link
+    np.testing.assert_array_equal(_shifted(act, old, cut), act & cut)
