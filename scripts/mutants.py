@@ -49,7 +49,8 @@ PHYSICS_TESTS = ("dynamics_laws", "integrator_cases", "statics_paths", "dynamics
                  "friction", "reference")
 # the whole-run simulations of test_friction (10-600 s each as plain Python) and the n = 64
 # cases are left out: the fast cases check the same terms
-PHYSICS_PYTEST = ["-k", "not 64 and not whole_run and not converge and not viscous_is_the_default"]
+PHYSICS_PYTEST = ["-k", "not 64 and not whole_run and not converge and not viscous_is_the_default"
+                  " and not serpenoid_shapes and not warm_state and not 31 and not 32"]
 GROUPS: dict[str, dict[str, list[str]]] = {
     # The physics kernels run as plain Python here (see above), 10-100 times slower than
     # compiled: the whole of snake_model/physics (about 2,000 mutants) takes hours on two

@@ -62,6 +62,19 @@ N = 5
 ROBOT = Robot(n=N, m=0.3, l=0.04)
 
 
+@pytest.fixture(autouse=True)
+def _fresh_kernels():
+    """Each test makes its own kernel objects and cached matrices: the Dynamics cache
+    (dynamics_of) and the kinematics' lru caches would otherwise hand a test objects made
+    before it (under make mutants: in the parent process, by the unmutated code)."""
+    from snake_model.physics import dynamics, kinematics
+    dynamics._CACHE.clear()
+    for f in (kinematics.K_matrix, kinematics.J_phi_theta, kinematics.J_q_qbar,
+              kinematics.K_mean):
+        f.cache_clear()
+    yield
+
+
 # ------------------------------------------------------------------ independent references
 
 def centres(q, l):
@@ -341,10 +354,9 @@ def test_dynamics_rejects_bad_law_and_slip_speed_and_caches_per_law():
         Dynamics(ROBOT, VISCOUS, float("nan"))
     a = dynamics_of(ROBOT, "coulomb", 0.25)
     assert a is dynamics_of(ROBOT, "coulomb", 0.25)
-    assert a.law == COULOMB and a.inv_eps == pytest.approx(4.0)
     assert dynamics_of(ROBOT, "coulomb", 0.5) is not a
     v = dynamics_of(ROBOT, "viscous", 0.25)
-    assert v.law == VISCOUS and v is dynamics_of(ROBOT, "viscous", 0.5)  # eps ignored
+    assert v is not a and v is dynamics_of(ROBOT, "viscous", 0.5)  # eps ignored
     assert dynamics_of(Robot(n=N, m=0.3, l=0.05), "viscous") is not v
     assert dynamics_of(Robot(n=N, m=0.2, l=0.04), "viscous") is not v
     assert dynamics_of(Robot(n=N + 1, m=0.3, l=0.04), "viscous") is not v

@@ -16,6 +16,19 @@ N, K = ROBOT.n, ROBOT.n - 1
 NY = 2 * (N + 2)
 
 
+@pytest.fixture(autouse=True)
+def _fresh_kernels():
+    """Each test makes its own kernel objects and cached matrices: the Dynamics cache
+    (dynamics_of) and the kinematics' lru caches would otherwise hand a test objects made
+    before it (under make mutants: in the parent process, by the unmutated code)."""
+    from snake_model.physics import dynamics, kinematics
+    dynamics._CACHE.clear()
+    for f in (kinematics.K_matrix, kinematics.J_phi_theta, kinematics.J_q_qbar,
+              kinematics.K_mean):
+        f.cache_clear()
+    yield
+
+
 def _case(seed, stages, rows):
     rng = np.random.default_rng(seed)
     y = np.concatenate((rng.uniform(-0.5, 0.5, (2, N + 2)), rng.uniform(-1, 1, (2, N + 2))),

@@ -11,6 +11,14 @@ from snake_model.physics.statics_osqp import CM_REASON
 from test_statics import MG, G, L, M, band_mask, full_system, serpenoid, slsqp_reference
 
 
+@pytest.fixture(autouse=True)
+def _fresh_solvers():
+    """No solver made before the test (solve_equilibrium's cache) is reused."""
+    from snake_model.physics import statics
+    statics._cached_solver.cache_clear()
+    yield
+
+
 def _solver(n):
     return EquilibriumSolver(n, M, L, G)
 
