@@ -1,9 +1,10 @@
 """Mutation testing of the modules that compute the study's answers (make mutants).
 
     python scripts/mutants.py [GROUP ...]      (GROUP: physics energy gait bag recover study,
-                                                default: these; physics-all: the whole physics
-                                                package, hours; scripts/mutants.sh runs it
-                                                niced)
+                                                default: all of them; scripts/mutants.sh runs
+                                                it niced. MUTANTS_NAMED=1: each group's named
+                                                functions only, MUTANTS_ALL=1: every function,
+                                                MUTANTS_ONLY: mutmut name globs)
 
 Each group is a list of source files and the narrowest set of test files that should catch a
 wrong answer in them. For each group a scratch copy of the packages is made (the work tree is
@@ -52,22 +53,19 @@ PHYSICS_TESTS = ("dynamics_laws", "integrator_cases", "statics_paths", "dynamics
 PHYSICS_PYTEST = ["-k", "not 64 and not whole_run and not converge and not viscous_is_the_default"
                   " and not serpenoid_shapes and not warm_state and not 31 and not 32"]
 GROUPS: dict[str, dict[str, list[str]]] = {
-    # The physics kernels run as plain Python here (see above), 10-100 times slower than
-    # compiled: the whole of snake_model/physics (about 2,000 mutants) takes hours on two
-    # cores. "physics" is the equilibrium check and the integration rule in full (the
-    # functions the issue names, by mutant-name patterns); "physics-all" is everything.
+    # physics: the whole physics package, the kernels run as plain Python here (see above).
+    # The selection is the fast cases (five-link dynamics against positions-only references,
+    # the RK4 step written out, the solver's rare paths, the statics tests at n <= 16); the
+    # whole-run simulations and the n >= 31 cases are left out (seconds each as plain Python,
+    # per mutant). "named" (MUTANTS_NAMED=1): the equilibrium check and the integration rule
+    # only, the group of 2026-12-21.
     "physics": {
-        "mutate": [f"{M}/physics/{m}.py" for m in ("statics_chain", "statics", "integrator")],
-        "tests": [f"{M}/test_{t}.py" for t in ("statics", "statics_chain", "integrator")],
-        "only": [f"snake_model.physics.{f}__mutmut_*" for f in (
-            "statics_chain.x_residual", "statics.x_equilibrium_residual", "statics.x__residual",
-            "statics.x_normal_forces_from_pitch_torques", "integrator.x_rk4_weights")],
-        "pytest": ["-k", "not 64"],
-    },
-    "physics-all": {
         "mutate": [f"{M}/physics/{m}.py" for m in PHYSICS],
         "tests": [f"{M}/test_{t}.py" for t in PHYSICS_TESTS],
         "pytest": PHYSICS_PYTEST,
+        "named": [f"snake_model.physics.{f}__mutmut_*" for f in (
+            "statics_chain.x_residual", "statics.x_equilibrium_residual", "statics.x__residual",
+            "statics.x_normal_forces_from_pitch_torques", "integrator.x_rk4_weights")],
     },
     "energy": {"mutate": [f"{M}/energy.py"],
                "tests": [f"{M}/test_energy.py", f"{M}/test_energy_laws.py"]},
@@ -78,10 +76,9 @@ GROUPS: dict[str, dict[str, list[str]]] = {
              "tests": [f"{M}/test_{t}.py" for t in
                        ("grounding", "lifting_patterns", "pattern_geometry", "serpenoid",
                         "gait_rules_cases", "feasibility_cases")],
-             "only": [f"snake_model.gait.{f}__mutmut_*" for f in (
+             "named": [f"snake_model.gait.{f}__mutmut_*" for f in (
                  "grounding.x_*", "lifting_patterns.xǁLiftingPatternǁ*",
-                 "lifting_patterns.x_paper_pattern", "lifting_patterns.x_feasibility",
-                 "rules.x*", "serpenoid.x_*")]},
+                 "lifting_patterns.x_paper_pattern", "rules.x*", "serpenoid.x_*")]},
     # Left out of the selections: the plots and the CLIs (seconds each, per mutant: they draw
     # figures and check no values the others miss) and the recorder killed mid-run (a child
     # writing 4,000 messages; the byte-level recover tests cover what it checks of recover.py).
@@ -108,7 +105,7 @@ GROUPS: dict[str, dict[str, list[str]]] = {
               # by node id: -k "not test_cli" would deselect test_clip_* too (substring)
               "pytest": ["--deselect", "tests/snake_study/test_fronts.py::test_cli",
                          "--deselect", "tests/snake_study/test_fronts.py::test_report_and_plots"],
-              "only": [f"snake_study.{f}__mutmut_*" for f in (
+              "named": [f"snake_study.{f}__mutmut_*" for f in (
                   "fronts.x_analyse", "fronts.x_merge_bands", "fronts.x__clip",
                   "fronts.x__coverage", "fronts.x_front_of", "fronts.x_points",
                   "pareto.x_efficiency_gain", "pareto.x_pareto_front", "pareto.x__overlap")]},
@@ -162,11 +159,15 @@ def scratch_tree(group: str, dest: Path) -> list[str]:
 
 
 def only(group: str) -> list[str]:
-    """The group's mutant-name patterns (none: every mutant of its files); MUTANTS_ONLY
-    (space-separated mutmut name globs) narrows a run to some functions."""
+    """The group's mutant-name patterns (none: every mutant of its files): MUTANTS_ONLY
+    (space-separated mutmut name globs) narrows a run to some functions; MUTANTS_NAMED=1 takes
+    the group's named functions ("named"), MUTANTS_ALL=1 every function (bag's default is its
+    "only" list: the whole of bag_analysis was not run)."""
     if os.environ.get("MUTANTS_ONLY"):
         return os.environ["MUTANTS_ONLY"].split()
-    if os.environ.get("MUTANTS_ALL") == "1" and group != "physics":
+    if os.environ.get("MUTANTS_NAMED") == "1":
+        return GROUPS[group].get("named", GROUPS[group].get("only", []))
+    if os.environ.get("MUTANTS_ALL") == "1":
         return []
     return GROUPS[group].get("only", [])
 
@@ -183,7 +184,7 @@ def counts(dest: Path) -> dict:
 
 
 def main(argv: list[str]) -> int:
-    groups = argv or [g for g in GROUPS if g != "physics-all"]
+    groups = argv or list(GROUPS)
     base = Path(os.environ.get("MUTANTS_DIR", "/tmp/snake-mutants"))
     report = Path(os.environ.get("MUTANTS_REPORT")
                   or Path(__file__).resolve().parents[1] / "runs" / "mutants")
