@@ -196,3 +196,71 @@ def test_shifted_moves_the_active_set_with_the_mask():
     cut = old.copy()
     cut[0] = False  # the new mask drops an active link
     np.testing.assert_array_equal(_shifted(act, old, cut), act & cut)
+
+
+# ------------------------------------------------------------------------ active_step
+
+def test_active_step_follows_its_rule():
+    """One primal step (statics_kkt.active_step), case by case as its docstring states: a
+    held link whose multiplier has the wrong sign (ok_d false) is freed; else the most
+    negative normal force (ok_p false) is held; else, the residual failing, the worst held
+    link is freed; else no step."""
+    from snake_model.physics.statics_kkt import active_step
+
+    def step(active, ok_r, ok_p, ok_d, wp, wd):
+        a = np.array(active, dtype=np.uint8)
+        return bool(active_step(a, ok_r, ok_p, ok_d, wp, wd)), a.tolist()
+
+    assert step([1, 1, 0], True, True, False, 2, 0) == (True, [0, 1, 0])  # free link 0
+    assert step([1, 1, 0], True, False, False, 2, 1) == (True, [1, 0, 0])  # ok_d first
+    assert step([0, 1, 0], True, True, False, 0, -1) == (False, [0, 1, 0])  # none held
+    assert step([0, 1, 0], True, False, False, 0, -1) == (True, [1, 1, 0])  # then ok_p
+    assert step([0, 0, 0], True, False, True, 2, -1) == (True, [0, 0, 1])  # hold link 2
+    assert step([0, 1, 1], True, False, True, 0, 2) == (True, [1, 1, 1])
+    assert step([1, 0, 1], False, True, True, 1, 0) == (True, [0, 0, 1])  # residual: free 0
+    assert step([0, 1, 1], False, True, True, 0, 2) == (True, [0, 1, 0])
+    assert step([0, 1, 1], False, True, True, 0, -1) == (False, [0, 1, 1])
+    assert step([0, 1, 1], True, True, True, 0, 1) == (False, [0, 1, 1])  # KKT holds
+
+
+# ------------------------------------------------------------------- solve_path (solver)
+
+def test_solve_path_rows_are_the_minimum_norm_equilibria():
+    """Shapes along a serpenoid under one band mask, then under a mask moved one link: each
+    row's tau_hat is the minimum-norm QP's (SLSQP on the full equations), p sums to the
+    weight, is zero on lifted links and never negative; solved is a bool array."""
+    n, amp = 16, 0.3
+    s = _solver(n)
+    psis = np.array([0.70, 0.79, 0.88])
+    phis = np.array([serpenoid(n, amp, p) for p in psis])
+    grounded = band_mask(phis[1], amp)
+    rates = np.array([serpenoid(n, amp, p + np.pi / 2) for p in psis])  # d/dpsi, any scale
+    for mask in (grounded, np.roll(grounded, 1)):
+        if mask.sum() < 3:
+            continue
+        p, tau, solved = s.solve_path(phis, mask, rates)
+        assert solved.dtype == bool and p.shape == (3, n) and tau.shape == (3, n - 1)
+        for i in range(3):
+            Mx, b = full_system(phis[i], mask)
+            from scipy.optimize import linprog
+            k = n - 1
+            bounds = [(None, None)] * (3 * k) + [(0, None)] * int(mask.sum())
+            feasible = linprog(np.zeros(Mx.shape[1]), A_eq=Mx, b_eq=b, bounds=bounds,
+                               method="highs").status == 0
+            assert solved[i] == feasible
+            if not feasible:
+                assert np.all(np.isnan(p[i])) and np.all(np.isnan(tau[i]))
+                continue
+            np.testing.assert_allclose(tau[i], slsqp_reference(phis[i], mask), atol=1e-6)
+            assert p[i].sum() == pytest.approx(n * MG, rel=1e-12)
+            assert np.all(p[i] >= 0.0) and np.all(p[i][~mask] == 0.0)
+    empty = s.solve_path(np.zeros((0, n - 1)), grounded, np.zeros((0, n - 1)))
+    assert [a.shape for a in empty] == [(0, n), (0, n - 1), (0,)]
+    with pytest.raises(ValueError, match="phi"):
+        s.solve_path(np.zeros((2, n - 2)), grounded, np.zeros((2, n - 2)))
+    with pytest.raises(ValueError, match="grounded"):
+        s.solve_path(phis, grounded[:-1], rates)
+    bad = phis.copy()
+    bad[2, 3] = 2.0  # a later row out of range
+    with pytest.raises(ValueError, match="pi/2"):
+        s.solve_path(bad, grounded, rates)
