@@ -101,7 +101,7 @@ GROUPS: dict[str, dict[str, list[str]]] = {
                 "pytest": ["-k", "not killed_recording"]},
     "study": {"mutate": [f"{S}/fronts.py", f"{S}/pareto.py"],
               "tests": [f"{S}/test_fronts.py", f"{S}/test_pareto.py",
-                        f"{S}/test_fronts_data.py"],
+                        f"{S}/test_fronts_data.py", f"{S}/test_study_cases.py"],
               # by node id: -k "not test_cli" would deselect test_clip_* too (substring)
               "pytest": ["--deselect", "tests/snake_study/test_fronts.py::test_cli",
                          "--deselect", "tests/snake_study/test_fronts.py::test_report_and_plots"],
