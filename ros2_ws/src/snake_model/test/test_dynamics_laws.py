@@ -304,6 +304,15 @@ def test_a_straight_body_sliding_sideways_under_coulomb_friction():
         assert abs(dy[N + 4]) > 1.0  # it turns
 
 
+def test_default_gains_are_zero_exact_tracking_off_the_reference():
+    """k_p = k_d = 0 by default: phi_ddot = phi_ddot_ref exactly (the paper's exact tracking,
+    eq 52), even at a state off the reference."""
+    q, qd = state(13)
+    ref = (q[3:] + 0.3, qd[3:] - 0.4, np.linspace(-1.0, 1.0, N - 1))
+    dy, _ = closed_loop(np.concatenate((q, qd)), ref, Contact(np.ones(N), *coeffs(13)), ROBOT)
+    np.testing.assert_allclose(dy[N + 5:], ref[2], rtol=0, atol=1e-15)
+
+
 def test_without_friction_power_and_momenta_balance():
     """No friction (every link lifted): the power of the yaw torques is dT/dt, and no
     external force or torque acts, so the linear and angular momenta are constant: sum m a_i
@@ -454,6 +463,15 @@ def test_stable_step_and_contact_rows():
     np.testing.assert_allclose([r[:, 0] for r in r2], [[1, 1], [2, 2], [3, 3]])
     one = Contact(p, np.ones((1, N)), np.ones((1, N)), np.ones((1, N)))
     assert all(r.shape == (4, N) for r in one.rows(4))
+    # as many states as links: a 1-D row and a (1, n) row are still spread over the stack
+    assert all(r.shape == (N, N) for r in c.rows(N)) and all(
+        r.shape == (N, N) for r in one.rows(N))
+    np.testing.assert_allclose(c.rows(N)[1], np.tile(0.5 * p, (N, 1)))
+    # the normal forces are kept with the coefficients they made
+    assert c.p is p and k.p is p
+    # a slow friction rate (below 1/s) still bounds the step
+    slow = Contact.from_normal_forces(np.full(N, 0.01), 0.1, 0.5, 0.04)
+    assert max_stable_step(slow, 1.0) == pytest.approx(2.0 / 0.005)
 
 
 # ----------------------------------------------------------------------------- kinematics
