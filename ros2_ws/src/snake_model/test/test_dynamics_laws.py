@@ -371,6 +371,13 @@ def test_dynamics_rejects_bad_law_and_slip_speed_and_caches_per_law():
     assert dynamics_of(Robot(n=N + 1, m=0.3, l=0.04), "viscous") is not v
     assert dynamics_of(ROBOT) is v  # viscous is the default
     assert dyn_mod.COMPILED in (True, False)
+    # made directly, Coulomb's slip speed defaults to 1 m/s
+    q, qd = state(14)
+    c = coeffs(14)
+    H, W, C = np.zeros((N + 2, N + 2)), np.zeros(N + 2), np.zeros(N + 2)
+    Dynamics(ROBOT, COULOMB).terms(q, qd, *c, H, W, C)
+    np.testing.assert_allclose(C, friction_force(q, qd, *c, ROBOT, "coulomb", 1.0), rtol=1e-11,
+                               atol=1e-14)
 
 
 def test_as_buffer_makes_contiguous_writeable_doubles():
