@@ -264,3 +264,34 @@ def test_solve_path_rows_are_the_minimum_norm_equilibria():
     bad[2, 3] = 2.0  # a later row out of range
     with pytest.raises(ValueError, match="pi/2"):
         s.solve_path(bad, grounded, rates)
+
+
+# ------------------------------------------------------------- degenerate shapes (solve)
+
+def test_a_degenerate_shape_is_solved_a_moment_later_along_the_motion():
+    """n = 16, amplitude 0.3, psi = pi/8: the band mask grounds links 1, 5, 9, 13 and the
+    equations lose rank (degenerate). Given the joint rates, solve() returns the equilibrium
+    of the shape a phase step DEGENERATE_STEP * max|phi| / max|phi_dot| further along the
+    motion: not degenerate, on the branch the torques follow on both sides (the solves a
+    little before and a little after agree with it), not the jump of the instant itself."""
+    from snake_model.physics.statics import DEGENERATE_STEP
+    n, amp, psi = 16, 0.3, np.pi / 8
+    phi = serpenoid(n, amp, psi)
+    grounded = band_mask(phi, amp)
+    np.testing.assert_array_equal(np.flatnonzero(grounded), [0, 4, 8, 12])
+    phi_dot = 0.4 * serpenoid(n, amp, psi + np.pi / 2) / amp  # the motion, max rate < 1
+    rate = np.abs(phi_dot).max()
+    assert 0.1 < rate < 1.0
+    now = _solver(n).solve(phi, grounded)
+    assert now.solved and now.degenerate
+    assert _solver(n).solve(phi, grounded, np.zeros(n - 1)).degenerate  # no motion: as is
+    got = _solver(n).solve(phi, grounded, phi_dot)
+    assert got.solved and not got.degenerate
+    dt = DEGENERATE_STEP * np.abs(phi).max() / rate
+    want = _solver(n).solve(phi + dt * phi_dot, grounded)
+    np.testing.assert_allclose(got.tau_hat, want.tau_hat, rtol=0, atol=1e-13)
+    for side in (-1.0, 1.0):  # the branch on both sides, ten steps away
+        near = _solver(n).solve(phi + side * 10 * dt * phi_dot, grounded)
+        assert not near.degenerate
+        np.testing.assert_allclose(got.tau_hat, near.tau_hat, atol=1e-5 * L * MG)
+    assert np.abs(now.tau_hat - got.tau_hat).max() > 1e-2 * L * MG  # the instant jumps
