@@ -295,3 +295,30 @@ def test_a_degenerate_shape_is_solved_a_moment_later_along_the_motion():
         assert not near.degenerate
         np.testing.assert_allclose(got.tau_hat, near.tau_hat, atol=1e-5 * L * MG)
     assert np.abs(now.tau_hat - got.tau_hat).max() > 1e-2 * L * MG  # the instant jumps
+
+
+def test_solve_path_one_row_too_few_links_and_a_degenerate_row():
+    """One row; a mask of two grounded links (no row can stand: NaN rows, solved False); and
+    the degenerate shape of the test above as a row of a path: solved along the motion, as
+    solve() with the row's rates does."""
+    n, amp, psi = 16, 0.3, np.pi / 8
+    phi = serpenoid(n, amp, psi)
+    grounded = band_mask(phi, amp)
+    phi_dot = 0.4 * serpenoid(n, amp, psi + np.pi / 2) / amp
+    p, tau, solved = _solver(n).solve_path(phi[None], grounded, phi_dot[None])
+    want = _solver(n).solve(phi, grounded, phi_dot)
+    assert solved.tolist() == [True] and not want.degenerate
+    np.testing.assert_allclose(tau[0], want.tau_hat, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(p[0], want.p, rtol=0, atol=1e-12)
+    two = np.zeros(n, bool)
+    two[[0, n - 1]] = True
+    p2, tau2, solved2 = _solver(n).solve_path(np.stack((phi, phi)), two, np.stack((phi_dot,) * 2))
+    assert solved2.tolist() == [False, False]
+    assert np.all(np.isnan(p2)) and np.all(np.isnan(tau2))
+
+
+def test_solve_equilibrium_takes_g_9_81_by_default():
+    from snake_model.physics.statics import solve_equilibrium
+    n = 6
+    e = solve_equilibrium(np.zeros(n - 1), np.ones(n, bool), M, L)
+    np.testing.assert_allclose(e.p, M * 9.81, rtol=1e-14)
