@@ -322,3 +322,36 @@ def test_solve_equilibrium_takes_g_9_81_by_default():
     n = 6
     e = solve_equilibrium(np.zeros(n - 1), np.ones(n, bool), M, L)
     np.testing.assert_allclose(e.p, M * 9.81, rtol=1e-14)
+
+
+def test_input_checks_name_the_shapes():
+    from snake_model.physics.statics import solve_equilibrium
+    s = _solver(6)
+    ok = np.ones(6, bool)
+    with pytest.raises(ValueError, match=r"^phi must have shape \(5,\), got \(4,\)$"):
+        s.solve(np.zeros(4), ok)
+    any_n = r"^phi must have shape \(n-1,\) with n >= 4, got "
+    with pytest.raises(ValueError, match=any_n + r"\(2,\)$"):
+        solve_equilibrium(np.zeros(2), np.ones(3, bool), M, L, G)
+    with pytest.raises(ValueError, match=any_n + r"\(2, 3\)$"):
+        solve_equilibrium(np.zeros((2, 3)), np.ones(7, bool), M, L, G)
+    with pytest.raises(ValueError, match=r"^grounded must be a bool array of shape \(6,\), got "
+                                         r"float64 \(6,\)$"):
+        s.solve(np.zeros(5), np.ones(6))
+    with pytest.raises(ValueError, match=r"^phi must be finite with every \|phi_i\| < pi/2"):
+        s.solve(np.array([0, 0, np.inf, 0, 0]), ok)
+
+
+def test_solver_parameters_are_checked_and_g_defaults_to_9_81():
+    for n in (3, 4.5):
+        with pytest.raises(ValueError, match=rf"^n must be an integer >= 4, got {n}$"):
+            EquilibriumSolver(n, M, L, G)
+    for m, l, g in ((0.0, L, G), (M, 0.0, G), (M, L, 0.0), (M, L, 0.5)):
+        if g == 0.5:
+            assert EquilibriumSolver(4, m, l, g).g == 0.5  # any positive g
+            continue
+        with pytest.raises(ValueError, match=r"^m, l, g must be positive, got m="):
+            EquilibriumSolver(4, m, l, g)
+    e = EquilibriumSolver(6, M, L).solve(np.zeros(5), np.ones(6, bool))
+    np.testing.assert_allclose(e.p, M * 9.81, rtol=1e-14)
+    assert EquilibriumSolver(6.0, M, L, G).n == 6
