@@ -71,3 +71,103 @@ def test_front_evaluation_and_breaks_by_hand():
                                [math.log10(7.0)] * 2)
     b = _breaks([front, (np.array([5.0, 20.0]), np.array([2.0, 1.0]))], 2.0, 50.0)
     np.testing.assert_array_equal(b, [2.0, 5.0, 10.0, 20.0, 50.0])
+
+
+# ------------------------------------------------------------------------ load_table
+
+def _write(tmp_path, rows, name="t.csv"):
+    import csv
+    cols = ["case_id", "gait", "env", "c_xo", "c_yo", "status", "speed", "efficiency",
+            "E_pitch", "E_total", "omega", "alpha", "engine"]
+    path = tmp_path / name
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, cols)
+        w.writeheader()
+        for r in rows:
+            w.writerow(r)
+    return path
+
+
+def _row(i, engine="", gait="sidewinding", case_id=None):
+    return {"case_id": f"{i:04x}" if case_id is None else case_id, "gait": gait, "env": "a",
+            "c_xo": "0.1", "c_yo": "0.5", "status": "ok", "speed": str(0.1 * (i + 1)),
+            "efficiency": "2.0", "E_pitch": "0", "E_total": "1", "omega": "5", "alpha": "1",
+            "engine": engine}
+
+
+def test_load_table_engines_gaits_and_case_ids(tmp_path):
+    import pytest
+    from snake_study.sweep_table import TableError
+    one = _write(tmp_path, [_row(0), _row(1)])
+    assert [r["speed"] for r in fronts.load_table(one)] == [0.1, 0.2]  # planar by default
+    assert len(fronts.load_table(one, "planar")) == 2
+    with pytest.raises(TableError, match=r"t\.csv: no rows of engine mujoco \(it has planar\)$"):
+        fronts.load_table(one, "mujoco")
+    mixed = _write(tmp_path, [_row(0), _row(1, "mujoco"), _row(2, "mujoco")], "m.csv")
+    with pytest.raises(TableError, match=r"m\.csv: rows of engines mujoco, planar: choose one "
+                                         r"\(--engine\)$"):
+        fronts.load_table(mixed)
+    assert [r["speed"] for r in fronts.load_table(mixed, "mujoco")] == [0.2, pytest.approx(0.3)]
+    assert [r["speed"] for r in fronts.load_table(mixed, "planar")] == [0.1]
+    bad = _write(tmp_path, [_row(0), _row(1, gait="crawl")], "g.csv")
+    with pytest.raises(TableError, match=r"g\.csv: line 3: gait must be one of .*sidewinding.*; "
+                                         r"got 'crawl'$"):
+        fronts.load_table(bad)
+    twice = _write(tmp_path, [_row(0), _row(1), _row(2, case_id="0000")], "d.csv")
+    with pytest.raises(TableError, match=r"d\.csv: line 4: case_id 0000 already on line 2$"):
+        fronts.load_table(twice)
+    no_id = _write(tmp_path, [_row(0, case_id=""), _row(1, case_id="")], "n.csv")
+    with pytest.raises(TableError, match="case_id"):  # blank ids are ids too (read as NaN)
+        fronts.load_table(no_id)
+
+
+# ------------------------------------------------------------------- _check, spearman
+
+def test_front_checks_name_the_fault():
+    import pytest
+    from snake_study.pareto import _check
+    with pytest.raises(ValueError, match=r"^front speed and efficiency differ in length$"):
+        _check((np.array([1.0, 2.0]), np.array([1.0])))
+    for s, e in (([0.0, 1.0], [2.0, 1.0]), ([1.0, 2.0], [1.0, 0.0]), ([-1.0, 2.0], [2.0, 1.0])):
+        with pytest.raises(ValueError, match=r"^fronts are compared on log-log axes: speed and "
+                                             r"efficiency must be > 0$"):
+            _check((np.array(s), np.array(e)))
+    with pytest.raises(ValueError, match=r"^front speeds must be strictly ascending$"):
+        _check((np.array([1.0, 1.0]), np.array([2.0, 1.0])))
+    s, e = _check(([1, 2], [[3], [1]]))  # ints and a column: flat floats
+    assert s.dtype == e.dtype == np.float64 and e.shape == (2,)
+    empty = _check((np.array([]), np.array([])))
+    assert empty[0].size == 0
+
+
+def test_spearman_over_the_finite_pairs():
+    x = np.array([1.0, 2.0, np.nan, 3.0, 4.0])
+    y = np.array([4.0, 3.0, 1.0, np.inf, 1.0])
+    # finite pairs (1, 4), (2, 3), (4, 1): perfectly decreasing
+    assert fronts.spearman(x, y) == -1.0
+    assert math.isnan(fronts.spearman(np.array([1.0, 2.0, np.nan]), np.array([1.0, 2.0, 3.0])))
+    assert math.isnan(fronts.spearman(np.array([1.0, 1.0, 1.0]), np.array([1.0, 2.0, 3.0])))
+    assert math.isnan(fronts.spearman(np.array([1.0, 2.0, 3.0]), np.array([5.0, 5.0, 5.0])))
+    # a spread of exactly 1 is not constant
+    assert fronts.spearman(np.array([0.0, 0.5, 1.0]), np.array([0.0, 1.0, 0.5])) == 0.5
+
+
+# ------------------------------------------------------------ crossings on the staircase
+
+def test_step_crossings_lie_on_front_points():
+    """interp="step": e(v) = max{e_i : v_i >= v}; a: (1, 8), (4, 2); b: (2, 5), (8, 1). On
+    the overlap [2, 4] a is 2 on (2, 4] and b is 1 there (b's next point at or above v is
+    (8, 1)); at v = 2 a is 2, b 5: b wins at 2, a above: one crossing, at 2."""
+    from snake_study.pareto import front_crossings, front_winners
+    a = (np.array([1.0, 4.0]), np.array([8.0, 2.0]))
+    b = (np.array([2.0, 8.0]), np.array([5.0, 1.0]))
+    cross, bands = front_crossings(a, b, names=("A", "B"), interp="step")
+    assert cross.tolist() == [] and bands == [(2.0, 4.0, "A")]
+    c = (np.array([1.0, 3.0, 6.0]), np.array([9.0, 4.0, 1.0]))
+    d = (np.array([2.0, 5.0]), np.array([6.0, 3.0]))
+    # on (2, 3]: c 4, d 3 -> c; (3, 5]: c 1, d 3 -> d; the change sits at 3
+    cross, bands = front_crossings(c, d, names=("C", "D"), interp="step")
+    assert cross.tolist() == [3.0]
+    assert [b[2] for b in bands] == ["C", "D"] and bands[0][:2] == (2.0, 3.0)
+    w = front_winners({"C": c, "D": d}, interp="step")
+    assert [x[2] for x in w] == ["C", "D", "C"] and w[1][:2] == (3.0, 5.0)
