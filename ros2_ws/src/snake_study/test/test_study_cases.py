@@ -171,3 +171,20 @@ def test_step_crossings_lie_on_front_points():
     assert [b[2] for b in bands] == ["C", "D"] and bands[0][:2] == (2.0, 3.0)
     w = front_winners({"C": c, "D": d}, interp="step")
     assert [x[2] for x in w] == ["C", "D", "C"] and w[1][:2] == (3.0, 5.0)
+
+
+def test_single_point_fronts_and_the_shape_of_an_evaluation():
+    from snake_study.pareto import front_winners
+    one = (np.array([3.0]), np.array([7.0]))
+    got = _log_eval(one, np.array([3.0, 3.0, 3.0]), "loglinear")
+    assert got.shape == (3,)
+    # two fronts of one point each, at the same speed: one band there, the better one
+    w = front_winners({"A": one, "B": (np.array([3.0]), np.array([9.0]))})
+    assert w == [(3.0, 3.0, "B")]
+    # bands at low speeds: the winner of each band is read at its log-midpoint
+    a = (np.array([0.01, 0.1]), np.array([10.0, 1.0]))
+    b = (np.array([0.01, 0.1]), np.array([5.0, 2.0]))
+    w = front_winners({"A": a, "B": b})
+    assert [x[2] for x in w] == ["A", "B"]
+    x = w[0][1]  # the crossing: log e_a - log e_b = log 2 - t log 4 = 0 at t = 1/2
+    assert x == np.float64(10 ** -1.5) or abs(x - 10 ** -1.5) < 1e-15
