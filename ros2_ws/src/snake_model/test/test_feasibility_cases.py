@@ -105,13 +105,13 @@ def test_a_failed_solve_is_reported_at_its_phase_with_its_reason():
     rec = Recorder(fail_at=4, reason="CM outside")
     out = feasibility(pattern, alpha, T, N, solver=rec, samples=6)
     assert len(rec.calls) == 5  # stops at the first failure
-    assert not out.feasible and out.reason == "CM outside"
+    assert out.feasible is False and out.reason == "CM outside"
     want = serpenoid(out.psi, 1.0, alpha, T, N)[0]
     np.testing.assert_allclose(rec.calls[4][0], want, atol=1e-12)
     assert type(out.psi) is float
     quiet = feasibility(pattern, alpha, T, N, solver=Recorder(fail_at=0, reason=""),
                         samples=6)
-    assert not quiet.feasible and quiet.reason == "no equilibrium"
+    assert quiet.feasible is False and quiet.reason == "no equilibrium"
     assert quiet.psi == pytest.approx(1e-9, abs=1e-12)  # the first piece's first sample
 
 
@@ -121,7 +121,7 @@ def test_too_few_grounded_links_are_found_per_piece():
     pattern, alpha = LiftingPattern(0.2, True), 0.5
     rec = Recorder()
     out = feasibility(pattern, alpha, T, N, solver=rec, samples=6)
-    assert not out.feasible and rec.calls == []
+    assert out.feasible is False and rec.calls == []
     n_g = int(pattern.mask(out.psi, alpha, T, N, "serpenoid").sum())
     assert n_g < 3 and out.reason == f"fewer than 3 grounded links (n_g={n_g})"
     assert 0.0 <= out.psi < TWO_PI and type(out.psi) is float
@@ -140,3 +140,29 @@ def test_with_the_real_solver():
     assert feasibility(paper_pattern("sidewinding"), 0.5, T, N, samples=4).feasible
     assert feasibility(paper_pattern("sidewinding"), 0.5, T, N, end_links="zero",
                        samples=4).feasible
+
+
+def test_three_grounded_links_are_enough_to_try():
+    """Sidewinding at n = 7, alpha 0.3: every other piece has exactly three links grounded;
+    they go to the solver (the count test is n_g < 3), and the period stands."""
+    pattern = paper_pattern("sidewinding")
+    cuts = np.concatenate(([0.0], pattern.switch_phases(T, 7, "serpenoid", 0.0, TWO_PI),
+                           [TWO_PI]))
+    counts = [int(pattern.mask(a + 0.37 * (b - a), 0.3, T, 7, "serpenoid").sum())
+              for a, b in zip(cuts[:-1], cuts[1:], strict=True)]
+    assert min(counts) == 3
+    rec = Recorder()
+    assert feasibility(pattern, 0.3, T, 7, solver=rec, samples=4).feasible is True
+    assert {int(m.sum()) for _, m, _ in rec.calls} >= {3}
+
+
+def test_the_defaults_are_the_paper_robot():
+    """T = 2 and n = 16 by default: the postures handed over are the serpenoid of 16 links
+    at T = 2 (checked at the first sample, 1e-9 into the period)."""
+    rec = Recorder()
+    feasibility(paper_pattern("sidewinding"), 0.4, solver=rec, samples=8)
+    phi, mask, phi_dot = rec.calls[0]
+    assert phi.shape == (15,) and mask.shape == (16,)
+    want = serpenoid(1e-9, 1.0, 0.4, 2.0, 16)
+    np.testing.assert_allclose(phi, want[0], atol=1e-15)
+    np.testing.assert_allclose(phi_dot, want[1], atol=1e-12)
