@@ -355,3 +355,21 @@ def test_solver_parameters_are_checked_and_g_defaults_to_9_81():
     e = EquilibriumSolver(6, M, L).solve(np.zeros(5), np.ones(6, bool))
     np.testing.assert_allclose(e.p, M * 9.81, rtol=1e-14)
     assert EquilibriumSolver(6.0, M, L, G).n == 6
+
+
+def test_a_wrong_warm_active_set_is_left():
+    """A solver whose last active set holds one grounded link at zero that the optimum
+    loads (the only zero-force row: its multiplier has the wrong sign): the answer is the
+    minimum-norm equilibrium of a fresh solver, not the held one."""
+    n = 6
+    phi = 0.3 * np.sin(np.arange(n - 1) + 0.4)
+    grounded = np.ones(n, bool)
+    fresh = _solver(n).solve(phi, grounded)
+    assert fresh.solved and fresh.p.min() > 0.1 * MG  # every link loaded at the optimum
+    for held in range(n):
+        warm = _solver(n)
+        warm._active = np.zeros(n, bool)
+        warm._active[held] = True
+        got = warm.solve(phi, grounded)
+        np.testing.assert_allclose(got.tau_hat, fresh.tau_hat, atol=1e-12)
+        np.testing.assert_allclose(got.p, fresh.p, atol=1e-12)
