@@ -4,6 +4,7 @@ analysis (every line and field), the engine of a row, and the numeric cells of a
 import math
 
 import numpy as np
+import pytest
 from snake_study import fronts
 from snake_study.pareto import _breaks, _log_eval
 
@@ -12,7 +13,7 @@ def test_summary_lines_by_hand():
     an = {
         "envs": {
             "a": {"c_xo": 0.01, "c_yo": 0.03, "n_rows": 7, "n_points": {"LU": 3, "SW": 2},
-                  "crossings": {"LU-SW": {"speeds": [0.012345], "bands": [
+                  "crossings": {"LU-SW": {"speeds": [0.012345, 0.15], "bands": [
                       [0.01, 0.012345, "LU"], [0.012345, 0.2, "SW"]]}},
                   "winners": [[0.01, 0.012345, "LU"], [0.012345, 0.2, "SW"]],
                   "best_coverage": "SW", "best_peak": "LU"},
@@ -25,7 +26,7 @@ def test_summary_lines_by_hand():
     }
     assert list(fronts.summary_lines(an)) == [
         "(a) c_xo=0.01 c_yo=0.03: 7 rows (LU 3, SW 2 ok)",
-        "    LU-SW: crossings at 0.0123 m/s | 0.01-0.0123 LU; 0.0123-0.2 SW",
+        "    LU-SW: crossings at 0.0123, 0.15 m/s | 0.01-0.0123 LU; 0.0123-0.2 SW",
         "    most efficient by speed band: 0.01-0.0123 LU; 0.0123-0.2 SW",
         "    most efficient overall: SW (widest speed range), LU (highest peak efficiency)",
         "(b) c_xo=0.1 c_yo=0.3: 2 rows (no ok rows ok)",
@@ -188,3 +189,37 @@ def test_single_point_fronts_and_the_shape_of_an_evaluation():
     assert [x[2] for x in w] == ["A", "B"]
     x = w[0][1]  # the crossing: log e_a - log e_b = log 2 - t log 4 = 0 at t = 1/2
     assert x == np.float64(10 ** -1.5) or abs(x - 10 ** -1.5) < 1e-15
+
+
+def test_more_crossings_by_hand():
+    from snake_study.pareto import front_crossings, front_winners
+    c = (np.array([1.0, 3.0, 6.0]), np.array([9.0, 4.0, 1.0]))
+    d = (np.array([2.0, 5.0]), np.array([6.0, 3.0]))
+    # the same staircases the other way round: the change from below to above is found too
+    cross, bands = front_crossings(d, c, names=("D", "C"), interp="step")
+    assert cross.tolist() == [3.0] and [b[2] for b in bands] == ["C", "D"]
+    # staircases overlapping at one speed only: no crossing, one band there
+    e = (np.array([5.0, 9.0]), np.array([2.0, 1.0]))
+    cross, bands = front_crossings(d, e, names=("D", "E"), interp="step")
+    assert cross.tolist() == [] and bands == [(5.0, 5.0, "D")]
+    # log-linear fronts equal on [2, 4], a above before, below after: the crossing is the
+    # log-midpoint of the touching stretch, sqrt(2 * 4)
+    a = (np.array([1.0, 2.0, 4.0, 8.0]), np.array([10.0, 5.0, 2.5, 1.0]))
+    b = (np.array([1.0, 2.0, 4.0, 8.0]), np.array([5.0, 5.0, 2.5, 2.0]))
+    cross, _ = front_crossings(a, b)
+    assert cross.tolist() == [pytest.approx(8 ** 0.5, rel=1e-12)]
+    # an empty front takes no part
+    empty = (np.array([]), np.array([]))
+    assert front_winners({"A": a, "E": empty}) == front_winners({"A": a})
+
+
+def test_load_table_messages_list_engines_and_gaits(tmp_path):
+    from snake_model.spec import GAITS
+    from snake_study.sweep_table import TableError
+    mixed = _write(tmp_path, [_row(0), _row(1, "mujoco")], "m.csv")
+    with pytest.raises(TableError, match=r"no rows of engine other \(it has mujoco, planar\)$"):
+        fronts.load_table(mixed, "other")
+    bad = _write(tmp_path, [_row(0, gait="crawl")], "g.csv")
+    with pytest.raises(TableError) as info:
+        fronts.load_table(bad)
+    assert f"gait must be one of {', '.join(GAITS)}; got 'crawl'" in str(info.value)
