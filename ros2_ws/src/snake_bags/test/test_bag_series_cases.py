@@ -170,3 +170,37 @@ def test_a_run_is_complete_only_when_the_recorder_said_so():
     assert run({"complete": True}).complete is True
     for s in ({}, {"complete": False}, {"complete": "true"}, {"complete": 1}):
         assert run(s).complete is False
+
+
+# ---------------------------------------------------------------------- the typestore
+
+def test_default_typestore_takes_the_first_prefix_with_snake_msgs(tmp_path, monkeypatch):
+    """Jazzy's types plus every .msg of the first AMENT_PREFIX_PATH entry that has
+    share/snake_msgs/msg (a made-up Probe type here: only that prefix's files are read), else
+    the source tree's snake_msgs/msg (all four messages)."""
+    from pathlib import Path
+
+    from snake_bags import bag_analysis
+    empty = tmp_path / "empty"
+    (empty / "share").mkdir(parents=True)
+    probe = tmp_path / "probe"
+    (probe / "share" / "snake_msgs" / "msg").mkdir(parents=True)
+    (probe / "share" / "snake_msgs" / "msg" / "Probe.msg").write_text("float64 x\nint32 k\n")
+    later = tmp_path / "later"
+    (later / "share" / "snake_msgs" / "msg").mkdir(parents=True)
+    (later / "share" / "snake_msgs" / "msg" / "Later.msg").write_text("float64 y\n")
+    monkeypatch.setenv("AMENT_PREFIX_PATH", f"{empty}::{probe}:{later}")
+    store = bag_analysis._default_typestore()
+    assert "sensor_msgs/msg/JointState" in store.fielddefs
+    assert "snake_msgs/msg/Probe" in store.fielddefs
+    assert "snake_msgs/msg/Later" not in store.fielddefs
+    assert "snake_msgs/msg/YawTargets" not in store.fielddefs
+    fields = [f[0] for f in store.fielddefs["snake_msgs/msg/Probe"][1]]
+    assert fields == ["x", "k"]
+    monkeypatch.setenv("AMENT_PREFIX_PATH", str(empty))
+    store = bag_analysis._default_typestore()
+    src = Path(bag_analysis.__file__).resolve().parents[2] / "snake_msgs" / "msg"
+    want = {f"snake_msgs/msg/{f.stem}" for f in src.glob("*.msg")}
+    assert len(want) == 4 and want <= set(store.fielddefs)
+    monkeypatch.delenv("AMENT_PREFIX_PATH")
+    assert want <= set(bag_analysis._default_typestore().fielddefs)
