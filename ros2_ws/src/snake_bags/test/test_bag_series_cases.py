@@ -204,3 +204,32 @@ def test_default_typestore_takes_the_first_prefix_with_snake_msgs(tmp_path, monk
     assert len(want) == 4 and want <= set(store.fielddefs)
     monkeypatch.delenv("AMENT_PREFIX_PATH")
     assert want <= set(bag_analysis._default_typestore().fielddefs)
+
+
+# ------------------------------------------------------------- written bags, both formats
+
+@pytest.mark.parametrize("plugin", ["MCAP", "SQLITE3"])
+def test_storage_counts_and_namespace_of_a_written_bag(tmp_path, plugin):
+    """The synthetic bag of test_bag_analysis in either format: the storage named after the
+    format, a count per topic, the root namespace."""
+    from rosbags.rosbag2 import StoragePlugin
+    from snake_bags.bag_analysis import read_run
+    from test_bag_analysis import STEPS, write_bag
+    run = read_run(write_bag(tmp_path / "bag", getattr(StoragePlugin, plugin)))
+    assert run.storage == plugin.lower() and run.namespace == ""
+    assert run.counts["/clock"] == STEPS + 1 and run.counts["/sim/joint_states"] == run.t.size
+
+
+def test_a_folder_that_is_no_readable_bag_names_itself(tmp_path):
+    from snake_bags.bag_analysis import read_run
+    bad = tmp_path / "bad"
+    bad.mkdir()
+    (bad / "metadata.yaml").write_text("not: a: bag: [")
+    with pytest.raises(BagError, match=r"bad: cannot read bag: "):
+        read_run(bad)
+
+
+def test_bag_namespace_names_the_bag_in_its_error():
+    with pytest.raises(BagError, match=r"^bag: several snakes in one bag \(namespaces /a, /b, "
+                                       r"/c\)$"):
+        bag_namespace(["/a/sim/joint_states", "/b/sim/joint_states", "/c/sim/joint_states"])
