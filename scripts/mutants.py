@@ -1,10 +1,10 @@
 """Mutation testing of the modules that compute the study's answers (make mutants).
 
     python scripts/mutants.py [GROUP ...]      (GROUP: physics energy gait bag recover study,
-                                                default: all of them; scripts/mutants.sh runs
-                                                it niced. MUTANTS_NAMED=1: each group's named
-                                                functions only, MUTANTS_ALL=1: every function,
-                                                MUTANTS_ONLY: mutmut name globs)
+                                                default: all of them, every function of their
+                                                files; scripts/mutants.sh runs it niced.
+                                                MUTANTS_NAMED=1: each group's named functions
+                                                only; MUTANTS_ONLY: mutmut name globs)
 
 Each group is a list of source files and the narrowest set of test files that should catch a
 wrong answer in them. For each group a scratch copy of the packages is made (the work tree is
@@ -82,15 +82,15 @@ GROUPS: dict[str, dict[str, list[str]]] = {
     # Left out of the selections: the plots and the CLIs (seconds each, per mutant: they draw
     # figures and check no values the others miss) and the recorder killed mid-run (a child
     # writing 4,000 messages; the byte-level recover tests cover what it checks of recover.py).
-    # bag, study, gait: 800-1,100 mutants each, 10-90 min a group on this machine; by default
-    # the functions that compute the figures the issue names (mutant-name patterns). Set
-    # MUTANTS_ALL=1 for every function of the group's files.
+    # bag, study, gait: 700-1,400 mutants each, 5-60 min a group on this machine. By default
+    # every function of the group's files; MUTANTS_NAMED=1: the functions that compute the
+    # figures the issue names ("named", mutant-name patterns).
     "bag": {"mutate": [f"{B}/bag_analysis.py", f"{B}/run_figures.py", f"{B}/recorder.py"],
             "tests": [f"{B}/test_{t}.py" for t in ("bag_analysis", "bag_readings", "recorder",
                                                     "run_figures_cases", "recorder_cases",
                                                     "bag_readers_cases", "bag_series_cases")],
             "pytest": ["-k", "not plot and not test_cli"],
-            "only": [f"snake_bags.{f}__mutmut_*" for f in (
+            "named": [f"snake_bags.{f}__mutmut_*" for f in (
                 "bag_analysis.x__yaw_of", "bag_analysis.x__odom", "bag_analysis.x__interp",
                 "bag_analysis.x__held", "bag_analysis.x__masks", "bag_analysis.x__joint_index",
                 "bag_analysis.x__settings", "bag_analysis.x__law", "bag_analysis.x__faults",
@@ -159,17 +159,14 @@ def scratch_tree(group: str, dest: Path) -> list[str]:
 
 
 def only(group: str) -> list[str]:
-    """The group's mutant-name patterns (none: every mutant of its files): MUTANTS_ONLY
-    (space-separated mutmut name globs) narrows a run to some functions; MUTANTS_NAMED=1 takes
-    the group's named functions ("named"), MUTANTS_ALL=1 every function (bag's default is its
-    "only" list: the whole of bag_analysis was not run)."""
+    """The group's mutant-name patterns (none: every mutant of its files, the default):
+    MUTANTS_ONLY (space-separated mutmut name globs) narrows a run to some functions;
+    MUTANTS_NAMED=1 takes the group's named functions ("named", the shorter runs)."""
     if os.environ.get("MUTANTS_ONLY"):
         return os.environ["MUTANTS_ONLY"].split()
     if os.environ.get("MUTANTS_NAMED") == "1":
-        return GROUPS[group].get("named", GROUPS[group].get("only", []))
-    if os.environ.get("MUTANTS_ALL") == "1":
-        return []
-    return GROUPS[group].get("only", [])
+        return GROUPS[group].get("named", [])
+    return []
 
 
 def counts(dest: Path) -> dict:
