@@ -233,3 +233,19 @@ def test_bag_namespace_names_the_bag_in_its_error():
     with pytest.raises(BagError, match=r"^bag: several snakes in one bag \(namespaces /a, /b, "
                                        r"/c\)$"):
         bag_namespace(["/a/sim/joint_states", "/b/sim/joint_states", "/c/sim/joint_states"])
+
+
+def test_a_written_bag_reads_into_its_run_fields(tmp_path):
+    """The synthetic bag (no settings, no friction law, YawTargets with the message's default
+    lifting fields): its path, the viscous law and the default half link, the lifting pattern
+    as recorded (0.0 rad, 0 windows: the message defaults), the root namespace."""
+    from rosbags.rosbag2 import StoragePlugin
+    from snake_bags.bag_analysis import read_run
+    from test_bag_analysis import write_bag
+    path = write_bag(tmp_path / "bag", StoragePlugin.MCAP)
+    run = read_run(path)
+    assert run.path == str(path)
+    assert run.friction == "viscous" and run.l == DEFAULT_HALF_LINK
+    assert run.lift_phase == 0.0 and type(run.lift_phase) is float
+    assert run.lift_windows == 0 and type(run.lift_windows) is int
+    assert run.namespace == "" and run.gait == "sinus_lifting"
