@@ -1,9 +1,10 @@
 """Mutation testing of the modules that compute the study's answers (make mutants).
 
     python scripts/mutants.py [GROUP ...]      (GROUP: physics energy gait bag recover study,
-                                                default: these; physics-all: the whole physics
-                                                package, hours; scripts/mutants.sh runs it
-                                                niced)
+                                                default: all of them, every function of their
+                                                files; scripts/mutants.sh runs it niced.
+                                                MUTANTS_NAMED=1: each group's named functions
+                                                only; MUTANTS_ONLY: mutmut name globs)
 
 Each group is a list of source files and the narrowest set of test files that should catch a
 wrong answer in them. For each group a scratch copy of the packages is made (the work tree is
@@ -40,51 +41,56 @@ PACKAGES = ["snake_model", "snake_ros_common", "snake_bags", "snake_study",
             "snake_gait_controller"]
 
 M, B, S = "snake_model", "snake_bags", "snake_study"
+# the physics package in full (implicit.py, the implicit Coulomb step, is another engineer's;
+# statics_osqp.py is the fallback solver's problem set-up, kernel_stamp.py the build stamp)
+PHYSICS = ("dynamics", "friction", "kinematics", "tracking", "integrator", "statics",
+           "statics_chain", "statics_kkt", "reference", "robot", "environments")
+PHYSICS_TESTS = ("dynamics_laws", "integrator_cases", "statics_paths", "dynamics", "statics",
+                 "statics_chain", "integrator",
+                 "friction", "reference")
+# the whole-run simulations of test_friction (10-600 s each as plain Python) and the n = 64
+# cases are left out: the fast cases check the same terms
+PHYSICS_PYTEST = ["-k", "not 64 and not whole_run and not converge and not viscous_is_the_default"
+                  " and not serpenoid_shapes and not warm_state and not 31 and not 32"]
 GROUPS: dict[str, dict[str, list[str]]] = {
-    # The physics kernels run as plain Python here (see above), 10-100 times slower than
-    # compiled: the whole of snake_model/physics (about 2,000 mutants) takes hours on two
-    # cores. "physics" is the equilibrium check and the integration rule in full (the
-    # functions the issue names, by mutant-name patterns); "physics-all" is everything.
+    # physics: the whole physics package, the kernels run as plain Python here (see above).
+    # The selection is the fast cases (five-link dynamics against positions-only references,
+    # the RK4 step written out, the solver's rare paths, the statics tests at n <= 16); the
+    # whole-run simulations and the n >= 31 cases are left out (seconds each as plain Python,
+    # per mutant). "named" (MUTANTS_NAMED=1): the equilibrium check and the integration rule
+    # only, the group of 2026-12-21.
     "physics": {
-        "mutate": [f"{M}/physics/{m}.py" for m in ("statics_chain", "statics", "integrator")],
-        "tests": [f"{M}/test_{t}.py" for t in ("statics", "statics_chain", "integrator")],
-        "only": [f"snake_model.physics.{f}__mutmut_*" for f in (
+        "mutate": [f"{M}/physics/{m}.py" for m in PHYSICS],
+        "tests": [f"{M}/test_{t}.py" for t in PHYSICS_TESTS],
+        "pytest": PHYSICS_PYTEST,
+        "named": [f"snake_model.physics.{f}__mutmut_*" for f in (
             "statics_chain.x_residual", "statics.x_equilibrium_residual", "statics.x__residual",
             "statics.x_normal_forces_from_pitch_torques", "integrator.x_rk4_weights")],
-        "pytest": ["-k", "not 64"],
-    },
-    "physics-all": {
-        "mutate": [f"{M}/physics/{m}.py" for m in
-                   ("dynamics", "statics_chain", "statics_kkt", "integrator", "statics",
-                    "kinematics", "tracking", "environments", "robot")],
-        "tests": [f"{M}/test_{t}.py" for t in
-                  ("dynamics", "statics", "statics_chain", "integrator")],
-        "pytest": ["-k", "not 64"],
     },
     "energy": {"mutate": [f"{M}/energy.py"],
                "tests": [f"{M}/test_energy.py", f"{M}/test_energy_laws.py"]},
-    # gait: the grounding rules in full (grounding, lifting_patterns, rules, serpenoid) but
-    # the feasibility pre-screen (an equilibrium solve per sample: minutes a mutant)
+    # gait: the grounding rules in full (grounding, lifting_patterns, rules, serpenoid), the
+    # feasibility pre-screen included (test_feasibility_cases: a recording solver, n = 8)
     "gait": {"mutate": [f"{M}/gait/{m}.py" for m in
                         ("grounding", "lifting_patterns", "rules", "serpenoid")],
              "tests": [f"{M}/test_{t}.py" for t in
                        ("grounding", "lifting_patterns", "pattern_geometry", "serpenoid",
-                        "gait_rules_cases")],
-             "only": [f"snake_model.gait.{f}__mutmut_*" for f in (
+                        "gait_rules_cases", "feasibility_cases")],
+             "named": [f"snake_model.gait.{f}__mutmut_*" for f in (
                  "grounding.x_*", "lifting_patterns.xǁLiftingPatternǁ*",
                  "lifting_patterns.x_paper_pattern", "rules.x*", "serpenoid.x_*")]},
     # Left out of the selections: the plots and the CLIs (seconds each, per mutant: they draw
     # figures and check no values the others miss) and the recorder killed mid-run (a child
     # writing 4,000 messages; the byte-level recover tests cover what it checks of recover.py).
-    # bag, study, gait: 800-1,100 mutants each, 10-90 min a group on this machine; by default
-    # the functions that compute the figures the issue names (mutant-name patterns). Set
-    # MUTANTS_ALL=1 for every function of the group's files.
+    # bag, study, gait: 700-1,400 mutants each, 5-60 min a group on this machine. By default
+    # every function of the group's files; MUTANTS_NAMED=1: the functions that compute the
+    # figures the issue names ("named", mutant-name patterns).
     "bag": {"mutate": [f"{B}/bag_analysis.py", f"{B}/run_figures.py", f"{B}/recorder.py"],
             "tests": [f"{B}/test_{t}.py" for t in ("bag_analysis", "bag_readings", "recorder",
                                                     "run_figures_cases", "recorder_cases",
-                                                    "bag_readers_cases")],
+                                                    "bag_readers_cases", "bag_series_cases")],
             "pytest": ["-k", "not plot and not test_cli"],
-            "only": [f"snake_bags.{f}__mutmut_*" for f in (
+            "named": [f"snake_bags.{f}__mutmut_*" for f in (
                 "bag_analysis.x__yaw_of", "bag_analysis.x__odom", "bag_analysis.x__interp",
                 "bag_analysis.x__held", "bag_analysis.x__masks", "bag_analysis.x__joint_index",
                 "bag_analysis.x__settings", "bag_analysis.x__law", "bag_analysis.x__faults",
@@ -95,11 +101,11 @@ GROUPS: dict[str, dict[str, list[str]]] = {
                 "pytest": ["-k", "not killed_recording"]},
     "study": {"mutate": [f"{S}/fronts.py", f"{S}/pareto.py"],
               "tests": [f"{S}/test_fronts.py", f"{S}/test_pareto.py",
-                        f"{S}/test_fronts_data.py"],
+                        f"{S}/test_fronts_data.py", f"{S}/test_study_cases.py"],
               # by node id: -k "not test_cli" would deselect test_clip_* too (substring)
               "pytest": ["--deselect", "tests/snake_study/test_fronts.py::test_cli",
                          "--deselect", "tests/snake_study/test_fronts.py::test_report_and_plots"],
-              "only": [f"snake_study.{f}__mutmut_*" for f in (
+              "named": [f"snake_study.{f}__mutmut_*" for f in (
                   "fronts.x_analyse", "fronts.x_merge_bands", "fronts.x__clip",
                   "fronts.x__coverage", "fronts.x_front_of", "fronts.x_points",
                   "pareto.x_efficiency_gain", "pareto.x_pareto_front", "pareto.x__overlap")]},
@@ -111,7 +117,7 @@ ENV["PYTHONPATH"] = os.pathsep.join(
     p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep)
     if p and not any(f"/install/{pkg}/" in p for pkg in PACKAGES))
 CYTHON_DECORATOR = re.compile(
-    r"^\s*@cython\.(ccall|cfunc|inline|boundscheck|wraparound|cdivision)\b.*\n", re.M)
+    r"^\s*@cython\.(ccall|cfunc|cclass|inline|boundscheck|wraparound|cdivision)\b.*\n", re.M)
 
 
 def scratch_tree(group: str, dest: Path) -> list[str]:
@@ -153,13 +159,14 @@ def scratch_tree(group: str, dest: Path) -> list[str]:
 
 
 def only(group: str) -> list[str]:
-    """The group's mutant-name patterns (none: every mutant of its files); MUTANTS_ONLY
-    (space-separated mutmut name globs) narrows a run to some functions."""
+    """The group's mutant-name patterns (none: every mutant of its files, the default):
+    MUTANTS_ONLY (space-separated mutmut name globs) narrows a run to some functions;
+    MUTANTS_NAMED=1 takes the group's named functions ("named", the shorter runs)."""
     if os.environ.get("MUTANTS_ONLY"):
         return os.environ["MUTANTS_ONLY"].split()
-    if os.environ.get("MUTANTS_ALL") == "1" and group != "physics":
-        return []
-    return GROUPS[group].get("only", [])
+    if os.environ.get("MUTANTS_NAMED") == "1":
+        return GROUPS[group].get("named", [])
+    return []
 
 
 def counts(dest: Path) -> dict:
@@ -174,7 +181,7 @@ def counts(dest: Path) -> dict:
 
 
 def main(argv: list[str]) -> int:
-    groups = argv or [g for g in GROUPS if g != "physics-all"]
+    groups = argv or list(GROUPS)
     base = Path(os.environ.get("MUTANTS_DIR", "/tmp/snake-mutants"))
     report = Path(os.environ.get("MUTANTS_REPORT")
                   or Path(__file__).resolve().parents[1] / "runs" / "mutants")
