@@ -435,8 +435,9 @@ def test_law_and_slip_speed_checks():
     lo, hi = SLIP_SPEED_RANGE
     assert check_slip_speed(lo) == lo and check_slip_speed(hi) == hi
     assert check_slip_speed(1) == 1.0 and type(check_slip_speed(1)) is float
-    for bad in (lo * 0.99, hi * 1.01, float("nan"), float("inf"), "0.1", None):
-        with pytest.raises(ValueError, match=r"^slip_speed must be in \[1e-07, 1\] m/s; got "):
+    assert (lo, hi) == (1e-8, 1.0)  # the table's range (the converged setting is at its floor)
+    for bad in (lo * 0.99, hi * 1.01, float("nan"), float("inf"), "0.1", None, True):
+        with pytest.raises(ValueError, match=r"^slip_speed must be in \[1e-08, 1\] m/s; got "):
             check_slip_speed(bad)
 
 

@@ -41,7 +41,8 @@ def check_law(law: str) -> str:
 
 def check_slip_speed(epsilon: float) -> float:
     lo, hi = SLIP_SPEED_RANGE
-    if not (isinstance(epsilon, int | float) and np.isfinite(epsilon) and lo <= epsilon <= hi):
+    if isinstance(epsilon, bool) or not (isinstance(epsilon, int | float)
+                                         and np.isfinite(epsilon) and lo <= epsilon <= hi):
         raise ValueError(f"slip_speed must be in [{lo:g}, {hi:g}] m/s; got {epsilon!r}")
     return float(epsilon)
 
