@@ -42,8 +42,33 @@ from snake_model.physics.friction import (
     SLIP_SPEED_RANGE,
     check_slip_speed,
 )
+from snake_model.physics.implicit import CONVERGED_STEPS_PER_PERIOD
 from snake_model.physics.robot import N_LINKS_RANGE, Robot
 from snake_model.spec import END_LINKS, GAITS, check_alpha
+
+# The integrator and steps per period a run takes where it names none: the one place of the
+# rule. Coulomb friction runs the converged law, the set-valued step (epsilon = 0) at
+# CONVERGED_STEPS_PER_PERIOD (every check case within 1e-3 of its limit: docs/model.md, "The
+# epsilon -> 0 limit"); the viscous law RK4. An implicit integrator (implicit, set-valued)
+# without its own steps takes the converged steps, RK4 its RK4_STEPS_PER_PERIOD.
+INTEGRATOR_CHOICES = ('rk4', 'implicit', 'set-valued')
+IMPLICIT_INTEGRATORS = ('implicit', 'set-valued')
+RK4_STEPS_PER_PERIOD = 128  # RK4 steps per gait period (more where friction needs it)
+DEFAULT_INTEGRATOR = {'coulomb': 'set-valued'}  # a law not named here: rk4
+
+
+def run_integrator(friction: str, integrator: str | None = None,
+                   steps_per_period: int | None = None) -> tuple[str, int]:
+    """(integrator, steps_per_period) of a run on the law ``friction``: those given, or where
+    None the defaults: coulomb set-valued, any other law rk4; an implicit integrator
+    CONVERGED_STEPS_PER_PERIOD steps per period, rk4 RK4_STEPS_PER_PERIOD."""
+    if integrator is None:
+        integrator = DEFAULT_INTEGRATOR.get(friction, 'rk4')
+    if steps_per_period is None:
+        steps_per_period = (CONVERGED_STEPS_PER_PERIOD if integrator in IMPLICIT_INTEGRATORS
+                            else RK4_STEPS_PER_PERIOD)
+    return integrator, steps_per_period
+
 
 MAX_WINDOWS = 4  # lifting windows per curvature wave, at most (lifting_patterns)
 
@@ -199,10 +224,12 @@ FIELDS: dict[str, Field] = {f.name: f for f in (
     Field('slip_speed', SLIP_SPEED, "coulomb: the regularisation's slip speed epsilon",
           unit='m/s', range=Range(*SLIP_SPEED_RANGE), where={CASE, CLI, LAUNCHER, 'simulator'},
           read_only=True),
-    Field('integrator', 'rk4', 'coulomb: rk4 (explicit, its step bound by the slip speed), '
-          'implicit (physics.implicit: backward-Euler friction, Richardson-extrapolated) or '
-          'set-valued (the same step on the unregularised law, epsilon = 0; slip_speed unused)',
-          str, choices=('rk4', 'implicit', 'set-valued'), where={CASE, CLI}, read_only=True),
+    Field('integrator', None, 'rk4 (explicit, its step bound by the slip speed), or for '
+          'coulomb implicit (physics.implicit: backward-Euler friction, Richardson-'
+          'extrapolated) or set-valued (the same step on the unregularised law, epsilon = 0; '
+          'slip_speed unused); none given: the law\'s (run_integrator: coulomb set-valued, '
+          'viscous rk4)',
+          str, choices=INTEGRATOR_CHOICES, where={CASE, CLI}, read_only=True),
     Field('links', _ROBOT.n, 'number of links n', int, range=Range(*N_LINKS_RANGE),
           where={CASE, CLI, *_GRAPH, *NODES}, read_only=True),
     # the nodes take any positive robot (their range open at 0), the offline tools the
@@ -233,7 +260,9 @@ FIELDS: dict[str, Field] = {f.name: f for f in (
           where={*_GRAPH, 'gait'}),
     Field('lift_windows', 1, "lifting pattern: lifting windows per curvature wave m (1: the "
           "paper's criteria)", int, range=Range(1, MAX_WINDOWS), where={*_GRAPH, 'gait'}),
-    Field('steps_per_period', 128, 'RK4 steps per gait period (more where friction needs it)',
+    Field('steps_per_period', None, 'steps per gait period (RK4: more where friction needs '
+          'it); none given: the integrator\'s (run_integrator: rk4 128, implicit and '
+          'set-valued the converged CONVERGED_STEPS_PER_PERIOD)',
           int, range=Range(8, 100_000), where={CASE, CLI}),
     Field('energy_reading', DEFAULT_READING, "eq 41's heat with the joint torque or the "
           'motor-side torque tau/r_m', str, choices=READINGS,

@@ -163,7 +163,7 @@ def test_power_balance_over_a_whole_run(law, eps):
     from the recorded states by the trapezoid rule, the dissipation and the kinetic energy
     computed independently of the engine's friction."""
     case = Case("lateral_undulation", 0.8, 5.0, 0.1, 0.5, periods=1.0, steps_per_period=2048,
-                friction=law, slip_speed=eps)
+                friction=law, slip_speed=eps, integrator="rk4")
     res = simulate(case, record=True)
     s = res.series
     t, q, qd, tau, p = s["t"], s["q"], s["q_dot"], s["tau"], s["p"]
@@ -189,7 +189,7 @@ def test_coulomb_figures_converge_as_the_slip_speed_shrinks():
     figs = []
     for eps in (1e-3, 3e-4, 1e-4, 3.3e-5):
         r = simulate(Case("sidewinding", 0.9, 5.0, 0.1, 0.5, periods=0.5, friction="coulomb",
-                          slip_speed=eps))
+                          slip_speed=eps, integrator="rk4"))
         figs.append((r.speed, r.E_yaw))
     figs = np.array(figs)
     d = np.abs(np.diff(figs, axis=0))

@@ -98,7 +98,7 @@ def rk4_sidewinding():
     """Sidewinding (lifts, so E_pitch and changing contacts), half a period at epsilon 1e-2,
     where RK4's step is small enough to be exact to many digits."""
     return _figures(simulate(Case("sidewinding", 0.9, 5.0, MU_X, MU_Y, periods=0.5,
-                                  friction="coulomb", slip_speed=1e-2)))
+                                  friction="coulomb", slip_speed=1e-2, integrator="rk4")))
 
 
 def _implicit(steps: int, gait: str = "sidewinding", eps: float = 1e-2, periods: float = 0.5,
@@ -122,7 +122,7 @@ def test_implicit_converges_at_second_order_in_the_step():
     backward Euler (eq I4) is second order where the motion is smooth; plain backward Euler
     would give 2."""
     kw = {"periods": 0.5, "friction": "coulomb", "slip_speed": 1e-2}
-    rk4 = simulate(Case("lateral_undulation", 0.9, 5.0, MU_X, MU_Y, **kw))
+    rk4 = simulate(Case("lateral_undulation", 0.9, 5.0, MU_X, MU_Y, integrator="rk4", **kw))
     want = np.array([rk4.speed, rk4.efficiency, rk4.E_yaw])
     errs = []
     for n in (64, 128, 256):
@@ -191,7 +191,8 @@ def test_the_implicit_budget_does_not_grow_with_one_over_epsilon():
     """At epsilon 1e-7 RK4's a-priori step count exceeds its budget (the case is refused),
     the implicit one is the step rule's alone, and a run takes no more steps than it."""
     with pytest.raises(ValueError, match="integration steps"):
-        Case("sidewinding", 0.9, 5.0, MU_X, MU_Y, friction="coulomb", slip_speed=1e-7)
+        Case("sidewinding", 0.9, 5.0, MU_X, MU_Y, friction="coulomb", slip_speed=1e-7,
+             integrator="rk4")
     a = Case("sidewinding", 0.9, 5.0, MU_X, MU_Y, periods=0.3, friction="coulomb",
              slip_speed=1e-7, integrator="implicit", steps_per_period=256)
     b = Case("sidewinding", 0.9, 5.0, MU_X, MU_Y, periods=0.3, friction="coulomb",

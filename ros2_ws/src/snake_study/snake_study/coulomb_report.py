@@ -115,6 +115,25 @@ def _median_ratio(num: Rows, den: Rows, key: str) -> str:
     return ", ".join(parts)
 
 
+def _integration(r: dict[str, Any]) -> tuple[str, float, int | None]:
+    """How a Coulomb row was integrated: (integrator, slip speed, steps per period); a row
+    from before the integrator column is RK4's (steps None: not recorded). The set-valued
+    step has no slip speed: 0 (the limit epsilon -> 0)."""
+    integrator = str(r.get("integrator") or "rk4")
+    steps = r.get("steps_per_period")
+    steps = int(float(steps)) if steps not in (None, "") else None
+    eps = 0.0 if integrator == "set-valued" else float(r.get("slip_speed"))
+    return integrator, eps, steps
+
+
+def _how(integrator: str, eps: float, steps: int | None) -> str:
+    """'the set-valued step (epsilon = 0) at T/2048', 'rk4 at epsilon 0.001', ..."""
+    at = f" at T/{steps}" if steps else ""
+    if integrator == "set-valued":
+        return f"the set-valued step (epsilon = 0){at}"
+    return f"{integrator} at epsilon {eps:g}" + (at if integrator != "rk4" else "")
+
+
 def _key(r: dict[str, Any]) -> tuple:
     return (r.get("gait"), r.get("env"), r.get("omega"), r.get("alpha"))
 
@@ -126,14 +145,18 @@ def same_runs(rows: Rows, like: Rows) -> Rows:
 
 
 def epsilon_lines(rows: Rows, evaluate: Any) -> list[str]:
-    """The claims and the figures of one set of samples at two or more slip speeds."""
+    """The claims and the figures of one set of samples at two or more slip speeds (the
+    set-valued step's rows at epsilon 0: the limit), the finest first."""
     by_eps: dict[float, Rows] = {}
+    how: dict[float, str] = {}
     for r in rows:
-        by_eps.setdefault(float(r["slip_speed"]), []).append(r)
+        integrator, e, steps = _integration(r)
+        by_eps.setdefault(e, []).append(r)
+        how.setdefault(e, _how(integrator, e, steps))
     if len(by_eps) < 2:
         return []
     eps = sorted(by_eps)
-    fine, coarse = by_eps[eps[0]], by_eps[eps[-1]]
+    fine = by_eps[eps[0]]
     verdicts = {e: evaluate(analyse(by_eps[e])) for e in eps}
     groups: dict[str, list[str]] = {}
     for env in sorted({str(r["env"]) for r in fine}):
@@ -141,16 +164,19 @@ def epsilon_lines(rows: Rows, evaluate: Any) -> list[str]:
         groups.setdefault(f"{len(_samples(rows_e))} samples, omega {_range(rows_e, 'omega')} "
                           "rad/s", []).append(env)
     ratios = []
-    for envs in groups.values():
-        f_e = [r for r in fine if str(r["env"]) in envs]
-        c_e = [r for r in coarse if str(r["env"]) in envs]
-        ratios.append(f"({', '.join(envs)}): efficiency " + _median_ratio(f_e, c_e, "efficiency")
-                      + ", speed " + _median_ratio(f_e, c_e, "speed"))
+    for e in eps[1:]:
+        per = []
+        for envs in groups.values():
+            f_e = [r for r in fine if str(r["env"]) in envs]
+            c_e = [r for r in by_eps[e] if str(r["env"]) in envs]
+            per.append(f"({', '.join(envs)}): efficiency "
+                       + _median_ratio(c_e, f_e, "efficiency")
+                       + ", speed " + _median_ratio(c_e, f_e, "speed"))
+        ratios.append(f"epsilon {e:g} / {eps[0]:g}: " + "; ".join(per))
     lines = ["### Does a verdict depend on the slip speed?", "",
-             "The same samples at epsilon " + ", ".join(f"{e:g}" for e in eps) + " m/s: "
+             "The same samples integrated as " + ", ".join(how[e] for e in eps) + " (m/s): "
              + "; ".join(f"({', '.join(envs)}) {label}" for label, envs in groups.items())
-             + f". Median ratios over the shared runs, epsilon {eps[0]:g} / {eps[-1]:g}: "
-             + "; ".join(ratios) + ".", "",
+             + ". Median ratios over the shared runs, " + "; ".join(ratios) + ".", "",
              "| claim | " + " | ".join(f"epsilon {e:g}" for e in eps) + " |",
              "|---|" + "---|" * len(eps)]
     for i, c in enumerate(verdicts[eps[0]]):
@@ -218,7 +244,7 @@ def coulomb_section(viscous_claims: Sequence[Claim], coulomb_rows: Rows,
     paired = evaluate(analyse(paired_rows)) if paired_rows else None
     paired_v = _verdicts(paired) if paired else {}
     paired_ours = {c["id"]: c["ours"] for c in paired} if paired else {}
-    eps = sorted({f"{float(r.get('slip_speed')):g}" for r in coulomb_rows})
+    how = sorted({_how(*_integration(r)) for r in coulomb_rows})
     per_env: dict[str, set[tuple[float, float]]] = {}
     for r in coulomb_rows:
         per_env.setdefault(str(r["env"]), set()).add((float(r["omega"]), float(r["alpha"])))
@@ -238,11 +264,12 @@ def coulomb_section(viscous_claims: Sequence[Claim], coulomb_rows: Rows,
              "each link, the environments' numbers read as friction coefficients; "
              "docs/model.md) beside the viscous study.", "",
              f"Coulomb tables: {len(coulomb_rows)} rows, {_count(coulomb_rows)} ok; "
-             f"(omega, alpha) samples per gait, omega log-uniform: {sampling}; slip speed "
-             f"epsilon {', '.join(eps)} m/s. They are smaller than the paper's study: the "
-             "Coulomb step is bound by epsilon m / (mu_y p) (the regularised law's "
-             "stiffness), so the slow runs and the high-friction environments are the costly "
-             "ones, and the omega ranges start above the paper's 0.01 rad/s.", ""]
+             f"(omega, alpha) samples per gait, omega log-uniform: {sampling}; integrated by "
+             f"{', '.join(how)} (docs/model.md, \"The epsilon -> 0 limit\"). They are smaller "
+             "than the paper's study: a Coulomb run solves a small QP at every step (the "
+             "set-valued law) or steps at the regularised law's stiffness epsilon m / "
+             "(mu_y p) (RK4), and the omega ranges, which start above the paper's 0.01 rad/s, "
+             "are those of the earlier regularised tables.", ""]
     if paired_rows:
         lines += [f"Viscous on the same samples: {len(paired_rows)} rows, "
                   f"{_count(paired_rows)} ok (the same draws, so the law is the only "

@@ -193,8 +193,11 @@ def evaluate(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T:
              links: int = 16, periods: float = 2.1, end_links: str = "serpenoid",
              k_phi: float | None = None, phase: float = 0.0, windows: int = 1,
              energy_reading: str = DEFAULTS["energy_reading"], friction: str = "viscous",
-             slip_speed: float | None = None, **_: Any) -> dict[str, Any]:
-    """Simulate one case (on its friction law; viscous by default); a lifting pattern that
+             slip_speed: float | None = None, integrator: str | None = None,
+             steps_per_period: int | None = None, **_: Any) -> dict[str, Any]:
+    """Simulate one case (on its friction law, viscous by default, and its integrator and
+    steps per period, the law's by default: snake_model.fields.run_integrator); a lifting
+    pattern that
     cannot stand somewhere in the period is a row with status infeasible (and the phase and
     reason), without a simulation."""
     from snake_model.engine.case import Case, PatternCase
@@ -204,7 +207,9 @@ def evaluate(gait: str, alpha: float, omega: float, c_xo: float, c_yo: float, T:
     kw = {"gait": gait, "alpha": alpha, "omega": omega, "c_xo": c_xo, "c_yo": c_yo, "T": T,
           "links": links, "periods": periods, "end_links": end_links,
           "energy_reading": energy_reading, "friction": friction,
-          **({} if slip_speed is None else {"slip_speed": float(slip_speed)})}
+          **({} if slip_speed is None else {"slip_speed": float(slip_speed)}),
+          "integrator": integrator,
+          "steps_per_period": None if steps_per_period is None else int(steps_per_period)}
     if not GAIT_TABLE[gait].lifts:
         return simulate(Case(**kw)).summary()
     case = PatternCase(**kw, k_phi=k_phi, phase=float(phase), windows=int(windows))

@@ -242,7 +242,7 @@ def write_results_report(table: str | os.PathLike[str] | Rows, out_md: str | os.
                          engine: str | None = None,
                          coulomb: Sequence[str | os.PathLike[str]] = (),
                          coulomb_viscous: Sequence[str | os.PathLike[str]] = (),
-                         coulomb_epsilon: str | os.PathLike[str] | None = None
+                         coulomb_epsilon: Sequence[str | os.PathLike[str]] = ()
                          ) -> list[Claim]:
     """Write the markdown report (figures embedded, claims table, and the evidence on where
     and why we differ: extra ``dense`` samples, SW/SL tables under other ``end_links``
@@ -253,6 +253,8 @@ def write_results_report(table: str | os.PathLike[str] | Rows, out_md: str | os.
     their samples) and ``coulomb_epsilon`` (samples at several slip speeds) add the section on
     Coulomb friction (coulomb_report)."""
     rows = load_table(table, engine) if isinstance(table, (str, os.PathLike)) else table
+    if isinstance(coulomb_epsilon, str | os.PathLike):
+        coulomb_epsilon = [coulomb_epsilon]  # one table
     with cf.ProcessPoolExecutor(max_workers=2, initializer=worker_init,
                                 initargs=(os.getpid(),)) as pool:  # the figures, meanwhile
         return _write(rows, table, pool, out_md, fig_dir, fmt, dense, end_links, coulomb,
@@ -265,7 +267,7 @@ def _write(rows: Rows, table: str | os.PathLike[str] | Rows, pool: cf.Executor,
            end_links: Mapping[str, str | os.PathLike[str]] | None,
            coulomb: Sequence[str | os.PathLike[str]] = (),
            coulomb_viscous: Sequence[str | os.PathLike[str]] = (),
-           coulomb_epsilon: str | os.PathLike[str] | None = None) -> list[Claim]:
+           coulomb_epsilon: Sequence[str | os.PathLike[str]] = ()) -> list[Claim]:
     """write_results_report's work, the two readings' figures drawn in ``pool``."""
     an = analyse(rows)
     figs_job = pool.submit(plot_all, rows, fig_dir, fmt, analysis=an)
@@ -327,7 +329,7 @@ def _write(rows: Rows, table: str | os.PathLike[str] | Rows, pool: cf.Executor,
         lines += coulomb_section(
             claims, [r for t in coulomb for r in load_table(t)],
             [r for t in coulomb_viscous for r in load_table(t)] or None, evaluate_claims,
-            load_table(coulomb_epsilon) if coulomb_epsilon else None)
+            [r for t in coulomb_epsilon for r in load_table(t)] or None)
     lines += ["## Figures", ""]
     for name, path in figs_job.result().items():
         rel = os.path.relpath(path, md.parent)

@@ -7,7 +7,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from snake_model.energy import DEFAULT_READING
-from snake_model.fields import FIELDS, check_case
+from snake_model.fields import (
+    FIELDS,
+    IMPLICIT_INTEGRATORS,
+    RK4_STEPS_PER_PERIOD,
+    check_case,
+    run_integrator,
+)
 from snake_model.gait.grounding import JUMP_STEP, K_PHI, MERGE, equilibrium_jump_phases
 from snake_model.gait.lifting_patterns import LiftingPattern
 from snake_model.gait.rules import GroundingRule, grounding_rule
@@ -24,11 +30,10 @@ from snake_model.spec import (
     run_time,
 )
 
-# RK4 steps per gait period (more where friction needs it); converged
-STEPS_PER_PERIOD = FIELDS["steps_per_period"].default
+# RK4 steps per gait period (more where friction needs it); converged for the viscous law
+STEPS_PER_PERIOD = RK4_STEPS_PER_PERIOD
 # physics.integrator (every law), physics.implicit (coulomb only)
 INTEGRATORS: tuple[str, ...] = FIELDS["integrator"].choices
-DEFAULT_INTEGRATOR: str = FIELDS["integrator"].default
 
 
 @dataclass(frozen=True)
@@ -38,7 +43,10 @@ class Case:
     under Coulomb) and Coulomb's slip speed (m/s). ``integrator``: ``rk4`` (explicit, its step
     bound by the friction's stiffness) or, for Coulomb friction only, ``implicit``
     (physics.implicit: the step is a period over steps_per_period whatever the slip speed) or
-    ``set-valued`` (the same step on the unregularised law, epsilon = 0: slip_speed unused)."""
+    ``set-valued`` (the same step on the unregularised law, epsilon = 0: slip_speed unused).
+    ``integrator`` and ``steps_per_period`` left None are the law's (fields.run_integrator:
+    Coulomb set-valued at the converged CONVERGED_STEPS_PER_PERIOD, viscous RK4 at
+    STEPS_PER_PERIOD), filled in on construction."""
 
     gait: str
     alpha: float
@@ -50,13 +58,17 @@ class Case:
     periods: float = 2.1
     end_links: str = "serpenoid"
     k_phi: float | None = None
-    steps_per_period: int = STEPS_PER_PERIOD
+    steps_per_period: int | None = None
     energy_reading: str = DEFAULT_READING
     friction: str = DEFAULT_LAW
     slip_speed: float = SLIP_SPEED
-    integrator: str = DEFAULT_INTEGRATOR
+    integrator: str | None = None
 
     def __post_init__(self) -> None:
+        integrator, steps = run_integrator(self.friction, self.integrator,
+                                           self.steps_per_period)
+        object.__setattr__(self, "integrator", integrator)
+        object.__setattr__(self, "steps_per_period", steps)
         check_case(self)  # every field against the table (snake_model.fields)
         if self.implicit and not self.environment.coulomb:
             raise ValueError(f"integrator {self.integrator!r} is for friction 'coulomb' only")
@@ -73,7 +85,7 @@ class Case:
     def implicit(self) -> bool:
         """Whether the run steps the Coulomb friction implicitly (physics.implicit): on the
         regularised law (``implicit``) or on the set-valued one, epsilon = 0 (``set-valued``)."""
-        return self.integrator in ("implicit", "set-valued")
+        return self.integrator in IMPLICIT_INTEGRATORS
 
     @property
     def robot(self) -> Robot:

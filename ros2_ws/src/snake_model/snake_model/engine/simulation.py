@@ -283,11 +283,15 @@ def simulate_summary(
     energy_reading: str = "joint",
     friction: str = DEFAULT_LAW,
     slip_speed: float = SLIP_SPEED,
+    integrator: str | None = None,
+    steps_per_period: int | None = None,
 ) -> dict:
-    """The `simulate --json` figures of one case (used by sweeps)."""
+    """The `simulate --json` figures of one case (used by sweeps; integrator and steps per
+    period None: the law's, Case)."""
     case = Case(gait, alpha, omega, c_xo, c_yo, T=T, links=links, periods=periods,
                 end_links=end_links, energy_reading=energy_reading, friction=friction,
-                slip_speed=slip_speed)
+                slip_speed=slip_speed, integrator=integrator,
+                steps_per_period=steps_per_period)
     return simulate(case).summary()
 
 

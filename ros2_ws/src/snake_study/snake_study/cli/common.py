@@ -35,26 +35,33 @@ def add_energy_reading(parser: argparse.ArgumentParser) -> None:
 
 def add_friction(parser: argparse.ArgumentParser) -> None:
     """``--friction viscous|coulomb`` (default viscous, the paper's law), Coulomb's
-    ``--slip-speed`` (snake_model.physics.friction) and ``--integrator rk4|implicit``
-    (physics.implicit, Coulomb only). For simulate, sweep and optimize."""
+    ``--slip-speed`` (snake_model.physics.friction) and ``--integrator
+    rk4|implicit|set-valued`` (physics.implicit, Coulomb only; none given: the law's,
+    snake_model.fields.run_integrator). For simulate, sweep and optimize."""
     add_field_arguments(parser, ("friction", "slip_speed", "integrator"))
 
 
 def friction_options(parser: Parser, args: argparse.Namespace) -> dict[str, Any]:
-    """The case keys of ``--friction`` and ``--slip-speed``: none for the viscous default (so
-    that the cases, and their ids, are those of the tables made before the law was a choice),
-    else the law and its slip speed; a bad slip speed is the parser's one-line error."""
+    """The case keys of ``--friction``, ``--slip-speed`` and ``--integrator``: none for the
+    viscous default (so that the cases, and their ids, are those of the tables made before the
+    law was a choice), else the law, its slip speed, the integrator and its steps per period
+    (``steps_per_period``: given, else the integrator's; snake_model.fields.run_integrator),
+    so that every Coulomb row names how it was integrated; a bad slip speed is the parser's
+    one-line error."""
+    from snake_model.fields import run_integrator
     from snake_model.physics.friction import DEFAULT_LAW, check_slip_speed
     try:
         slip_speed = check_slip_speed(args.slip_speed)
     except ValueError as exc:
         parser.error(f"--{exc}")
     if args.friction == DEFAULT_LAW:
-        if args.integrator != "rk4":
+        if args.integrator not in (None, "rk4"):
             parser.error(f"--integrator {args.integrator} is for --friction coulomb only")
         return {}
-    extra = {"integrator": args.integrator} if args.integrator != "rk4" else {}
-    return {"friction": args.friction, "slip_speed": slip_speed, **extra}
+    integrator, steps = run_integrator(args.friction, args.integrator,
+                                       getattr(args, "steps_per_period", None))
+    return {"friction": args.friction, "slip_speed": slip_speed, "integrator": integrator,
+            "steps_per_period": steps}
 
 
 def add_study_options(parser: argparse.ArgumentParser, defaults: Mapping[str, Any],

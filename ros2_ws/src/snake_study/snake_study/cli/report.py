@@ -23,8 +23,9 @@ def main(argv: Sequence[str] | None = None) -> int:
                    help="the study under Coulomb friction (one or more tables)")
     p.add_argument("--coulomb-viscous", nargs="*", default=[], metavar="TABLE",
                    help="the viscous law on the Coulomb tables' samples")
-    p.add_argument("--coulomb-epsilon", metavar="TABLE",
-                   help="Coulomb samples at several slip speeds")
+    p.add_argument("--coulomb-epsilon", nargs="*", default=[], metavar="TABLE",
+                   help="Coulomb samples at several slip speeds (one or more tables; the "
+                   "set-valued step's rows: the limit, epsilon 0)")
     p.add_argument("--format", default="png", choices=("png", "svg", "pdf"))
     p.add_argument("--engine", choices=("planar", "mujoco"),
                    help="the rows of this engine (default: the one the table holds)")
@@ -38,7 +39,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     def run() -> int:
         from snake_study.report import write_results_report
-        for path in (a.table, a.dense, *a.coulomb, *a.coulomb_viscous, a.coulomb_epsilon,
+        for path in (a.table, a.dense, *a.coulomb, *a.coulomb_viscous, *a.coulomb_epsilon,
                      *variants.values()):
             if path is not None and not Path(path).is_file():
                 p.error(f"{path!r} is not a sweep table file")

@@ -6,7 +6,9 @@ import argparse
 import os
 import signal
 import sys
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
 
 from snake_model.fields import RANGES
 from snake_model.spec import END_LINKS, ENV_NAMES, GAITS, LINKS_RANGE, alpha_max
@@ -20,12 +22,15 @@ from snake_study.cli.common import (
     writable_file,
 )
 from snake_study.sweep import (
+    DEFAULT_FRICTION,
     DEFAULTS,
     ENGINES,
     MAX_SEED,
+    CsvTable,
     TableError,
     TableLockedError,
     plan,
+    read_table,
     run_sweep,
     sample_cases,
 )
@@ -103,10 +108,40 @@ def _check_cases(p: argparse.ArgumentParser, cases: list[dict]) -> None:
     from snake_model.engine.case import Case
     for c in cases:
         try:
-            Case(**{k: v for k, v in c.items() if k not in ("case_id", "env", "engine",
-                                                            "friction")})
+            # the 3D engine's friction is its own (snake_mujoco): checked as the planar default
+            skip = ("case_id", "env", "engine", *(("friction",) if "engine" in c else ()))
+            Case(**{k: v for k, v in c.items() if k not in skip})
         except ValueError as exc:
             p.error(f"case omega={c['omega']:g} alpha={c['alpha']:g} env {c['env']}: {exc}")
+
+
+def _integration(row: Mapping[str, Any]) -> tuple[str, str, str]:
+    """(law, integrator, steps per period) of a row or case, in the table's words: a row
+    without the columns is RK4 at its default steps (the viscous law's rows, and Coulomb
+    tables from before the columns)."""
+    from snake_model.fields import run_integrator
+    law = str(row.get("friction") or DEFAULT_FRICTION)
+    integrator = str(row.get("integrator") or "rk4")
+    steps = row.get("steps_per_period")
+    steps = int(float(steps)) if steps not in (None, "") else run_integrator(law, integrator)[1]
+    return law, integrator, str(steps)
+
+
+def check_resumed(path: str, cases: list[dict]) -> None:
+    """TableError where ``path`` holds rows of a law that the planned ``cases`` integrate
+    otherwise (another integrator or other steps per period; a Coulomb table from before the
+    integrator column is RK4's): one table, one way of integrating each law. The slip speed
+    may differ (a table of regularised runs at several epsilon)."""
+    if not Path(path).exists() or not CsvTable(path).done:
+        return
+    want = {_integration(c) for c in cases}
+    got = {_integration(r) for r in read_table(path)}
+    clash = sorted(g for g in got for w in want if g[0] == w[0] and g != w)
+    if clash:
+        law, integrator, steps = clash[0]
+        now = next(w for w in want if w[0] == law)
+        raise TableError(f"{path} holds {law} rows integrated by {integrator} at {steps} steps "
+                         f"per period, not {now[1]} at {now[2]} as now; use a new --out")
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -127,6 +162,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     run = run_hook(p, a.run)  # None: the real engine, batched over environments
     if run is None:
         _check_cases(p, cases)
+    try:
+        check_resumed(a.out, cases)
+    except TableError as exc:
+        p.error(f"--out: {exc}")
     try:
         stats = run_sweep(cases, a.out, workers=a.workers, scheduler=a.scheduler, run=run,
                           chunk_size=a.chunk_size, progress=not a.no_progress)
