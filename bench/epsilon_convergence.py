@@ -26,7 +26,8 @@ def main() -> None:
         rows = []
         for eps in eps_list:
             t0 = time.process_time()
-            r = simulate(Case(gait, 1.0, 5.0, 0.1, 0.5, friction="coulomb", slip_speed=eps))
+            r = simulate(Case(gait, 1.0, 5.0, 0.1, 0.5, friction="coulomb", slip_speed=eps,
+                              integrator="rk4"))
             rows.append((eps, [getattr(r, f) for f in FIGURES], r.steps,
                          time.process_time() - t0))
         (e1, f1, _, _), (e2, f2, _, _) = rows[-2], rows[-1]

@@ -67,7 +67,7 @@ dy, tau_cl = closed_loop(y, ref, Contact(cx, cy, ct, cx * 1e-3), robot, 20.0, 3.
 out["closed_loop"] = [dy.tolist(), tau_cl.tolist()]
 r = simulate(Case("sidewinding", 1.0, 5.0, 0.1, 0.5, periods=0.15))
 cr = simulate(Case("sidewinding", 1.0, 5.0, 0.1, 0.5, periods=0.05, friction="coulomb",
-                   slip_speed=1e-2))
+                   slip_speed=1e-2, integrator="rk4"))
 out["integrator"] = [r.speed, r.E_yaw, r.E_pitch, r.steps]
 out["coulomb"] = [cr.speed, cr.E_yaw, cr.steps]
 L = rng.normal(size=(3, 3))
