@@ -75,8 +75,11 @@ FULL = Grid(envs=tuple(ENVIRONMENTS), omegas=tuple(np.geomspace(1.0, 30.0, 5).ro
             height_envs=tuple(ENVIRONMENTS), height_alphas=(1.0,))
 QUICK = Grid(envs=("a", "f"), omegas=(2.0, 6.3246, 20.0), alphas=(0.6, 1.2),
              heights=(LIFT_HEIGHT, 0.01), height_envs=("f",))
-# the planar Coulomb law's slip speed in this study (its cost grows as 1 / epsilon: the
-# results' Coulomb study's value; docs/model.md gives its bias against the epsilon -> 0 limit)
+# the planar Coulomb law's slip speed in this study, stepped by RK4 (its cost grows as
+# 1 / epsilon: the value the results' Coulomb study used until it moved to the epsilon -> 0
+# limit; docs/model.md gives its bias against that limit). Named explicitly: the Coulomb
+# default is now the set-valued step (snake_model.fields.run_integrator), which this study's
+# tables and docs/validity.md predate.
 PLANAR_SLIP_SPEED = 1e-3
 
 
@@ -84,7 +87,8 @@ def _case(p: Mapping[str, Any], law: str = "viscous") -> Case:
     """The planar case of a point under ``law`` (the 3D model reads the same numbers: viscous
     coefficients, or friction coefficients at MU_REF_SPEED = 1 m/s)."""
     c_xo, c_yo = ENVIRONMENTS[p["env"]]
-    extra = {"friction": "coulomb", "slip_speed": PLANAR_SLIP_SPEED} if law == "coulomb" else {}
+    extra = ({"friction": "coulomb", "slip_speed": PLANAR_SLIP_SPEED, "integrator": "rk4"}
+             if law == "coulomb" else {})
     return Case(p["gait"], p["alpha"], p["omega"], c_xo, c_yo, periods=p["periods"], **extra)
 
 
