@@ -1,5 +1,6 @@
 """docs/results.md, "Coulomb friction: does the qualitative picture hold?": the sec V.D claims
-under regularised Coulomb friction beside the viscous ones, claim by claim.
+under Coulomb friction (its converged default, the set-valued step) beside the viscous ones,
+claim by claim; and, on a few samples, how far regularised RK4 is from that limit.
 
 Three analyses are set side by side, every number computed from the tables: the full viscous
 study (the paper's sampling), the viscous law on the Coulomb table's own samples (the same
@@ -173,11 +174,12 @@ def epsilon_lines(rows: Rows, evaluate: Any) -> list[str]:
                        + _median_ratio(c_e, f_e, "efficiency")
                        + ", speed " + _median_ratio(c_e, f_e, "speed"))
         ratios.append(f"epsilon {e:g} / {eps[0]:g}: " + "; ".join(per))
-    lines = ["### Does a verdict depend on the slip speed?", "",
+    lines = ["### How far is the regularised RK4 path from the limit?", "",
              "The same samples integrated as " + ", ".join(how[e] for e in eps) + " (m/s): "
              + "; ".join(f"({', '.join(envs)}) {label}" for label, envs in groups.items())
              + ". Median ratios over the shared runs, " + "; ".join(ratios) + ".", "",
-             "| claim | " + " | ".join(f"epsilon {e:g}" for e in eps) + " |",
+             "| claim | " + " | ".join(f"epsilon {e:g}" + (" (the limit)" if e == 0 else "")
+                                       for e in eps) + " |",
              "|---|" + "---|" * len(eps)]
     for i, c in enumerate(verdicts[eps[0]]):
         cells = " | ".join(f"{verdicts[e][i]['ours']} (**{verdicts[e][i]['verdict']}**)"
@@ -260,9 +262,10 @@ def coulomb_section(viscous_claims: Sequence[Claim], coulomb_rows: Rows,
              "qualitative properties do not change\" (no data shown). Mehta et al. (T-RO 2008) "
              "found serpentine gait parameters \"very dependant on the frictional model if "
              "minimum power expenditure is desired\". Here every sec V.D claim is evaluated "
-             "on a Coulomb table (`--friction coulomb`: mu p tanh(v/epsilon) along and across "
-             "each link, the environments' numbers read as friction coefficients; "
-             "docs/model.md) beside the viscous study.", "",
+             "on a Coulomb table (`--friction coulomb`: mu p sgn(v) along and across each link, "
+             "the epsilon -> 0 limit of the regularised mu p tanh(v/epsilon), the "
+             "environments' numbers read as friction coefficients; docs/model.md) beside the "
+             "viscous study.", "",
              f"Coulomb tables: {len(coulomb_rows)} rows, {_count(coulomb_rows)} ok; "
              f"(omega, alpha) samples per gait, omega log-uniform: {sampling}; integrated by "
              f"{', '.join(how)} (docs/model.md, \"The epsilon -> 0 limit\"). They are smaller "
