@@ -27,7 +27,7 @@ if [[ "${QUICK:-0}" == "1" ]]; then
     report="$ROOT/runs/sweep-quick/results.md" figures="$ROOT/runs/sweep-quick/figures"
 else
     out=runs/sweep samples=1500 dense=200 variant=300
-    clow=60 clo=0.5 chigh=16 chi=2 ceps=1e-3 ceps_n=10 ceps_fine=1e-4 ceps_hn=3 ceps_hlo=10
+    clow=30 clo=0.5 chigh=8 chi=2 ceps=1e-3 ceps_n=5 ceps_fine=1e-4 ceps_hn=2 ceps_hlo=10
     report="$ROOT/docs/results.md" figures="$ROOT/docs/figures"
 fi
 mkdir -p "$out" "$figures"
