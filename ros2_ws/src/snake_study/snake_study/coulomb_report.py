@@ -26,38 +26,56 @@ Claim = dict[str, str]
 # sweep) and quoting no number; reread it against the tables when they change.
 DISCUSSION = [
     "What the tables say, and what drives it (no number is typed here; they are in the tables "
-    "below):",
+    "below). The Coulomb tables are the converged law (the set-valued step, epsilon = 0); until "
+    "2026-12-24 they were regularised RK4 at epsilon = 1e-3 on twice as many samples, and where "
+    "a statement below differs from what those tables said, it says so:",
     "",
     "- **The qualitative picture changes, in one direction: lateral undulation gains.** Under "
-    "Coulomb friction the LU/SW and LU/SL switches move to higher speeds, by a factor of a few "
-    "where both laws have one, LU wins over the whole sampled range in several environments, "
-    "and LU becomes the gait that wins the widest span of the speeds all three gaits reach in "
-    "most environments, where sinus-lifting was under the viscous law. The paper's statement "
-    "that the qualitative properties do not change is not borne out by this model; Mehta et "
-    "al.'s finding that energy-optimal serpentine motion depends on the friction model is.",
+    "Coulomb friction the LU/SL switch moves to higher speeds by a factor of a few in every "
+    "environment, and so does the LU/SW switch wherever LU wins below it under both laws "
+    "((h)'s upper LU/SW switch barely moves); LU wins over the whole sampled range "
+    "against SW in two environments, and it becomes the gait that wins the widest span of the "
+    "speeds all three gaits reach in half the environments, where sinus-lifting was in every "
+    "environment that has a winner under the viscous law. The paper's statement that the "
+    "qualitative properties do not change is not borne out by this model; Mehta et al.'s "
+    "finding that energy-optimal serpentine motion depends on the friction model is. "
+    "*Versus the RK4 tables:* the change is "
+    "smaller at the limit. LU/SL keeps the viscous order (LU below, SL above) in every "
+    "environment, where the RK4 tables had extra LU/SL switches in the high-friction ones; LU "
+    "is the best gait over the common speeds in four environments, not five ((b) goes back to "
+    "SL); LU/SW keeps its order in (e).",
     "- **What drives it: lateral undulation nearly stops slipping sideways.** With dry friction "
     "several times larger across the links than along them, a link that slips sideways meets "
-    "the full mu_y p however slowly it slips, so the body moves almost in its own track (its "
-    "transverse slips sit within the regularisation band, docs/model.md). Under the viscous law "
-    "any force needs a slip in proportion. So on the same samples LU gains more speed than the "
-    "lifting gaits, whose grounded links slide, while the efficiency gains of the three gaits "
-    "are alike: its front moves to higher speeds, and the switches with it.",
+    "the full mu_y p however slowly it slips, so the body moves almost in its own track. Under "
+    "the viscous law any force needs a slip in proportion. So on the same samples LU gains "
+    "more speed than the lifting gaits, whose grounded links slide, while the energy costs "
+    "grow by less than the speeds in all three gaits alike: its front moves to higher speeds, "
+    "and the switches with it. (Unchanged from the RK4 tables.)",
     "- **What holds.** The pitch-energy claims: E_pitch/E_total is larger for sidewinding than "
     "for sinus-lifting and falls with speed under both laws (the pitch heat does not depend on "
-    "friction; its share is smaller where friction costs more). Sinus-lifting beats "
-    "sidewinding in the low-friction environments (a), (c), (e), (g) under both laws (over "
-    "the whole sampled range under Coulomb).",
-    "- **The c_yo-doubling claim changes in (f) -> (h)**: doubling the across coefficient "
-    "there helps sidewinding more than sinus-lifting; in (e) -> (g) the ratio of the two gains "
-    "stays in the paper's band.",
-    "- **How far to trust it.** On the samples run at two slip speeds (the subsection "
-    "below) the figures at epsilon = 1e-3 agree with those at 1e-4 to a fraction of a "
-    "percent, in the low- and the high-friction environments, so the verdicts those samples "
-    "carry do not depend on the regularisation. The slips shrink with omega while epsilon is "
-    "fixed, and at the check case (omega 5 in (f), docs/model.md) LU's and SL's efficiencies "
-    "at 1e-3 are well above their limit: the slow ends of the LU and SL fronts, and the "
-    "verdicts that rest on them, are the least certain. The high-friction tables are also "
-    "small and start at a higher omega, so they do not reach the lowest speeds.",
+    "friction; its share is smaller where friction costs more). The first is the one verdict "
+    "that is not the same on half the Coulomb samples, so it is the least resolved here; on "
+    "the RK4 tables it was the same on half of theirs. Sinus-lifting beats sidewinding "
+    "over the whole sampled range in (a), (c), (e) under Coulomb; in (g) sidewinding now wins "
+    "below a switch (RK4: SL over the whole range in all four). In (d), (f), (h) the SW/SL "
+    "switch lies higher than under the viscous law, and in (b) SL wins throughout.",
+    "- **The c_yo-doubling claim differs, both ways.** (f) -> (h) helps sidewinding far more "
+    "than sinus-lifting (as under RK4); (e) -> (g) now helps sinus-lifting far more than "
+    "sidewinding, the ratio of the gains below the paper's band (RK4: near it). "
+    "(f) -> (h) rests on the small high-friction tables.",
+    "- **How far to trust it.** The figures are the epsilon -> 0 limit at T/2048, within 1e-3 "
+    "of it on the check cases (docs/model.md), so no verdict here carries a regularisation "
+    "bias. The verdicts are the RK4 tables' claim by claim; what moved is the picture table "
+    "(switch orders, best gaits). This run cannot say how much of that is the law and how much "
+    "the halved sample set: RK4 at 1e-3 on these same samples was not run. On the samples of "
+    "the subsection below, RK4 at 1e-4 and at 1e-3 gives the same verdicts as the limit and "
+    "median efficiencies within a few percent of it (SL in (f), (h) furthest), but those "
+    "samples start at omega 3.6 rad/s; at the check case (omega 5 in (f)) RK4's LU and SL "
+    "energies at 1e-4 are several to tens of percent off the limit (docs/model.md), and the "
+    "slips shrink with omega while epsilon is fixed, so that bias should grow at the slow "
+    "ends, which only the limit tables cover. The high-friction tables are small and start "
+    "at a higher omega, so they do not "
+    "reach the lowest speeds.",
 ]
 
 
