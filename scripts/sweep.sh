@@ -21,6 +21,8 @@ source "$ROOT/scripts/env.sh"
 # samples. How far the fast regularised path is from the limit: ceps_n samples of (a, c, e, g)
 # and ceps_hn of (f, h) at the limit (coulomb-limit.csv) and under RK4 at slip speeds ceps and
 # ceps_fine (coulomb-epsilon.csv; ceps_fine 1e-4 is the graph's simulator node's default).
+# The full study has half the Coulomb samples of the earlier regularised tables (30 and 8, not
+# 60 and 16): a set-valued run costs 2-6 s of CPU (docs/benchmarks.md, 2026-12-24).
 if [[ "${QUICK:-0}" == "1" ]]; then
     out=runs/sweep-quick samples=60 dense=12 variant=20
     clow=3 clo=5 chigh=2 chi=10 ceps=3e-3 ceps_n=2 ceps_fine=1e-3 ceps_hn=1 ceps_hlo=20
