@@ -105,6 +105,11 @@ def format_summary(result: Result) -> str:
         f"{s['E_yaw_heat']:.6g} J, pitch heat {s['E_pitch_heat']:.6g} J",
         f"  distance    {s['distance']:.6g} m in {s['t_end']:.6g} s",
         f"  steps       {s['steps']} ({s['infeasible_steps']} infeasible)  status {s['status']}",
+        *([f"  integrator  {c.integrator}, "
+           + (f"steps at most T/{c.steps_per_period}" if c.integrator == "rk4"
+              else f"T/{c.steps_per_period}")
+           + ("" if c.integrator == "set-valued" else f", slip speed {c.slip_speed:g} m/s")]
+          if c.environment.coulomb else []),
     ])
 
 
