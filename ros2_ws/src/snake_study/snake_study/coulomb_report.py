@@ -1,5 +1,6 @@
 """docs/results.md, "Coulomb friction: does the qualitative picture hold?": the sec V.D claims
-under regularised Coulomb friction beside the viscous ones, claim by claim.
+under Coulomb friction (its converged default, the set-valued step) beside the viscous ones,
+claim by claim; and, on a few samples, how far regularised RK4 is from that limit.
 
 Three analyses are set side by side, every number computed from the tables: the full viscous
 study (the paper's sampling), the viscous law on the Coulomb table's own samples (the same
@@ -25,38 +26,56 @@ Claim = dict[str, str]
 # sweep) and quoting no number; reread it against the tables when they change.
 DISCUSSION = [
     "What the tables say, and what drives it (no number is typed here; they are in the tables "
-    "below):",
+    "below). The Coulomb tables are the converged law (the set-valued step, epsilon = 0); until "
+    "2026-12-24 they were regularised RK4 at epsilon = 1e-3 on twice as many samples, and where "
+    "a statement below differs from what those tables said, it says so:",
     "",
     "- **The qualitative picture changes, in one direction: lateral undulation gains.** Under "
-    "Coulomb friction the LU/SW and LU/SL switches move to higher speeds, by a factor of a few "
-    "where both laws have one, LU wins over the whole sampled range in several environments, "
-    "and LU becomes the gait that wins the widest span of the speeds all three gaits reach in "
-    "most environments, where sinus-lifting was under the viscous law. The paper's statement "
-    "that the qualitative properties do not change is not borne out by this model; Mehta et "
-    "al.'s finding that energy-optimal serpentine motion depends on the friction model is.",
+    "Coulomb friction the LU/SL switch moves to higher speeds by a factor of a few in every "
+    "environment, and so does the LU/SW switch wherever LU wins below it under both laws "
+    "((h)'s upper LU/SW switch barely moves); LU wins over the whole sampled range "
+    "against SW in two environments, and it becomes the gait that wins the widest span of the "
+    "speeds all three gaits reach in half the environments, where sinus-lifting was in every "
+    "environment that has a winner under the viscous law. The paper's statement that the "
+    "qualitative properties do not change is not borne out by this model; Mehta et al.'s "
+    "finding that energy-optimal serpentine motion depends on the friction model is. "
+    "*Versus the RK4 tables:* the change is "
+    "smaller at the limit. LU/SL keeps the viscous order (LU below, SL above) in every "
+    "environment, where the RK4 tables had extra LU/SL switches in the high-friction ones; LU "
+    "is the best gait over the common speeds in four environments, not five ((b) goes back to "
+    "SL); LU/SW keeps its order in (e).",
     "- **What drives it: lateral undulation nearly stops slipping sideways.** With dry friction "
     "several times larger across the links than along them, a link that slips sideways meets "
-    "the full mu_y p however slowly it slips, so the body moves almost in its own track (its "
-    "transverse slips sit within the regularisation band, docs/model.md). Under the viscous law "
-    "any force needs a slip in proportion. So on the same samples LU gains more speed than the "
-    "lifting gaits, whose grounded links slide, while the efficiency gains of the three gaits "
-    "are alike: its front moves to higher speeds, and the switches with it.",
+    "the full mu_y p however slowly it slips, so the body moves almost in its own track. Under "
+    "the viscous law any force needs a slip in proportion. So on the same samples LU gains "
+    "more speed than the lifting gaits, whose grounded links slide, while the energy costs "
+    "grow by less than the speeds in all three gaits alike: its front moves to higher speeds, "
+    "and the switches with it. (Unchanged from the RK4 tables.)",
     "- **What holds.** The pitch-energy claims: E_pitch/E_total is larger for sidewinding than "
     "for sinus-lifting and falls with speed under both laws (the pitch heat does not depend on "
-    "friction; its share is smaller where friction costs more). Sinus-lifting beats "
-    "sidewinding in the low-friction environments (a), (c), (e), (g) under both laws (over "
-    "the whole sampled range under Coulomb).",
-    "- **The c_yo-doubling claim changes in (f) -> (h)**: doubling the across coefficient "
-    "there helps sidewinding more than sinus-lifting; in (e) -> (g) the ratio of the two gains "
-    "stays in the paper's band.",
-    "- **How far to trust it.** On the samples run at two slip speeds (the subsection "
-    "below) the figures at epsilon = 1e-3 agree with those at 1e-4 to a fraction of a "
-    "percent, in the low- and the high-friction environments, so the verdicts those samples "
-    "carry do not depend on the regularisation. The slips shrink with omega while epsilon is "
-    "fixed, and at the check case (omega 5 in (f), docs/model.md) LU's and SL's efficiencies "
-    "at 1e-3 are well above their limit: the slow ends of the LU and SL fronts, and the "
-    "verdicts that rest on them, are the least certain. The high-friction tables are also "
-    "small and start at a higher omega, so they do not reach the lowest speeds.",
+    "friction; its share is smaller where friction costs more). The first is the one verdict "
+    "that is not the same on half the Coulomb samples, so it is the least resolved here; on "
+    "the RK4 tables it was the same on half of theirs. Sinus-lifting beats sidewinding "
+    "over the whole sampled range in (a), (c), (e) under Coulomb; in (g) sidewinding now wins "
+    "below a switch (RK4: SL over the whole range in all four). In (d), (f), (h) the SW/SL "
+    "switch lies higher than under the viscous law, and in (b) SL wins throughout.",
+    "- **The c_yo-doubling claim differs, both ways.** (f) -> (h) helps sidewinding far more "
+    "than sinus-lifting (as under RK4); (e) -> (g) now helps sinus-lifting far more than "
+    "sidewinding, the ratio of the gains below the paper's band (RK4: near it). "
+    "(f) -> (h) rests on the small high-friction tables.",
+    "- **How far to trust it.** The figures are the epsilon -> 0 limit at T/2048, within 1e-3 "
+    "of it on the check cases (docs/model.md), so no verdict here carries a regularisation "
+    "bias. The verdicts are the RK4 tables' claim by claim; what moved is the picture table "
+    "(switch orders, best gaits). This run cannot say how much of that is the law and how much "
+    "the halved sample set: RK4 at 1e-3 on these same samples was not run. On the samples of "
+    "the subsection below, RK4 at 1e-4 and at 1e-3 gives the same verdicts as the limit and "
+    "median efficiencies within a few percent of it (SL in (f), (h) furthest), but those "
+    "samples start at omega 3.6 rad/s; at the check case (omega 5 in (f)) RK4's LU and SL "
+    "energies at 1e-4 are several to tens of percent off the limit (docs/model.md), and the "
+    "slips shrink with omega while epsilon is fixed, so that bias should grow at the slow "
+    "ends, which only the limit tables cover. The high-friction tables are small and start "
+    "at a higher omega, so they do not "
+    "reach the lowest speeds.",
 ]
 
 
@@ -115,6 +134,25 @@ def _median_ratio(num: Rows, den: Rows, key: str) -> str:
     return ", ".join(parts)
 
 
+def _integration(r: dict[str, Any]) -> tuple[str, float, int | None]:
+    """How a Coulomb row was integrated: (integrator, slip speed, steps per period); a row
+    from before the integrator column is RK4's (steps None: not recorded). The set-valued
+    step has no slip speed: 0 (the limit epsilon -> 0)."""
+    integrator = str(r.get("integrator") or "rk4")
+    steps = r.get("steps_per_period")
+    steps = int(float(steps)) if steps not in (None, "") else None
+    eps = 0.0 if integrator == "set-valued" else float(r.get("slip_speed"))
+    return integrator, eps, steps
+
+
+def _how(integrator: str, eps: float, steps: int | None) -> str:
+    """'the set-valued step (epsilon = 0) at T/2048', 'rk4 at epsilon 0.001', ..."""
+    at = f" at T/{steps}" if steps else ""
+    if integrator == "set-valued":
+        return f"the set-valued step (epsilon = 0){at}"
+    return f"{integrator} at epsilon {eps:g}" + (at if integrator != "rk4" else "")
+
+
 def _key(r: dict[str, Any]) -> tuple:
     return (r.get("gait"), r.get("env"), r.get("omega"), r.get("alpha"))
 
@@ -126,14 +164,18 @@ def same_runs(rows: Rows, like: Rows) -> Rows:
 
 
 def epsilon_lines(rows: Rows, evaluate: Any) -> list[str]:
-    """The claims and the figures of one set of samples at two or more slip speeds."""
+    """The claims and the figures of one set of samples at two or more slip speeds (the
+    set-valued step's rows at epsilon 0: the limit), the finest first."""
     by_eps: dict[float, Rows] = {}
+    how: dict[float, str] = {}
     for r in rows:
-        by_eps.setdefault(float(r["slip_speed"]), []).append(r)
+        integrator, e, steps = _integration(r)
+        by_eps.setdefault(e, []).append(r)
+        how.setdefault(e, _how(integrator, e, steps))
     if len(by_eps) < 2:
         return []
     eps = sorted(by_eps)
-    fine, coarse = by_eps[eps[0]], by_eps[eps[-1]]
+    fine = by_eps[eps[0]]
     verdicts = {e: evaluate(analyse(by_eps[e])) for e in eps}
     groups: dict[str, list[str]] = {}
     for env in sorted({str(r["env"]) for r in fine}):
@@ -141,17 +183,21 @@ def epsilon_lines(rows: Rows, evaluate: Any) -> list[str]:
         groups.setdefault(f"{len(_samples(rows_e))} samples, omega {_range(rows_e, 'omega')} "
                           "rad/s", []).append(env)
     ratios = []
-    for envs in groups.values():
-        f_e = [r for r in fine if str(r["env"]) in envs]
-        c_e = [r for r in coarse if str(r["env"]) in envs]
-        ratios.append(f"({', '.join(envs)}): efficiency " + _median_ratio(f_e, c_e, "efficiency")
-                      + ", speed " + _median_ratio(f_e, c_e, "speed"))
-    lines = ["### Does a verdict depend on the slip speed?", "",
-             "The same samples at epsilon " + ", ".join(f"{e:g}" for e in eps) + " m/s: "
+    for e in eps[1:]:
+        per = []
+        for envs in groups.values():
+            f_e = [r for r in fine if str(r["env"]) in envs]
+            c_e = [r for r in by_eps[e] if str(r["env"]) in envs]
+            per.append(f"({', '.join(envs)}): efficiency "
+                       + _median_ratio(c_e, f_e, "efficiency")
+                       + ", speed " + _median_ratio(c_e, f_e, "speed"))
+        ratios.append(f"epsilon {e:g} / {eps[0]:g}: " + "; ".join(per))
+    lines = ["### How far is the regularised RK4 path from the limit?", "",
+             "The same samples integrated as " + ", ".join(how[e] for e in eps) + " (m/s): "
              + "; ".join(f"({', '.join(envs)}) {label}" for label, envs in groups.items())
-             + f". Median ratios over the shared runs, epsilon {eps[0]:g} / {eps[-1]:g}: "
-             + "; ".join(ratios) + ".", "",
-             "| claim | " + " | ".join(f"epsilon {e:g}" for e in eps) + " |",
+             + ". Median ratios over the shared runs, " + "; ".join(ratios) + ".", "",
+             "| claim | " + " | ".join(f"epsilon {e:g}" + (" (the limit)" if e == 0 else "")
+                                       for e in eps) + " |",
              "|---|" + "---|" * len(eps)]
     for i, c in enumerate(verdicts[eps[0]]):
         cells = " | ".join(f"{verdicts[e][i]['ours']} (**{verdicts[e][i]['verdict']}**)"
@@ -218,7 +264,7 @@ def coulomb_section(viscous_claims: Sequence[Claim], coulomb_rows: Rows,
     paired = evaluate(analyse(paired_rows)) if paired_rows else None
     paired_v = _verdicts(paired) if paired else {}
     paired_ours = {c["id"]: c["ours"] for c in paired} if paired else {}
-    eps = sorted({f"{float(r.get('slip_speed')):g}" for r in coulomb_rows})
+    how = sorted({_how(*_integration(r)) for r in coulomb_rows})
     per_env: dict[str, set[tuple[float, float]]] = {}
     for r in coulomb_rows:
         per_env.setdefault(str(r["env"]), set()).add((float(r["omega"]), float(r["alpha"])))
@@ -234,15 +280,17 @@ def coulomb_section(viscous_claims: Sequence[Claim], coulomb_rows: Rows,
              "qualitative properties do not change\" (no data shown). Mehta et al. (T-RO 2008) "
              "found serpentine gait parameters \"very dependant on the frictional model if "
              "minimum power expenditure is desired\". Here every sec V.D claim is evaluated "
-             "on a Coulomb table (`--friction coulomb`: mu p tanh(v/epsilon) along and across "
-             "each link, the environments' numbers read as friction coefficients; "
-             "docs/model.md) beside the viscous study.", "",
+             "on a Coulomb table (`--friction coulomb`: mu p sgn(v) along and across each link, "
+             "the epsilon -> 0 limit of the regularised mu p tanh(v/epsilon), the "
+             "environments' numbers read as friction coefficients; docs/model.md) beside the "
+             "viscous study.", "",
              f"Coulomb tables: {len(coulomb_rows)} rows, {_count(coulomb_rows)} ok; "
-             f"(omega, alpha) samples per gait, omega log-uniform: {sampling}; slip speed "
-             f"epsilon {', '.join(eps)} m/s. They are smaller than the paper's study: the "
-             "Coulomb step is bound by epsilon m / (mu_y p) (the regularised law's "
-             "stiffness), so the slow runs and the high-friction environments are the costly "
-             "ones, and the omega ranges start above the paper's 0.01 rad/s.", ""]
+             f"(omega, alpha) samples per gait, omega log-uniform: {sampling}; integrated by "
+             f"{', '.join(how)} (docs/model.md, \"The epsilon -> 0 limit\"). They are smaller "
+             "than the paper's study: a Coulomb run solves a small QP at every step (the "
+             "set-valued law) or steps at the regularised law's stiffness epsilon m / "
+             "(mu_y p) (RK4), and the omega ranges, which start above the paper's 0.01 rad/s, "
+             "are those of the earlier regularised tables.", ""]
     if paired_rows:
         lines += [f"Viscous on the same samples: {len(paired_rows)} rows, "
                   f"{_count(paired_rows)} ok (the same draws, so the law is the only "
