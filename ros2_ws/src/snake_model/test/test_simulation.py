@@ -57,8 +57,9 @@ def test_pitch_energy_times_omega_depends_on_shape_only(gait):
                                          c_xo=0.1, c_yo=0.5)])
 def test_converged_to_1e4(kwargs):
     """Tightening the step tenfold changes speed and efficiency by less than 1e-4 relative."""
-    base = simulate(Case(**kwargs))
-    fine = simulate(Case(**kwargs, steps_per_period=10 * Case.steps_per_period))
+    case = Case(**kwargs)
+    base = simulate(case)
+    fine = simulate(Case(**kwargs, steps_per_period=10 * case.steps_per_period))
     assert fine.speed == pytest.approx(base.speed, rel=1e-4)
     assert fine.efficiency == pytest.approx(base.efficiency, rel=1e-4)
 
