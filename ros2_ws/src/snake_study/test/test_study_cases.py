@@ -223,3 +223,30 @@ def test_load_table_messages_list_engines_and_gaits(tmp_path):
     with pytest.raises(TableError) as info:
         fronts.load_table(bad)
     assert f"gait must be one of {', '.join(GAITS)}; got 'crawl'" in str(info.value)
+
+
+def test_band_winners_read_inside_narrow_zero_width_and_touching_bands():
+    """Each band's winner is read at points inside it: a narrow band at low speed, a band of
+    zero width (fronts overlapping at one speed) and a band whose first stretch touches."""
+    from snake_study.pareto import front_crossings
+    # log e_a - log e_b = -1, 0.01, -1 at v = 0.001, 0.0105, 0.1 (log-linear between): a wins
+    # only on the narrow band around 0.0105 between the two exact roots
+    L = math.log10(0.0105)
+    a = (np.array([0.001, 0.0105, 0.1]), np.array([0.1, 10 ** 0.01, 0.1]))
+    b = (np.array([0.001, 0.0105, 0.1]), np.array([1.0, 1.0, 1.0]))
+    c1 = 10 ** (-3 + (1 / 1.01) * (L + 3))
+    c2 = 10 ** (L + (0.01 / 1.01) * (-1 - L))
+    cross, bands = front_crossings(a, b, names=("A", "B"))
+    assert cross.tolist() == [pytest.approx(c1, rel=1e-12), pytest.approx(c2, rel=1e-12)]
+    assert [w for _, _, w in bands] == ["B", "A", "B"]
+    assert c2 / c1 < 1.05  # the band is narrow
+    # overlap at v = 2 only: a is 1 there, b 1.01 (b falls steeply above 2): b wins
+    a = (np.array([1.0, 2.0]), np.array([3.0, 1.0]))
+    b = (np.array([2.0, 4.0]), np.array([1.01, 0.001]))
+    cross, bands = front_crossings(a, b, names=("A", "B"))
+    assert cross.tolist() == [] and bands == [(2.0, 2.0, "B")]
+    # equal on [1, 2], a twice b at 4: no crossing, one band, won by a (not a tie)
+    a = (np.array([1.0, 2.0, 4.0]), np.array([1.0, 1.0, 2.0]))
+    b = (np.array([1.0, 2.0, 4.0]), np.array([1.0, 1.0, 1.0]))
+    cross, bands = front_crossings(a, b, names=("A", "B"))
+    assert cross.tolist() == [] and bands == [(1.0, 4.0, "A")]
