@@ -88,7 +88,8 @@ GROUPS: dict[str, dict[str, list[str]]] = {
     "bag": {"mutate": [f"{B}/bag_analysis.py", f"{B}/run_figures.py", f"{B}/recorder.py"],
             "tests": [f"{B}/test_{t}.py" for t in ("bag_analysis", "bag_readings", "recorder",
                                                     "run_figures_cases", "recorder_cases",
-                                                    "bag_readers_cases", "bag_series_cases")],
+                                                    "bag_readers_cases", "bag_series_cases",
+                                                    "bag_rare_cases")],
             "pytest": ["-k", "not plot and not test_cli"],
             "named": [f"snake_bags.{f}__mutmut_*" for f in (
                 "bag_analysis.x__yaw_of", "bag_analysis.x__odom", "bag_analysis.x__interp",
