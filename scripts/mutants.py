@@ -47,7 +47,7 @@ PHYSICS = ("dynamics", "friction", "kinematics", "tracking", "integrator", "stat
            "statics_chain", "statics_kkt", "reference", "robot", "environments")
 PHYSICS_TESTS = ("dynamics_laws", "integrator_cases", "statics_paths", "dynamics", "statics",
                  "statics_chain", "integrator",
-                 "friction", "reference")
+                 "friction", "reference", "statics_certificate")
 # the whole-run simulations of test_friction (10-600 s each as plain Python) and the n = 64
 # cases are left out: the fast cases check the same terms
 PHYSICS_PYTEST = ["-k", "not 64 and not whole_run and not converge and not viscous_is_the_default"
