@@ -100,3 +100,17 @@ def test_the_certificate_rejects_torques_that_do_not_balance_the_shape_it_is_han
     assert s._kkt(np.cos(phi), np.sin(phi), grounded, none)[1]
     q = phi + 1e-3
     assert not s._kkt(np.cos(q), np.sin(q), grounded, none)[1]
+
+
+@pytest.mark.parametrize("ends", [[0, 7], [0, 4], [3, 4]])
+def test_least_distance_reports_equations_without_solution(ends):
+    """n = 8, a bent serpenoid, two links grounded and six lifted (p = 0 on them): the six
+    lifted rows and the tail's two rows are 8 equations in the 7 torques, and for a bent
+    body they have no solution, so _ldp gives that reason (not an active set)."""
+    n = 8
+    grounded = np.zeros(n, bool)
+    grounded[ends] = True
+    s = EquilibriumSolver(n, M, L, G)
+    s._reduce(serpenoid(n, 0.4, 0.3))
+    assert s._ldp(grounded) == ("equations (34)-(36) have no solution for this shape and "
+                                "lifted set")
