@@ -47,7 +47,7 @@ PHYSICS = ("dynamics", "friction", "kinematics", "tracking", "integrator", "stat
            "statics_chain", "statics_kkt", "reference", "robot", "environments")
 PHYSICS_TESTS = ("dynamics_laws", "integrator_cases", "statics_paths", "dynamics", "statics",
                  "statics_chain", "integrator",
-                 "friction", "reference")
+                 "friction", "reference", "statics_certificate")
 # the whole-run simulations of test_friction (10-600 s each as plain Python) and the n = 64
 # cases are left out: the fast cases check the same terms
 PHYSICS_PYTEST = ["-k", "not 64 and not whole_run and not converge and not viscous_is_the_default"
@@ -88,7 +88,8 @@ GROUPS: dict[str, dict[str, list[str]]] = {
     "bag": {"mutate": [f"{B}/bag_analysis.py", f"{B}/run_figures.py", f"{B}/recorder.py"],
             "tests": [f"{B}/test_{t}.py" for t in ("bag_analysis", "bag_readings", "recorder",
                                                     "run_figures_cases", "recorder_cases",
-                                                    "bag_readers_cases", "bag_series_cases")],
+                                                    "bag_readers_cases", "bag_series_cases",
+                                                    "bag_rare_cases")],
             "pytest": ["-k", "not plot and not test_cli"],
             "named": [f"snake_bags.{f}__mutmut_*" for f in (
                 "bag_analysis.x__yaw_of", "bag_analysis.x__odom", "bag_analysis.x__interp",
