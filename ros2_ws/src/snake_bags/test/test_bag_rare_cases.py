@@ -15,10 +15,10 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
-from rosbags.interfaces import Nodetype
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from snake_bags.bag_analysis import BagError, _joint_states, read_run
+from test_bag_analysis import make
 
 
 def _js(names, pos, vel, eff, sec=3, nanosec=500_000_000):
@@ -72,31 +72,6 @@ def _typestore(old_yaw_targets: bool = False):
     return ts
 
 
-def _default(ts, node):
-    kind, arg = node
-    if kind == Nodetype.BASE:
-        name = arg[0]
-        return "" if name in ("string", "wstring") else (False if name == "bool" else 0)
-    if kind == Nodetype.NAME:
-        return _make(ts, arg)
-    sub, length = arg
-    n = length if kind == Nodetype.ARRAY else 0
-    if sub[0] == Nodetype.BASE and sub[1][0] == "bool":
-        return np.zeros(n, dtype=bool)
-    if sub[0] == Nodetype.BASE and sub[1][0] == "float64":
-        return np.zeros(n)
-    if sub[0] == Nodetype.BASE and sub[1][0] in ("uint8", "byte", "char"):
-        return np.zeros(n, dtype=np.uint8)
-    return [_default(ts, sub) for _ in range(n)]
-
-
-def _make(ts, msgtype: str, /, **fields):
-    for name, node in ts.fielddefs[msgtype][1]:
-        if name not in fields:
-            fields[name] = _default(ts, node)
-    return ts.types[msgtype](**fields)
-
-
 class _Bag:
     """A bag written message by message: ``put(topic, type, t, **fields)``."""
 
@@ -109,7 +84,7 @@ class _Bag:
         self.con: dict[tuple[str, str], object] = {}
 
     def msg(self, kind: str, /, **kw):
-        return _make(self.ts, kind if "/" in kind else f"snake_msgs/msg/{kind}", **kw)
+        return make(self.ts, kind if "/" in kind else f"snake_msgs/msg/{kind}", **kw)
 
     def hdr(self, t: float):
         ns = int(round(t * 1e9))

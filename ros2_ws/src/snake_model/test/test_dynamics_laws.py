@@ -17,6 +17,7 @@ import math
 
 import numpy as np
 import pytest
+from _fresh_kernels import clear_kernel_caches
 from snake_model.physics import dynamics as dyn_mod
 from snake_model.physics.dynamics import (
     Dynamics,
@@ -64,14 +65,8 @@ ROBOT = Robot(n=N, m=0.3, l=0.04)
 
 @pytest.fixture(autouse=True)
 def _fresh_kernels():
-    """Each test makes its own kernel objects and cached matrices: the Dynamics cache
-    (dynamics_of) and the kinematics' lru caches would otherwise hand a test objects made
-    before it (under make mutants: in the parent process, by the unmutated code)."""
-    from snake_model.physics import dynamics, kinematics
-    dynamics._CACHE.clear()
-    for f in (kinematics.K_matrix, kinematics.J_phi_theta, kinematics.J_q_qbar,
-              kinematics.K_mean):
-        f.cache_clear()
+    """Each test makes its own kernel objects and cached matrices (_fresh_kernels.py)."""
+    clear_kernel_caches()
     yield
 
 

@@ -6,6 +6,7 @@ joint rates and start states. Small: five links, two states, two or three steps.
 
 import numpy as np
 import pytest
+from _fresh_kernels import clear_kernel_caches
 from snake_model.physics.dynamics import dynamics_of
 from snake_model.physics.integrator import rk4_steps
 from snake_model.physics.robot import Robot
@@ -18,14 +19,8 @@ NY = 2 * (N + 2)
 
 @pytest.fixture(autouse=True)
 def _fresh_kernels():
-    """Each test makes its own kernel objects and cached matrices: the Dynamics cache
-    (dynamics_of) and the kinematics' lru caches would otherwise hand a test objects made
-    before it (under make mutants: in the parent process, by the unmutated code)."""
-    from snake_model.physics import dynamics, kinematics
-    dynamics._CACHE.clear()
-    for f in (kinematics.K_matrix, kinematics.J_phi_theta, kinematics.J_q_qbar,
-              kinematics.K_mean):
-        f.cache_clear()
+    """Each test makes its own kernel objects and cached matrices (_fresh_kernels.py)."""
+    clear_kernel_caches()
     yield
 
 
