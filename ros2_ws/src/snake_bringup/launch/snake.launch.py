@@ -17,8 +17,6 @@ monitor ends the run after ``periods`` gait periods and writes summary.json besi
 the other nodes then stop.
 """
 
-import os
-import tempfile
 from pathlib import Path
 
 from ament_index_python.packages import get_package_share_directory
@@ -37,7 +35,7 @@ from snake_bringup.graph_params import (
     node_remaps,
     settings_from_launch,
 )
-from snake_ros_common.dds_guard import check_guard, guard_env, guard_state
+from snake_ros_common.dds_guard import run_guard
 from snake_ros_common.topics import TOPICS, resolve
 
 DECLARED = launch_arguments()  # DeclareLaunchArgument's keywords: the table's launch fields
@@ -50,10 +48,8 @@ def _nodes(context):
     params = graph_params(settings, a['bag'], '')
     check_graph_params(params, settings.periods)
     ns = check_namespace(settings.namespace)
-    env = {}
-    if check_guard(settings.dds_guard) == 'partition' and guard_state(dict(os.environ)) == \
-            'partition':
-        env = guard_env(Path(tempfile.mkdtemp(prefix='snake-dds-guard-')), ns)
+    guard, env = run_guard(settings.dds_guard, ns)
+    params['energy_monitor']['dds_guard'] = guard.partition(':')[0]  # what holds
     nodes = {name: Node(package=pkg, executable=exe, name=name, namespace=ns, output='screen',
                         parameters=[params[name]], remappings=node_remaps(ns, params[name]),
                         additional_env=env)

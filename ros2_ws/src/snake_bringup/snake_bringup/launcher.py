@@ -35,7 +35,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from snake_ros_common.dds_guard import GuardError, check_guard, guard_env, guard_state
+from snake_ros_common.dds_guard import GuardError, run_guard
 from snake_ros_common.parameters import ParameterError
 from snake_ros_common.run_checks import run_faults
 
@@ -132,7 +132,6 @@ def run_graph(settings: RunSettings | None = None, *, run_dir: str | Path | None
     if not (timeout > 0 and stop_timeout > 0):
         raise ParameterError(f"parameter 'timeout' must be in (0, inf) s; got {timeout!r}")
     settings = settings_of(settings, fields)
-    check_guard(settings.dds_guard)
     params = graph_params(settings, 'bag', 'summary.json')
     check_graph_params(params, settings.periods)
     namespace = check_namespace(settings.namespace)
@@ -161,13 +160,12 @@ def run_graph(settings: RunSettings | None = None, *, run_dir: str | Path | None
                    PYTHONUNBUFFERED='1')
         env.pop('ROS_LOCALHOST_ONLY', None)
         env.setdefault('ROS_LOG_DIR', str(log_dir / 'ros'))  # HOME may be read-only
-        guard = guard_state(env) if settings.dds_guard == 'partition' else 'none'
-        params['energy_monitor']['dds_guard'] = 'partition' if guard == 'partition' else 'none'
-        if guard == 'partition':
-            try:
-                env.update(guard_env(log_dir, namespace, env))
-            except (GuardError, OSError) as exc:
-                raise ParameterError(f"parameter 'dds_guard': {exc}") from None
+        try:
+            guard, guard_vars = run_guard(settings.dds_guard, namespace, env, log_dir)
+        except (GuardError, OSError) as exc:
+            raise ParameterError(f"parameter 'dds_guard': {exc}") from None
+        env.update(guard_vars)
+        params['energy_monitor']['dds_guard'] = guard.partition(':')[0]  # what holds
         procs: dict = {}
         logs = {name: log_dir / f'{name}.log' for name, _, _ in NODES}
         t0 = time.monotonic()

@@ -17,12 +17,11 @@ class Action:
 
 
 class Config:
-    def __init__(self, name: str, default: str | None = None) -> None:
-        self.name, self.default = name, default
+    def __init__(self, name: str) -> None:
+        self.name = name
 
     def perform(self, context) -> str:
-        return context[self.name] if self.default is None else context.get(self.name,
-                                                                            self.default)
+        return context[self.name]
 
 
 STUBS = {'launch': ['LaunchDescription'],

@@ -58,5 +58,12 @@ def test_the_nodes_get_the_run_partition(launch_file, monkeypatch) -> None:
     off = [a for a in _actions(launch_file, dds_guard='none') if type(a).__name__ == 'Node']
     assert all(n.kw['additional_env'] == {} for n in off)
     from snake_ros_common.parameters import ParameterError
-    with pytest.raises(ParameterError, match="'dds_guard'"):
-        _actions(launch_file, dds_guard='maybe')
+    for bad in ('maybe', 'off'):  # the node parameter's check: one line naming it
+        with pytest.raises(ParameterError, match="'dds_guard' must be one of 'partition', "
+                                                 "'none'"):
+            _actions(launch_file, dds_guard=bad)
+    monkeypatch.setenv('RMW_IMPLEMENTATION', 'rmw_cyclonedds_cpp')  # reads no profiles
+    other = [a for a in _actions(launch_file) if type(a).__name__ == 'Node']
+    assert all(n.kw['additional_env'] == {} for n in other)
+    assert [n for n in other if n.kw['name'] == 'energy_monitor'][0].kw['parameters'][0][
+        'dds_guard'] == 'none'

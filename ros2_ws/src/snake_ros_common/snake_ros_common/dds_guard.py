@@ -25,16 +25,16 @@ from __future__ import annotations
 
 import os
 import secrets
+import tempfile
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
 from snake_model.fields import FIELDS
 
-from snake_ros_common.parameters import ParameterError
 from snake_ros_common.topics import TOPICS, resolve
 
-__all__ = ["GUARDS", "PROFILE_ENV", "GuardError", "check_guard", "guard_env", "guard_state",
-           "guard_xml", "new_partition"]
+__all__ = ["GUARDS", "PROFILE_ENV", "GuardError", "guard_env", "guard_state", "guard_xml",
+           "new_partition", "run_guard"]
 
 GUARDS = FIELDS["dds_guard"].choices  # the run field's choices: 'partition', 'none'
 PROFILE_ENV = ("FASTRTPS_DEFAULT_PROFILES_FILE", "FASTDDS_DEFAULT_PROFILES_FILE")
@@ -44,14 +44,6 @@ _FASTRTPS_RMWS = ("", "rmw_fastrtps_cpp", "rmw_fastrtps_dynamic_cpp")
 
 class GuardError(ValueError):
     """The guard cannot be set up (an unreadable profile file of the user's)."""
-
-
-def check_guard(value: str) -> str:
-    """``value`` if it is one of GUARDS, else ParameterError naming 'dds_guard'."""
-    if value not in GUARDS:
-        raise ParameterError(f"parameter 'dds_guard' must be one of {', '.join(GUARDS)}; "
-                             f"got {value!r}")
-    return value
 
 
 def new_partition() -> str:
@@ -135,3 +127,17 @@ def guard_env(folder: Path, namespace: str = "", environ: dict | None = None,
     with os.fdopen(fd, "w") as f:
         f.write('<?xml version="1.0" encoding="UTF-8" ?>\n' + text + "\n")
     return {k: str(path) for k in PROFILE_ENV}
+
+
+def run_guard(requested: str, namespace: str = "", environ: dict | None = None,
+              folder: Path | None = None) -> tuple[str, dict[str, str]]:
+    """(the guard that holds, the environment variables that set it up) for a run asking for
+    ``requested`` (one of GUARDS, checked with the node parameters): 'partition' and the
+    profiles' variables (the file in ``folder``; None: a new temporary folder), or 'none' /
+    'none: <why>' and {} where it was not asked for or the RMW does not read the profiles."""
+    environ = dict(os.environ if environ is None else environ)
+    state = guard_state(environ) if requested == "partition" else "none"
+    if state != "partition":
+        return state, {}
+    folder = Path(tempfile.mkdtemp(prefix="snake-dds-guard-")) if folder is None else folder
+    return state, guard_env(folder, namespace, environ)

@@ -13,13 +13,12 @@ from snake_ros_common.dds_guard import (
     FASTDDS_NS,
     PROFILE_ENV,
     GuardError,
-    check_guard,
     guard_env,
     guard_state,
     guard_xml,
     new_partition,
+    run_guard,
 )
-from snake_ros_common.parameters import ParameterError
 from snake_ros_common.topics import TOPICS
 
 Q = f'{{{FASTDDS_NS}}}'
@@ -81,9 +80,6 @@ def test_bad_input_is_one_error() -> None:
     for bad in ('', 'a;b'):
         with pytest.raises(GuardError, match='partition'):
             guard_xml(bad)
-    with pytest.raises(ParameterError, match="'dds_guard' must be one of partition, none"):
-        check_guard('off')
-    assert check_guard('none') == 'none'
 
 
 def test_other_rmws_read_no_profiles() -> None:
@@ -102,3 +98,12 @@ def test_the_file_is_private_and_both_variables_name_it(tmp_path) -> None:
     assert _partitions(open(path).read())[('data_reader', '/sim/joint_states')] == 'snake-run-z'
     with pytest.raises(GuardError, match='cannot be read'):
         guard_env(tmp_path, '', {'FASTDDS_DEFAULT_PROFILES_FILE': str(tmp_path / 'none.xml')})
+
+
+def test_the_guard_that_holds(tmp_path) -> None:
+    """Asked for and read: the partition and its file; not asked for, or another RMW: none."""
+    state, env = run_guard('partition', '', {}, tmp_path)
+    assert state == 'partition' and env[PROFILE_ENV[0]] == str(tmp_path / 'dds_guard.xml')
+    assert run_guard('none', '', {}, tmp_path) == ('none', {})
+    state, env = run_guard('partition', '', {'RMW_IMPLEMENTATION': 'rmw_zenoh_cpp'}, tmp_path)
+    assert state.startswith('none: ') and env == {}
